@@ -1,0 +1,65 @@
+# snailctl: one entry point for every routine task. `make help` lists them.
+# Each area keeps its rules in its own fragment; this file holds setup and the aggregates.
+SHELL := /bin/bash
+ROOT := $(abspath .)
+BUILD := $(ROOT)/build
+VENV := $(ROOT)/.venv
+PY := $(VENV)/bin/python
+PYTEST := $(VENV)/bin/pytest
+SNAILCTL := $(VENV)/bin/snailctl
+
+# Debian packages the build and the tests need; `make deps` installs the missing ones when root.
+APT_PACKAGES := gcc-avr avr-libc binutils-avr avrdude arduino-core-avr arduino-mk \
+                simavr libsimavr-dev libelf-dev clang libclang-rt-14-dev pkg-config python3-venv
+
+.PHONY: help deps venv generate generate-check test demo bench clean
+help:
+	@echo "make demo                 set up and run 'snailctl run --phase T/2 --dry-run'"
+	@echo "make test                 set up (Debian packages, .venv) and run every test"
+	@echo "make firmware             build build/firmware/snailfw.elf and .hex, print avr-size"
+	@echo "make flash PORT=/dev/ttyACM0   upload the firmware to an UNO with avrdude"
+	@echo "make hil-demo             run 'snailctl run --phase T/2' on the firmware in simavr"
+	@echo "make bench                print the firmware and emulator figures"
+	@echo "make generate             regenerate protocol.h, protocol_defs.py and PROTOCOL.md"
+
+include firmware/firmware.mk
+include emulator/emulator.mk
+-include tests/fuzz/fuzz.mk
+
+deps: $(BUILD)/.deps-ok
+$(BUILD)/.deps-ok: Makefile
+	@mkdir -p $(BUILD)
+	@missing=$$(for p in $(APT_PACKAGES); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ]; then \
+	    echo "installing Debian packages: $$missing"; \
+	    (apt-get install -y --no-install-recommends $$missing || (apt-get update && apt-get install -y --no-install-recommends $$missing)) \
+	      >$(BUILD)/apt.log 2>&1 || { cat $(BUILD)/apt.log; exit 1; }; \
+	  else echo "missing Debian packages (run as root or install them): $$missing"; exit 1; fi; \
+	fi
+	@mkdir -p $(BUILD) && touch $@
+
+venv: $(VENV)/.installed
+$(VENV)/.installed: host/pyproject.toml
+	@mkdir -p $(BUILD)
+	python3 -m venv $(VENV)
+	$(VENV)/bin/pip install --quiet --upgrade pip >/dev/null
+	$(VENV)/bin/pip install --quiet -e 'host[test]'
+	@touch $@
+
+generate:
+	python3 protocol/generate.py
+
+generate-check:
+	python3 protocol/generate.py --check
+
+test: deps venv generate-check firmware-test harness-selftest
+	$(PYTEST) -q tests
+
+bench: bench-firmware bench-emulator bench-hil
+
+demo: venv
+	$(SNAILCTL) run --phase T/2 --dry-run
+
+clean:
+	rm -rf build

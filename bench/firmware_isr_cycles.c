@@ -1,0 +1,71 @@
+/* Counts the cycles of every TIMER1_OVF interrupt of an ELF in simavr; prints the worst per scenario.
+ * Usage: firmware_isr_cycles FILE.elf  (the ELF writes its scenario number to GPIOR0). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <simavr/sim_avr.h>
+#include <simavr/sim_elf.h>
+
+#define TIMER1_OVF_VECTOR 13
+#define GPIOR0_ADDR 0x3E
+#define RESPONSE_CYCLES 4 /* datasheet: 4 cycles from the interrupt to the vector, not counted below */
+#define SCENARIOS 8
+
+static void no_sleep(avr_t* avr, avr_cycle_count_t how_long) {
+  (void)avr;
+  (void)how_long;
+}
+
+static uint16_t sp_of(const avr_t* avr) { return (uint16_t)(avr->data[R_SPL] | (avr->data[R_SPH] << 8)); }
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    fprintf(stderr, "usage: %s FILE.elf\n", argv[0]);
+    return 2;
+  }
+  elf_firmware_t fw;
+  memset(&fw, 0, sizeof fw);
+  if (elf_read_firmware(argv[1], &fw) != 0) {
+    fprintf(stderr, "cannot read %s\n", argv[1]);
+    return 2;
+  }
+  avr_t* avr = avr_make_mcu_by_name("atmega328p");
+  if (!avr) return 2;
+  avr_init(avr);
+  avr_load_firmware(avr, &fw);
+  avr->frequency = 16000000;
+  avr->sleep = no_sleep; /* run unthrottled */
+  avr->log = 0;
+  const avr_flashaddr_t vector = (avr_flashaddr_t)(TIMER1_OVF_VECTOR * avr->vector_size);
+  unsigned long worst[SCENARIOS] = {0};
+  unsigned long calls[SCENARIOS] = {0};
+  int inside = 0;
+  avr_cycle_count_t entered = 0;
+  uint16_t sp_before = 0;
+  uint8_t scenario = 0;
+  for (;;) {
+    int state = avr_run(avr);
+    if (state == cpu_Done || state == cpu_Crashed) break;
+    if (!inside && avr->pc == vector) {
+      inside = 1;
+      entered = avr->cycle;
+      sp_before = (uint16_t)(sp_of(avr) + 2); /* the return address is on the stack */
+      scenario = avr->data[GPIOR0_ADDR] % SCENARIOS;
+    } else if (inside && sp_of(avr) >= sp_before) {
+      unsigned long cycles = (unsigned long)(avr->cycle - entered) + RESPONSE_CYCLES;
+      inside = 0;
+      calls[scenario]++;
+      if (cycles > worst[scenario]) worst[scenario] = cycles;
+    }
+  }
+  const char* names[SCENARIOS] = {"-", "idle", "ramp", "run_clamp_wrap", "cycle_end", "run_odd_step", "-", "-"};
+  unsigned long all = 0;
+  for (int s = 1; s < SCENARIOS; s++) {
+    if (!calls[s]) continue;
+    printf("isr %-15s frames %5lu  worst %4lu cycles\n", names[s], calls[s], worst[s]);
+    if (worst[s] > all) all = worst[s];
+  }
+  printf("isr_worst_cycles %lu\n", all);
+  return all ? 0 : 1;
+}

@@ -1,0 +1,92 @@
+// Bench ELF: the real Timer1 frame interrupt driven through its worst cases, for firmware_isr_cycles.
+// GPIOR0 tells the cycle counter which scenario runs; the run ends with cli + sleep.
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/sleep.h>
+
+#include "crc.h"
+#include "device.h"
+#include "servo_pwm.h"
+
+static Device device;
+static LinkCounters counters;
+
+static uint8_t header[SNAIL_TABLE_HEADER_SIZE];
+static uint8_t chunk[SNAIL_CHUNK_DATA_MAX];
+
+static void put16(uint8_t* p, uint16_t v) {
+  p[0] = (uint8_t)v;
+  p[1] = (uint8_t)(v >> 8);
+}
+
+// Sample k (of 2n: ch0 then ch1): a zigzag between 0 and 40000, the largest deltas there are.
+static uint16_t sample(uint16_t k) { return k % 2 ? 40000 : (uint16_t)(k * 7u); }
+
+static uint8_t body_byte(uint16_t offset) {
+  uint16_t v = sample((uint16_t)(offset / 2));
+  return (uint8_t)(offset % 2 ? v >> 8 : v);
+}
+
+// Loads a table through BEGIN / CHUNK / COMMIT; returns the COMMIT status.
+static uint8_t load(uint8_t n, uint32_t step, uint16_t ramp, uint16_t lo, uint16_t hi, uint16_t home) {
+  header[SNAIL_HDR_FORMAT] = SNAIL_TABLE_FORMAT;
+  header[SNAIL_HDR_SAMPLES] = n;
+  for (uint8_t i = 0; i < 4; i++) header[SNAIL_HDR_STEP + i] = (uint8_t)(step >> (8 * i));
+  put16(header + SNAIL_HDR_RAMP_TICKS, ramp);
+  for (uint8_t ch = 0; ch < 2; ch++) {
+    uint8_t at = ch ? SNAIL_HDR_CH1_MIN_TICKS : SNAIL_HDR_CH0_MIN_TICKS;
+    put16(header + at, lo);
+    put16(header + at + 2, hi);
+    put16(header + at + 4, ch ? (uint16_t)(lo + hi - home) : home);
+  }
+  uint16_t body_len = (uint16_t)(4u * n);
+  uint32_t crc = CRC32_INIT;
+  for (uint8_t i = 0; i < SNAIL_TABLE_HEADER_SIZE; i++) crc = crc32_update(crc, header[i]);
+  for (uint16_t i = 0; i < body_len; i++) crc = crc32_update(crc, body_byte(i));
+  uint16_t chunks;
+  table_begin(&device.tables, crc32_final(crc), header, &chunks);
+  for (uint16_t c = 0; c < chunks; c++) {
+    uint8_t len = 0;
+    for (uint16_t i = (uint16_t)(c * 48u); i < body_len && len < 48; i++) chunk[len++] = body_byte(i);
+    table_chunk(&device.tables, c, chunk, len);
+  }
+  uint32_t got;
+  return table_commit(&device.tables, player_busy(&device.player), &got);
+}
+
+static void frames(uint16_t count) {
+  for (uint16_t i = 0; i < count; i++) sleep_mode();  // only the frame interrupt wakes us
+}
+
+int main(void) {
+  device_init(&device, &counters);
+  set_sleep_mode(SLEEP_MODE_IDLE);
+  servo_pwm_init(&device.player);
+  sei();
+  GPIOR0 = 1;  // IDLE
+  frames(5);
+  GPIOR0 = 2;  // RAMP over the widest range at the largest ramp, both channels
+  load(144, ((uint32_t)144 << 24) / 2 - 1, SNAIL_TABLE_RAMP_MAX, 1000, 5000, 1000);
+  player_start(&device.player, table_in_use(&device.tables), 0);
+  frames(100);
+  GPIOR0 = 3;  // RUN: zigzag samples, clamped every frame, a wrap every other frame
+  frames(300);
+  player_stop(&device.player);
+  GPIOR0 = 4;  // RUN ending a cycle (RUN -> HOLD), again and again
+  load(2, (uint32_t)1 << 24, SNAIL_TABLE_RAMP_MAX, 1500, 3500, 1500);
+  for (uint8_t i = 0; i < 20; i++) {
+    player_start(&device.player, table_in_use(&device.tables), 1);
+    frames(50);
+  }
+  GPIOR0 = 5;  // RUN with an odd step over the largest table
+  player_stop(&device.player);
+  load(144, 123456789UL, 1, 2000, 4000, 3000);
+  player_start(&device.player, table_in_use(&device.tables), 0);
+  frames(2000);
+  GPIOR0 = 0;
+  cli();
+  sleep_enable();
+  sleep_cpu();
+  for (;;) {
+  }
+}

@@ -1,0 +1,40 @@
+# Emulator harness (simavr + pty + pulse timing) and its self-test; included by the top Makefile.
+EMU_DIR := $(ROOT)/emulator
+EMU_BUILD := $(BUILD)/emulator
+EMU_SRCS := $(addprefix $(EMU_DIR)/,avrsim.c emu_run.c timer_fix.c pty_bridge.c pin_timing.c \
+              eeprom_image.c selftest_check.c isr_stats.c stack_paint.c)
+EMU_HDRS := $(wildcard $(EMU_DIR)/*.h) $(EMU_DIR)/selftest/sequence.h
+EMU_CFLAGS := -std=gnu11 -O2 -Wall -Wextra -I$(EMU_DIR) $(shell pkg-config --cflags simavr)
+EMU_LIBS := $(shell pkg-config --libs simavr) -lelf -lutil
+EMU_HARNESS := $(EMU_BUILD)/avrsim
+EMU_SELFTEST_ELF := $(EMU_BUILD)/selftest.elf
+EMU_FIRMWARE_ELF ?= $(BUILD)/firmware/snailfw.elf
+
+.PHONY: harness harness-selftest hil-demo bench-emulator bench-hil
+
+harness: $(EMU_HARNESS) $(EMU_SELFTEST_ELF)
+
+$(EMU_HARNESS): $(EMU_SRCS) $(EMU_HDRS) $(EMU_DIR)/emulator.mk
+	@mkdir -p $(EMU_BUILD)
+	$(CC) $(EMU_CFLAGS) -o $@ $(EMU_SRCS) $(EMU_LIBS)
+
+$(EMU_SELFTEST_ELF): $(EMU_DIR)/selftest/selftest.c $(EMU_DIR)/selftest/sequence.h
+	@mkdir -p $(EMU_BUILD)
+	avr-gcc -mmcu=atmega328p -DF_CPU=16000000UL -Os -std=gnu11 -Wall -Wextra -o $@ $<
+
+# Passes when OCR1A/OCR1B updates reach D9/D10 exactly, and shows the unpatched simavr failing.
+harness-selftest: harness
+	$(EMU_HARNESS) --self-test $(EMU_SELFTEST_ELF)
+	@if $(EMU_HARNESS) --self-test --no-fix $(EMU_SELFTEST_ELF); then \
+	  echo "harness-selftest: the self-test passed without the Timer1 fix; it cannot detect the bug"; exit 1; \
+	else echo "harness-selftest: without the Timer1 fix the self-test fails, as it must"; fi
+
+hil-demo: firmware harness venv
+	$(SNAILCTL) run --phase T/2 --port avrsim://$(EMU_FIRMWARE_ELF)
+
+bench-emulator: harness venv
+	$(PY) $(ROOT)/bench/emulator_speed.py $(EMU_SELFTEST_ELF) $(wildcard $(EMU_FIRMWARE_ELF))
+
+# The real firmware in the emulator: ISR cycles, stack high-water mark, upload time, emulator speed.
+bench-hil: firmware harness venv
+	$(PY) $(ROOT)/bench/hil_bench.py --elf $(EMU_FIRMWARE_ELF)

@@ -1,0 +1,141 @@
+# snailfw: bare avr-gcc build, Arduino-core build check, flashing, native + simavr tests, ISR bench.
+# Included by the top-level Makefile (ROOT, BUILD defined there).
+FW_DIR := $(ROOT)/firmware
+FW_SKETCH := $(FW_DIR)/snailfw
+FW_BUILD := $(BUILD)/firmware
+FW_TESTS := $(ROOT)/tests/firmware
+FW_TEST_BUILD := $(BUILD)/tests-firmware
+FW_ELF := $(FW_BUILD)/snailfw.elf
+FW_HEX := $(FW_BUILD)/snailfw.hex
+
+FW_CORE := crc cobs link table player device
+FW_HW := uart servo_pwm board
+FW_HEADERS := $(wildcard $(FW_SKETCH)/*.h)
+FW_FLASH_MAX := 16384
+FW_RAM_MAX := 1600
+
+# The first 8 hex digits of the commit, 0 when there is none yet.
+FW_BUILD_ID := 0x$(or $(shell git -C $(ROOT) rev-parse --verify -q HEAD 2>/dev/null | cut -c1-8),0)
+
+AVR_CXX := avr-g++
+AVR_MCU_FLAGS := -mmcu=atmega328p -DF_CPU=16000000UL
+AVR_CXXFLAGS := $(AVR_MCU_FLAGS) -Os -std=gnu++14 -Wall -Wextra -Werror -ffunction-sections -fdata-sections
+AVR_LDFLAGS := $(AVR_MCU_FLAGS) -Wl,--gc-sections
+HOST_CXXFLAGS := -std=gnu++14 -O1 -g -Wall -Wextra -Werror -fsanitize=address,undefined -fno-sanitize-recover=all
+
+.PHONY: firmware firmware-arduino-check flash firmware-test firmware-size-check bench-firmware
+
+# ---- the firmware, bare (no Arduino core) ----
+firmware: $(FW_ELF) $(FW_HEX)
+	@avr-size -C --mcu=atmega328p $(FW_ELF)
+
+# Rebuild when the commit (hence SNAILFW_BUILD_ID) changes.
+$(FW_BUILD)/build-id: FORCE
+	@mkdir -p $(@D)
+	@echo $(FW_BUILD_ID) | cmp -s - $@ || echo $(FW_BUILD_ID) > $@
+FORCE:
+
+$(FW_BUILD)/obj/%.o: $(FW_SKETCH)/%.cpp $(FW_HEADERS) $(FW_BUILD)/build-id
+	@mkdir -p $(@D)
+	$(AVR_CXX) $(AVR_CXXFLAGS) -DSNAILFW_BUILD_ID=$(FW_BUILD_ID) -c $< -o $@
+
+$(FW_BUILD)/obj/snailfw.ino.o: $(FW_SKETCH)/snailfw.ino $(FW_HEADERS)
+	@mkdir -p $(@D)
+	$(AVR_CXX) $(AVR_CXXFLAGS) -I$(FW_SKETCH) -x c++ -c $< -o $@
+
+$(FW_BUILD)/obj/bare_main.o: $(FW_DIR)/bare/main.cpp
+	@mkdir -p $(@D)
+	$(AVR_CXX) $(AVR_CXXFLAGS) -c $< -o $@
+
+FW_OBJS := $(patsubst %,$(FW_BUILD)/obj/%.o,$(FW_CORE) $(FW_HW) snailfw.ino bare_main)
+
+$(FW_ELF): $(FW_OBJS)
+	$(AVR_CXX) $(AVR_LDFLAGS) $^ -o $@
+
+$(FW_HEX): $(FW_ELF)
+	avr-objcopy -O ihex -R .eeprom $< $@
+
+# Fails when the firmware leaves its flash or RAM budget (Berkeley sizes: flash = text + data).
+firmware-size-check: $(FW_ELF)
+	@avr-size $(FW_ELF) | awk -v fmax=$(FW_FLASH_MAX) -v rmax=$(FW_RAM_MAX) 'NR == 2 { \
+	  flash = $$1 + $$2; ram = $$2 + $$3; \
+	  printf "snailfw: flash %d bytes (budget %d), data+bss %d bytes (budget %d)\n", flash, fmax, ram, rmax; \
+	  if (flash > fmax || ram > rmax) { print "snailfw is over its size budget"; exit 1 } }'
+
+# ---- the same sketch folder through the Arduino core (arduino-mk), sources unchanged ----
+firmware-arduino-check:
+	@mkdir -p $(FW_BUILD)/arduino/sketchbook/libraries
+	@$(MAKE) --no-print-directory -s -C $(FW_SKETCH) -f $(FW_DIR)/arduino.mk OBJDIR=$(FW_BUILD)/arduino >$(FW_BUILD)/arduino/build.log 2>&1 \
+	  || { cat $(FW_BUILD)/arduino/build.log; exit 1; }
+	@test -f $(FW_BUILD)/arduino/snailfw_.hex
+	@stray=$$(ls $(FW_SKETCH) | grep -v -E '\.(h|cpp|ino)$$'); \
+	  if [ -n "$$stray" ]; then echo "the Arduino build wrote into the sketch folder: $$stray"; exit 1; fi
+	@echo "snailfw builds with the Arduino core: $$(avr-size $(FW_BUILD)/arduino/snailfw_.elf | awk 'NR == 2 { print $$1 + $$2 " bytes flash, " $$2 + $$3 " bytes data+bss" }')"
+
+# ---- flashing an UNO ----
+flash: $(FW_HEX)
+	@if [ -z "$(PORT)" ]; then echo "Say which serial port the UNO is on, e.g. make flash PORT=/dev/ttyACM0"; exit 2; fi
+	avrdude -p atmega328p -c arduino -b 115200 -P $(PORT) -U flash:w:$(FW_HEX):i
+
+# ---- tests: native (g++ with sanitizers) and on the AVR (simavr) ----
+FW_TEST_COMMON := check fixture test_crc test_cobs test_link test_table test_device test_player
+FW_NATIVE := $(FW_TEST_BUILD)/native/snailfw_tests
+
+$(FW_TEST_BUILD)/native/fw_%.o: $(FW_SKETCH)/%.cpp $(FW_HEADERS)
+	@mkdir -p $(@D)
+	g++ $(HOST_CXXFLAGS) -I$(FW_SKETCH) -c $< -o $@
+
+$(FW_TEST_BUILD)/native/t_%.o: $(FW_TESTS)/%.cpp $(FW_HEADERS) $(wildcard $(FW_TESTS)/*.h)
+	@mkdir -p $(@D)
+	g++ $(HOST_CXXFLAGS) -I$(FW_SKETCH) -I$(FW_TESTS) -c $< -o $@
+
+$(FW_NATIVE): $(patsubst %,$(FW_TEST_BUILD)/native/fw_%.o,$(FW_CORE)) \
+              $(patsubst %,$(FW_TEST_BUILD)/native/t_%.o,$(FW_TEST_COMMON) test_vectors host_main)
+	g++ $(HOST_CXXFLAGS) $^ -o $@
+
+# AVR test objects: the core as the firmware compiles it; the tests without inlining, which
+# keeps their stack inside the RAM the two tables leave.
+$(FW_TEST_BUILD)/avr/fw_%.o: $(FW_SKETCH)/%.cpp $(FW_HEADERS)
+	@mkdir -p $(@D)
+	$(AVR_CXX) $(AVR_CXXFLAGS) -c $< -o $@
+
+$(FW_TEST_BUILD)/avr/t_%.o: $(FW_TESTS)/%.cpp $(FW_HEADERS) $(wildcard $(FW_TESTS)/*.h)
+	@mkdir -p $(@D)
+	$(AVR_CXX) $(AVR_CXXFLAGS) -fno-inline -I$(FW_SKETCH) -I$(FW_TESTS) -c $< -o $@
+
+$(FW_TEST_BUILD)/avr/t_avr_main_player.o: $(FW_TESTS)/avr_main.cpp $(wildcard $(FW_TESTS)/*.h)
+	@mkdir -p $(@D)
+	$(AVR_CXX) $(AVR_CXXFLAGS) -fno-inline -DSNAILFW_TEST_PART_PLAYER -I$(FW_SKETCH) -I$(FW_TESTS) -c $< -o $@
+
+FW_AVR_CORE_OBJS := $(patsubst %,$(FW_TEST_BUILD)/avr/fw_%.o,$(FW_CORE))
+
+# The suites do not fit 32 KB of flash together: one ELF for the player, one for the rest.
+$(FW_TEST_BUILD)/avr/core_tests.elf: $(FW_AVR_CORE_OBJS) \
+    $(patsubst %,$(FW_TEST_BUILD)/avr/t_%.o,check fixture test_crc test_cobs test_link test_table test_device avr_main)
+	$(AVR_CXX) $(AVR_LDFLAGS) $^ -lm -o $@
+
+$(FW_TEST_BUILD)/avr/player_tests.elf: $(FW_AVR_CORE_OBJS) \
+    $(patsubst %,$(FW_TEST_BUILD)/avr/t_%.o,check fixture test_player avr_main_player)
+	$(AVR_CXX) $(AVR_LDFLAGS) $^ -lm -o $@
+
+FW_AVR_TESTS := $(FW_TEST_BUILD)/avr/core_tests.elf $(FW_TEST_BUILD)/avr/player_tests.elf
+
+firmware-test: firmware firmware-size-check firmware-arduino-check $(FW_NATIVE) $(FW_AVR_TESTS)
+	@echo "native tests ($(FW_NATIVE)):"
+	@$(FW_NATIVE) $(ROOT)/protocol/vectors | sed -n '/^FAIL\|^  \|^PASS/p'; test $${PIPESTATUS[0]} -eq 0
+	@for elf in $(FW_AVR_TESTS); do $(FW_TESTS)/run_simavr.sh $$elf || exit 1; done
+
+# ---- bench: flash, RAM and the frame interrupt's worst case in cycles ----
+$(FW_TEST_BUILD)/bench/isr_load.elf: $(patsubst %,$(FW_TEST_BUILD)/avr/fw_%.o,$(FW_CORE) servo_pwm) \
+                                     $(ROOT)/bench/firmware_isr_load.cpp $(FW_HEADERS)
+	@mkdir -p $(@D)
+	$(AVR_CXX) $(AVR_CXXFLAGS) -I$(FW_SKETCH) -c $(ROOT)/bench/firmware_isr_load.cpp -o $(@D)/isr_load.o
+	$(AVR_CXX) $(AVR_LDFLAGS) $(filter %.o,$^) $(@D)/isr_load.o -o $@
+
+$(FW_TEST_BUILD)/bench/isr_cycles: $(ROOT)/bench/firmware_isr_cycles.c
+	@mkdir -p $(@D)
+	gcc -O2 -Wall -Wextra -Werror $< $$(pkg-config --cflags --libs simavr) -lelf -o $@
+
+bench-firmware: firmware $(FW_TEST_BUILD)/bench/isr_load.elf $(FW_TEST_BUILD)/bench/isr_cycles
+	@$(MAKE) --no-print-directory firmware-size-check
+	@$(FW_TEST_BUILD)/bench/isr_cycles $(FW_TEST_BUILD)/bench/isr_load.elf 2>/dev/null | grep "^isr"

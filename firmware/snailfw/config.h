@@ -1,0 +1,48 @@
+// Compile-time options of snailfw, checked here so that impossible combinations fail the build.
+#ifndef SNAILFW_CONFIG_H
+#define SNAILFW_CONFIG_H
+
+#include "protocol.h"
+
+// First 8 hex digits of the git commit, passed by the build (-DSNAILFW_BUILD_ID=0x...).
+#ifndef SNAILFW_BUILD_ID
+#define SNAILFW_BUILD_ID 0
+#endif
+
+// UART ring sizes in bytes (powers of two, at most 256: the indices are u8).
+#define SNAILFW_UART_RX_SIZE 64
+#define SNAILFW_UART_TX_SIZE 64
+
+// Samples per channel the firmware can hold (each of the two tables).
+#define SNAILFW_TABLE_CAPACITY SNAIL_TABLE_SAMPLES_MAX
+#define SNAILFW_TABLE_BYTES_MAX (SNAIL_TABLE_HEADER_SIZE + 2 * SNAIL_TABLE_CHANNELS * SNAILFW_TABLE_CAPACITY)
+
+// Timer1 frame: fast PWM mode 14, prescaler 8 at 16 MHz gives 0.5 us ticks, TOP = frame_ticks - 1.
+#define SNAILFW_TIMER1_TOP (SNAIL_FRAME_TICKS - 1)
+
+#if (SNAILFW_UART_RX_SIZE & (SNAILFW_UART_RX_SIZE - 1)) || SNAILFW_UART_RX_SIZE > 256
+#error "SNAILFW_UART_RX_SIZE must be a power of two, at most 256"
+#endif
+#if (SNAILFW_UART_TX_SIZE & (SNAILFW_UART_TX_SIZE - 1)) || SNAILFW_UART_TX_SIZE > 256
+#error "SNAILFW_UART_TX_SIZE must be a power of two, at most 256"
+#endif
+#if SNAILFW_UART_RX_SIZE < SNAIL_FRAME_WIRE_MAX
+#error "the receive ring must hold a whole frame (stop-and-wait relies on it)"
+#endif
+#if SNAILFW_UART_TX_SIZE < SNAIL_FRAME_WIRE_MAX
+#error "the transmit ring must hold a whole reply frame"
+#endif
+#if SNAILFW_TABLE_CAPACITY > 255 || SNAILFW_TABLE_CAPACITY < SNAIL_TABLE_SAMPLES_MIN
+#error "the table capacity must fit the u8 sample count of the header"
+#endif
+#if SNAIL_TABLE_SAMPLE_UNITS_PER_TICK != 8 || SNAIL_TABLE_PHASE_FRAC_BITS != 24
+#error "player.cpp's interpolation assumes 1/8-tick samples and a 2^-24 phase"
+#endif
+#if SNAIL_RAW_MAX + 1 > SNAIL_FRAME_WIRE_MAX - 2
+#error "a COBS-encoded raw frame must fit between the two delimiters"
+#endif
+#if defined(__AVR__) && defined(F_CPU) && F_CPU != 16000000UL
+#error "snailfw's baud rate and Timer1 frame assume F_CPU = 16 MHz"
+#endif
+
+#endif  // SNAILFW_CONFIG_H

@@ -1,0 +1,154 @@
+// Fixed-point table playback: u32 phase, linear interpolation in 1/8 tick, clamping, ramp, cycles.
+#include "player.h"
+
+#include "critical.h"
+#include "table.h"
+
+void player_init(Player* p) {
+  p->samples = 0;
+  p->n = 0;
+  p->step = 0;
+  p->wrap = 0;
+  p->ramp_ticks = 0;
+  p->state = SNAIL_STATE_IDLE;
+  p->faults = 0;
+  p->known = 0;
+  p->pos = 0;
+  p->cycles_done = 0;
+  p->cycles_goal = 0;
+  p->frame_in_cycle = 0;
+  for (uint8_t ch = 0; ch < 2; ch++) {
+    p->min_ticks[ch] = 0;
+    p->max_ticks[ch] = 0;
+    p->home_ticks[ch] = 0;
+    p->cur[ch] = 0;
+    p->target[ch] = 0;
+  }
+}
+
+uint16_t player_pulse(const uint8_t* samples, uint8_t n, uint32_t pos) {
+  uint8_t i = (uint8_t)(pos >> 24);
+  uint16_t f = (uint16_t)(pos >> 8);
+  uint8_t j = (uint8_t)(i + 1 == n ? 0 : i + 1);
+  uint32_t si = table_u16(samples + 2 * (uint16_t)i);
+  uint32_t sj = table_u16(samples + 2 * (uint16_t)j);
+  uint32_t v = si * (65536UL - f) + sj * f;  // <= 40000 * 65536: no overflow
+  return (uint16_t)((v + (1UL << 18)) >> 19);
+}
+
+static uint16_t clamp(Player* p, uint8_t ch, uint16_t ticks) {
+  if (ticks < p->min_ticks[ch]) {
+    p->faults |= SNAIL_FAULT_CLAMPED;
+    return p->min_ticks[ch];
+  }
+  if (ticks > p->max_ticks[ch]) {
+    p->faults |= SNAIL_FAULT_CLAMPED;
+    return p->max_ticks[ch];
+  }
+  return ticks;
+}
+
+static uint16_t pulse_now(Player* p, uint8_t ch) {
+  return clamp(p, ch, player_pulse(p->samples + (ch ? 2 * (uint16_t)p->n : 0), p->n, p->pos));
+}
+
+uint8_t player_busy(const Player* p) {
+  uint8_t state;
+  SNAIL_CRITICAL { state = p->state; }
+  return state == SNAIL_STATE_RAMP || state == SNAIL_STATE_RUN;
+}
+
+static void load(Player* p, const uint8_t* table) {
+  p->samples = table + SNAIL_TABLE_HEADER_SIZE;
+  p->n = table[SNAIL_HDR_SAMPLES];
+  p->step = table_u32(table + SNAIL_HDR_STEP);
+  p->wrap = (uint32_t)p->n << 24;
+  p->ramp_ticks = table_u16(table + SNAIL_HDR_RAMP_TICKS);
+  for (uint8_t ch = 0; ch < 2; ch++) {
+    const uint8_t* limits = table + (ch ? SNAIL_HDR_CH1_MIN_TICKS : SNAIL_HDR_CH0_MIN_TICKS);
+    p->min_ticks[ch] = table_u16(limits);
+    p->max_ticks[ch] = table_u16(limits + 2);
+    p->home_ticks[ch] = table_u16(limits + 4);
+  }
+}
+
+uint8_t player_start(Player* p, const uint8_t* table, uint32_t cycles) {
+  uint8_t status = SNAIL_ST_OK;
+  SNAIL_CRITICAL {
+    if (p->state == SNAIL_STATE_RAMP || p->state == SNAIL_STATE_RUN) {
+      status = SNAIL_ST_BUSY;
+    } else if (!table) {
+      status = SNAIL_ST_NO_TABLE;
+    } else {
+      load(p, table);
+      p->faults &= (uint8_t)~SNAIL_FAULT_CLAMPED;
+      p->pos = 0;
+      for (uint8_t ch = 0; ch < 2; ch++) {
+        if (!p->known) p->cur[ch] = p->home_ticks[ch];
+        p->target[ch] = pulse_now(p, ch);
+      }
+      p->state = SNAIL_STATE_RAMP;
+      p->cycles_done = 0;
+      p->cycles_goal = cycles;
+      p->frame_in_cycle = 0;
+    }
+  }
+  return status;
+}
+
+void player_stop(Player* p) {
+  SNAIL_CRITICAL {
+    if (p->state == SNAIL_STATE_RAMP || p->state == SNAIL_STATE_RUN) p->state = SNAIL_STATE_HOLD;
+  }
+}
+
+static uint16_t toward(uint16_t cur, uint16_t target, uint16_t ramp) {
+  if (target > cur) return (uint16_t)(cur + (target - cur < ramp ? target - cur : ramp));
+  return (uint16_t)(cur - (cur - target < ramp ? cur - target : ramp));
+}
+
+static void run_frame(Player* p) {
+  p->cur[0] = pulse_now(p, 0);
+  p->cur[1] = pulse_now(p, 1);
+  p->frame_in_cycle++;
+  uint32_t room = p->wrap - p->pos;  // pos + step >= wrap, without overflowing u32
+  if (p->step < room) {
+    p->pos += p->step;
+    return;
+  }
+  p->pos = p->step - room;
+  p->cycles_done++;
+  p->frame_in_cycle = 0;
+  if (p->cycles_goal != 0 && p->cycles_done >= p->cycles_goal) p->state = SNAIL_STATE_HOLD;
+}
+
+uint8_t player_tick(Player* p, uint16_t out[2]) {
+  if (p->state == SNAIL_STATE_IDLE) return 0;
+  if (p->state == SNAIL_STATE_RAMP) {
+    p->cur[0] = toward(p->cur[0], p->target[0], p->ramp_ticks);
+    p->cur[1] = toward(p->cur[1], p->target[1], p->ramp_ticks);
+    p->known = 1;
+    if (p->cur[0] == p->target[0] && p->cur[1] == p->target[1]) {
+      p->state = SNAIL_STATE_RUN;
+      p->pos = 0;
+      p->frame_in_cycle = 0;
+    }
+  } else if (p->state == SNAIL_STATE_RUN) {
+    run_frame(p);
+  }
+  out[0] = p->cur[0];
+  out[1] = p->cur[1];
+  return 1;
+}
+
+void player_snapshot(const Player* p, PlayerSnapshot* snap) {
+  SNAIL_CRITICAL {
+    snap->state = p->state;
+    snap->faults = p->faults;
+    snap->cycles_done = p->cycles_done;
+    snap->frame_in_cycle = p->frame_in_cycle;
+    uint8_t pulses = p->state != SNAIL_STATE_IDLE;
+    snap->ticks[0] = pulses ? p->cur[0] : 0;
+    snap->ticks[1] = pulses ? p->cur[1] : 0;
+  }
+}

@@ -1,0 +1,56 @@
+// Table playback: the exact RAMP / RUN / HOLD / IDLE arithmetic of PROTOCOL.md, one call a frame.
+#ifndef SNAILFW_PLAYER_H
+#define SNAILFW_PLAYER_H
+
+#include <stdint.h>
+
+#include "protocol.h"
+
+struct Player {
+  // The table being played, copied from its header at START.
+  const uint8_t* samples;  // ch0 samples then ch1 samples, little-endian u16 in 1/8 tick
+  uint8_t n;               // samples per channel
+  uint32_t step;           // 2^-24 sample per frame
+  uint32_t wrap;           // n << 24
+  uint16_t ramp_ticks;
+  uint16_t min_ticks[2];
+  uint16_t max_ticks[2];
+  uint16_t home_ticks[2];
+  // The playback state (written by the frame interrupt, read under a critical section).
+  uint8_t state;           // SNAIL_STATE_*
+  uint8_t faults;          // SNAIL_FAULT_CLAMPED
+  uint8_t known;           // 1 when cur holds a real position
+  uint32_t pos;            // phase in 2^-24 sample
+  uint16_t cur[2];         // ticks now
+  uint16_t target[2];      // first setpoint of the ramp
+  uint32_t cycles_done;
+  uint32_t cycles_goal;    // 0: endless
+  uint16_t frame_in_cycle;
+};
+
+// What STATUS reports of the player, read atomically.
+struct PlayerSnapshot {
+  uint8_t state;
+  uint8_t faults;
+  uint32_t cycles_done;
+  uint16_t frame_in_cycle;
+  uint16_t ticks[2];       // 0 when there are no pulses (IDLE)
+};
+
+// Power-up state: IDLE, position unknown, no table.
+void player_init(Player* p);
+// The pulse of samples at phase pos, in ticks, before clamping (PROTOCOL.md pulse_ch).
+uint16_t player_pulse(const uint8_t* samples, uint8_t n, uint32_t pos);
+// 1 while RAMP or RUN (a new table may not be committed then).
+uint8_t player_busy(const Player* p);
+// START with table (header + samples, 0 if none): OK, NO_TABLE, or BUSY while RAMP or RUN.
+uint8_t player_start(Player* p, const uint8_t* table, uint32_t cycles);
+// STOP: RAMP or RUN becomes HOLD (cur is held); IDLE stays IDLE.
+void player_stop(Player* p);
+// One 20 ms frame (from the Timer1 overflow interrupt): writes the two pulses in ticks to out
+// and returns 1, or returns 0 when there are no pulses (IDLE).
+uint8_t player_tick(Player* p, uint16_t out[2]);
+// Copies what STATUS reports, consistent with respect to player_tick.
+void player_snapshot(const Player* p, PlayerSnapshot* snap);
+
+#endif  // SNAILFW_PLAYER_H

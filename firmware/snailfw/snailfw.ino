@@ -1,0 +1,29 @@
+// snailfw: plays two-channel servo waveform tables for the three-foot snail robot (wiring only).
+#include "board.h"
+#include "device.h"
+#include "link.h"
+#include "servo_pwm.h"
+#include "uart.h"
+
+static Link serial_link;
+static Device device;
+
+void setup() {
+  board_init();
+  link_init(&serial_link);
+  device_init(&device, &serial_link.counters);
+  uart_init();
+  servo_pwm_init(&device.player);
+  board_enable_interrupts();
+}
+
+void loop() {
+  uint8_t byte;
+  while (uart_read(&byte)) {
+    uint8_t wire[LINK_WIRE_MAX];
+    if (uart_take_overflow()) device.link_faults |= SNAIL_FAULT_RX_OVERFLOW;
+    uint8_t n = link_process(&serial_link, byte, device_handle, &device, wire);
+    if (n) uart_write(wire, n);
+  }
+  board_sleep_until_rx();
+}

@@ -1,0 +1,75 @@
+"""Options shared by snailctl's commands (gait, calibration, port, json) and the error bridge to click."""
+import functools
+
+import click
+
+from . import calibration as calib
+from . import commands, ports
+from .errors import SnailError
+from .schedule import WAVEFORMS
+
+
+class SnailClickError(click.ClickException):
+    """A SnailError on its way to the user: `Error: <sentence>` on stderr, the error's exit code."""
+
+    def __init__(self, error):
+        text = str(error).strip()
+        super().__init__(text if text.endswith((".", "?", "!")) else text + ".")
+        self.exit_code = error.exit_code
+
+
+def reports_errors(fn):
+    """Turn a SnailError raised by the command into a one-sentence click error."""
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except SnailError as e:
+            raise SnailClickError(e) from None
+    return wrapper
+
+
+def gait_options(fn):
+    """--waveform, --period, --phase, --amplitude, --offset; the command gets `gait_args` (unvalidated)."""
+    options = [
+        click.option("--waveform", type=click.Choice(WAVEFORMS), default="cosine-line", show_default=True,
+                     help="Actuation schedule: cosine-line (cycle 3T/2) or pure cosine (cycle T)."),
+        click.option("--period", "period_s", default="10", show_default=True, metavar="S",
+                     help="Period T in seconds."),
+        click.option("--phase", "phase_text", default="T/2", show_default=True, metavar="PHI",
+                     help="Phase of L2 behind L1: T/2, 3T/4, 0.5T, 1.25*T, 2.5s or 2.5 (seconds)."),
+        click.option("--amplitude", "amplitude_mm", default="29", show_default=True, metavar="MM",
+                     help="Amplitude A in mm."),
+        click.option("--offset", "offset_mm", default="113", show_default=True, metavar="MM",
+                     help="Offset B (mean foot distance) in mm."),
+    ]
+
+    @functools.wraps(fn)
+    def wrapper(waveform, period_s, phase_text, amplitude_mm, offset_mm, **kwargs):
+        gait_args = dict(waveform=waveform, period_s=period_s, phase_text=phase_text,
+                         amplitude_mm=amplitude_mm, offset_mm=offset_mm)
+        return fn(gait_args=gait_args, **kwargs)
+
+    for option in reversed(options):
+        wrapper = option(wrapper)
+    return wrapper
+
+
+def make_gait(gait_args):
+    """The validated Gait for the gait options (UsageError for bad values)."""
+    return commands.make_gait(**gait_args)
+
+
+calibration_option = click.option(
+    "--calibration", "calibration_path", metavar="FILE", envvar=calib.ENV_VAR, default=None,
+    help="Calibration TOML file ([tail] and [head]); default: $SNAILCTL_CALIBRATION, else built-in.")
+
+port_option = click.option(
+    "--port", "port_url", metavar="URL", envvar="SNAILCTL_PORT", default=ports.AUTO, show_default=True,
+    help="Serial port or pyserial URL: /dev/ttyACM0, COM3, snailsim://, avrsim://..., or auto (find the UNO).")
+
+json_option = click.option("--json", "as_json", is_flag=True, help="Print JSON instead of text.")
+
+
+def load_calibration(path):
+    return calib.load(path)

@@ -1,0 +1,168 @@
+"""The pyserial port class of `snailsim://`: a SimDevice behind the ordinary Serial API, on virtual time.
+
+URL options (all optional): `snailsim://?boot_ms=300&speed=0.1&deadband_us=2&seed=1&drop=0.01&corrupt=0.01&realtime=1`
+  boot_ms      virtual ms after opening during which the board boots and answers nothing (default 300)
+  speed        servo speed in s per 60 degrees (default 0.1; 0 = instant)
+  deadband_us  servo deadband in us of pulse (default 2)
+  seed, drop, corrupt   seeded fault injection: probability that a byte is dropped / corrupted, both ways
+  realtime     1 = the virtual clock follows wall time (default 0: reads that would wait advance it instantly)
+Extra methods for tests and dry runs: sleep(s), clock_s, simulated_feet(), playback_start_feet(),
+received_bytes(), pulses(), set_calibration(cal). Every opened port is appended to OPENED.
+"""
+import time
+import urllib.parse
+
+from serial.serialutil import PortNotOpenError, SerialBase, SerialException
+
+from .. import calibration as calib
+from .device import Faults, SimDevice
+
+OPENED = []
+_FLOAT_OPTIONS = {"boot_ms": 300.0, "speed": 0.1, "deadband_us": 2.0, "drop": 0.0, "corrupt": 0.0}
+_INT_OPTIONS = {"seed": 0, "realtime": 0}
+
+
+def parse_options(url):
+    """The URL's options with their defaults; SerialException naming a bad one."""
+    parts = urllib.parse.urlsplit(url)
+    if parts.scheme != "snailsim":
+        raise SerialException(f"expected a snailsim:// URL, not {url!r}")
+    options = dict(_FLOAT_OPTIONS, **_INT_OPTIONS)
+    for key, values in urllib.parse.parse_qs(parts.query, keep_blank_values=True).items():
+        if key not in options:
+            known = ", ".join(sorted(options))
+            raise SerialException(f"unknown snailsim:// option {key!r} (known: {known})")
+        try:
+            value = (float if key in _FLOAT_OPTIONS else int)(values[-1])
+        except ValueError:
+            raise SerialException(f"snailsim:// option {key} needs a number, not {values[-1]!r}") from None
+        if value < 0 or value != value or value == float("inf"):
+            raise SerialException(f"snailsim:// option {key} must be a finite number >= 0")
+        options[key] = value
+    if options["drop"] + options["corrupt"] > 1:
+        raise SerialException("snailsim:// options drop + corrupt must not exceed 1")
+    return options
+
+
+class SimSerial(SerialBase):
+    """A serial port whose other end is a simulated snail board."""
+
+    def __init__(self, *args, **kwargs):
+        self.device = None
+        self.options = None
+        self._wall_t0 = 0.0
+        super().__init__(*args, **kwargs)
+
+    def open(self):
+        if self.is_open:
+            raise SerialException("Port is already open.")
+        if self._port is None:
+            raise SerialException("Port must be configured before it can be used.")
+        self.options = o = parse_options(self._port)
+        self.device = SimDevice(
+            calib.DEFAULT, boot_ms=o["boot_ms"], s_per_60_degrees=o["speed"], deadband_us=o["deadband_us"],
+            faults=Faults(o["seed"], o["drop"], o["corrupt"]), baud=self._baudrate)
+        self._wall_t0 = time.monotonic()
+        self.is_open = True
+        OPENED.append(self)
+
+    def close(self):
+        self.is_open = False
+
+    def _reconfigure_port(self):
+        pass
+
+    def _update_dtr_state(self):
+        pass
+
+    def _update_rts_state(self):
+        pass
+
+    def _update_break_state(self):
+        pass
+
+    def _device(self):
+        if not self.is_open:
+            raise PortNotOpenError()
+        if self.options["realtime"]:
+            self.device.advance(int((time.monotonic() - self._wall_t0) * 1e9))
+        return self.device
+
+    @property
+    def in_waiting(self):
+        return self._device().ready_count()
+
+    @property
+    def out_waiting(self):
+        return 0
+
+    def write(self, data):
+        self._device().write(bytes(data))
+        return len(data)
+
+    def read(self, size=1):
+        """Up to `size` bytes; waiting for them advances the virtual clock (or wall time with realtime=1)."""
+        dev = self._device()
+        out = bytearray(dev.read_ready(size))
+        if len(out) >= size or self._timeout == 0:
+            return bytes(out)
+        deadline_ns = None if self._timeout is None else dev.now_ns + int(self._timeout * 1e9)
+        while len(out) < size:
+            t_next = dev.time_of_byte(size - len(out))
+            if self.options["realtime"]:
+                if deadline_ns is None and t_next is None:
+                    raise SerialException("snailsim:// read without a timeout would wait forever")
+                if deadline_ns is not None and dev.now_ns >= deadline_ns:
+                    break
+                time.sleep(0.0005)
+                self._device()
+            elif t_next is not None and (deadline_ns is None or t_next <= deadline_ns):
+                dev.advance(t_next)
+            elif deadline_ns is None:
+                raise SerialException("snailsim:// read without a timeout would wait forever")
+            else:
+                dev.advance(deadline_ns)
+                out += dev.read_ready(size - len(out))
+                break
+            out += dev.read_ready(size - len(out))
+        return bytes(out)
+
+    def reset_input_buffer(self):
+        self._device().discard_ready()
+
+    def reset_output_buffer(self):
+        pass
+
+    # Extras of the simulated port (tests, dry runs).
+    def sleep(self, seconds):
+        """Let `seconds` pass on the device's clock (instantly unless realtime=1)."""
+        if self.options["realtime"]:
+            time.sleep(seconds)
+            self._device()
+        else:
+            self._device().advance(self.device.now_ns + int(seconds * 1e9))
+
+    @property
+    def clock_s(self):
+        """The device's clock: seconds since the port was opened (power-up)."""
+        return self._device().now_ns / 1e9
+
+    def set_calibration(self, calibration):
+        """The calibration whose inverse turns servo positions into lengths (call before any motion)."""
+        self._device().set_calibration(calibration)
+
+    def simulated_feet(self):
+        """Ground truth: (x1, x2, x3) of the simulated feet now, in mm."""
+        return self._device().feet_mm()
+
+    def playback_start_feet(self):
+        """(x1, x2, x3) in mm when the last START's ramp ended, None if playback has not begun."""
+        return self._device().playback_start_feet_mm()
+
+    def received_bytes(self):
+        """Every byte the host has written to this device (faults or not)."""
+        return bytes(self.device.received) if self.device else b""
+
+    def pulses(self):
+        """The (ch0, ch1) pulses in ticks of every frame since the last START, as a (frames, 2) int array."""
+        return self._device().pulses()

@@ -1,0 +1,1 @@
+"""The snailctl test suite: firmware (C++ in tests/firmware), host, conformance, emulator."""

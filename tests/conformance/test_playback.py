@@ -1,0 +1,104 @@
+"""Conformance, playback: exact pulses, the ramp at start, clamping, stop, cycles, no pulses before start."""
+from snailctl import plan
+from snailctl import protocol_defs as P
+from snailctl.protocol_defs import Fault, State
+
+from .conftest import align
+from .tables import TABLE_A, gait_table, hand_table
+
+FRAME_S = P.FRAME_US / 1e6
+
+
+def play(board, table, cycles, frames, held=None):
+    """Upload, START, wait `frames` frames; (measured pulses, predicted pulses from START)."""
+    board.dev.upload(table)
+    board.mark_pulses(start_follows=True)
+    board.dev.start(cycles)
+    board.sleep(frames * FRAME_S)
+    predicted = [tuple(p) for p in plan.predicted_pulses(table, frames - 5, cycles=cycles, held=held)]
+    return board.pulses(), predicted
+
+
+def test_no_pulses_until_started(board):
+    board.dev.upload(TABLE_A)
+    board.sleep(0.5)
+    assert board.pulses() == [] and board.status()["ch0_ticks"] == 0
+
+
+def test_one_cycle_of_the_default_gait_is_bit_exact(board):
+    table = gait_table()
+    frames = plan.ramp_frames(table) + int(table.cycle_frames) + 20
+    measured, predicted = play(board, table, 1, frames)
+    align(measured, predicted)
+    s = board.status()
+    assert (s["state"], s["cycles_done"], s["faults"]) == (State.HOLD, 1, 0)
+    assert (s["ch0_ticks"], s["ch1_ticks"]) == predicted[-1]
+
+
+def test_the_ramp_from_power_up_is_bounded(board):
+    table = hand_table([4500, 4500], [1500, 1500], ramp=7, home=(3000, 3000))
+    measured, predicted = play(board, table, 0, 230)
+    lag = align(measured, predicted)
+    ramp = measured[max(lag, 0):]
+    frames_in = 1 + max(lag, 0) - lag  # frames since START up to ramp[0]: 1, or 2 when simavr hid the first
+    assert abs(ramp[0][0] - 3000) == 7 * frames_in and abs(ramp[0][1] - 3000) == 7 * frames_in
+    steps = [max(abs(a[0] - b[0]), abs(a[1] - b[1])) for a, b in zip(ramp, ramp[1:])]
+    assert max(steps) == 7
+    assert ramp[-1] == (4500, 1500)
+    assert board.status()["state"] == State.RUN
+
+
+def test_a_restart_ramps_from_the_held_position(board):
+    table = hand_table([4000, 4000], [2000, 2000], ramp=50, home=(3000, 3000))
+    play(board, table, 1, 40)
+    held = (board.status()["ch0_ticks"], board.status()["ch1_ticks"])
+    assert held == (4000, 2000)
+    other = hand_table([2000, 2000], [4000, 4000], ramp=25)
+    measured, predicted = play(board, other, 0, 120, held=held)
+    lag = align(measured, predicted, held=held)
+    assert lag >= 0 and measured[lag] == (4000 - 25, 2000 + 25)
+
+
+def test_clamping_at_the_limits(board):
+    table = hand_table([900, 3000, 4800, 2500], [5000, 1000, 1000, 3000], cycle_frames=20,
+                       lo=(1600, 1500), hi=(4400, 4500), home=(3000, 3000))
+    measured, predicted = play(board, table, 0, 200)
+    align(measured, predicted)
+    assert all(1600 <= a <= 4400 and 1500 <= b <= 4500 for a, b in measured)
+    assert {a for a, _ in measured} >= {1600, 4400} and {b for _, b in measured} >= {1500, 4500}
+    assert board.status()["faults"] & Fault.CLAMPED
+
+
+def test_stop_holds_the_current_pulses(board):
+    table = gait_table(period_s=2.0)
+    board.dev.upload(table)
+    board.dev.start(0)
+    board.sleep(1.3)
+    board.dev.stop()
+    s = board.status()
+    assert s["state"] == State.HOLD
+    board.mark_pulses()
+    board.sleep(0.5)
+    later = board.status()
+    assert (later["ch0_ticks"], later["ch1_ticks"]) == (s["ch0_ticks"], s["ch1_ticks"])
+    assert set(board.pulses()) == {(s["ch0_ticks"], s["ch1_ticks"])}
+
+
+def test_cycles_are_counted_and_a_cycle_need_not_be_whole_frames(board):
+    table = gait_table(period_s=3.7)   # a 5.55 s cycle: 277.5 frames
+    board.dev.upload(table)
+    board.dev.start(2)
+    ramp = plan.ramp_frames(table)
+    board.sleep((ramp + 300) * FRAME_S)
+    s = board.status()
+    assert (s["state"], s["cycles_done"]) == (State.RUN, 1)
+    assert s["frame_in_cycle"] in range(300 - 278 - 3, 300 - 277 + 3)
+    board.sleep(300 * FRAME_S)
+    s = board.status()
+    assert (s["state"], s["cycles_done"]) == (State.HOLD, 2)
+
+
+def test_start_without_a_table(board):
+    from snailctl.protocol_defs import Msg, Status
+    assert board.call(Msg.START, cycles=1)[0] == Status.NO_TABLE
+    assert board.status()["state"] == State.IDLE

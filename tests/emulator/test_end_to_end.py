@@ -1,0 +1,71 @@
+"""End to end on the emulated firmware: measured pulses equal the host's bit-exact prediction, turn back
+into the paper's motion, and have no jitter (Table I gaits: cosine-line T/2, 3T/4, T; pure cosine T/4)."""
+import numpy as np
+import pytest
+import serial
+
+from snailctl import calibration, model, plan, ports  # noqa: F401  (ports registers the URL handlers)
+from snailctl import protocol_defs as P
+from snailctl.client import Device
+from snailctl.schedule import Gait
+
+from ..conformance.conftest import ELF, align
+
+FRAME_S = P.FRAME_US / 1e6
+CAL = calibration.DEFAULT
+TWO_A = 2 * 29.0
+CASES = [("cosine-line", 0.5), ("cosine-line", 0.75), ("cosine-line", 1.0), ("cosine", 0.25)]
+
+
+def run_on_firmware(table, frames):
+    """Upload and play one cycle on snailfw in simavr; the measured frames after START."""
+    port = serial.serial_for_url(f"avrsim://{ELF}", baudrate=P.BAUD, timeout=0.2)
+    try:
+        dev = Device(port)
+        dev.connect()
+        assert dev.upload(table) == table.crc32
+        port.clear_pulses()
+        dev.start(1)
+        port.sleep(frames * FRAME_S)
+        assert dev.status()["cycles_done"] == 1
+        return port.pulses()
+    finally:
+        port.close()
+
+
+@pytest.mark.parametrize("period_s", [10.0, 5.0])
+@pytest.mark.parametrize("waveform, phase_of_t", CASES)
+def test_a_cycle_on_the_emulated_firmware(waveform, phase_of_t, period_s):
+    gait = Gait(waveform, period_s=period_s, phase_s=phase_of_t * period_s)
+    table = plan.build_table(gait, CAL)
+    ramp = plan.ramp_frames(table)
+    cycle = int(round(table.cycle_frames))
+    frames = ramp + cycle + 30
+    measured = run_on_firmware(table, frames)
+    ticks = [(round(f.ch0_ticks), round(f.ch1_ticks)) for f in measured]
+
+    # 1. Every frame's pulse is the host's bit-exact prediction (simavr shows an OCR write a frame early).
+    predicted = [tuple(p) for p in plan.predicted_pulses(table, frames - 10, cycles=1)]
+    lag = align(ticks, predicted)
+
+    # 2. The measured pulses, turned back into L1, L2 and fed to the model, walk as the exact model says.
+    run = np.array(ticks[lag + ramp:lag + ramp + cycle + 1], dtype=float)  # one cycle, closed
+    L1 = CAL.us_to_mm(0, run[:, 0] / 2)
+    L2 = CAL.us_to_mm(1, run[:, 1] / 2)
+    x1, x2, x3 = model.feet_from_lengths(L1, L2)
+    measured_net = np.mean([x1[-1] - x1[0], x2[-1] - x2[0], x3[-1] - x3[0]])
+    exact = model.predict(gait).net_mm_per_cycle
+    assert abs(measured_net - exact) <= 0.01 * TWO_A, (measured_net, exact)
+    if abs(exact) > 1.0:
+        assert abs(measured_net - exact) <= 0.01 * abs(exact)
+    expected = {0.5: TWO_A, 0.75: 0.0, 1.0: -TWO_A, 0.25: 0.0}[phase_of_t]
+    assert exact == pytest.approx(expected, abs=1e-9)
+
+    # 3. No jitter: a frame whose setpoint did not change repeats its width to the CPU cycle.
+    for ch in (0, 1):
+        widths = np.array([f.ch0_ticks if ch == 0 else f.ch1_ticks for f in measured]) * 8  # in cycles
+        same = np.array([a[ch] == b[ch] for a, b in zip(ticks, ticks[1:])])
+        assert same.sum() > 30  # the hold segment and the final hold
+        assert np.max(np.abs(np.diff(widths)[same])) <= 1.0
+    starts = np.array([f.start_cycle for f in measured])
+    assert np.all(np.abs(np.diff(starts) - 320000) <= 1)  # every frame lasts 20 ms

@@ -1,0 +1,133 @@
+"""The harness's measurements on the real firmware: Timer1 ISR cycles (--isr-stats) and the stack
+high-water mark (--stack-paint), through avrsim:// and on the raw control protocol.
+
+They need `make harness firmware`. They assert behaviour (counts, bounds, output), never speed.
+"""
+import subprocess
+from pathlib import Path
+
+import pytest
+import serial
+
+from snailctl import ports  # noqa: F401  (registers the URL handlers)
+from snailctl import protocol_defs as P
+from snailctl.avrsim import CPU_HZ, parse_url, url_measures
+from snailctl.client import Device
+
+ROOT = Path(__file__).resolve().parents[2]
+HARNESS = ROOT / "build" / "emulator" / "avrsim"
+FIRMWARE_ELF = ROOT / "build" / "firmware" / "snailfw.elf"
+RAM_BYTES = 2048
+FRAME_CYCLES = P.FRAME_US * CPU_HZ // 1_000_000
+
+
+def require(path, target):
+    assert path.exists(), f"{path} is missing: run `make {target}`"
+
+
+def open_firmware(query):
+    require(HARNESS, "harness")
+    require(FIRMWARE_ELF, "firmware")
+    return serial.serial_for_url(f"avrsim://{FIRMWARE_ELF}?{query}", baudrate=P.BAUD, timeout=0.2)
+
+
+def static_ram_bytes():
+    """data + bss of the firmware, from avr-size (Berkeley format)."""
+    out = subprocess.run(["avr-size", str(FIRMWARE_ELF)], capture_output=True, text=True, check=True).stdout
+    _text, data, bss = (int(v) for v in out.splitlines()[1].split()[:3])
+    return data + bss
+
+
+def test_isr_count_follows_the_frames_and_its_cycles_are_ordered():
+    with open_firmware("isr_stats=1") as port:
+        port.sleep(1.0)
+        idle = port.stats()
+        dev = Device(port)
+        dev.connect()
+        dev.status()
+        port.sleep(0.5)
+        later = port.stats()
+    for s in (idle, later):
+        frames = round(s["emulated_s"] * CPU_HZ) // FRAME_CYCLES   # whole frames since power-up
+        assert abs(s["isr_count"] - frames) <= 1, s
+        assert s["isr_max_cycles"] >= s["isr_mean_cycles"] >= s["isr_min_cycles"] > 0, s
+    assert idle["emulated_s"] == pytest.approx(1.0, abs=1e-6)
+    assert later["isr_count"] > idle["isr_count"]
+    assert "stack_used_bytes" not in later
+
+
+def test_stack_high_water_mark_is_within_the_free_ram():
+    free_ram = RAM_BYTES - static_ram_bytes()
+    with open_firmware("stack_paint=1") as port:
+        dev = Device(port)
+        dev.connect()
+        booted = port.stats()
+        dev.status()
+        after = port.stats()
+    for s in (booted, after):
+        assert 0 < s["stack_used_bytes"] < free_ram, s
+        assert s["stack_used_bytes"] + s["stack_free_bytes"] == free_ram, s
+    assert after["stack_used_bytes"] >= booted["stack_used_bytes"]   # a high-water mark never falls
+    assert "isr_count" not in after
+
+
+class Harness:
+    """The harness process on the firmware, driven line by line on its control protocol."""
+
+    def __init__(self, *flags):
+        require(HARNESS, "harness")
+        require(FIRMWARE_ELF, "firmware")
+        self.proc = subprocess.Popen([str(HARNESS), *flags, str(FIRMWARE_ELF)], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, bufsize=1)
+        assert self.next_line().startswith("PTY ")
+
+    def next_line(self):
+        while True:
+            line = self.proc.stdout.readline()
+            assert line, "the harness ended early"
+            if not line.startswith("P "):
+                return line.strip()
+
+    def send(self, command, last):
+        """The reply lines to one command, up to and including the one starting with `last`."""
+        self.proc.stdin.write(command + "\n")
+        self.proc.stdin.flush()
+        lines = [self.next_line()]
+        while not lines[-1].startswith(last):
+            lines.append(self.next_line())
+        return lines
+
+    def quit(self):
+        lines = self.send("QUIT", "BYE")
+        assert self.proc.wait(timeout=30) == 0
+        return lines
+
+
+def words(lines):
+    return [line.split()[0] for line in lines]
+
+
+def test_measurements_are_reported_on_stats_and_at_exit():
+    h = Harness("--isr-stats", "--stack-paint")
+    assert words(h.send("RUN 200000", "AT")) == ["AT"]
+    stats = h.send("STATS", "AT")
+    assert words(stats) == ["ISR", "STACK", "AT"]
+    assert int(stats[0].split()[1]) in (9, 10)      # 200 ms of 20 ms frames
+    farewell = h.quit()
+    assert farewell == stats[:2] + ["BYE"]          # no time passed between STATS and QUIT
+
+
+def test_without_the_options_the_output_is_unchanged():
+    h = Harness()
+    assert words(h.send("RUN 200000", "AT")) == ["AT"]
+    assert words(h.send("STATS", "AT")) == ["AT"]
+    assert h.quit() == ["BYE"]
+
+
+def test_measurement_url_options():
+    url = f"avrsim://{FIRMWARE_ELF}?mode=stepped&isr_stats=1&stack_paint=0"
+    assert url_measures(url) == ("--isr-stats",)
+    assert url_measures(f"avrsim://{FIRMWARE_ELF}?stack_paint=1&isr_stats=1") == ("--isr-stats", "--stack-paint")
+    assert parse_url(url)[1:] == ("stepped", None, 1000)
+    with pytest.raises(serial.SerialException, match="does not understand the option"):
+        parse_url(f"avrsim://{FIRMWARE_ELF}?isr_stats=yes")

@@ -1,0 +1,64 @@
+# libFuzzer target over snailfw's link + dispatcher + player (tests/fuzz/fuzz_device.cpp).
+# Included by the top-level Makefile (ROOT, BUILD defined there); reuses firmware.mk's FW_CORE.
+#   make fuzz                  fuzz for FUZZ_SECONDS (60) from the committed corpus; new inputs go
+#                              to build/fuzz/corpus, merged into tests/fuzz/corpus only with FUZZ_MERGE=1
+#   make fuzz-smoke            replay every corpus file, then fuzz FUZZ_SMOKE_SECONDS (12); part of make test
+#   make fuzz-seeds            regenerate the seed-* files of the corpus from protocol/vectors
+#   make fuzz-repro INPUT=f    run one input (a crash file) and say which check failed
+FUZZ_DIR := $(ROOT)/tests/fuzz
+FUZZ_BUILD := $(BUILD)/fuzz
+FUZZ_BIN := $(FUZZ_BUILD)/fuzz_device
+FUZZ_CORPUS := $(FUZZ_DIR)/corpus
+FUZZ_SECONDS ?= 60
+FUZZ_SMOKE_SECONDS ?= 12
+FUZZ_MERGE ?= 0
+# Extra -D flags, e.g. -DFUZZ_COMMIT_BAD_LENGTH_STATUS_ONLY to tolerate the known COMMIT deviation.
+FUZZ_DEFS ?=
+FUZZ_FW_SRC := $(or $(FW_SKETCH),$(ROOT)/firmware/snailfw)
+FUZZ_FW_CORE := $(or $(FW_CORE),crc cobs link table player device)
+FUZZ_SRCS := $(FUZZ_DIR)/fuzz_device.cpp $(FUZZ_DIR)/ref_model.cpp \
+             $(patsubst %,$(FUZZ_FW_SRC)/%.cpp,$(FUZZ_FW_CORE))
+FUZZ_CXX := clang++
+FUZZ_CXXFLAGS := -std=gnu++14 -g -O1 -Wall -Wextra -Werror \
+                 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+FUZZ_RUN_FLAGS := -max_len=4096 -timeout=10 -dict=$(FUZZ_DIR)/fuzz_device.dict \
+                  -artifact_prefix=$(FUZZ_BUILD)/ -print_final_stats=1
+
+.PHONY: fuzz fuzz-smoke fuzz-seeds fuzz-repro FUZZ_ALWAYS
+
+# Rebuild when FUZZ_DEFS changes.
+$(FUZZ_BUILD)/defs: FUZZ_ALWAYS
+	@mkdir -p $(@D)
+	@echo '$(FUZZ_DEFS)' | cmp -s - $@ || echo '$(FUZZ_DEFS)' > $@
+FUZZ_ALWAYS:
+
+$(FUZZ_BIN): $(FUZZ_SRCS) $(FUZZ_DIR)/ref_model.h $(wildcard $(FUZZ_FW_SRC)/*.h) $(FUZZ_DIR)/fuzz.mk $(FUZZ_BUILD)/defs
+	@mkdir -p $(@D)
+	$(FUZZ_CXX) $(FUZZ_CXXFLAGS) $(FUZZ_DEFS) -I$(FUZZ_FW_SRC) -I$(FUZZ_DIR) $(FUZZ_SRCS) -o $@
+
+fuzz: $(FUZZ_BIN)
+	@mkdir -p $(FUZZ_BUILD)/corpus
+	$(FUZZ_BIN) $(FUZZ_RUN_FLAGS) -max_total_time=$(FUZZ_SECONDS) $(FUZZ_BUILD)/corpus $(FUZZ_CORPUS)
+	@if [ "$(FUZZ_MERGE)" = 1 ]; then \
+	  $(FUZZ_BIN) -merge=1 -max_len=4096 $(FUZZ_CORPUS) $(FUZZ_BUILD)/corpus; \
+	fi
+
+FUZZ_CORPUS_FILES = $(sort $(wildcard $(FUZZ_CORPUS)/*))
+fuzz-smoke: $(FUZZ_BIN)
+	@rm -rf $(FUZZ_BUILD)/smoke && mkdir -p $(FUZZ_BUILD)/smoke
+	@$(FUZZ_BIN) -artifact_prefix=$(FUZZ_BUILD)/ $(FUZZ_CORPUS_FILES) >$(FUZZ_BUILD)/replay.log 2>&1 \
+	  || { grep -E "^Running|check failed|runtime error|ERROR" $(FUZZ_BUILD)/replay.log | tail -5; \
+	       echo "fuzz-smoke: a corpus file fails (log: $(FUZZ_BUILD)/replay.log)"; exit 1; }
+	@echo "fuzz-smoke: replayed $(words $(FUZZ_CORPUS_FILES)) corpus files"
+	@$(FUZZ_BIN) $(FUZZ_RUN_FLAGS) -max_total_time=$(FUZZ_SMOKE_SECONDS) $(FUZZ_BUILD)/smoke $(FUZZ_CORPUS) \
+	  >$(FUZZ_BUILD)/smoke.log 2>&1 \
+	  || { grep -E "check failed|runtime error|ERROR|SUMMARY|Test unit written" $(FUZZ_BUILD)/smoke.log; \
+	       echo "fuzz-smoke: found a failing input (make fuzz-repro INPUT=...; log: $(FUZZ_BUILD)/smoke.log)"; exit 1; }
+	@grep -E "^stat::(number_of_executed_units|average_exec_per_sec)" $(FUZZ_BUILD)/smoke.log | sed 's/^/fuzz-smoke: /'
+
+fuzz-seeds:
+	$(PY) $(FUZZ_DIR)/make_seeds.py $(FUZZ_CORPUS)
+
+fuzz-repro: $(FUZZ_BIN)
+	@test -n "$(INPUT)" || { echo "usage: make fuzz-repro INPUT=build/fuzz/crash-..."; exit 2; }
+	$(FUZZ_BIN) $(INPUT)

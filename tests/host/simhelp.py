@@ -1,0 +1,49 @@
+"""Test helpers: talk to a snailsim:// board frame by frame, and capture every simulated board opened."""
+import serial
+
+from snailctl import messages, ports  # noqa: F401  (ports registers the snailsim:// handler)
+from snailctl.codec import FrameDecoder, encode_frame
+from snailctl.sim import port as sim_port
+
+
+def open_sim(options="", boot=True):
+    """An open snailsim:// port, past its boot delay unless boot=False."""
+    port = serial.serial_for_url("snailsim://" + (f"?{options}" if options else ""), baudrate=115200, timeout=0.2)
+    if boot:
+        port.sleep(0.5)
+    return port
+
+
+class Raw:
+    """Frame-level access to a simulated board: send(seq, msg, payload) -> the reply frames."""
+
+    def __init__(self, port):
+        self.port = port
+        self.decoder = FrameDecoder()
+
+    def send_wire(self, wire):
+        self.port.write(wire)
+        out = []
+        while True:
+            data = self.port.read(256)
+            if not data:
+                return out
+            out += self.decoder.feed(data)
+
+    def send(self, seq, msg, payload=b""):
+        return self.send_wire(encode_frame(seq, msg, payload))
+
+    def ask(self, seq, msg, **fields):
+        """(status, reply fields) of one request that must get exactly one reply."""
+        (frame,) = self.send(seq, msg, messages.pack_request(msg, **fields))
+        assert frame.crc_ok and frame.seq == seq and frame.msg == messages.reply_msg(msg)
+        return messages.unpack_reply(msg, frame.payload)
+
+
+def opened_sims():
+    """Every snailsim:// port opened since the registry was last cleared."""
+    return list(sim_port.OPENED)
+
+
+def clear_sims():
+    sim_port.OPENED.clear()
