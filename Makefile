@@ -20,11 +20,12 @@ help:
 	@echo "make flash PORT=/dev/ttyACM0   upload the firmware to an UNO with avrdude"
 	@echo "make hil-demo             run 'snailctl run --phase T/2' on the firmware in simavr"
 	@echo "make bench                print the firmware and emulator figures"
+	@echo "make fuzz [FUZZ_SECONDS=60]   fuzz the firmware's link, dispatcher and player (libFuzzer)"
 	@echo "make generate             regenerate protocol.h, protocol_defs.py and PROTOCOL.md"
 
 include firmware/firmware.mk
 include emulator/emulator.mk
--include tests/fuzz/fuzz.mk
+include tests/fuzz/fuzz.mk
 
 deps: $(BUILD)/.deps-ok
 $(BUILD)/.deps-ok: Makefile
@@ -53,7 +54,7 @@ generate:
 generate-check:
 	python3 protocol/generate.py --check
 
-test: deps venv generate-check firmware-test harness-selftest
+test: deps venv generate-check firmware-test harness-selftest fuzz-smoke
 	$(PYTEST) -q tests
 
 bench: bench-firmware bench-emulator bench-hil

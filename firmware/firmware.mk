@@ -7,9 +7,10 @@ FW_TESTS := $(ROOT)/tests/firmware
 FW_TEST_BUILD := $(BUILD)/tests-firmware
 FW_ELF := $(FW_BUILD)/snailfw.elf
 FW_HEX := $(FW_BUILD)/snailfw.hex
+FW_TEST_ELF := $(FW_BUILD)/snailfw-test.elf
 
-FW_CORE := crc cobs link table player device
-FW_HW := uart servo_pwm board
+FW_CORE := crc cobs link table player store device
+FW_HW := uart servo_pwm board watchdog eeprom_hw
 FW_HEADERS := $(wildcard $(FW_SKETCH)/*.h)
 FW_FLASH_MAX := 16384
 FW_RAM_MAX := 1600
@@ -23,7 +24,7 @@ AVR_CXXFLAGS := $(AVR_MCU_FLAGS) -Os -std=gnu++14 -Wall -Wextra -Werror -ffuncti
 AVR_LDFLAGS := $(AVR_MCU_FLAGS) -Wl,--gc-sections
 HOST_CXXFLAGS := -std=gnu++14 -O1 -g -Wall -Wextra -Werror -fsanitize=address,undefined -fno-sanitize-recover=all
 
-.PHONY: firmware firmware-arduino-check flash firmware-test firmware-size-check bench-firmware
+.PHONY: firmware firmware-test-elf firmware-arduino-check flash firmware-test firmware-size-check bench-firmware
 
 # ---- the firmware, bare (no Arduino core) ----
 firmware: $(FW_ELF) $(FW_HEX)
@@ -55,12 +56,27 @@ $(FW_ELF): $(FW_OBJS)
 $(FW_HEX): $(FW_ELF)
 	avr-objcopy -O ihex -R .eeprom $< $@
 
+# ---- the same firmware with the test hooks (TEST_HANG), for the emulator tests; never flashed ----
+firmware-test-elf: $(FW_TEST_ELF)
+
+$(FW_BUILD)/test-obj/%.o: $(FW_SKETCH)/%.cpp $(FW_HEADERS) $(FW_BUILD)/build-id
+	@mkdir -p $(@D)
+	$(AVR_CXX) $(AVR_CXXFLAGS) -DSNAILFW_TEST_HOOKS -DSNAILFW_BUILD_ID=$(FW_BUILD_ID) -c $< -o $@
+
+$(FW_BUILD)/test-obj/snailfw.ino.o: $(FW_SKETCH)/snailfw.ino $(FW_HEADERS)
+	@mkdir -p $(@D)
+	$(AVR_CXX) $(AVR_CXXFLAGS) -DSNAILFW_TEST_HOOKS -I$(FW_SKETCH) -x c++ -c $< -o $@
+
+$(FW_TEST_ELF): $(patsubst %,$(FW_BUILD)/test-obj/%.o,$(FW_CORE) $(FW_HW) snailfw.ino) $(FW_BUILD)/obj/bare_main.o
+	$(AVR_CXX) $(AVR_LDFLAGS) $^ -o $@
+
 # Fails when the firmware leaves its flash or RAM budget (Berkeley sizes: flash = text + data).
 firmware-size-check: $(FW_ELF)
 	@avr-size $(FW_ELF) | awk -v fmax=$(FW_FLASH_MAX) -v rmax=$(FW_RAM_MAX) 'NR == 2 { \
 	  flash = $$1 + $$2; ram = $$2 + $$3; \
 	  printf "snailfw: flash %d bytes (budget %d), data+bss %d bytes (budget %d)\n", flash, fmax, ram, rmax; \
 	  if (flash > fmax || ram > rmax) { print "snailfw is over its size budget"; exit 1 } }'
+	@if avr-nm $(FW_ELF) | grep -q watchdog_hang; then echo "snailfw.elf contains the TEST_HANG hook"; exit 1; fi
 
 # ---- the same sketch folder through the Arduino core (arduino-mk), sources unchanged ----
 firmware-arduino-check:
@@ -78,7 +94,7 @@ flash: $(FW_HEX)
 	avrdude -p atmega328p -c arduino -b 115200 -P $(PORT) -U flash:w:$(FW_HEX):i
 
 # ---- tests: native (g++ with sanitizers) and on the AVR (simavr) ----
-FW_TEST_COMMON := check fixture test_crc test_cobs test_link test_table test_device test_player
+FW_TEST_COMMON := check fixture fake_eeprom store_fixture test_crc test_cobs test_link test_table test_device test_player test_store test_store_writes
 FW_NATIVE := $(FW_TEST_BUILD)/native/snailfw_tests
 
 $(FW_TEST_BUILD)/native/fw_%.o: $(FW_SKETCH)/%.cpp $(FW_HEADERS)
@@ -107,20 +123,29 @@ $(FW_TEST_BUILD)/avr/t_avr_main_player.o: $(FW_TESTS)/avr_main.cpp $(wildcard $(
 	@mkdir -p $(@D)
 	$(AVR_CXX) $(AVR_CXXFLAGS) -fno-inline -DSNAILFW_TEST_PART_PLAYER -I$(FW_SKETCH) -I$(FW_TESTS) -c $< -o $@
 
+$(FW_TEST_BUILD)/avr/t_avr_main_store.o: $(FW_TESTS)/avr_main.cpp $(wildcard $(FW_TESTS)/*.h)
+	@mkdir -p $(@D)
+	$(AVR_CXX) $(AVR_CXXFLAGS) -fno-inline -DSNAILFW_TEST_PART_STORE -I$(FW_SKETCH) -I$(FW_TESTS) -c $< -o $@
+
 FW_AVR_CORE_OBJS := $(patsubst %,$(FW_TEST_BUILD)/avr/fw_%.o,$(FW_CORE))
 
-# The suites do not fit 32 KB of flash together: one ELF for the player, one for the rest.
+# The suites do not fit 32 KB of flash (nor their stacks the RAM) together: one ELF for the player,
+# one for the tables and the store (whose fake EEPROM is the real one, through avr-libc), one for the rest.
 $(FW_TEST_BUILD)/avr/core_tests.elf: $(FW_AVR_CORE_OBJS) \
-    $(patsubst %,$(FW_TEST_BUILD)/avr/t_%.o,check fixture test_crc test_cobs test_link test_table test_device avr_main)
+    $(patsubst %,$(FW_TEST_BUILD)/avr/t_%.o,check fixture test_crc test_cobs test_link test_device avr_main)
 	$(AVR_CXX) $(AVR_LDFLAGS) $^ -lm -o $@
 
 $(FW_TEST_BUILD)/avr/player_tests.elf: $(FW_AVR_CORE_OBJS) \
     $(patsubst %,$(FW_TEST_BUILD)/avr/t_%.o,check fixture test_player avr_main_player)
 	$(AVR_CXX) $(AVR_LDFLAGS) $^ -lm -o $@
 
-FW_AVR_TESTS := $(FW_TEST_BUILD)/avr/core_tests.elf $(FW_TEST_BUILD)/avr/player_tests.elf
+$(FW_TEST_BUILD)/avr/store_tests.elf: $(FW_AVR_CORE_OBJS) \
+    $(patsubst %,$(FW_TEST_BUILD)/avr/t_%.o,check fixture fake_eeprom store_fixture test_table test_store test_store_writes avr_main_store)
+	$(AVR_CXX) $(AVR_LDFLAGS) $^ -lm -o $@
 
-firmware-test: firmware firmware-size-check firmware-arduino-check $(FW_NATIVE) $(FW_AVR_TESTS)
+FW_AVR_TESTS := $(patsubst %,$(FW_TEST_BUILD)/avr/%_tests.elf,core player store)
+
+firmware-test: firmware firmware-test-elf firmware-size-check firmware-arduino-check $(FW_NATIVE) $(FW_AVR_TESTS)
 	@echo "native tests ($(FW_NATIVE)):"
 	@$(FW_NATIVE) $(ROOT)/protocol/vectors | sed -n '/^FAIL\|^  \|^PASS/p'; test $${PIPESTATUS[0]} -eq 0
 	@for elf in $(FW_AVR_TESTS); do $(FW_TESTS)/run_simavr.sh $$elf || exit 1; done

@@ -91,6 +91,18 @@ def c_header(d):
     for s in d["state"]:
         define(f"SNAIL_STATE_{s['name']}", s["code"])
     lines.append("")
+    lines.append("// Boot codes in STATUS.boot.")
+    for s in d["boot"]:
+        define(f"SNAIL_BOOT_{s['name']}", s["code"])
+    lines.append("")
+    lines.append("// The EEPROM record of the saved table: offsets in bytes.")
+    e = d["eeprom"]
+    for key in ("size", "magic", "version", "table_offset"):
+        define(f"SNAIL_EEPROM_{key.upper()}", f"0x{e[key]:02X}" if key == "magic" else e[key])
+    for name, typ, offset, size in layout(e["record"]):
+        define(f"SNAIL_EEPROM_REC_{name.upper()}", f"{offset}  // {typ}")
+    define("SNAIL_EEPROM_RECORD_SIZE", fixed_size(e["record"]))
+    lines.append("")
     lines.append("// Fault bits in STATUS.faults.")
     for s in d["fault"]:
         define(f"SNAIL_FAULT_{s['name']}", f"(1u << {s['bit']})")
@@ -124,6 +136,11 @@ def py_module(d):
     for key, value in t.items():
         if isinstance(value, int):
             out.append(f"TABLE_{key.upper()} = {value}")
+    e = d["eeprom"]
+    for key in ("size", "magic", "version", "table_offset"):
+        out.append(f"EEPROM_{key.upper()} = {e[key]:#x}" if key == "magic" else f"EEPROM_{key.upper()} = {e[key]}")
+    out.append(f"EEPROM_RECORD_FIELDS = {tuple(f['name'] for f in e['record'])!r}")
+    out.append(f"EEPROM_RECORD_STRUCT = '<{''.join(STRUCT[f['type']] for f in e['record'])}'")
     hdr = t["header"]
     out.append(f"TABLE_HEADER_FIELDS = {tuple(f['name'] for f in hdr)!r}")
     out.append(f"TABLE_HEADER_STRUCT = '<{''.join(STRUCT[f['type']] for f in hdr)}'")
@@ -140,6 +157,7 @@ def py_module(d):
     enum("Msg", d["message"], "id")
     enum("Status", d["status"], "code")
     enum("State", d["state"], "code")
+    enum("Boot", d["boot"], "code")
     out.append("class Fault(IntEnum):")
     for s in d["fault"]:
         out.append(f"    {s['name']} = {1 << s['bit']}")
@@ -151,6 +169,10 @@ def py_module(d):
     out.append("STATE_TEXT = {")
     for s in d["state"]:
         out.append(f"    State.{s['name']}: {s['text']!r},")
+    out.append("}")
+    out.append("BOOT_TEXT = {")
+    for s in d["boot"]:
+        out.append(f"    Boot.{s['name']}: {s['text']!r},")
     out.append("}")
     out.append("FAULT_TEXT = {")
     for s in d["fault"]:
@@ -203,6 +225,15 @@ def md_tables(d):
     out += [f"| {s['code']} | `{s['name']}` | {s['text']} |" for s in d["status"]]
     out += ["", "## States", "", "| code | name | meaning |", "|---|---|---|"]
     out += [f"| {s['code']} | `{s['name']}` | {s['text']} |" for s in d["state"]]
+    out += ["", "## Boot codes", "", "| code | name | meaning |", "|---|---|---|"]
+    out += [f"| {s['code']} | `{s['name']}` | {s['text']} |" for s in d["boot"]]
+    e = d["eeprom"]
+    out += ["", "## The EEPROM record", "",
+            f"{e['size']} bytes; magic 0x{e['magic']:02X}, version {e['version']}, the table at byte "
+            f"{e['table_offset']}. Write order: {e['write_order']}.", "",
+            "| offset | field | type | unit | meaning |", "|---|---|---|---|---|"]
+    for f, (name, typ, offset, size) in zip(e["record"], layout(e["record"])):
+        out.append(f"| {offset} | `{name}` | {typ} | {f.get('unit', '')} | {f.get('doc', '')} |")
     out += ["", "## Fault bits", "", "| bit | name | meaning |", "|---|---|---|"]
     out += [f"| {s['bit']} | `{s['name']}` | {s['text']} |" for s in d["fault"]]
     out += ["", END_MARK]

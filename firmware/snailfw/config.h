@@ -41,6 +41,14 @@
 #if SNAIL_RAW_MAX + 1 > SNAIL_FRAME_WIRE_MAX - 2
 #error "a COBS-encoded raw frame must fit between the two delimiters"
 #endif
+#if SNAIL_IDENTIFY_REP_SIZE > SNAIL_STATUS_REP_SIZE || SNAIL_COMMIT_REP_SIZE > SNAIL_STATUS_REP_SIZE || \
+    SNAIL_SAVE_REP_SIZE > SNAIL_STATUS_REP_SIZE || SNAIL_BEGIN_REP_SIZE > SNAIL_STATUS_REP_SIZE
+#error "link.h sizes the reply cache for STATUS, the largest reply"
+#endif
+#if SNAIL_EEPROM_TABLE_OFFSET + SNAILFW_TABLE_BYTES_MAX > SNAIL_EEPROM_SIZE || \
+    SNAIL_EEPROM_RECORD_SIZE > SNAIL_EEPROM_TABLE_OFFSET
+#error "the EEPROM record and the largest table must fit the EEPROM"
+#endif
 #if defined(__AVR__) && defined(F_CPU) && F_CPU != 16000000UL
 #error "snailfw's baud rate and Timer1 frame assume F_CPU = 16 MHz"
 #endif

@@ -1,4 +1,4 @@
-// Dispatcher: checks each message's length, runs it on the tables and the player, builds the reply.
+// Dispatcher: checks each message's length, runs it on the tables, the player and the store, builds the reply.
 #include "device.h"
 
 #include "config.h"
@@ -17,7 +17,42 @@ void device_init(Device* dev, const LinkCounters* counters) {
   table_init(&dev->tables);
   player_init(&dev->player);
   dev->link_faults = 0;
+  dev->reset_faults = 0;
   dev->counters = counters;
+  dev->eeprom = 0;
+  dev->boot = SNAIL_BOOT_NONE;
+  dev->saved_autorun = 0;
+  dev->saved_crc32 = 0;
+  dev->hang = 0;
+}
+
+// What the EEPROM holds now: a valid record sets saved_crc32 and saved_autorun, anything else clears them.
+static uint8_t recheck_saved(Device* dev, StoredRecord* rec) {
+  uint8_t found = store_check(dev->eeprom, rec);
+  uint8_t valid = found == SNAIL_BOOT_LOADED;
+  dev->saved_crc32 = valid ? rec->table_crc32 : 0;
+  dev->saved_autorun = valid ? rec->autorun : 0;
+  return found;
+}
+
+void device_boot(Device* dev, const Eeprom* eeprom, uint8_t reset_faults) {
+  dev->eeprom = eeprom;
+  dev->reset_faults = reset_faults;
+  if (!eeprom) return;
+  StoredRecord rec;
+  uint8_t found = recheck_saved(dev, &rec);
+  dev->boot = found;
+  if (found != SNAIL_BOOT_LOADED) return;
+  store_read_table(eeprom, table_staging(&dev->tables), rec.length);
+  if (table_install(&dev->tables, rec.table_crc32) != SNAIL_ST_OK) {
+    dev->boot = SNAIL_BOOT_CORRUPT;
+    dev->saved_crc32 = 0;
+    dev->saved_autorun = 0;
+    return;
+  }
+  if (rec.autorun && player_start(&dev->player, table_in_use(&dev->tables), rec.cycles) == SNAIL_ST_OK) {
+    dev->boot = SNAIL_BOOT_AUTORUN;
+  }
 }
 
 // The request payload size a message must have (CHUNK: its fixed part), or -1 if unknown.
@@ -30,6 +65,11 @@ static int8_t request_size(uint8_t msg) {
     case SNAIL_MSG_START: return SNAIL_START_REQ_SIZE;
     case SNAIL_MSG_STOP: return SNAIL_STOP_REQ_SIZE;
     case SNAIL_MSG_STATUS: return SNAIL_STATUS_REQ_SIZE;
+    case SNAIL_MSG_SAVE: return SNAIL_SAVE_REQ_SIZE;
+    case SNAIL_MSG_FORGET: return SNAIL_FORGET_REQ_SIZE;
+#ifdef SNAILFW_TEST_HOOKS
+    case SNAIL_MSG_TEST_HANG: return SNAIL_TEST_HANG_REQ_SIZE;
+#endif
     default: return -1;
   }
 }
@@ -57,7 +97,7 @@ static uint8_t status(const Device* dev, uint8_t* f) {
   PlayerSnapshot snap;
   player_snapshot(&dev->player, &snap);
   f[SNAIL_STATUS_REP_STATE] = snap.state;
-  f[SNAIL_STATUS_REP_FAULTS] = (uint8_t)(snap.faults | dev->link_faults);
+  f[SNAIL_STATUS_REP_FAULTS] = (uint8_t)(snap.faults | dev->link_faults | dev->reset_faults);
   put_u32(f + SNAIL_STATUS_REP_CYCLES_DONE, snap.cycles_done);
   put_u16(f + SNAIL_STATUS_REP_FRAME_IN_CYCLE, snap.frame_in_cycle);
   put_u16(f + SNAIL_STATUS_REP_CH0_TICKS, snap.ticks[0]);
@@ -67,7 +107,39 @@ static uint8_t status(const Device* dev, uint8_t* f) {
   put_u16(f + SNAIL_STATUS_REP_RESYNCS, dev->counters->resyncs);
   put_u16(f + SNAIL_STATUS_REP_DUPLICATES, dev->counters->duplicates);
   put_u32(f + SNAIL_STATUS_REP_TABLE_CRC32, dev->tables.committed ? dev->tables.in_use_crc32 : 0);
+  put_u32(f + SNAIL_STATUS_REP_SAVED_CRC32, dev->saved_crc32);
+  f[SNAIL_STATUS_REP_AUTORUN] = dev->saved_autorun;
+  f[SNAIL_STATUS_REP_BOOT] = dev->boot;
   return SNAIL_STATUS_REP_SIZE;
+}
+
+// SAVE: BAD_ARG, NO_TABLE (*saved is then the valid saved record's CRC-32), or the store's verdict
+// (*saved is the CRC-32 read back). The table in use and the player are not touched.
+static uint8_t save(Device* dev, const uint8_t* payload, uint32_t* saved) {
+  *saved = dev->saved_crc32;
+  uint8_t autorun = payload[SNAIL_SAVE_REQ_AUTORUN];
+  if (autorun > 1) return SNAIL_ST_BAD_ARG;
+  const uint8_t* table = table_in_use(&dev->tables);
+  if (!table) return SNAIL_ST_NO_TABLE;
+  if (!dev->eeprom) return SNAIL_ST_EEPROM_FAIL;
+  uint8_t st = store_save(dev->eeprom, table, table_in_use_length(&dev->tables), dev->tables.in_use_crc32,
+                          autorun, table_u32(payload + SNAIL_SAVE_REQ_CYCLES), saved);
+  if (st == SNAIL_ST_OK) {
+    dev->saved_crc32 = *saved;
+    dev->saved_autorun = autorun;
+  } else {
+    StoredRecord rec;
+    recheck_saved(dev, &rec);  // whatever the EEPROM holds now
+  }
+  return st;
+}
+
+// FORGET: clears the magic; EEPROM_FAIL when it still reads as set.
+static uint8_t forget(Device* dev) {
+  if (!dev->eeprom) return SNAIL_ST_EEPROM_FAIL;
+  store_forget(dev->eeprom);
+  StoredRecord rec;
+  return recheck_saved(dev, &rec) == SNAIL_BOOT_NONE ? SNAIL_ST_OK : SNAIL_ST_EEPROM_FAIL;
 }
 
 uint8_t device_handle(void* ctx, uint8_t msg, const uint8_t* payload, uint8_t len, uint8_t* body) {
@@ -102,6 +174,18 @@ uint8_t device_handle(void* ctx, uint8_t msg, const uint8_t* payload, uint8_t le
                       table_u32(payload + SNAIL_START_REQ_CYCLES));
   } else if (msg == SNAIL_MSG_STOP) {
     player_stop(&dev->player);
+  } else if (msg == SNAIL_MSG_SAVE) {
+    uint32_t saved = 0;
+    st = save(dev, payload, &saved);
+    put_u32(fields + SNAIL_SAVE_REP_SAVED_CRC32, saved);
+    body[0] = st;
+    return 1 + SNAIL_SAVE_REP_SIZE;  // saved_crc32 is sent with any status
+  } else if (msg == SNAIL_MSG_FORGET) {
+    st = forget(dev);
+#ifdef SNAILFW_TEST_HOOKS
+  } else if (msg == SNAIL_MSG_TEST_HANG) {
+    dev->hang = 1;
+#endif
   } else {
     n = status(dev, fields);
   }

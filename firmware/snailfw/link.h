@@ -7,7 +7,7 @@
 #include "protocol.h"
 
 #define LINK_RX_MAX (SNAIL_FRAME_WIRE_MAX - 2)    // encoded bytes between two delimiters
-#define LINK_REPLY_BODY_MAX 25                    // status + the largest reply (STATUS, 24 bytes)
+#define LINK_REPLY_BODY_MAX (1 + SNAIL_STATUS_REP_SIZE)  // status + the largest reply (STATUS)
 #define LINK_REPLY_RAW_MAX (2 + LINK_REPLY_BODY_MAX + 2)
 #define LINK_WIRE_MAX (LINK_REPLY_RAW_MAX + 3)    // COBS overhead + two delimiters
 

@@ -53,6 +53,9 @@
 #define SNAIL_MSG_START 0x05
 #define SNAIL_MSG_STOP 0x06
 #define SNAIL_MSG_STATUS 0x07
+#define SNAIL_MSG_SAVE 0x08
+#define SNAIL_MSG_FORGET 0x09
+#define SNAIL_MSG_TEST_HANG 0x70
 
 // Status codes: the first byte of every reply's payload.
 #define SNAIL_ST_OK 0
@@ -68,6 +71,8 @@
 #define SNAIL_ST_BAD_SAMPLES 10
 #define SNAIL_ST_NO_TABLE 11
 #define SNAIL_ST_BUSY 12
+#define SNAIL_ST_BAD_ARG 13
+#define SNAIL_ST_EEPROM_FAIL 14
 
 // Player states.
 #define SNAIL_STATE_IDLE 0
@@ -75,9 +80,31 @@
 #define SNAIL_STATE_RUN 2
 #define SNAIL_STATE_HOLD 3
 
+// Boot codes in STATUS.boot.
+#define SNAIL_BOOT_NONE 0
+#define SNAIL_BOOT_LOADED 1
+#define SNAIL_BOOT_AUTORUN 2
+#define SNAIL_BOOT_CORRUPT 3
+
+// The EEPROM record of the saved table: offsets in bytes.
+#define SNAIL_EEPROM_SIZE 1024
+#define SNAIL_EEPROM_MAGIC 0x5E
+#define SNAIL_EEPROM_VERSION 1
+#define SNAIL_EEPROM_TABLE_OFFSET 16
+#define SNAIL_EEPROM_REC_MAGIC 0  // u8
+#define SNAIL_EEPROM_REC_VERSION 1  // u8
+#define SNAIL_EEPROM_REC_FLAGS 2  // u8
+#define SNAIL_EEPROM_REC_RESERVED 3  // u8
+#define SNAIL_EEPROM_REC_CYCLES 4  // u32
+#define SNAIL_EEPROM_REC_LENGTH 8  // u16
+#define SNAIL_EEPROM_REC_TABLE_CRC32 10  // u32
+#define SNAIL_EEPROM_REC_RECORD_CRC16 14  // u16
+#define SNAIL_EEPROM_RECORD_SIZE 16
+
 // Fault bits in STATUS.faults.
 #define SNAIL_FAULT_CLAMPED (1u << 0)
 #define SNAIL_FAULT_RX_OVERFLOW (1u << 1)
+#define SNAIL_FAULT_WATCHDOG (1u << 2)
 
 // Payload layouts: offsets and sizes in bytes (request payload; reply after the status byte).
 #define SNAIL_IDENTIFY_REQ_SIZE 0
@@ -110,7 +137,7 @@
 #define SNAIL_STOP_REQ_SIZE 0
 #define SNAIL_STOP_REP_SIZE 0
 #define SNAIL_STATUS_REQ_SIZE 0
-#define SNAIL_STATUS_REP_SIZE 24
+#define SNAIL_STATUS_REP_SIZE 30
 #define SNAIL_STATUS_REP_STATE 0  // u8
 #define SNAIL_STATUS_REP_FAULTS 1  // u8
 #define SNAIL_STATUS_REP_CYCLES_DONE 2  // u32
@@ -122,5 +149,17 @@
 #define SNAIL_STATUS_REP_RESYNCS 16  // u16
 #define SNAIL_STATUS_REP_DUPLICATES 18  // u16
 #define SNAIL_STATUS_REP_TABLE_CRC32 20  // u32
+#define SNAIL_STATUS_REP_SAVED_CRC32 24  // u32
+#define SNAIL_STATUS_REP_AUTORUN 28  // u8
+#define SNAIL_STATUS_REP_BOOT 29  // u8
+#define SNAIL_SAVE_REQ_SIZE 5
+#define SNAIL_SAVE_REQ_AUTORUN 0  // u8
+#define SNAIL_SAVE_REQ_CYCLES 1  // u32
+#define SNAIL_SAVE_REP_SIZE 4
+#define SNAIL_SAVE_REP_SAVED_CRC32 0  // u32
+#define SNAIL_FORGET_REQ_SIZE 0
+#define SNAIL_FORGET_REP_SIZE 0
+#define SNAIL_TEST_HANG_REQ_SIZE 0
+#define SNAIL_TEST_HANG_REP_SIZE 0
 
 #endif  // SNAILFW_PROTOCOL_H

@@ -1,9 +1,11 @@
 // snailfw: plays two-channel servo waveform tables for the three-foot snail robot (wiring only).
 #include "board.h"
 #include "device.h"
+#include "eeprom_hw.h"
 #include "link.h"
 #include "servo_pwm.h"
 #include "uart.h"
+#include "watchdog.h"
 
 static Link serial_link;
 static Device device;
@@ -12,17 +14,24 @@ void setup() {
   board_init();
   link_init(&serial_link);
   device_init(&device, &serial_link.counters);
+  device_boot(&device, &eeprom_hw, watchdog_caused_reset() ? SNAIL_FAULT_WATCHDOG : 0);
   uart_init();
   servo_pwm_init(&device.player);
+  watchdog_start();
   board_enable_interrupts();
 }
 
 void loop() {
   uint8_t byte;
+  watchdog_feed();
   while (uart_read(&byte)) {
     uint8_t wire[LINK_WIRE_MAX];
+    watchdog_feed();
     if (uart_take_overflow()) device.link_faults |= SNAIL_FAULT_RX_OVERFLOW;
     uint8_t n = link_process(&serial_link, byte, device_handle, &device, wire);
+#ifdef SNAILFW_TEST_HOOKS
+    if (device.hang) watchdog_hang();  // TEST_HANG: no reply, the watchdog resets the board
+#endif
     if (n) uart_write(wire, n);
   }
   board_sleep_until_rx();

@@ -83,6 +83,12 @@ static uint8_t samples_ok(const uint8_t* body, uint16_t body_len) {
   return 1;
 }
 
+static void swap_in(TableStore* store, uint32_t crc32) {
+  store->in_use ^= 1;
+  store->in_use_crc32 = crc32;
+  store->committed = 1;
+}
+
 uint8_t table_commit(TableStore* store, uint8_t busy, uint32_t* crc32_out) {
   *crc32_out = 0;
   if (!store->uploading) return SNAIL_ST_NO_UPLOAD;
@@ -94,10 +100,29 @@ uint8_t table_commit(TableStore* store, uint8_t busy, uint32_t* crc32_out) {
   *crc32_out = crc;
   if (crc != store->declared_crc32) return SNAIL_ST_CRC_MISMATCH;
   if (!samples_ok(staging + SNAIL_TABLE_HEADER_SIZE, store->body_len)) return SNAIL_ST_BAD_SAMPLES;
-  store->in_use ^= 1;
-  store->in_use_crc32 = crc;
-  store->committed = 1;
+  swap_in(store, crc);
   return SNAIL_ST_OK;
+}
+
+uint8_t* table_staging(TableStore* store) {
+  store->uploading = 0;
+  return store->bytes[store->in_use ^ 1];
+}
+
+uint8_t table_install(TableStore* store, uint32_t crc32) {
+  const uint8_t* staging = table_staging(store);
+  uint8_t status = table_check_header(staging);
+  if (status != SNAIL_ST_OK) return status;
+  if (!samples_ok(staging + SNAIL_TABLE_HEADER_SIZE, (uint16_t)(4u * staging[SNAIL_HDR_SAMPLES]))) {
+    return SNAIL_ST_BAD_SAMPLES;
+  }
+  swap_in(store, crc32);
+  return SNAIL_ST_OK;
+}
+
+uint16_t table_in_use_length(const TableStore* store) {
+  if (!store->committed) return 0;
+  return (uint16_t)(SNAIL_TABLE_HEADER_SIZE + 4u * store->bytes[store->in_use][SNAIL_HDR_SAMPLES]);
 }
 
 const uint8_t* table_in_use(const TableStore* store) {

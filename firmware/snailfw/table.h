@@ -35,6 +35,15 @@ uint8_t table_chunk(TableStore* store, uint16_t index, const uint8_t* data, uint
 // busy: the player is ramping or running. *crc32 is the CRC-32 computed (0 when not computed).
 // Any status but OK ends the upload and leaves the table in use as it was.
 uint8_t table_commit(TableStore* store, uint8_t busy, uint32_t* crc32);
+// The staging table's bytes, for a table that comes from elsewhere than an upload (the EEPROM at
+// power-up); ends any upload in progress.
+uint8_t* table_staging(TableStore* store);
+// Makes the staging table the one in use when its header passes BEGIN's checks and its samples
+// COMMIT's (OK), with crc32 as its CRC-32; otherwise returns that status and changes nothing else.
+// For power-up: unlike COMMIT it does not ask whether the player is playing.
+uint8_t table_install(TableStore* store, uint32_t crc32);
+// The bytes of the table in use (header and body), 0 when none.
+uint16_t table_in_use_length(const TableStore* store);
 // The table in use (header then samples), or 0 when none has been committed.
 const uint8_t* table_in_use(const TableStore* store);
 

@@ -1,14 +1,35 @@
 """The snailctl command line: a thin click layer over snailctl.commands (the entry point is main)."""
+import sys
+
 import click
 
 from . import __version__
 from .cli_device import info, ports_cmd, run, status, stop
 from .cli_gait import calibration_cmd, predict, sweep
+from .cli_store import forget, save
 
 CONTEXT = {"auto_envvar_prefix": "SNAILCTL", "help_option_names": ["-h", "--help"]}
 
 
-@click.group(context_settings=CONTEXT)
+class OneLineErrors(click.Group):
+    """A group whose errors, click's usage errors included, are one line: `Error: <sentence>`."""
+
+    def main(self, args=None, prog_name=None, **kwargs):
+        kwargs["standalone_mode"] = False
+        try:
+            code = super().main(args, prog_name, **kwargs)
+        except click.ClickException as e:
+            text = " ".join(e.format_message().split())
+            text = text if text.endswith((".", "?", "!")) else text + "."
+            click.echo(f"Error: {text}", err=True)
+            sys.exit(e.exit_code)
+        except click.Abort:
+            click.echo("Aborted.", err=True)
+            sys.exit(130)
+        sys.exit(code if isinstance(code, int) else 0)
+
+
+@click.group(cls=OneLineErrors, context_settings=CONTEXT)
 @click.version_option(__version__, prog_name="snailctl")
 def cli():
     """Plan, predict, upload and run gaits on the friction-driven three-foot snail robot.
@@ -22,7 +43,7 @@ def cli():
     """
 
 
-for command in (run, predict, sweep, ports_cmd, info, status, stop, calibration_cmd):
+for command in (run, save, forget, predict, sweep, ports_cmd, info, status, stop, calibration_cmd):
     cli.add_command(command)
 
 

@@ -35,30 +35,34 @@ class _Progress:
 @click.option("--cycles", type=int, default=1, show_default=True, metavar="N", help="Cycles to play.")
 @port_option
 @click.option("--dry-run", is_flag=True, help="Run on the simulated board (same as --port snailsim://).")
+@click.option("--autorun", is_flag=True,
+              help="Also save the table to play the same cycles at every power-up (see `snailctl save`).")
 @calibration_option
 @json_option
 @reports_errors
-def run(gait_args, cycles, port_url, dry_run, calibration_path, as_json):
+def run(gait_args, cycles, port_url, dry_run, autorun, calibration_path, as_json):
     """Plan a gait, check it, upload it, play it and summarise the motion.
 
     Everything is checked before a port is opened: bad input sends nothing to the board. Ctrl-C
     sends STOP (the servos hold where they are). On the simulated board the summary also gives
-    the displacement of the simulated feet.
+    the displacement of the simulated feet. With --autorun the table is also saved in the board's
+    EEPROM before it plays, and plays the same cycles at every power-up, untethered.
 
     \b
     Example:
       snailctl run --phase T/2 --dry-run
       snailctl run --phase 3T/4 --period 8 --cycles 3 --port /dev/ttyACM0
+      snailctl run --phase T/2 --cycles 10 --autorun --port /dev/ttyACM0
     """
     gait = make_gait(gait_args)
     cal = load_calibration(calibration_path)
     the_plan = commands.make_plan(gait, cal, cycles)
     url = ports.SIM_URL if dry_run else port_url
     if as_json:
-        result = commands.run(the_plan, url)
+        result = commands.run(the_plan, url, autorun=autorun)
     else:
         with _Progress(int(the_plan.frames_total) + 1) as progress:
-            result = commands.run(the_plan, url, progress=progress)
+            result = commands.run(the_plan, url, progress=progress, autorun=autorun)
     if as_json:
         click.echo(json.dumps(result.as_dict()))
     else:
@@ -87,7 +91,7 @@ def info(port_url, as_json):
 @json_option
 @reports_errors
 def status(port_url, as_json):
-    """Show the board's state, progress, pulses, faults and link counters.
+    """Show the board's state, progress, pulses, faults, saved table and link counters.
 
     Opening an UNO's port resets it (unless its auto-reset is disabled), so on hardware this
     usually shows a freshly booted, idle board.

@@ -6,7 +6,8 @@ import click
 
 from . import calibration as calib
 from . import cli_text, model
-from .cli_options import calibration_option, gait_options, json_option, make_gait, reports_errors
+from .cli_options import (calibration_option, gait_options, gait_options_without_phase, json_option, make_gait,
+                          reports_errors)
 from .errors import UsageError
 
 
@@ -36,19 +37,19 @@ def predict(gait_args, friction_n, as_json):
 @click.command()
 @click.option("--points", type=int, default=12, show_default=True, metavar="N",
               help="Number of equidistant phases k * cycle / N.")
-@gait_options
+@gait_options_without_phase
 @click.option("--friction-n", "friction_n", type=float, default=1.0, show_default=True, metavar="N",
               help="Kinetic friction on each moving foot, in N.")
 @json_option
 @reports_errors
 def sweep(points, gait_args, friction_n, as_json):
-    """Predict the motion at N equidistant phases over one cycle (the --phase option is ignored).
+    """Predict the motion at N equidistant phases over one cycle.
 
     \b
     Example:
       snailctl sweep --points 24 --waveform cosine
     """
-    gait = make_gait(dict(gait_args, phase_text=None))
+    gait = make_gait(gait_args)
     if not 1 <= points <= 100000:
         raise UsageError(f"the number of points must be from 1 to 100000, not {points}.")
     if not friction_n > 0 or friction_n == float("inf"):

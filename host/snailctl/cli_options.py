@@ -29,8 +29,7 @@ def reports_errors(fn):
     return wrapper
 
 
-def gait_options(fn):
-    """--waveform, --period, --phase, --amplitude, --offset; the command gets `gait_args` (unvalidated)."""
+def _gait_options(fn, with_phase):
     options = [
         click.option("--waveform", type=click.Choice(WAVEFORMS), default="cosine-line", show_default=True,
                      help="Actuation schedule: cosine-line (cycle 3T/2) or pure cosine (cycle T)."),
@@ -43,9 +42,13 @@ def gait_options(fn):
         click.option("--offset", "offset_mm", default="113", show_default=True, metavar="MM",
                      help="Offset B (mean foot distance) in mm."),
     ]
+    if not with_phase:  # accepted only to say why it does not belong here
+        options[2] = click.option("--phase", "phase_text", default=None, hidden=True)
 
     @functools.wraps(fn)
-    def wrapper(waveform, period_s, phase_text, amplitude_mm, offset_mm, **kwargs):
+    def wrapper(waveform, period_s, amplitude_mm, offset_mm, phase_text, **kwargs):
+        if not with_phase and phase_text is not None:
+            raise click.UsageError("this command goes through every phase: leave --phase out.")
         gait_args = dict(waveform=waveform, period_s=period_s, phase_text=phase_text,
                          amplitude_mm=amplitude_mm, offset_mm=offset_mm)
         return fn(gait_args=gait_args, **kwargs)
@@ -53,6 +56,16 @@ def gait_options(fn):
     for option in reversed(options):
         wrapper = option(wrapper)
     return wrapper
+
+
+def gait_options(fn):
+    """--waveform, --period, --phase, --amplitude, --offset; the command gets `gait_args` (unvalidated)."""
+    return _gait_options(fn, with_phase=True)
+
+
+def gait_options_without_phase(fn):
+    """The gait options but --phase, for commands that go through every phase (gait_args phase_text None)."""
+    return _gait_options(fn, with_phase=False)
 
 
 def make_gait(gait_args):

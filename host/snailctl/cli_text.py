@@ -1,6 +1,6 @@
 """Readable text for snailctl's results: predictions, sweeps, run summaries, board info and status."""
 from . import protocol_defs as P
-from .protocol_defs import Fault, State
+from .protocol_defs import Boot, Fault, State
 
 
 def _f(x, decimals):
@@ -59,14 +59,49 @@ def run_summary(gait, result):
     if result.faults:
         lines.append(f"faults: {faults(result.faults)}")
     lines.append(f"link: {link(result.link)}")
+    if result.autorun:
+        lines.append(f"saved: CRC-32 {result.table_crc32:08x}, plays {_cycles(result.cycles)} at every power-up")
     if result.interrupted:
         lines.append("the servos hold their last position")
     return "\n".join(lines)
 
 
+def _cycles(n):
+    return "until power-off" if n == 0 else f"{n} cycle{'' if n == 1 else 's'}"
+
+
+def save_summary(gait, result):
+    at_power_up = (f"plays {_cycles(result.cycles)} at every power-up" if result.autorun
+                   else "loaded at every power-up, not played (no --autorun)")
+    return "\n".join([
+        f"saved the table (CRC-32 {result.table_crc32:08x}, {result.table_bytes} bytes) on {result.port}: "
+        + at_power_up,
+        f"gait: {gait_line(gait)}",
+        f"link: {link(result.link)}",
+    ])
+
+
+def saved(fields):
+    """The saved-table line of a status: CRC-32 and what power-up does with it."""
+    if not fields["saved_crc32"]:
+        return "saved table: none"
+    what = "played at power-up (autorun)" if fields["autorun"] else "loaded at power-up, not played"
+    return f"saved table: CRC-32 {fields['saved_crc32']:08x}, {what}"
+
+
+def boot(code):
+    try:
+        code = Boot(code)
+    except ValueError:
+        return f"unknown boot code {code}"
+    return f"{code.name} ({P.BOOT_TEXT[code]})"
+
+
 def faults(bits):
     names = [f.name for f in Fault if bits & f]
-    return ", ".join(f"{n} ({P.FAULT_TEXT[Fault[n]]})" for n in names) or "none"
+    unknown = bits & ~sum(Fault)
+    words = [f"{n} ({P.FAULT_TEXT[Fault[n]]})" for n in names] + ([f"unknown bits 0x{unknown:02x}"] if unknown else [])
+    return ", ".join(words) or "none"
 
 
 def info(fields):
@@ -90,6 +125,8 @@ def status(fields):
         f"pulses: tail {us(fields['ch0_ticks'])}, head {us(fields['ch1_ticks'])}",
         f"faults: {faults(fields['faults'])}",
         "table in use: " + (f"CRC-32 {fields['table_crc32']:08x}" if fields["table_crc32"] else "none"),
+        saved(fields),
+        f"last power-up: {boot(fields['boot'])}",
         f"link: {fields['frames_ok']} frames ok, {fields['crc_errors']} crc errors, "
         f"{fields['resyncs']} resyncs, {fields['duplicates']} duplicates",
     ])

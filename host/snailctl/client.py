@@ -17,6 +17,9 @@ from .errors import DeviceError, ProtocolError
 from .protocol_defs import Msg, Status
 
 REPLY_TIMEOUT_S = 0.2
+EEPROM_BYTE_S = 0.0033      # one EEPROM byte write on the ATmega328P
+SAVE_TIMEOUT_S = round((P.EEPROM_TABLE_OFFSET + P.TABLE_HEADER_SIZE + 4 * P.TABLE_SAMPLES_MAX)
+                       * EEPROM_BYTE_S * 1.5 + REPLY_TIMEOUT_S, 1)   # 612 bytes: 2.0 s, with margin 3.2 s
 TRIES = 30  # a 1% drop + 1% corrupt link (snailsim faults) loses ~70% of CHUNK round trips
 BOOT_TIMEOUT_S = 3.0
 IDENTIFY_POLL_S = 0.2
@@ -112,9 +115,9 @@ class Device:
                 return frame.payload
         raise DeviceError(f"lost the link to the board on {self.name} after {tries} tries")
 
-    def request(self, msg, allowed=(Status.OK,), **fields):
+    def request(self, msg, allowed=(Status.OK,), timeout_s=None, **fields):
         """(status, reply fields) of one request; ProtocolError for a status not in `allowed`."""
-        payload = self.exchange(msg, messages.pack_request(msg, **fields))
+        payload = self.exchange(msg, messages.pack_request(msg, **fields), timeout_s=timeout_s)
         try:
             status, values = messages.unpack_reply(msg, payload)
         except ValueError:
@@ -186,5 +189,31 @@ class Device:
         self.request(Msg.STOP)
 
     def status(self):
-        """The STATUS fields: state, faults, cycles_done, frame_in_cycle, pulses, counters, table_crc32."""
+        """The STATUS fields: state, faults, cycles_done, frame_in_cycle, pulses, counters, table_crc32,
+        saved_crc32, autorun, boot."""
         return self.request(Msg.STATUS)[1]
+
+    def save(self, autorun, cycles, table_crc32=None):
+        """Store the table in use in EEPROM (autorun: play `cycles` at power-up, 0 = until STOP).
+
+        Checks that the board read back `table_crc32` (default: the table in use's CRC-32, from
+        STATUS); returns the saved CRC-32. Takes about 2 s on hardware (3.3 ms an EEPROM byte)."""
+        if table_crc32 is None:
+            table_crc32 = self.status()["table_crc32"]
+        status, fields = self.request(Msg.SAVE, allowed=tuple(Status), timeout_s=SAVE_TIMEOUT_S,
+                                      autorun=int(bool(autorun)), cycles=cycles)
+        if status == Status.NO_TABLE:
+            raise DeviceError(f"the board on {self.name} has no table in use to save: upload one first")
+        if status == Status.EEPROM_FAIL:
+            raise DeviceError(f"the board on {self.name} could not save the table: its EEPROM read back "
+                              f"CRC-32 0x{fields['saved_crc32']:08x}, not 0x{table_crc32:08x} (worn EEPROM?)")
+        if status != Status.OK:
+            raise ProtocolError(f"the board on {self.name} refused SAVE: {P.STATUS_TEXT[status]}")
+        if fields["saved_crc32"] != table_crc32:
+            raise ProtocolError(f"the board on {self.name} saved a table with CRC-32 "
+                                f"0x{fields['saved_crc32']:08x}, not 0x{table_crc32:08x}")
+        return fields["saved_crc32"]
+
+    def forget(self):
+        """Invalidate the saved table: the board boots with no table from now on."""
+        self.request(Msg.FORGET)

@@ -14,6 +14,8 @@ from .schedule import Gait
 
 FRAME_S = FRAME_US / 1e6
 POLL_S = 0.5
+CYCLES_MAX = 0xFFFFFFFF
+ENDLESS = 0   # cycles of a saved table that plays until power-off
 
 
 def make_gait(waveform="cosine-line", period_s=10.0, phase_text=None, amplitude_mm=29.0, offset_mm=113.0):
@@ -25,8 +27,8 @@ def make_gait(waveform="cosine-line", period_s=10.0, phase_text=None, amplitude_
 
 def check_cycles(cycles):
     """The number of cycles to play: a whole number of at least 1 (UsageError otherwise)."""
-    if isinstance(cycles, bool) or not isinstance(cycles, int) or not 1 <= cycles <= 0xFFFFFFFF:
-        raise UsageError(f"the number of cycles must be a whole number of at least 1, not {cycles!r}.")
+    if isinstance(cycles, bool) or not isinstance(cycles, int) or not 1 <= cycles <= CYCLES_MAX:
+        raise UsageError(f"the number of cycles must be a whole number from 1 to {CYCLES_MAX}, not {cycles!r}.")
     return cycles
 
 
@@ -46,9 +48,12 @@ class Plan:
         return plan.ramp_frames(self.table) + self.cycles * self.table.cycle_frames
 
 
-def make_plan(gait, calibration, cycles=1, friction_n=1.0):
-    """Check the cycles and the limits, build the table, predict the motion (nothing is sent)."""
-    check_cycles(cycles)
+def make_plan(gait, calibration, cycles=1, friction_n=1.0, endless_ok=False):
+    """Check the cycles and the limits, build the table, predict the motion (nothing is sent).
+
+    cycles=ENDLESS (play until power-off) is allowed with endless_ok (a table saved to autorun)."""
+    if not (endless_ok and cycles == ENDLESS):
+        check_cycles(cycles)
     table = plan.build_table(gait, calibration)
     return Plan(gait, calibration, table, model.predict(gait, friction_n), cycles)
 
@@ -69,12 +74,14 @@ class RunResult:
     simulated_feet_mm: tuple = None
     faults: int = 0
     interrupted: bool = False
+    autorun: bool = False
 
     def as_dict(self):
         out = {"port": self.port, "cycles": self.cycles_done, "cycles_requested": self.cycles,
                "duration_s": self.duration_s, "predicted_mm": self.predicted_mm,
                "predicted_mm_s": self.predicted_mm_s, "table_crc32": f"{self.table_crc32:08x}",
-               "faults": self.faults, "interrupted": self.interrupted, "link": self.link}
+               "faults": self.faults, "interrupted": self.interrupted, "autorun": self.autorun,
+               "link": self.link}
         if self.simulated_mm is not None:
             out["simulated_mm"] = self.simulated_mm
             out["simulated_feet_mm"] = list(self.simulated_feet_mm)
@@ -102,11 +109,14 @@ def _wait(device, the_plan, progress, poll_s):
     """Poll STATUS until the board holds after the last cycle; the last status."""
     table, cycles = the_plan.table, the_plan.cycles
     limit_s = the_plan.frames_total * FRAME_S * 1.5 + 10.0
-    waited_s = 0.0
+    waited_s, frames_ok = 0.0, None
     while True:
         device.sleep(poll_s)
         waited_s += poll_s
         st = device.status()
+        if frames_ok is not None and 0 < (frames_ok - st["frames_ok"]) % 65536 < 32768:
+            raise DeviceError(f"the board on {device.name} reset during the run (servo power dip?)")
+        frames_ok = st["frames_ok"]
         if progress:
             progress(min(the_plan.frames_total, st["cycles_done"] * table.cycle_frames + st["frame_in_cycle"]))
         if st["state"] == State.HOLD and st["cycles_done"] >= cycles:
@@ -119,15 +129,34 @@ def _wait(device, the_plan, progress, poll_s):
             raise DeviceError(f"the board on {device.name} did not finish {cycles} cycles in {limit_s:.0f} s")
 
 
-def run(the_plan, url, progress=None, poll_s=POLL_S):
-    """Upload, verify, play the plan's cycles and summarise; Ctrl-C sends STOP (the servos hold)."""
+def _upload_verified(device, table):
+    """Stop the board if it plays (an autorun table may, after the reset), upload `table`, check it is in use."""
+    st = device.status()
+    if st["state"] in (State.RAMP, State.RUN):
+        device.stop()
+    crc = device.upload(table)
+    if device.status()["table_crc32"] != table.crc32:
+        raise DeviceError(f"the board on {device.name} does not report the uploaded table as in use")
+    return crc
+
+
+def _save_verified(device, table, autorun, cycles):
+    """SAVE the table in use and check that STATUS reports it saved, with the autorun flag asked for."""
+    device.save(autorun, cycles, table.crc32)
+    st = device.status()
+    if st["saved_crc32"] != table.crc32 or st["autorun"] != int(bool(autorun)):
+        raise DeviceError(f"the board on {device.name} does not report the table as saved")
+    return st
+
+
+def run(the_plan, url, progress=None, poll_s=POLL_S, autorun=False):
+    """Upload, verify, play the plan's cycles and summarise; Ctrl-C sends STOP (the servos hold).
+
+    With autorun, the table is also saved (before playing) to play the same cycles at every power-up."""
     with connected(url, the_plan.calibration) as device:
-        st = device.status()
-        if st["state"] in (State.RAMP, State.RUN):
-            device.stop()
-        crc = device.upload(the_plan.table)
-        if device.status()["table_crc32"] != the_plan.table.crc32:
-            raise DeviceError(f"the board on {device.name} does not report the uploaded table as in use")
+        crc = _upload_verified(device, the_plan.table)
+        if autorun:
+            _save_verified(device, the_plan.table, True, the_plan.cycles)
         device.start(the_plan.cycles)
         interrupted = False
         try:
@@ -135,7 +164,9 @@ def run(the_plan, url, progress=None, poll_s=POLL_S):
         except KeyboardInterrupt:
             device.stop()
             st, interrupted = device.status(), True
-        return _summary(the_plan, device, st, crc, interrupted)
+        result = _summary(the_plan, device, st, crc, interrupted)
+        result.autorun = bool(autorun)
+        return result
 
 
 def _summary(the_plan, device, st, crc, interrupted):
@@ -167,6 +198,43 @@ def status(url):
     """The board's STATUS fields (opening an UNO's port resets it: expect IDLE on hardware)."""
     with connected(url) as device:
         return dict(device.status(), port=device.name)
+
+
+@dataclass
+class SaveResult:
+    """What `snailctl save` left on the board."""
+
+    port: str
+    table_crc32: int
+    autorun: bool
+    cycles: int
+    table_bytes: int
+    link: dict
+
+    def as_dict(self):
+        return {"port": self.port, "saved_crc32": f"{self.table_crc32:08x}", "autorun": self.autorun,
+                "cycles": self.cycles, "table_bytes": self.table_bytes, "link": self.link}
+
+
+def save(the_plan, url, autorun):
+    """Upload the plan's table (opening the port reset the board), verify it, save it with the autorun flag."""
+    with connected(url, the_plan.calibration) as device:
+        _upload_verified(device, the_plan.table)
+        _save_verified(device, the_plan.table, autorun, the_plan.cycles)
+        return SaveResult(device.name, the_plan.table.crc32, bool(autorun), the_plan.cycles,
+                          len(the_plan.table.to_bytes()), device.link.as_dict())
+
+
+def forget(url):
+    """Invalidate the saved table and stop what it autoran at the reset (the servos hold); the status after."""
+    with connected(url) as device:
+        device.forget()
+        if device.status()["state"] in (State.RAMP, State.RUN):
+            device.stop()
+        st = device.status()
+        if st["saved_crc32"] != 0:
+            raise DeviceError(f"the board on {device.name} still reports a saved table")
+        return dict(st, port=device.name)
 
 
 def stop(url):

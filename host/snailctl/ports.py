@@ -72,6 +72,8 @@ def open_error(url, exc):
     if code == errno.EACCES or "PermissionError" in text or "Permission denied" in text:
         return DeviceError(f"permission denied on {url}: add yourself to the dialout group "
                            "(`sudo usermod -aG dialout $USER`, then log in again)")
+    if code == errno.ENOTTY or "Could not configure port" in text or "Inappropriate ioctl" in text:
+        return DeviceError(f"{url} is not a serial port: choose the board's port (`snailctl ports` lists them)")
     if code in _BUSY or "exclusively lock" in text or "busy" in text.lower():
         return DeviceError(f"{url} is busy: another program (a serial monitor, another snailctl) has it open")
     reason = os.strerror(code) if isinstance(code, int) and code > 0 else text.rstrip(".")

@@ -31,6 +31,12 @@ TABLE_RAMP_MAX = 50
 TABLE_PULSE_MIN_TICKS = 1000
 TABLE_PULSE_MAX_TICKS = 5000
 TABLE_CHANNELS = 2
+EEPROM_SIZE = 1024
+EEPROM_MAGIC = 0x5e
+EEPROM_VERSION = 1
+EEPROM_TABLE_OFFSET = 16
+EEPROM_RECORD_FIELDS = ('magic', 'version', 'flags', 'reserved', 'cycles', 'length', 'table_crc32', 'record_crc16')
+EEPROM_RECORD_STRUCT = '<BBBBIHIH'
 TABLE_HEADER_FIELDS = ('format', 'samples', 'step', 'ramp_ticks', 'ch0_min_ticks', 'ch0_max_ticks', 'ch0_home_ticks', 'ch1_min_ticks', 'ch1_max_ticks', 'ch1_home_ticks')
 TABLE_HEADER_STRUCT = '<BBIHHHHHHH'
 
@@ -43,6 +49,9 @@ class Msg(IntEnum):
     START = 5
     STOP = 6
     STATUS = 7
+    SAVE = 8
+    FORGET = 9
+    TEST_HANG = 112
 
 
 class Status(IntEnum):
@@ -59,6 +68,8 @@ class Status(IntEnum):
     BAD_SAMPLES = 10
     NO_TABLE = 11
     BUSY = 12
+    BAD_ARG = 13
+    EEPROM_FAIL = 14
 
 
 class State(IntEnum):
@@ -68,9 +79,17 @@ class State(IntEnum):
     HOLD = 3
 
 
+class Boot(IntEnum):
+    NONE = 0
+    LOADED = 1
+    AUTORUN = 2
+    CORRUPT = 3
+
+
 class Fault(IntEnum):
     CLAMPED = 1
     RX_OVERFLOW = 2
+    WATCHDOG = 4
 
 
 STATUS_TEXT = {
@@ -87,6 +106,8 @@ STATUS_TEXT = {
     Status.BAD_SAMPLES: 'a table sample is above the largest pulse',
     Status.NO_TABLE: 'no verified table has been committed',
     Status.BUSY: 'the device is playing; stop it first',
+    Status.BAD_ARG: 'an argument is out of range',
+    Status.EEPROM_FAIL: 'the EEPROM did not read back what was written',
 }
 STATE_TEXT = {
     State.IDLE: 'idle, no pulses',
@@ -94,9 +115,16 @@ STATE_TEXT = {
     State.RUN: 'playing the table',
     State.HOLD: 'holding the last pulse',
 }
+BOOT_TEXT = {
+    Boot.NONE: 'no table was saved',
+    Boot.LOADED: 'the saved table was loaded',
+    Boot.AUTORUN: 'the saved table was loaded and started',
+    Boot.CORRUPT: 'a saved record failed its checks and was ignored',
+}
 FAULT_TEXT = {
     Fault.CLAMPED: "a pulse was clamped to the table's limits since the last start",
     Fault.RX_OVERFLOW: 'the receive buffer overflowed and bytes were lost',
+    Fault.WATCHDOG: 'the device restarted after its watchdog fired',
 }
 
 # Per message: (request fields, reply fields); a field is (name, type, size or None, always).
@@ -108,5 +136,8 @@ FIELDS = {
     Msg.COMMIT: ([], [('table_crc32', 'u32', 4, True)]),
     Msg.START: ([('cycles', 'u32', 4, False)], []),
     Msg.STOP: ([], []),
-    Msg.STATUS: ([], [('state', 'u8', 1, False), ('faults', 'u8', 1, False), ('cycles_done', 'u32', 4, False), ('frame_in_cycle', 'u16', 2, False), ('ch0_ticks', 'u16', 2, False), ('ch1_ticks', 'u16', 2, False), ('frames_ok', 'u16', 2, False), ('crc_errors', 'u16', 2, False), ('resyncs', 'u16', 2, False), ('duplicates', 'u16', 2, False), ('table_crc32', 'u32', 4, False)]),
+    Msg.STATUS: ([], [('state', 'u8', 1, False), ('faults', 'u8', 1, False), ('cycles_done', 'u32', 4, False), ('frame_in_cycle', 'u16', 2, False), ('ch0_ticks', 'u16', 2, False), ('ch1_ticks', 'u16', 2, False), ('frames_ok', 'u16', 2, False), ('crc_errors', 'u16', 2, False), ('resyncs', 'u16', 2, False), ('duplicates', 'u16', 2, False), ('table_crc32', 'u32', 4, False), ('saved_crc32', 'u32', 4, False), ('autorun', 'u8', 1, False), ('boot', 'u8', 1, False)]),
+    Msg.SAVE: ([('autorun', 'u8', 1, False), ('cycles', 'u32', 4, False)], [('saved_crc32', 'u32', 4, True)]),
+    Msg.FORGET: ([], []),
+    Msg.TEST_HANG: ([], []),
 }

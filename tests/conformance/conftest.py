@@ -99,11 +99,13 @@ def align(measured, predicted, held=None, max_lag=3):
                          f"measured {measured[:6]}..., predicted {predicted[:6]}...")
 
 
-def open_board(kind):
+def open_board(kind, eeprom=None):
+    """The open port of a fresh (just powered-up) device; `eeprom`: its EEPROM image file."""
     if kind == "avrsim":
         assert ELF.exists(), f"{ELF} is missing: run `make firmware`"
         assert HARNESS.exists(), f"{HARNESS} is missing: run `make harness`"
-    return serial.serial_for_url(URLS[kind], baudrate=P.BAUD, timeout=0.2)
+    url = URLS[kind] + (f"?eeprom={eeprom}" if eeprom else "")
+    return serial.serial_for_url(url, baudrate=P.BAUD, timeout=0.2)
 
 
 @pytest.fixture(params=["snailsim", "avrsim"])

@@ -1,5 +1,6 @@
 // AVR test runner for simavr: runs core suites, prints over USART0, ends with PASS or FAIL.
-// The suites do not fit 32 KB together: SNAILFW_TEST_PART_PLAYER picks the player suite alone.
+// The suites do not fit 32 KB together: SNAILFW_TEST_PART_PLAYER picks the player suite, _STORE the
+// table and store suites, neither the rest.
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/pgmspace.h>
@@ -63,13 +64,16 @@ int main(void) {
   check_out_text(PSTR("snailfw AVR tests, free RAM "));
   check_out_u32(paint_stack());
   check_out("\n");
-#ifdef SNAILFW_TEST_PART_PLAYER
+#if defined(SNAILFW_TEST_PART_PLAYER)
   run(suite_player);
+#elif defined(SNAILFW_TEST_PART_STORE)
+  run(suite_table);
+  run(suite_store);
+  run(suite_store_writes);
 #else
   run(suite_crc);
   run(suite_cobs);
   run(suite_link);
-  run(suite_table);
   run(suite_device);
 #endif
   if (check_failures()) {

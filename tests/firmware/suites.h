@@ -12,6 +12,10 @@ void suite_link(void);
 void suite_table(void);
 // Message lengths, statuses and reply fields of the dispatcher.
 void suite_device(void);
+// SAVE, FORGET and power-up on a fake EEPROM: round trip, autorun, corrupt and forged records, arguments.
+void suite_store(void);
+// SAVE write by write: a power cut after every write, lost writes (EEPROM_FAIL), skipped writes.
+void suite_store_writes(void);
 // Playback arithmetic: interpolation against the analytic gait, clamping, ramp, cycles, drift.
 void suite_player(void);
 // The golden vectors of protocol/vectors in directory dir (native runner only).

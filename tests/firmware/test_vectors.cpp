@@ -11,6 +11,7 @@
 #include "cobs.h"
 #include "crc.h"
 #include "fixture.h"
+#include "store.h"
 #include "suites.h"
 
 namespace {
@@ -97,6 +98,88 @@ std::vector<Frame> receive(const Bytes& wire, Link* link) {
     frames.push_back(Frame{link_seq(link), link_msg(link), Bytes(p, p + len)});
   }
   return frames;
+}
+
+// An EEPROM image in a vector that logs the writes an update makes (bytes holding the value skipped).
+struct LoggedEeprom {
+  Bytes cells = Bytes(SNAIL_EEPROM_SIZE, 0xFF);
+  std::string writes;  // "addr:hh,..." as in frames.vec
+};
+
+uint8_t logged_read(void* ctx, uint16_t addr) { return ((LoggedEeprom*)ctx)->cells.at(addr); }
+
+void logged_update(void* ctx, uint16_t addr, uint8_t value) {
+  LoggedEeprom* ee = (LoggedEeprom*)ctx;
+  if (ee->cells.at(addr) == value) return;
+  ee->cells[addr] = value;
+  char item[16];
+  snprintf(item, sizeof item, "%s%u:%02x", ee->writes.empty() ? "" : ",", addr, value);
+  ee->writes += item;
+}
+
+// SAVE of an `eeprom` record's table into ee with its autorun and cycles; returns the status.
+uint8_t save_record(const Record& r, LoggedEeprom* ee) {
+  Eeprom io = {logged_read, logged_update, ee};
+  Bytes table = hex(r.fields.at("table"));
+  uint32_t readback = 0;
+  uint32_t crc = crc32(table.data(), (uint16_t)table.size());
+  uint8_t st = store_save(&io, table.data(), (uint16_t)table.size(), crc, (uint8_t)number(r, "autorun", 10),
+                          (uint32_t)number(r, "cycles", 10), &readback);
+  expect(st == SNAIL_ST_OK && readback == crc, r, "store_save");
+  return st;
+}
+
+// The record bytes, SAVE's and FORGET's writes in order, and what power-up makes of an image.
+void eeprom_records(const std::vector<Record>& records) {
+  std::map<std::string, Record> saved;
+  std::map<std::string, int> seen;
+  for (const Record& r : records) {
+    if (r.kind.compare(0, 6, "eeprom") != 0) continue;
+    seen[r.kind]++;
+    if (r.kind == "eeprom" && need(r, "name") && need(r, "table") && need(r, "record")) {
+      LoggedEeprom ee;
+      save_record(r, &ee);
+      expect(Bytes(ee.cells.begin(), ee.cells.begin() + SNAIL_EEPROM_RECORD_SIZE) == hex(r.fields.at("record")),
+             r, "record bytes");
+      saved[r.fields.at("name")] = r;
+    } else if ((r.kind == "eeprom_save" || r.kind == "eeprom_forget") && need(r, "from") && need(r, "writes")) {
+      LoggedEeprom ee;
+      const std::string& from = r.fields.at("from");
+      if (from != "erased") {
+        if (!expect(saved.count(from) > 0, r, "unknown record " + from)) continue;
+        save_record(saved[from], &ee);
+      }
+      ee.writes.clear();
+      if (r.kind == "eeprom_forget") {
+        Eeprom io = {logged_read, logged_update, &ee};
+        store_forget(&io);
+      } else if (need(r, "to") && expect(saved.count(r.fields.at("to")) > 0, r, "unknown record")) {
+        save_record(saved[r.fields.at("to")], &ee);
+      }
+      expect(ee.writes == r.fields.at("writes"), r, "writes " + ee.writes);
+    } else if (r.kind == "eeprom_boot" && need(r, "image") && need(r, "boot") && need(r, "saved_crc32")) {
+      LoggedEeprom ee;
+      Bytes image = hex(r.fields.at("image"));
+      std::copy(image.begin(), image.end(), ee.cells.begin());
+      Eeprom io = {logged_read, logged_update, &ee};
+      fx_reset();
+      device_boot(&fx_device, &io, 0);
+      uint8_t boot = fx_device.boot;
+      expect(boot == number(r, "boot", 10), r, "boot " + std::to_string(boot));
+      expect(fx_device.saved_crc32 == number(r, "saved_crc32", 16), r, "saved_crc32");
+      expect(fx_device.saved_autorun == number(r, "autorun", 10), r, "autorun");
+      bool loaded = boot == SNAIL_BOOT_LOADED || boot == SNAIL_BOOT_AUTORUN;
+      expect(loaded == (table_in_use(&fx_device.tables) != 0), r, "table in use");
+      if (boot == SNAIL_BOOT_AUTORUN) {
+        expect(fx_device.player.cycles_goal == number(r, "cycles", 10), r, "autorun cycles");
+      }
+      expect(ee.writes.empty(), r, "power-up writes nothing");
+    }
+  }
+  const char* kinds[] = {"eeprom", "eeprom_save", "eeprom_forget", "eeprom_boot"};
+  for (const char* k : kinds) {
+    if (!CHECK(seen[k] > 0)) say(std::string("  frames.vec has no ") + k + " record\n");
+  }
 }
 
 void frame_records(const std::vector<Record>& records) {
@@ -234,6 +317,7 @@ void suite_vectors(const char* dir) {
     say("  " + path + ": " + std::to_string(records.size()) + " records\n");
     if (std::string(name) == "frames.vec") {
       frame_records(records);
+      eeprom_records(records);
     } else {
       table_records(records);
     }

@@ -5,6 +5,7 @@
 #   make fuzz-smoke            replay every corpus file, then fuzz FUZZ_SMOKE_SECONDS (12); part of make test
 #   make fuzz-seeds            regenerate the seed-* files of the corpus from protocol/vectors
 #   make fuzz-repro INPUT=f    run one input (a crash file) and say which check failed
+# corpus/seed-* come from make_seeds.py; corpus/regress-* are the minimal inputs of bugs found.
 FUZZ_DIR := $(ROOT)/tests/fuzz
 FUZZ_BUILD := $(BUILD)/fuzz
 FUZZ_BIN := $(FUZZ_BUILD)/fuzz_device
@@ -12,11 +13,12 @@ FUZZ_CORPUS := $(FUZZ_DIR)/corpus
 FUZZ_SECONDS ?= 60
 FUZZ_SMOKE_SECONDS ?= 12
 FUZZ_MERGE ?= 0
-# Extra -D flags, e.g. -DFUZZ_COMMIT_BAD_LENGTH_STATUS_ONLY to tolerate the known COMMIT deviation.
+# Extra -D flags for the target build (e.g. -DSNAILFW_TEST_HOOKS).
 FUZZ_DEFS ?=
 FUZZ_FW_SRC := $(or $(FW_SKETCH),$(ROOT)/firmware/snailfw)
-FUZZ_FW_CORE := $(or $(FW_CORE),crc cobs link table player device)
-FUZZ_SRCS := $(FUZZ_DIR)/fuzz_device.cpp $(FUZZ_DIR)/ref_model.cpp \
+FUZZ_FW_CORE := $(or $(FW_CORE),crc cobs link table player store device)
+FUZZ_SRCS := $(FUZZ_DIR)/fuzz_device.cpp $(FUZZ_DIR)/ref_model.cpp $(FUZZ_DIR)/ref_wire.cpp \
+             $(FUZZ_DIR)/ref_store.cpp \
              $(patsubst %,$(FUZZ_FW_SRC)/%.cpp,$(FUZZ_FW_CORE))
 FUZZ_CXX := clang++
 FUZZ_CXXFLAGS := -std=gnu++14 -g -O1 -Wall -Wextra -Werror \
@@ -56,7 +58,7 @@ fuzz-smoke: $(FUZZ_BIN)
 	       echo "fuzz-smoke: found a failing input (make fuzz-repro INPUT=...; log: $(FUZZ_BUILD)/smoke.log)"; exit 1; }
 	@grep -E "^stat::(number_of_executed_units|average_exec_per_sec)" $(FUZZ_BUILD)/smoke.log | sed 's/^/fuzz-smoke: /'
 
-fuzz-seeds:
+fuzz-seeds: venv
 	$(PY) $(FUZZ_DIR)/make_seeds.py $(FUZZ_CORPUS)
 
 fuzz-repro: $(FUZZ_BIN)

@@ -11,7 +11,10 @@
 //                     each CHUNK twice, bit 3: make the header valid, bit 4: cap samples at 40000
 //   0x80-0x9F CMD     op & 7: IDENTIFY, COMMIT, START(k cycles), STOP, STATUS, START(endless),
 //                     resend the last generated frame (a duplicate), START(u32 cycles)
-//   0xA0-0xFF         the op byte itself, fed to the UART (garbage between frames)
+//   0xA0-0xA1 POWER   power-cycle: reset, then power-up from the EEPROM (op bit 0: after a watchdog reset)
+//   0xA2      CUT     k (u16): the power fails at the (k + 1)-th EEPROM byte write from now on
+//   0xA3      POKE    addr (u16, mod 1024), x: EEPROM byte addr ^= x (x = 0 counts as 0x01)
+//   0xA4-0xFF         the op byte itself, fed to the UART (garbage between frames)
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,10 +34,37 @@
     }                                                                          \
   } while (0)
 
+// A RAM EEPROM whose power can fail after a set number of byte writes.
+struct FakeEeprom {
+  uint8_t mem[REF_EEPROM_SIZE];
+  long writes_left;  // -1: no power cut armed
+  int cut;           // 1 once a write was lost to the power cut
+  int poked;         // 1 when POKE changed bytes behind the firmware's back since power-up
+};
+
+static uint8_t ee_read(void* ctx, uint16_t addr) {
+  CHECK(addr < REF_EEPROM_SIZE);
+  return ((FakeEeprom*)ctx)->mem[addr];
+}
+
+static void ee_update(void* ctx, uint16_t addr, uint8_t value) {
+  FakeEeprom* e = (FakeEeprom*)ctx;
+  CHECK(addr < REF_EEPROM_SIZE);
+  if (e->mem[addr] == value) return;
+  if (e->writes_left == 0 || e->cut) {
+    e->cut = 1;
+    return;
+  }
+  if (e->writes_left > 0) e->writes_left--;
+  e->mem[addr] = value;
+}
+
 struct Harness {
   Link link;
   Device dev;
   RefDevice ref;
+  FakeEeprom ee;
+  Eeprom eeprom;
   uint8_t seq;                  // next seq of a generated frame
   uint8_t last_gen[REF_WIRE_MAX];
   size_t last_gen_len;
@@ -78,6 +108,16 @@ static void check_device() {
       CHECK(ref_crc32(played, H.ref.in_use_len) == H.ref.player.table_crc);
     }
   }
+  CHECK(H.dev.boot == H.ref.boot);
+  CHECK(H.dev.saved_crc32 == (H.ref.has_saved ? H.ref.saved_crc : 0));
+  CHECK(H.dev.saved_autorun == (H.ref.has_saved ? H.ref.saved_autorun : 0));
+  if (!H.ee.poked) {  // what the EEPROM holds is what the device believes it saved
+    uint32_t crc = 0, cycles = 0;
+    int autorun = 0;
+    int verdict = ref_record_verdict(H.ee.mem, &crc, &autorun, &cycles);
+    CHECK((verdict == SNAIL_BOOT_LOADED) == (H.ref.has_saved != 0));
+    if (H.ref.has_saved) CHECK(crc == H.ref.saved_crc && autorun == H.ref.saved_autorun);
+  }
   const LinkCounters* c = &H.link.counters;
   CHECK(c->frames_ok == (H.ref.frames_ok & 0xFFFF));
   CHECK(c->duplicates == (H.ref.duplicates & 0xFFFF));
@@ -85,14 +125,42 @@ static void check_device() {
   CHECK(c->resyncs == (H.ref.rx.resyncs & 0xFFFF));
 }
 
+// Reset and power-up from the EEPROM, the firmware and the model alike.
+static void power_cycle(uint8_t reset_faults) {
+  link_init(&H.link);
+  device_init(&H.dev, &H.link.counters);
+  device_boot(&H.dev, &H.eeprom, reset_faults);
+  ref_boot(&H.ref, H.ee.mem, reset_faults);
+  H.ee.writes_left = -1;
+  H.ee.cut = 0;
+  H.ee.poked = 0;
+  check_device();
+}
+
+// The power failed during a SAVE or FORGET: the record must be the one before, or none.
+static void after_power_cut(const uint8_t* before) {
+  uint32_t crc0 = 0, crc1 = 0, cycles0 = 0, cycles1 = 0;
+  int auto0 = 0, auto1 = 0;
+  int v0 = ref_record_verdict(before, &crc0, &auto0, &cycles0);
+  int v1 = ref_record_verdict(H.ee.mem, &crc1, &auto1, &cycles1);
+  CHECK(v1 == SNAIL_BOOT_NONE || (v1 == v0 && crc1 == crc0 && auto1 == auto0 && cycles1 == cycles0));
+  power_cycle(0);
+}
+
 // One byte over the UART, then the reply the firmware sent, checked against the model's.
 static void feed(uint8_t byte) {
   static Device before;
+  static uint8_t image[REF_EEPROM_SIZE];
   RefEvent ev = ref_rx_byte(&H.ref.rx, byte);
   if (ev != REF_NONE) memcpy(&before, &H.dev, sizeof before);
+  if (ev != REF_NONE && H.ee.writes_left >= 0) memcpy(image, H.ee.mem, sizeof image);
   uint8_t wire[LINK_WIRE_MAX];
   uint8_t n = link_process(&H.link, byte, device_handle, &H.dev, wire);
   CHECK(n <= SNAIL_FRAME_WIRE_MAX);
+  if (H.ee.cut) {  // no reply ever left: the board lost power in the middle of this frame
+    after_power_cut(image);
+    return;
+  }
   if (ev == REF_NONE) {
     CHECK(n == 0);
     return;
@@ -118,9 +186,17 @@ static void feed(uint8_t byte) {
     uint8_t want_wire[REF_WIRE_MAX];
     size_t want_n = ref_frame(seq, (uint8_t)(rmsg | 0x80), want, want_len, want_wire);
     CHECK(msg == (uint8_t)(rmsg | 0x80));
+#ifdef SNAIL_ST_BAD_ARG
+    if (ref_is_save(rmsg) && want[0] == SNAIL_ST_BAD_ARG && !H.ref.has_table &&
+        body[0] == SNAIL_ST_NO_TABLE) {  // PROTOCOL.md leaves the order of these two open
+      want[0] = body[0];
+      want_n = ref_frame(seq, (uint8_t)(rmsg | 0x80), want, want_len, want_wire);
+    }
+#endif
     CHECK(body[0] == want[0]);  // same status
     CHECK(len == want_len && memcmp(body, want, len) == 0);
     CHECK(n == want_n && memcmp(wire, want_wire, n) == 0);
+    if (body[0] == SNAIL_ST_OK && (ref_is_save(rmsg) || rmsg == SNAIL_MSG_FORGET)) H.ee.poked = 0;
     H.ref.have_last = rmsg != SNAIL_MSG_IDENTIFY;
     H.ref.last_seq = seq;
     H.ref.last_msg = rmsg;
@@ -252,13 +328,27 @@ static void op_cmd(uint8_t op, Input* in) {
   }
 }
 
+static void op_eeprom(uint8_t op, Input* in) {
+  if (op <= 0xA1) {
+    power_cycle(op & 1 ? SNAIL_FAULT_WATCHDOG : 0);
+  } else if (op == 0xA2) {
+    H.ee.writes_left = in->byte() | (long)in->byte() << 8;
+  } else {
+    uint16_t addr = (uint16_t)((in->byte() | in->byte() << 8) % REF_EEPROM_SIZE);
+    uint8_t x = in->byte();
+    H.ee.mem[addr] ^= x ? x : 1;
+    H.ee.poked = 1;
+  }
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  link_init(&H.link);
-  device_init(&H.dev, &H.link.counters);
-  ref_init(&H.ref);
+  memset(H.ee.mem, 0xFF, sizeof H.ee.mem);  // an erased EEPROM
+  H.eeprom.read = ee_read;
+  H.eeprom.update = ee_update;
+  H.eeprom.ctx = &H.ee;
   H.seq = 0;
   H.last_gen_len = 0;
-  check_device();
+  power_cycle(0);
   Input in = {data, size, 0};
   while (in.more()) {
     uint8_t op = in.byte();
@@ -274,6 +364,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       op_upload(op, &in);
     } else if (op < 0xA0) {
       op_cmd(op, &in);
+    } else if (op < 0xA4) {
+      op_eeprom(op, &in);
     } else {
       feed(op);
     }

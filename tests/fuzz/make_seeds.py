@@ -17,6 +17,7 @@ from snailctl.table import Table
 ROOT = Path(__file__).resolve().parents[2]
 VECTORS = ROOT / "protocol" / "vectors"
 RAW, FRAME, TICK, UPLOAD, CMD = 0x00, 0x20, 0x40, 0x60, 0x80
+POWER, POWER_WATCHDOG, CUT, POKE = 0xA0, 0xA1, 0xA2, 0xA3
 IDENTIFY, COMMIT, START_K, STOP, STATUS, START_ENDLESS, RESEND, START_U32 = range(8)
 VALID_HEADER, CAP_SAMPLES = 8, 16
 
@@ -108,6 +109,15 @@ def seeds():
                                + cmd(START_U32, b"\x02\x00\x00\x00") + bytes([TICK | 3, 20]) + cmd(STATUS))
     out["ops-frames"] = (bytes([FRAME, 9, Msg.STATUS, 0, FRAME | 2, 9, Msg.STATUS, 0, FRAME | 1, 10, 0x7F, 3, 1, 2, 3])
                          + bytes([0xA5, 0xFF, 0xC0]) + raw(b"\x55" * 70) + bytes([FRAME, 11, Msg.IDENTIFY, 0]))
+    s = Session()
+    save = s.upload(a) + s.frame(Msg.SAVE, struct.pack("<BI", 1, 1)) + s.frame(Msg.STATUS)
+    out["save-autorun-reboot"] = save + bytes([POWER]) + ticks(900) + s.frame(Msg.STATUS)
+    out["save-forget-watchdog"] = (save + s.frame(Msg.FORGET) + bytes([POWER_WATCHDOG]) + s.frame(Msg.STATUS)
+                                   + s.frame(Msg.SAVE, struct.pack("<BI", 2, 0)))
+    out["save-then-poke-boot"] = save + bytes([POKE, 40, 0, 0x10, POWER]) + s.frame(Msg.STATUS)
+    for k in (0, 1, 300, 1000):  # the power fails while the second table is being saved
+        out[f"save-power-cut-{k}"] = (save + bytes([CUT]) + struct.pack("<H", k) + s.upload(b)
+                                      + s.frame(Msg.SAVE, struct.pack("<BI", 0, 0)) + s.frame(Msg.STATUS))
     return out
 
 

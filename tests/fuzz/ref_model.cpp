@@ -1,4 +1,4 @@
-// Reference model of PROTOCOL.md written apart from the firmware (wide integers, no shared code).
+// The fuzz oracle's dispatcher and player: PROTOCOL.md re-read in wide integers, no shared code.
 #include "ref_model.h"
 
 #include <string.h>
@@ -20,126 +20,6 @@ static void put32(uint8_t* p, uint32_t v) {
 }
 
 size_t ref_table_len(uint8_t samples) { return 20 + 4 * (size_t)samples; }
-
-uint32_t ref_crc32(const uint8_t* data, size_t len) {
-  static uint32_t table[256];
-  static int ready = 0;
-  if (!ready) {
-    for (uint32_t i = 0; i < 256; i++) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; k++) c = (c >> 1) ^ (c & 1 ? 0xEDB88320u : 0);
-      table[i] = c;
-    }
-    ready = 1;
-  }
-  uint32_t c = 0xFFFFFFFFu;
-  for (size_t i = 0; i < len; i++) c = table[(c ^ data[i]) & 0xFF] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
-}
-
-uint16_t ref_crc16(const uint8_t* data, size_t len) {
-  uint32_t c = 0xFFFF;
-  for (size_t i = 0; i < len; i++) {
-    for (int bit = 7; bit >= 0; bit--) {
-      uint32_t in = (data[i] >> bit) & 1;
-      uint32_t top = (c >> 15) & 1;
-      c = (c << 1) & 0xFFFF;
-      if (in ^ top) c ^= 0x1021;
-    }
-  }
-  return (uint16_t)c;
-}
-
-// General COBS (groups of up to 254 data bytes); out needs len + len / 254 + 1 bytes.
-static size_t cobs_enc(const uint8_t* in, size_t len, uint8_t* out) {
-  size_t code_at = 0, o = 1;
-  uint8_t code = 1;
-  for (size_t i = 0; i < len; i++) {
-    if (in[i]) {
-      out[o++] = in[i];
-      if (++code < 0xFF) continue;
-    }
-    out[code_at] = code;
-    code_at = o++;
-    code = 1;
-  }
-  out[code_at] = code;
-  return o;
-}
-
-static long cobs_dec(const uint8_t* in, size_t len, uint8_t* out) {
-  size_t i = 0, o = 0;
-  while (i < len) {
-    size_t code = in[i];
-    if (code == 0 || i + code > len) return -1;
-    for (size_t k = 1; k < code; k++) {
-      if (in[i + k] == 0) return -1;
-      out[o++] = in[i + k];
-    }
-    i += code;
-    if (code != 0xFF && i < len) out[o++] = 0;
-  }
-  return (long)o;
-}
-
-size_t ref_wire_of_raw(const uint8_t* raw, size_t len, uint8_t* wire) {
-  wire[0] = 0;
-  size_t n = cobs_enc(raw, len, wire + 1);
-  wire[n + 1] = 0;
-  return n + 2;
-}
-
-size_t ref_frame(uint8_t seq, uint8_t msg, const uint8_t* body, size_t body_len, uint8_t* wire) {
-  uint8_t raw[64];
-  raw[0] = seq;
-  raw[1] = msg;
-  if (body_len) memcpy(raw + 2, body, body_len);
-  put16(raw + 2 + body_len, ref_crc16(raw, 2 + body_len));
-  return ref_wire_of_raw(raw, body_len + 4, wire);
-}
-
-int ref_parse_reply(const uint8_t* wire, size_t len, uint8_t* seq, uint8_t* msg, uint8_t* body,
-                    size_t* body_len) {
-  if (len < 3 || wire[0] != 0 || wire[len - 1] != 0) return 0;
-  uint8_t raw[256];
-  long n = cobs_dec(wire + 1, len - 2, raw);
-  if (n < 4) return 0;
-  if (ref_crc16(raw, (size_t)n - 2) != ref_u16(raw + n - 2)) return 0;
-  *seq = raw[0];
-  *msg = raw[1];
-  *body_len = (size_t)n - 4;
-  memcpy(body, raw + 2, *body_len);
-  return 1;
-}
-
-RefEvent ref_rx_byte(RefRx* rx, uint8_t byte) {
-  if (byte != 0) {
-    if (rx->discarding) return REF_NONE;
-    if (rx->len == sizeof rx->buf) {  // a 63rd byte without a delimiter
-      rx->resyncs++;
-      rx->discarding = 1;
-      return REF_NONE;
-    }
-    rx->buf[rx->len++] = byte;
-    return REF_NONE;
-  }
-  size_t n = rx->len;
-  int was_discarding = rx->discarding;
-  rx->len = 0;
-  rx->discarding = 0;
-  if (was_discarding || n == 0) return REF_NONE;
-  long raw_len = cobs_dec(rx->buf, n, rx->raw);
-  if (raw_len < 4) {
-    rx->resyncs++;
-    return REF_NONE;
-  }
-  rx->raw_len = (size_t)raw_len;
-  if (ref_crc16(rx->raw, rx->raw_len - 2) != ref_u16(rx->raw + rx->raw_len - 2)) {
-    rx->crc_errors++;
-    return REF_BAD_CRC;
-  }
-  return REF_FRAME;
-}
 
 void ref_init(RefDevice* d) {
   memset(d, 0, sizeof *d);
@@ -167,7 +47,7 @@ static uint32_t pulse(RefPlayer* p, int ch) {
   return (uint32_t)c;
 }
 
-static void start(RefPlayer* p, const uint8_t* table, size_t len, uint32_t crc, uint32_t cycles) {
+void ref_start(RefPlayer* p, const uint8_t* table, size_t len, uint32_t crc, uint32_t cycles) {
   memcpy(p->table, table, len);
   p->table_crc = crc;
   p->clamped = 0;
@@ -215,7 +95,7 @@ int ref_tick(RefPlayer* p, uint32_t out[2]) {
 }
 
 // ---- Dispatcher (PROTOCOL.md "Requests, replies", "Uploading a table").
-static int header_status(const uint8_t* h) {
+int ref_header_status(const uint8_t* h) {
   uint64_t n = h[1], step = ref_u32(h + 2), ramp = ref_u16(h + 6);
   if (h[0] != 1 || n < 2 || n > 144) return SNAIL_ST_BAD_HEADER;
   uint64_t wrap = n << 24;
@@ -235,13 +115,17 @@ static int request_len_ok(uint8_t msg, size_t len) {
     case SNAIL_MSG_BEGIN: return len == 24;
     case SNAIL_MSG_CHUNK: return len >= 3 && len <= 2 + 48;
     case SNAIL_MSG_START: return len == 4;
+#ifdef SNAIL_MSG_SAVE
+    case SNAIL_MSG_SAVE: return len == 5;
+    case SNAIL_MSG_FORGET: return len == 0;
+#endif
     default: return -1;
   }
 }
 
 static int begin(RefDevice* d, const uint8_t* pl, uint8_t* f, size_t* n) {
   d->uploading = 0;
-  int st = header_status(pl + 4);
+  int st = ref_header_status(pl + 4);
   if (st != SNAIL_ST_OK) return st;
   d->uploading = 1;
   d->declared = ref_u32(pl);
@@ -305,7 +189,7 @@ static size_t status(const RefDevice* d, uint8_t* f) {
   const RefPlayer* p = &d->player;
   int pulses = p->state != SNAIL_STATE_IDLE;
   f[0] = (uint8_t)p->state;
-  f[1] = (uint8_t)(p->clamped ? SNAIL_FAULT_CLAMPED : 0);
+  f[1] = (uint8_t)((p->clamped ? SNAIL_FAULT_CLAMPED : 0) | d->reset_faults);
   put32(f + 2, p->cycles_done);
   put16(f + 6, p->frame_in_cycle & 0xFFFF);
   put16(f + 8, pulses ? p->cur[0] : 0);
@@ -315,7 +199,38 @@ static size_t status(const RefDevice* d, uint8_t* f) {
   put16(f + 16, d->rx.resyncs & 0xFFFF);
   put16(f + 18, d->duplicates & 0xFFFF);
   put32(f + 20, d->has_table ? d->in_use_crc : 0);
+#ifdef SNAIL_MSG_SAVE
+  put32(f + 24, d->has_saved ? d->saved_crc : 0);
+  f[28] = (uint8_t)(d->has_saved && d->saved_autorun);
+  f[29] = d->boot;
+  return 30;
+#else
   return 24;
+#endif
+}
+
+#ifdef SNAIL_MSG_SAVE
+// SAVE: the saved_crc32 field goes with any status (on a refusal: the table saved before, as
+// snailsim sends it; PROTOCOL.md does not say).
+static int save(RefDevice* d, const uint8_t* pl, uint8_t* f) {
+  put32(f, d->has_saved ? d->saved_crc : 0);
+  if (pl[0] > 1) return SNAIL_ST_BAD_ARG;
+  if (!d->has_table) return SNAIL_ST_NO_TABLE;
+  d->has_saved = 1;
+  d->saved_autorun = pl[0];
+  d->saved_crc = d->in_use_crc;
+  put32(f, d->saved_crc);
+  return SNAIL_ST_OK;
+}
+#endif
+
+int ref_is_save(uint8_t msg) {
+#ifdef SNAIL_MSG_SAVE
+  return msg == SNAIL_MSG_SAVE;
+#else
+  (void)msg;
+  return 0;
+#endif
 }
 
 size_t ref_execute(RefDevice* d, uint8_t msg, const uint8_t* pl, size_t len, uint8_t* body) {
@@ -326,13 +241,7 @@ size_t ref_execute(RefDevice* d, uint8_t msg, const uint8_t* pl, size_t len, uin
   if (ok < 0) {
     st = SNAIL_ST_UNKNOWN_MSG;
   } else if (!ok) {
-    st = SNAIL_ST_BAD_LENGTH;
-#ifndef FUZZ_COMMIT_BAD_LENGTH_STATUS_ONLY  // tolerates a known firmware deviation (see fuzz.mk)
-    if (msg == SNAIL_MSG_COMMIT) {  // table_crc32 is an `always` field: sent with any status
-      put32(f, 0);
-      n = 4;
-    }
-#endif
+    st = SNAIL_ST_BAD_LENGTH;  // an unread request: the status byte alone, `always` fields too
   } else if (msg == SNAIL_MSG_IDENTIFY) {
     n = identify(f);
   } else if (msg == SNAIL_MSG_BEGIN) {
@@ -348,14 +257,22 @@ size_t ref_execute(RefDevice* d, uint8_t msg, const uint8_t* pl, size_t len, uin
     } else if (!d->has_table) {
       st = SNAIL_ST_NO_TABLE;
     } else {
-      start(&d->player, d->in_use, d->in_use_len, d->in_use_crc, ref_u32(pl));
+      ref_start(&d->player, d->in_use, d->in_use_len, d->in_use_crc, ref_u32(pl));
     }
   } else if (msg == SNAIL_MSG_STOP) {
     if (ref_busy(d)) d->player.state = SNAIL_STATE_HOLD;
+#ifdef SNAIL_MSG_SAVE
+  } else if (msg == SNAIL_MSG_SAVE) {
+    st = save(d, pl, f);
+    n = 4;
+  } else if (msg == SNAIL_MSG_FORGET) {
+    d->has_saved = 0;
+#endif
   } else {
     n = status(d, f);
   }
   body[0] = (uint8_t)st;
-  if (st != SNAIL_ST_OK && msg != SNAIL_MSG_COMMIT) n = 0;
+  int always = ok > 0 && (msg == SNAIL_MSG_COMMIT || ref_is_save(msg));  // own checks' statuses
+  if (st != SNAIL_ST_OK && !always) n = 0;
   return 1 + n;
 }

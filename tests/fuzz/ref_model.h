@@ -62,7 +62,21 @@ struct RefDevice {
   size_t in_use_len;
   uint32_t in_use_crc;
   RefPlayer player;
+  // The saved table (SAVE / FORGET) and what power-up made of it.
+  int has_saved, saved_autorun;
+  uint32_t saved_crc;
+  uint8_t boot, reset_faults;
 };
+
+#define REF_EEPROM_SIZE 1024
+
+// The verdict of PROTOCOL.md's power-up checks on an EEPROM image: SNAIL_BOOT_NONE, _CORRUPT or
+// _LOADED (then *crc, *autorun and *cycles are the record's).
+int ref_record_verdict(const uint8_t* image, uint32_t* crc, int* autorun, uint32_t* cycles);
+// Power-up: ref_init, then load (and autorun) the record of image as PROTOCOL.md says.
+void ref_boot(RefDevice* d, const uint8_t* image, uint8_t reset_faults);
+// The status BEGIN answers for a 20-byte header.
+int ref_header_status(const uint8_t* h);
 
 // Power-up state.
 void ref_init(RefDevice* d);
@@ -70,8 +84,12 @@ void ref_init(RefDevice* d);
 RefEvent ref_rx_byte(RefRx* rx, uint8_t byte);
 // Executes the frame just received (not a duplicate): writes the reply body (status + fields).
 size_t ref_execute(RefDevice* d, uint8_t msg, const uint8_t* payload, size_t len, uint8_t* body);
+// 1 when msg is SAVE (protocol versions that have it).
+int ref_is_save(uint8_t msg);
 // 1 while RAMP or RUN.
 int ref_busy(const RefDevice* d);
+// START of table (len bytes, CRC-32 crc) for cycles cycles.
+void ref_start(RefPlayer* p, const uint8_t* table, size_t len, uint32_t crc, uint32_t cycles);
 // One player frame: 1 and the two pulses, or 0 when IDLE.
 int ref_tick(RefPlayer* p, uint32_t out[2]);
 // The header's u16 at offset.

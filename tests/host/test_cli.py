@@ -33,8 +33,8 @@ def nothing_sent(sims):
     (["--waveform", "sine"], "Invalid value for '--waveform': 'sine' is not one of 'cosine-line', 'cosine'."),
     (["--amplitude", "40"],
      "the tail servo would need 2300 us at L1 = 153 mm (t = 0.00 s), 100 us above its 2200 us limit."),
-    (["--cycles", "0"], "the number of cycles must be a whole number of at least 1, not 0."),
-    (["--cycles", "-1"], "the number of cycles must be a whole number of at least 1, not -1."),
+    (["--cycles", "0"], "the number of cycles must be a whole number from 1 to 4294967295, not 0."),
+    (["--cycles", "-1"], "the number of cycles must be a whole number from 1 to 4294967295, not -1."),
     (["--cycles", "two"], "Invalid value for '--cycles': 'two' is not a valid integer."),
 ])
 def test_bad_run_input_exits_2_and_sends_nothing(sims, args, message):
@@ -96,7 +96,7 @@ def _commands():
 
 
 def test_every_command_has_help_with_an_example():
-    assert set(_commands()) >= {"run", "predict", "sweep", "ports", "info", "status", "stop", "calibration"}
+    assert set(_commands()) >= {"run", "save", "forget", "predict", "sweep", "ports", "info", "status", "stop", "calibration"}
     for name in [None] + _commands():
         args = ([name] if name else []) + ["--help"]
         result = invoke(*args)

@@ -171,3 +171,47 @@ def test_serial_errors_become_device_errors():
         Device(_BrokenPort()).status()
     assert str(e.value) == ("lost the link to the board on /dev/ttyACM0: "
                             "write failed: [Errno 5] Input/output error.")
+
+
+def test_save_the_largest_table_within_the_save_timeout_and_forget():
+    from snailctl import client, store
+    port, dev = open_device()
+    t = table()
+    assert len(t.to_bytes()) == 596
+    dev.upload(t)
+    t0 = port.clock_s
+    assert dev.save(True, 3) == t.crc32
+    assert dev.link.retransmits == 0 and dev.link.timeouts == 0      # 2 s of writes, one reply
+    assert 612 * 0.0033 < port.clock_s - t0 < client.SAVE_TIMEOUT_S
+    st = dev.status()
+    assert (st["saved_crc32"], st["autorun"]) == (t.crc32, 1)
+    assert port.eeprom_image()[:612] == store.record_bytes(t, True, 3)
+    dev.forget()
+    assert dev.status()["saved_crc32"] == 0
+
+
+def test_save_over_a_lossy_link_still_saves_once():
+    port, dev = open_device("seed=3&drop=0.01&corrupt=0.01")
+    t = table()
+    dev.upload(t)
+    for autorun in (True, False):
+        assert dev.save(autorun, 0) == t.crc32
+        assert dev.status()["autorun"] == int(autorun)
+
+
+def test_save_refusals_are_sentences():
+    port, dev = open_device()
+    with pytest.raises(DeviceError) as e:
+        dev.save(True, 0)
+    assert str(e.value) == "the board on snailsim:// has no table in use to save: upload one first"
+    t = table()
+    dev.upload(t)
+    port.device.eeprom.stuck[16 + 30] = 0x00
+    with pytest.raises(DeviceError) as e:
+        dev.save(True, 0)
+    assert str(e.value).startswith("the board on snailsim:// could not save the table: its EEPROM read back CRC-32 0x")
+    assert str(e.value).endswith(f", not 0x{t.crc32:08x} (worn EEPROM?)")
+    port.device.eeprom.stuck.clear()
+    with pytest.raises(ProtocolError) as e:
+        dev.save(True, 0, table_crc32=t.crc32 ^ 1)
+    assert "saved a table with CRC-32" in str(e.value)

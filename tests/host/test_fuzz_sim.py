@@ -8,7 +8,7 @@ refused, whatever the samples say. The oracle only uses what this test sent and 
 import struct
 import zlib
 
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, event, given, settings, strategies as st
 
 import simhelp
 from snailctl import messages
@@ -16,9 +16,10 @@ from snailctl import protocol_defs as P
 from snailctl.codec import FrameDecoder, encode_frame
 from snailctl.protocol_defs import Msg, State, Status
 
-SETTINGS = settings(max_examples=100, deadline=None,
+SETTINGS = settings(max_examples=200, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 GOOD_TOP = 3000
+EEPROM_WAIT_S = {Msg.SAVE: 4.0, Msg.FORGET: 0.5}  # 1 KB at 3.3 ms a byte, at most
 BAD_KINDS = ("crc", "changed_chunk", "missing_chunk", "big_sample")
 
 
@@ -38,15 +39,19 @@ def tables(draw, good):
     return header, struct.pack(f"<{2 * n}H", *samples)
 
 
-actions = st.one_of(
-    st.tuples(st.just("upload"), tables(good=True)),
+upload_action = st.tuples(st.just("upload"), tables(good=True))
+start_action = st.tuples(st.just("start"), st.integers(0, 3))
+sleep_action = st.tuples(st.just("sleep"), st.integers(0, 150))  # player frames
+play_action = st.tuples(st.just("play"), upload_action, start_action, sleep_action)
+actions = st.one_of(  # uploads, starts and sleeps weighted up so that tables get played
+    play_action, upload_action, start_action, start_action, sleep_action, sleep_action,
     st.tuples(st.just("bad_upload"), tables(good=False), st.sampled_from(BAD_KINDS)),
-    st.tuples(st.just("start"), st.integers(0, 3)),
     st.tuples(st.just("stop")),
     st.tuples(st.just("status")),
-    st.tuples(st.just("sleep"), st.integers(0, 150)),  # player frames
     st.tuples(st.just("frame"), st.integers(0, 255), st.integers(0, 255), st.binary(max_size=P.PAYLOAD_MAX)),
     st.tuples(st.just("garbage"), st.binary(max_size=90)),
+    st.tuples(st.just("save"), st.integers(0, 2), st.integers(0, 2**32 - 1)),
+    st.tuples(st.just("forget")),
 )
 
 
@@ -59,9 +64,12 @@ class Host:
         self.seq = 0
         self.in_use_crc = 0       # CRC-32 of the last good table the board said it committed
         self.good_crcs = set()    # CRC-32s of the good tables sent whole and right
+        self.dirty = False        # bytes after the last delimiter sent may be half a frame
+        self.saved = (0, 0)       # (saved_crc32, autorun) the board must report
 
-    def send_wire(self, wire):
+    def send_wire(self, wire, wait_s=0.0):
         self.port.write(wire)
+        self.port.sleep(wait_s)
         out = []
         while True:
             data = self.port.read(256)
@@ -80,9 +88,12 @@ class Host:
     def ask(self, msg, payload=b""):
         """(status, fields) of a request with a fresh seq: exactly one reply, to it."""
         seq, self.seq = self.seq, (self.seq + 1) & 0xFF
-        replies = self.send_wire(encode_frame(seq, msg, payload))
-        assert [(f.seq, f.msg) for f in replies] == [(seq, messages.reply_msg(msg))]
-        return messages.unpack_reply(msg, replies[0].payload)
+        replies = self.send_wire(encode_frame(seq, msg, payload), EEPROM_WAIT_S.get(msg, 0.0))
+        # After garbage, the request's leading 0x00 may end one garbage frame: one more reply.
+        assert len(replies) <= (2 if self.dirty else 1)
+        self.dirty = False
+        assert (replies[-1].seq, replies[-1].msg) == (seq, messages.reply_msg(msg))
+        return messages.unpack_reply(msg, replies[-1].payload)
 
     def upload(self, header, body, crc):
         status, fields = self.ask(Msg.BEGIN, struct.pack("<I", crc) + header)
@@ -95,21 +106,28 @@ class Host:
         status, fields = self.ask(Msg.STATUS)
         assert status == Status.OK
         assert fields["table_crc32"] == self.in_use_crc
+        if self.saved is not None:
+            assert (fields["saved_crc32"], fields["autorun"]) == self.saved
         return fields
 
 
 def run_action(host, action):
     kind = action[0]
+    if kind == "play":
+        for step in action[1:]:
+            run_action(host, step)
+        return
     if kind == "upload":
         header, body = action[1]
         crc = zlib.crc32(header + body)
         host.good_crcs.add(crc)
         for i, chunk in enumerate(host.upload(header, body, crc)):
             assert host.ask(Msg.CHUNK, struct.pack("<H", i) + chunk)[0] == Status.OK
-        busy = host.status()["state"] in (State.RAMP, State.RUN)
-        status, fields = host.ask(Msg.COMMIT)
-        assert status == (Status.BUSY if busy else Status.OK)
-        assert host.status()["table_crc32"] == (host.in_use_crc if busy else crc)
+        before = host.in_use_crc
+        busy = host.status()["state"] in (State.RAMP, State.RUN)  # RUN may end before the COMMIT
+        status, _ = host.ask(Msg.COMMIT)
+        assert status in ((Status.BUSY, Status.OK) if busy else (Status.OK,))
+        assert host.status()["table_crc32"] == (crc if status == Status.OK else before)
     elif kind == "bad_upload":
         (header, body), how = action[1], action[2]
         if how == "big_sample":
@@ -124,34 +142,54 @@ def run_action(host, action):
         assert host.ask(Msg.COMMIT)[0] != Status.OK
         assert host.status()["table_crc32"] == before
     elif kind == "start":
-        state = host.status()["state"]
+        busy = host.status()["state"] in (State.RAMP, State.RUN)  # RUN may end before the START
         status, _ = host.ask(Msg.START, struct.pack("<I", action[1]))
-        want = (Status.BUSY if state in (State.RAMP, State.RUN) else
-                Status.NO_TABLE if host.in_use_crc == 0 else Status.OK)
-        assert status == want
+        if host.in_use_crc == 0:
+            assert status == Status.NO_TABLE
+        else:
+            assert status in ((Status.BUSY, Status.OK) if busy else (Status.OK,))
     elif kind == "stop":
         assert host.ask(Msg.STOP)[0] == Status.OK
     elif kind == "status":
         host.status()
     elif kind == "sleep":
         host.port.sleep(action[1] * P.FRAME_US / 1e6)
+    elif kind == "save":
+        _, autorun, cycles = action
+        status, fields = host.ask(Msg.SAVE, struct.pack("<BI", autorun, cycles))
+        if host.in_use_crc == 0:
+            assert status in ((Status.NO_TABLE, Status.BAD_ARG) if autorun > 1 else (Status.NO_TABLE,))
+        elif autorun > 1:
+            assert status == Status.BAD_ARG
+        else:
+            assert (status, fields["saved_crc32"]) == (Status.OK, host.in_use_crc)
+            host.saved = (host.in_use_crc, autorun)
+    elif kind == "forget":
+        assert host.ask(Msg.FORGET)[0] == Status.OK
+        host.saved = (0, 0)
     elif kind == "frame":
         _, seq, msg, payload = action
-        host.send_wire(encode_frame(seq, msg, payload))
+        host.send_wire(encode_frame(seq, msg, payload), EEPROM_WAIT_S.get(msg, 0.0))
         host.seq = (seq + 1) & 0xFF  # the next request must not look like a duplicate of it
+        host.dirty = True
+        if msg in (Msg.SAVE, Msg.FORGET):
+            host.saved = None  # a random SAVE / FORGET may have changed it: stop checking
     else:
         host.send_wire(action[1])
+        host.dirty = True
 
 
 def check_pulses(port):
     pulses = port.pulses()
     if len(pulses):
+        event("pulses played")
         assert pulses.min() >= P.TABLE_PULSE_MIN_TICKS and pulses.max() <= GOOD_TOP
 
 
 @SETTINGS
-@given(st.lists(actions, min_size=1, max_size=10))
-def test_random_sessions_only_ever_play_verified_tables(sims, session):
+@given(st.lists(actions, min_size=1, max_size=20))
+def test_random_sessions_only_ever_play_verified_tables(session):
+    simhelp.clear_sims()
     port = simhelp.open_sim("speed=0")
     host = Host(port)
     for action in session:
@@ -162,14 +200,31 @@ def test_random_sessions_only_ever_play_verified_tables(sims, session):
     host.status()
 
 
+def test_test_hang_leaves_a_normal_board_answering():
+    """TEST_HANG is UNKNOWN_MSG outside test builds (PROTOCOL.md); the board must not break on it."""
+    simhelp.clear_sims()
+    host = Host(simhelp.open_sim())
+    seq = host.seq
+    replies = host.send_wire(encode_frame(seq, Msg.TEST_HANG))
+    assert [(f.seq, f.msg, f.payload) for f in replies] in (
+        [], [(seq, messages.reply_msg(Msg.TEST_HANG), bytes([Status.UNKNOWN_MSG]))])
+    host.seq += 1
+    if not replies:
+        host.port.sleep(1.0)  # a board that hung on it must have been reset by its watchdog
+    status, fields = host.ask(Msg.IDENTIFY)
+    assert status == Status.OK and fields["magic"] == P.MAGIC
+
+
 @SETTINGS
 @given(st.binary(max_size=700), st.binary(max_size=70))
-def test_arbitrary_bytes_leave_the_board_answering(sims, noise, more):
+def test_arbitrary_bytes_leave_the_board_answering(noise, more):
+    simhelp.clear_sims()
     port = simhelp.open_sim("speed=0")
     host = Host(port)
     host.send_wire(noise)
     host.port.sleep(0.5)
     host.send_wire(more)
+    host.dirty = True
     status, fields = host.ask(Msg.IDENTIFY)
     assert status == Status.OK and fields["magic"] == P.MAGIC and fields["proto_version"] == P.VERSION
     fields = host.status()

@@ -43,7 +43,7 @@ def test_layout_is_little_endian_in_field_order():
     payload = messages.pack_request(Msg.BEGIN, table_crc32=0x11223344, header=bytes(range(20)))
     assert payload == struct.pack("<I", 0x11223344) + bytes(range(20))
     status = messages.pack_reply(Msg.STATUS, Status.OK, **_values(FIELDS[Msg.STATUS][1]))
-    assert len(status) == 1 + 24
+    assert len(status) == 1 + 30
     assert messages.pack_reply(Msg.COMMIT, Status.CRC_MISMATCH, table_crc32=7) == b"\x09\x07\x00\x00\x00"
 
 
@@ -79,6 +79,10 @@ def test_frames_vec_has_a_request_and_reply_of_every_message():
     frames = {r["name"]: r for _, r in records("frames.vec", "frame")}
     for msg in Msg:
         name = msg.name.lower()
+        if msg == Msg.TEST_HANG:  # a test build hangs on it without a reply; other builds refuse it
+            req, rep = frames["test_hang_request"], frames["test_hang_reply_unknown"]
+            assert req["seq"] == rep["seq"] and bytes.fromhex(rep["payload"]) == bytes([Status.UNKNOWN_MSG])
+            continue
         req, rep = frames[f"{name}_request"], frames[f"{name}_reply"]
         assert int(req["msg"]) == msg and int(rep["msg"]) == msg | P.REPLY_FLAG
         assert req["seq"] == rep["seq"]

@@ -1,12 +1,16 @@
 """The simulated device's message dispatcher: the semantics of PROTOCOL.md, as the firmware has them.
 
 Upload into a staging table (BEGIN, CHUNK, COMMIT), swap it in only when its CRC-32 and samples
-check out and nothing is playing; START, STOP and STATUS drive the player.
+check out and nothing is playing; START, STOP and STATUS drive the player; SAVE and FORGET write
+the EEPROM record (snailctl.store) and power-up reads it (boot()). TEST_HANG hangs the device (its
+watchdog resets it) only with test hooks on, as a SNAILFW_TEST_HOOKS build; else UNKNOWN_MSG.
 """
-from .. import messages, table as tbl
+from .. import messages, store, table as tbl
 from .. import protocol_defs as P
 from ..codec import crc32
-from ..protocol_defs import Msg, Status
+from ..protocol_defs import Boot, Msg, Status
+
+HANG = object()   # handle()'s status for a request that hangs the device: no reply, a watchdog reset
 
 
 def _u16(n):
@@ -16,11 +20,17 @@ def _u16(n):
 class Dispatcher:
     """Executes one valid request frame at a time; `counters` is the link's (for STATUS)."""
 
-    def __init__(self, player, counters, build_id=0):
+    def __init__(self, player, counters, build_id=0, eeprom=None, test_hooks=False):
         self.player = player
         self.counters = counters
         self.build_id = build_id
+        self.eeprom = eeprom
+        self.test_hooks = test_hooks
+        self.now_ns = 0           # the device clock when the request arrived (the caller sets it)
+        self.busy_until_ns = 0    # the main loop is writing the EEPROM until then
         self.table_crc32 = 0
+        self.boot = Boot.NONE
+        self._saved = store.Booted(Boot.NONE)
         self._uploading = False
         self._crc_declared = 0
         self._header = None
@@ -33,6 +43,8 @@ class Dispatcher:
         try:
             msg = Msg(msg)
         except ValueError:
+            return Status.UNKNOWN_MSG, {}
+        if msg == Msg.TEST_HANG and not self.test_hooks:
             return Status.UNKNOWN_MSG, {}
         try:
             fields = messages.unpack_request(msg, payload)
@@ -120,5 +132,43 @@ class Dispatcher:
             "frame_in_cycle": _u16(p.frame_in_cycle), "ch0_ticks": ch0, "ch1_ticks": ch1,
             "frames_ok": _u16(c.frames_ok), "crc_errors": _u16(c.crc_errors),
             "resyncs": _u16(c.resyncs), "duplicates": _u16(c.duplicates),
-            "table_crc32": self.table_crc32}
+            "table_crc32": self.table_crc32, "saved_crc32": self._saved.saved_crc32,
+            "autorun": int(self._saved.autorun), "boot": int(self.boot)}
+
+    # The saved table.
+    def power_up(self):
+        """Read the EEPROM record as the firmware does at power-up: load the table, autorun it."""
+        booted = store.boot(self.eeprom.final())
+        self._saved, self.boot = booted, booted.boot
+        if booted.table is not None:
+            self.player.load(booted.table)
+            self.table_crc32 = booted.table.crc32
+            if booted.autorun:
+                self.player.start(booted.cycles)
+                self.starts += 1
+        return booted
+
+    def _save(self, autorun, cycles):
+        if autorun not in (0, 1):
+            return Status.BAD_ARG, {"saved_crc32": self._saved.saved_crc32}
+        table = self.player.table
+        if table is None:
+            return Status.NO_TABLE, {"saved_crc32": self._saved.saved_crc32}
+        writes = store.save_writes(self.eeprom.final(), table, autorun, cycles)
+        self.busy_until_ns = self.eeprom.write(self.now_ns, writes)
+        image = self.eeprom.final()
+        data = table.to_bytes()
+        readback = crc32(image[store.TABLE_OFFSET:store.TABLE_OFFSET + len(data)])
+        saved = self._saved = store.boot(image)
+        intact = (readback == self.table_crc32 == saved.saved_crc32 and saved.autorun == bool(autorun)
+                  and saved.cycles == cycles)
+        return (Status.OK if intact else Status.EEPROM_FAIL), {"saved_crc32": readback}
+
+    def _forget(self):
+        self.busy_until_ns = self.eeprom.write(self.now_ns, store.forget_writes(self.eeprom.final()))
+        self._saved = store.boot(self.eeprom.final())
+        return (Status.OK if self._saved.boot == Boot.NONE else Status.EEPROM_FAIL), {}
+
+    def _test_hang(self):
+        return HANG, {}
 

@@ -2,20 +2,22 @@
 
 A frame with a bad CRC gets a NAK; a valid frame with the (seq, msg) of the last executed one is a
 duplicate, answered from the reply cache without executing it; IDENTIFY is never a duplicate and
-forgets the cache. Counters wrap at 65536 when reported (STATUS does the wrapping).
+forgets the cache. Counters wrap at 65536 when reported (STATUS does the wrapping). A request
+that hangs the device (TEST_HANG with test hooks) gets no reply and sets `hung`.
 """
 from .. import messages
 from ..codec import FrameDecoder, encode_frame
 from ..protocol_defs import Msg
-from .dispatch import Dispatcher
+from .dispatch import HANG, Dispatcher
 
 
 class Link:
     """Receives bytes, returns the reply bytes to send; owns the dispatcher and the reply cache."""
 
-    def __init__(self, player, build_id=0):
+    def __init__(self, player, build_id=0, eeprom=None, test_hooks=False):
         self.decoder = FrameDecoder()
-        self.dispatcher = Dispatcher(player, self, build_id)
+        self.dispatcher = Dispatcher(player, self, build_id, eeprom, test_hooks)
+        self.hung = False
         self.frames_ok = 0
         self.duplicates = 0
         self._cache = None  # (seq, msg, reply wire bytes) of the last executed frame
@@ -32,7 +34,8 @@ class Link:
         """Feed received bytes; return the wire bytes of the replies they call for."""
         out = bytearray()
         for frame in self.decoder.feed(data):
-            out += self._answer(frame)
+            if not self.hung:
+                out += self._answer(frame)
         return bytes(out)
 
     def _answer(self, frame):
@@ -44,6 +47,9 @@ class Link:
             return cache[2]
         self.frames_ok += 1
         status, values = self.dispatcher.handle(frame.msg, frame.payload)
+        if status is HANG:
+            self.hung = True
+            return b""
         try:
             payload = messages.pack_reply(frame.msg, status, **values)
         except ValueError:

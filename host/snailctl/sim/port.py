@@ -1,13 +1,18 @@
 """The pyserial port class of `snailsim://`: a SimDevice behind the ordinary Serial API, on virtual time.
 
-URL options (all optional): `snailsim://?boot_ms=300&speed=0.1&deadband_us=2&seed=1&drop=0.01&corrupt=0.01&realtime=1`
+URL options (all optional):
+`snailsim://?boot_ms=300&speed=0.1&deadband_us=2&seed=1&drop=0.01&corrupt=0.01&realtime=1&eeprom=<file>&test_hooks=1`
   boot_ms      virtual ms after opening during which the board boots and answers nothing (default 300)
   speed        servo speed in s per 60 degrees (default 0.1; 0 = instant)
   deadband_us  servo deadband in us of pulse (default 2)
   seed, drop, corrupt   seeded fault injection: probability that a byte is dropped / corrupted, both ways
   realtime     1 = the virtual clock follows wall time (default 0: reads that would wait advance it instantly)
+  eeprom       the EEPROM image file (1024 raw bytes, as avrsim:// eeprom=): loaded at open if it exists
+               (else erased), saved at close; without it the EEPROM starts erased and is not kept
+  test_hooks   1 = behave as a SNAILFW_TEST_HOOKS build: TEST_HANG hangs until the watchdog resets it
 Extra methods for tests and dry runs: sleep(s), clock_s, simulated_feet(), playback_start_feet(),
-received_bytes(), pulses(), set_calibration(cal). Every opened port is appended to OPENED.
+received_bytes(), pulses(), set_calibration(cal), eeprom_image(), save_eeprom(), power_cut().
+Every opened port is appended to OPENED.
 """
 import time
 import urllib.parse
@@ -16,10 +21,12 @@ from serial.serialutil import PortNotOpenError, SerialBase, SerialException
 
 from .. import calibration as calib
 from .device import Faults, SimDevice
+from .eeprom import Eeprom
 
 OPENED = []
 _FLOAT_OPTIONS = {"boot_ms": 300.0, "speed": 0.1, "deadband_us": 2.0, "drop": 0.0, "corrupt": 0.0}
-_INT_OPTIONS = {"seed": 0, "realtime": 0}
+_INT_OPTIONS = {"seed": 0, "realtime": 0, "test_hooks": 0}
+_TEXT_OPTIONS = {"eeprom": None}
 
 
 def parse_options(url):
@@ -27,11 +34,16 @@ def parse_options(url):
     parts = urllib.parse.urlsplit(url)
     if parts.scheme != "snailsim":
         raise SerialException(f"expected a snailsim:// URL, not {url!r}")
-    options = dict(_FLOAT_OPTIONS, **_INT_OPTIONS)
+    options = dict(_FLOAT_OPTIONS, **_INT_OPTIONS, **_TEXT_OPTIONS)
     for key, values in urllib.parse.parse_qs(parts.query, keep_blank_values=True).items():
         if key not in options:
             known = ", ".join(sorted(options))
             raise SerialException(f"unknown snailsim:// option {key!r} (known: {known})")
+        if key in _TEXT_OPTIONS:
+            if not values[-1]:
+                raise SerialException(f"snailsim:// option {key} needs a file name")
+            options[key] = values[-1]
+            continue
         try:
             value = (float if key in _FLOAT_OPTIONS else int)(values[-1])
         except ValueError:
@@ -59,14 +71,24 @@ class SimSerial(SerialBase):
         if self._port is None:
             raise SerialException("Port must be configured before it can be used.")
         self.options = o = parse_options(self._port)
+        try:
+            eeprom = Eeprom.from_file(o["eeprom"])
+        except (OSError, ValueError) as e:
+            raise SerialException(f"cannot load the EEPROM image {o['eeprom']}: {e}") from None
         self.device = SimDevice(
             calib.DEFAULT, boot_ms=o["boot_ms"], s_per_60_degrees=o["speed"], deadband_us=o["deadband_us"],
-            faults=Faults(o["seed"], o["drop"], o["corrupt"]), baud=self._baudrate)
+            faults=Faults(o["seed"], o["drop"], o["corrupt"]), baud=self._baudrate, eeprom=eeprom,
+            test_hooks=o["test_hooks"])
         self._wall_t0 = time.monotonic()
         self.is_open = True
         OPENED.append(self)
 
     def close(self):
+        """Close the port; the board runs on (EEPROM writes in flight complete) and its image is saved."""
+        if self.is_open:
+            self.device.power_off(keep_pending=True)
+            if self.options["eeprom"]:
+                self.device.eeprom.save_file(self.options["eeprom"])
         self.is_open = False
 
     def _reconfigure_port(self):
@@ -166,3 +188,21 @@ class SimSerial(SerialBase):
     def pulses(self):
         """The (ch0, ch1) pulses in ticks of every frame since the last START, as a (frames, 2) int array."""
         return self._device().pulses()
+
+    def eeprom_image(self):
+        """The 1024 EEPROM bytes now (the writes that have landed)."""
+        dev = self._device()
+        dev.eeprom.settle(dev.now_ns)
+        return dev.eeprom.image()
+
+    def save_eeprom(self):
+        """Write the EEPROM as it is now to the eeprom= file (as avrsim:// save_eeprom())."""
+        if not self.options["eeprom"]:
+            raise SerialException("save_eeprom() needs the snailsim:// option eeprom=<file>")
+        self._device().eeprom.settle(self.device.now_ns)
+        self.device.eeprom.save_file(self.options["eeprom"])
+
+    def power_cut(self):
+        """Cut the power now: writes in flight are lost and the EEPROM file is not saved (as avrsim://)."""
+        self._device().power_off(keep_pending=False)
+        self.is_open = False

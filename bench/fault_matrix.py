@@ -1,0 +1,62 @@
+#!/usr/bin/env python3
+"""Print the link-fault matrix of docs/reliability.md: each fault on both devices, what the device counted,
+what the host did, and whether the table in use and the pulses came through intact.
+
+    .venv/bin/python bench/fault_matrix.py   (after `make firmware harness`)
+"""
+import pathlib
+import sys
+
+import serial
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from snailctl import plan, ports  # noqa: E402,F401  (ports registers the URL handlers)
+from snailctl.client import Device  # noqa: E402
+from snailctl.protocol_defs import State  # noqa: E402
+from tests.conformance.faults import FaultyLink  # noqa: E402
+from tests.conformance.tables import gait_table  # noqa: E402
+
+URLS = {"snailsim": "snailsim://", "avrsim": f"avrsim://{ROOT}/build/firmware/snailfw.elf"}
+FAULTS = [("garbage", {"kind": "garbage", "p": 0.5}), ("bit flip", {"kind": "flip", "p": 0.3}),
+          ("dropped byte", {"kind": "drop", "p": 0.3}), ("duplicated frame", {"kind": "duplicate", "p": 0.4}),
+          ("truncated frame", {"kind": "truncate", "p": 0.3}), ("damaged replies", {"p_back": 0.03})]
+
+
+def one(url, faults, seed):
+    port = serial.serial_for_url(url, timeout=0.2)
+    try:
+        link = FaultyLink(port, seed=seed, **faults)
+        link.enabled = False
+        dev = Device(link)
+        dev.connect()
+        table = gait_table()
+        link.enabled = True
+        ok = dev.upload(table) == table.crc32
+        dev.start(1)
+        port.sleep((plan.ramp_frames(table) + table.cycle_frames + 5) * 0.02)
+        link.enabled = False
+        s = dev.status()
+        pulses = port.pulses()
+        pulses = [(round(f.ch0_ticks), round(f.ch1_ticks)) for f in pulses] if url.startswith("avrsim") \
+            else [tuple(p) for p in pulses]
+        inside = all(table.min_ticks[0] <= a <= table.max_ticks[0] and table.min_ticks[1] <= b <= table.max_ticks[1]
+                     for a, b in pulses)
+        played = ok and s["table_crc32"] == table.crc32 and s["state"] == State.HOLD and s["cycles_done"] == 1
+        return [link.damaged + link.damaged_back, s["crc_errors"], s["resyncs"], s["duplicates"],
+                dev.link.retransmits, "yes" if played and inside else "NO"]
+    finally:
+        port.close()
+
+
+def main():
+    head = ["fault", "device", "damaged", "crc err", "resyncs", "dups", "retransmits", "played, in limits"]
+    rows = [[name, kind] + one(url, faults, seed=7) for name, faults in FAULTS for kind, url in URLS.items()]
+    widths = [max(len(str(r[i])) for r in rows + [head]) for i in range(len(head))]
+    for r in [head] + rows:
+        print("  ".join(str(v).ljust(w) for v, w in zip(r, widths)))
+
+
+if __name__ == "__main__":
+    main()
