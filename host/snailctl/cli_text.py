@@ -56,6 +56,10 @@ def run_summary(gait, result):
     if result.simulated_mm is not None:
         feet = ", ".join(f"{_f(x, 2):+.2f}" for x in result.simulated_feet_mm)
         lines.append(f"simulated: {_f(result.simulated_mm, 2):+.2f} mm (feet {feet} mm)")
+    if result.measured_mm is not None:
+        feet = ", ".join(f"{_f(x, 2):+.2f}" for x in result.measured_feet_mm)
+        lines.append(f"measured: {_f(result.measured_mm, 2):+.2f} mm (pulses on D9/D10 through the model; "
+                     f"feet {feet} mm)")
     if result.faults:
         lines.append(f"faults: {faults(result.faults)}")
     lines.append(f"link: {link(result.link)}")

@@ -6,7 +6,7 @@ validated (gait, calibration, limits, cycles) before any port is opened, so bad 
 import contextlib
 from dataclasses import dataclass
 
-from . import model, phase, plan, ports
+from . import measure, model, phase, plan, ports
 from .client import Device
 from .errors import DeviceError, UsageError
 from .protocol_defs import FRAME_US, State
@@ -72,6 +72,8 @@ class RunResult:
     link: dict
     simulated_mm: float = None
     simulated_feet_mm: tuple = None
+    measured_mm: float = None
+    measured_feet_mm: tuple = None
     faults: int = 0
     interrupted: bool = False
     autorun: bool = False
@@ -85,6 +87,9 @@ class RunResult:
         if self.simulated_mm is not None:
             out["simulated_mm"] = self.simulated_mm
             out["simulated_feet_mm"] = list(self.simulated_feet_mm)
+        if self.measured_mm is not None:
+            out["measured_mm"] = self.measured_mm
+            out["measured_feet_mm"] = list(self.measured_feet_mm)
         return out
 
 
@@ -157,6 +162,8 @@ def run(the_plan, url, progress=None, poll_s=POLL_S, autorun=False):
         crc = _upload_verified(device, the_plan.table)
         if autorun:
             _save_verified(device, the_plan.table, True, the_plan.cycles)
+        if ports.measures_pulses(device.port):
+            device.port.clear_pulses()
         device.start(the_plan.cycles)
         interrupted = False
         try:
@@ -184,6 +191,11 @@ def _summary(the_plan, device, st, crc, interrupted):
         moved = tuple(b - a for a, b in zip(start, end))
         result.simulated_feet_mm = moved
         result.simulated_mm = sum(moved) / 3
+    if ports.measures_pulses(port):
+        ticks = [(round(f.ch0_ticks), round(f.ch1_ticks)) for f in port.pulses()]
+        first = measure.playback_start(ticks, table)
+        if first is not None:
+            result.measured_mm, result.measured_feet_mm = measure.displacement_mm(ticks[first:], the_plan.calibration)
     result.link["board"] = {k: st[k] for k in ("frames_ok", "crc_errors", "resyncs", "duplicates")}
     return result
 

@@ -106,3 +106,8 @@ def open_port(url, calibration=None):
 def is_simulated(port):
     """Whether the port is the simulated board (it knows where the feet are)."""
     return hasattr(port, "simulated_feet")
+
+
+def measures_pulses(port):
+    """Whether the port measures the firmware's pulses on its pins (the emulated board, avrsim://)."""
+    return hasattr(port, "clear_pulses") and hasattr(port, "emulated_seconds")

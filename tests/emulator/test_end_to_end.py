@@ -1,11 +1,15 @@
 """End to end on the emulated firmware: measured pulses equal the host's bit-exact prediction, turn back
 into the paper's motion, and have no jitter (Table I gaits: cosine-line T/2, 3T/4, T; pure cosine T/4)."""
+import json
+
 import numpy as np
 import pytest
 import serial
+from click.testing import CliRunner
 
-from snailctl import calibration, model, plan, ports  # noqa: F401  (ports registers the URL handlers)
+from snailctl import calibration, measure, model, plan, ports  # noqa: F401  (ports registers the URL handlers)
 from snailctl import protocol_defs as P
+from snailctl.cli import cli
 from snailctl.client import Device
 from snailctl.schedule import Gait
 
@@ -49,11 +53,9 @@ def test_a_cycle_on_the_emulated_firmware(waveform, phase_of_t, period_s):
     lag = align(ticks, predicted)
 
     # 2. The measured pulses, turned back into L1, L2 and fed to the model, walk as the exact model says.
-    run = np.array(ticks[lag + ramp:lag + ramp + cycle + 1], dtype=float)  # one cycle, closed
-    L1 = CAL.us_to_mm(0, run[:, 0] / 2)
-    L2 = CAL.us_to_mm(1, run[:, 1] / 2)
-    x1, x2, x3 = model.feet_from_lengths(L1, L2)
-    measured_net = np.mean([x1[-1] - x1[0], x2[-1] - x2[0], x3[-1] - x3[0]])
+    first = measure.playback_start(ticks, table)
+    assert first == lag + ramp - 1  # the ramp's last frame reaches the first setpoint
+    measured_net, _ = measure.displacement_mm(ticks[first:first + cycle + 2], CAL)  # one cycle, closed
     exact = model.predict(gait).net_mm_per_cycle
     assert abs(measured_net - exact) <= 0.01 * TWO_A, (measured_net, exact)
     if abs(exact) > 1.0:
@@ -69,3 +71,11 @@ def test_a_cycle_on_the_emulated_firmware(waveform, phase_of_t, period_s):
         assert np.max(np.abs(np.diff(widths)[same])) <= 1.0
     starts = np.array([f.start_cycle for f in measured])
     assert np.all(np.abs(np.diff(starts) - 320000) <= 1)  # every frame lasts 20 ms
+
+
+def test_snailctl_run_on_the_emulated_firmware_measures_the_walk():
+    result = CliRunner().invoke(cli, ["run", "--phase", "T/2", "--port", f"avrsim://{ELF}", "--json"])
+    assert result.exit_code == 0, result.output
+    out = json.loads(result.stdout)
+    assert out["cycles"] == 1 and out["predicted_mm"] == pytest.approx(TWO_A)
+    assert out["measured_mm"] == pytest.approx(TWO_A, rel=0.01)

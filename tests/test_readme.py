@@ -1,0 +1,51 @@
+"""The README stays true: every command it shows runs here (a board's port stands for snailsim://)."""
+import os
+import pathlib
+import re
+import shlex
+import subprocess
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+SNAILCTL = pathlib.Path(sys.executable).with_name("snailctl")
+HARDWARE_PORTS = ("/dev/ttyACM0", "COM3")
+RUN_BY_CI = {"make test", "make firmware"}  # `make test` is what CI runs, and it builds the firmware
+
+
+def readme_commands(prefix):
+    """The command lines in README.md's (indented) code blocks that start with `prefix`, comments removed."""
+    lines = []
+    for line in (ROOT / "README.md").read_text().splitlines():
+        text = line.strip()
+        if line.startswith("    ") and text.startswith(prefix + " "):
+            lines.append(re.sub(r"\s+#.*$", "", text))
+    return lines
+
+
+def test_the_readme_shows_commands():
+    assert len(readme_commands("snailctl")) >= 10 and {"make demo", "make test"} <= set(readme_commands("make"))
+
+
+@pytest.mark.parametrize("line", readme_commands("snailctl"))
+def test_snailctl_command(line):
+    args = [("snailsim://" if a in HARDWARE_PORTS else a) for a in shlex.split(line)[1:]]
+    env = dict(os.environ, SNAILCTL_PORT="snailsim://")
+    done = subprocess.run([str(SNAILCTL), *args], env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize("line", [c for c in readme_commands("make") if c not in RUN_BY_CI])
+def test_make_command(line):
+    args = shlex.split(line)[1:]
+    if args[0] == "flash":     # no UNO here: check the command it would run
+        done = subprocess.run(["make", "-s", "-n", *args], cwd=ROOT, capture_output=True, text=True, timeout=60)
+        assert done.returncode == 0, done.stderr
+        assert re.search(r"avrdude .*-p atmega328p .*-c arduino .*-b 115200 .*-P /dev/ttyACM0", done.stdout)
+        return
+    if args[0] == "fuzz":      # the same run, shorter than its default minute
+        args.append("FUZZ_SECONDS=3")
+    done = subprocess.run(["make", "-s", *args], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
