@@ -2,16 +2,7 @@
 #include "device.h"
 
 #include "config.h"
-
-static void put_u16(uint8_t* p, uint16_t v) {
-  p[0] = (uint8_t)v;
-  p[1] = (uint8_t)(v >> 8);
-}
-
-static void put_u32(uint8_t* p, uint32_t v) {
-  put_u16(p, (uint16_t)v);
-  put_u16(p + 2, (uint16_t)(v >> 16));
-}
+#include "le_bytes.h"
 
 void device_init(Device* dev, const LinkCounters* counters) {
   table_init(&dev->tables);
@@ -80,14 +71,14 @@ static uint8_t length_ok(uint8_t msg, uint8_t len, int8_t size) {
 }
 
 static uint8_t identify(uint8_t* f) {
-  put_u32(f + SNAIL_IDENTIFY_REP_MAGIC, SNAIL_MAGIC);
+  le_put_u32(f + SNAIL_IDENTIFY_REP_MAGIC, SNAIL_MAGIC);
   f[SNAIL_IDENTIFY_REP_PROTO_VERSION] = SNAIL_PROTO_VERSION;
-  put_u32(f + SNAIL_IDENTIFY_REP_BUILD_ID, (uint32_t)SNAILFW_BUILD_ID);
-  put_u16(f + SNAIL_IDENTIFY_REP_TABLE_CAPACITY, SNAILFW_TABLE_CAPACITY);
-  put_u16(f + SNAIL_IDENTIFY_REP_TABLE_MAX_BYTES, SNAILFW_TABLE_BYTES_MAX);
-  put_u16(f + SNAIL_IDENTIFY_REP_TICK_NS, SNAIL_TICK_NS);
-  put_u16(f + SNAIL_IDENTIFY_REP_FRAME_US, SNAIL_FRAME_US);
-  put_u32(f + SNAIL_IDENTIFY_REP_BAUD, SNAIL_BAUD);
+  le_put_u32(f + SNAIL_IDENTIFY_REP_BUILD_ID, (uint32_t)SNAILFW_BUILD_ID);
+  le_put_u16(f + SNAIL_IDENTIFY_REP_TABLE_CAPACITY, SNAILFW_TABLE_CAPACITY);
+  le_put_u16(f + SNAIL_IDENTIFY_REP_TABLE_MAX_BYTES, SNAILFW_TABLE_BYTES_MAX);
+  le_put_u16(f + SNAIL_IDENTIFY_REP_TICK_NS, SNAIL_TICK_NS);
+  le_put_u16(f + SNAIL_IDENTIFY_REP_FRAME_US, SNAIL_FRAME_US);
+  le_put_u32(f + SNAIL_IDENTIFY_REP_BAUD, SNAIL_BAUD);
   f[SNAIL_IDENTIFY_REP_CHUNK_DATA_MAX] = SNAIL_CHUNK_DATA_MAX;
   f[SNAIL_IDENTIFY_REP_CHANNELS] = SNAIL_TABLE_CHANNELS;
   return SNAIL_IDENTIFY_REP_SIZE;
@@ -98,16 +89,16 @@ static uint8_t status(const Device* dev, uint8_t* f) {
   player_snapshot(&dev->player, &snap);
   f[SNAIL_STATUS_REP_STATE] = snap.state;
   f[SNAIL_STATUS_REP_FAULTS] = (uint8_t)(snap.faults | dev->link_faults | dev->reset_faults);
-  put_u32(f + SNAIL_STATUS_REP_CYCLES_DONE, snap.cycles_done);
-  put_u16(f + SNAIL_STATUS_REP_FRAME_IN_CYCLE, snap.frame_in_cycle);
-  put_u16(f + SNAIL_STATUS_REP_CH0_TICKS, snap.ticks[0]);
-  put_u16(f + SNAIL_STATUS_REP_CH1_TICKS, snap.ticks[1]);
-  put_u16(f + SNAIL_STATUS_REP_FRAMES_OK, dev->counters->frames_ok);
-  put_u16(f + SNAIL_STATUS_REP_CRC_ERRORS, dev->counters->crc_errors);
-  put_u16(f + SNAIL_STATUS_REP_RESYNCS, dev->counters->resyncs);
-  put_u16(f + SNAIL_STATUS_REP_DUPLICATES, dev->counters->duplicates);
-  put_u32(f + SNAIL_STATUS_REP_TABLE_CRC32, dev->tables.committed ? dev->tables.in_use_crc32 : 0);
-  put_u32(f + SNAIL_STATUS_REP_SAVED_CRC32, dev->saved_crc32);
+  le_put_u32(f + SNAIL_STATUS_REP_CYCLES_DONE, snap.cycles_done);
+  le_put_u16(f + SNAIL_STATUS_REP_FRAME_IN_CYCLE, snap.frame_in_cycle);
+  le_put_u16(f + SNAIL_STATUS_REP_CH0_TICKS, snap.ticks[0]);
+  le_put_u16(f + SNAIL_STATUS_REP_CH1_TICKS, snap.ticks[1]);
+  le_put_u16(f + SNAIL_STATUS_REP_FRAMES_OK, dev->counters->frames_ok);
+  le_put_u16(f + SNAIL_STATUS_REP_CRC_ERRORS, dev->counters->crc_errors);
+  le_put_u16(f + SNAIL_STATUS_REP_RESYNCS, dev->counters->resyncs);
+  le_put_u16(f + SNAIL_STATUS_REP_DUPLICATES, dev->counters->duplicates);
+  le_put_u32(f + SNAIL_STATUS_REP_TABLE_CRC32, dev->tables.committed ? dev->tables.in_use_crc32 : 0);
+  le_put_u32(f + SNAIL_STATUS_REP_SAVED_CRC32, dev->saved_crc32);
   f[SNAIL_STATUS_REP_AUTORUN] = dev->saved_autorun;
   f[SNAIL_STATUS_REP_BOOT] = dev->boot;
   return SNAIL_STATUS_REP_SIZE;
@@ -123,7 +114,7 @@ static uint8_t save(Device* dev, const uint8_t* payload, uint32_t* saved) {
   if (!table) return SNAIL_ST_NO_TABLE;
   if (!dev->eeprom) return SNAIL_ST_EEPROM_FAIL;
   uint8_t st = store_save(dev->eeprom, table, table_in_use_length(&dev->tables), dev->tables.in_use_crc32,
-                          autorun, table_u32(payload + SNAIL_SAVE_REQ_CYCLES), saved);
+                          autorun, le_u32(payload + SNAIL_SAVE_REQ_CYCLES), saved);
   if (st == SNAIL_ST_OK) {
     dev->saved_crc32 = *saved;
     dev->saved_autorun = autorun;
@@ -156,28 +147,28 @@ uint8_t device_handle(void* ctx, uint8_t msg, const uint8_t* payload, uint8_t le
     n = identify(fields);
   } else if (msg == SNAIL_MSG_BEGIN) {
     uint16_t chunks = 0;
-    st = table_begin(&dev->tables, table_u32(payload + SNAIL_BEGIN_REQ_TABLE_CRC32),
+    st = table_begin(&dev->tables, le_u32(payload + SNAIL_BEGIN_REQ_TABLE_CRC32),
                      payload + SNAIL_BEGIN_REQ_HEADER, &chunks);
-    put_u16(fields + SNAIL_BEGIN_REP_CHUNKS, chunks);
+    le_put_u16(fields + SNAIL_BEGIN_REP_CHUNKS, chunks);
     n = SNAIL_BEGIN_REP_SIZE;
   } else if (msg == SNAIL_MSG_CHUNK) {
-    st = table_chunk(&dev->tables, table_u16(payload + SNAIL_CHUNK_REQ_INDEX),
+    st = table_chunk(&dev->tables, le_u16(payload + SNAIL_CHUNK_REQ_INDEX),
                      payload + SNAIL_CHUNK_REQ_DATA, (uint8_t)(len - SNAIL_CHUNK_REQ_DATA));
   } else if (msg == SNAIL_MSG_COMMIT) {
     uint32_t crc = 0;
     st = table_commit(&dev->tables, player_busy(&dev->player), &crc);
-    put_u32(fields + SNAIL_COMMIT_REP_TABLE_CRC32, crc);
+    le_put_u32(fields + SNAIL_COMMIT_REP_TABLE_CRC32, crc);
     body[0] = st;
     return 1 + SNAIL_COMMIT_REP_SIZE;  // table_crc32 is sent with any status
   } else if (msg == SNAIL_MSG_START) {
     st = player_start(&dev->player, table_in_use(&dev->tables),
-                      table_u32(payload + SNAIL_START_REQ_CYCLES));
+                      le_u32(payload + SNAIL_START_REQ_CYCLES));
   } else if (msg == SNAIL_MSG_STOP) {
     player_stop(&dev->player);
   } else if (msg == SNAIL_MSG_SAVE) {
     uint32_t saved = 0;
     st = save(dev, payload, &saved);
-    put_u32(fields + SNAIL_SAVE_REP_SAVED_CRC32, saved);
+    le_put_u32(fields + SNAIL_SAVE_REP_SAVED_CRC32, saved);
     body[0] = st;
     return 1 + SNAIL_SAVE_REP_SIZE;  // saved_crc32 is sent with any status
   } else if (msg == SNAIL_MSG_FORGET) {

@@ -30,8 +30,8 @@ uint16_t player_pulse(const uint8_t* samples, uint8_t n, uint32_t pos) {
   uint8_t i = (uint8_t)(pos >> 24);
   uint16_t f = (uint16_t)(pos >> 8);
   uint8_t j = (uint8_t)(i + 1 == n ? 0 : i + 1);
-  uint32_t si = table_u16(samples + 2 * (uint16_t)i);
-  uint32_t sj = table_u16(samples + 2 * (uint16_t)j);
+  uint32_t si = le_u16(samples + 2 * (uint16_t)i);
+  uint32_t sj = le_u16(samples + 2 * (uint16_t)j);
   uint32_t v = si * (65536UL - f) + sj * f;  // <= 40000 * 65536: no overflow
   return (uint16_t)((v + (1UL << 18)) >> 19);
 }
@@ -61,14 +61,14 @@ uint8_t player_busy(const Player* p) {
 static void load(Player* p, const uint8_t* table) {
   p->samples = table + SNAIL_TABLE_HEADER_SIZE;
   p->n = table[SNAIL_HDR_SAMPLES];
-  p->step = table_u32(table + SNAIL_HDR_STEP);
+  p->step = le_u32(table + SNAIL_HDR_STEP);
   p->wrap = (uint32_t)p->n << 24;
-  p->ramp_ticks = table_u16(table + SNAIL_HDR_RAMP_TICKS);
+  p->ramp_ticks = le_u16(table + SNAIL_HDR_RAMP_TICKS);
   for (uint8_t ch = 0; ch < 2; ch++) {
     const uint8_t* limits = table + (ch ? SNAIL_HDR_CH1_MIN_TICKS : SNAIL_HDR_CH0_MIN_TICKS);
-    p->min_ticks[ch] = table_u16(limits);
-    p->max_ticks[ch] = table_u16(limits + 2);
-    p->home_ticks[ch] = table_u16(limits + 4);
+    p->min_ticks[ch] = le_u16(limits);
+    p->max_ticks[ch] = le_u16(limits + 2);
+    p->home_ticks[ch] = le_u16(limits + 4);
   }
 }
 

@@ -2,6 +2,7 @@
 #include "store.h"
 
 #include "crc.h"
+#include "le_bytes.h"
 
 static uint8_t at(const Eeprom* ee, uint16_t addr) { return ee->read(ee->ctx, addr); }
 
@@ -43,16 +44,6 @@ void store_read_table(const Eeprom* ee, uint8_t* dst, uint16_t len) {
   for (uint16_t i = 0; i < len; i++) dst[i] = at(ee, (uint16_t)(SNAIL_EEPROM_TABLE_OFFSET + i));
 }
 
-static void put_u16(uint8_t* p, uint16_t v) {
-  p[0] = (uint8_t)v;
-  p[1] = (uint8_t)(v >> 8);
-}
-
-static void put_u32(uint8_t* p, uint32_t v) {
-  put_u16(p, (uint16_t)v);
-  put_u16(p + 2, (uint16_t)(v >> 16));
-}
-
 uint8_t store_save(const Eeprom* ee, const uint8_t* table, uint16_t len, uint32_t crc32, uint8_t autorun,
                    uint32_t cycles, uint32_t* readback) {
   uint8_t head[SNAIL_EEPROM_RECORD_SIZE];
@@ -60,10 +51,10 @@ uint8_t store_save(const Eeprom* ee, const uint8_t* table, uint16_t len, uint32_
   head[SNAIL_EEPROM_REC_VERSION] = SNAIL_EEPROM_VERSION;
   head[SNAIL_EEPROM_REC_FLAGS] = autorun ? STORE_FLAG_AUTORUN : 0;
   head[SNAIL_EEPROM_REC_RESERVED] = 0;
-  put_u32(head + SNAIL_EEPROM_REC_CYCLES, cycles);
-  put_u16(head + SNAIL_EEPROM_REC_LENGTH, len);
-  put_u32(head + SNAIL_EEPROM_REC_TABLE_CRC32, crc32);
-  put_u16(head + SNAIL_EEPROM_REC_RECORD_CRC16, crc16(head, SNAIL_EEPROM_REC_RECORD_CRC16));
+  le_put_u32(head + SNAIL_EEPROM_REC_CYCLES, cycles);
+  le_put_u16(head + SNAIL_EEPROM_REC_LENGTH, len);
+  le_put_u32(head + SNAIL_EEPROM_REC_TABLE_CRC32, crc32);
+  le_put_u16(head + SNAIL_EEPROM_REC_RECORD_CRC16, crc16(head, SNAIL_EEPROM_REC_RECORD_CRC16));
 
   ee->update(ee->ctx, SNAIL_EEPROM_REC_MAGIC, STORE_MAGIC_CLEARED);
   for (uint16_t i = 0; i < len; i++) ee->update(ee->ctx, (uint16_t)(SNAIL_EEPROM_TABLE_OFFSET + i), table[i]);

@@ -3,12 +3,6 @@
 
 #include "crc.h"
 
-uint16_t table_u16(const uint8_t* p) { return (uint16_t)(p[0] | ((uint16_t)p[1] << 8)); }
-
-uint32_t table_u32(const uint8_t* p) {
-  return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
-}
-
 void table_init(TableStore* store) {
   store->in_use = 0;
   store->committed = 0;
@@ -21,9 +15,9 @@ void table_init(TableStore* store) {
 }
 
 static uint8_t limits_ok(const uint8_t* header, uint8_t min_at) {
-  uint16_t lo = table_u16(header + min_at);
-  uint16_t hi = table_u16(header + min_at + 2);
-  uint16_t home = table_u16(header + min_at + 4);
+  uint16_t lo = le_u16(header + min_at);
+  uint16_t hi = le_u16(header + min_at + 2);
+  uint16_t home = le_u16(header + min_at + 4);
   return SNAIL_TABLE_PULSE_MIN_TICKS <= lo && lo <= home && home <= hi &&
          hi <= SNAIL_TABLE_PULSE_MAX_TICKS;
 }
@@ -34,9 +28,9 @@ uint8_t table_check_header(const uint8_t* header) {
   if (n < SNAIL_TABLE_SAMPLES_MIN || n > SNAILFW_TABLE_CAPACITY) return SNAIL_ST_BAD_HEADER;
   uint32_t wrap = (uint32_t)n << SNAIL_TABLE_PHASE_FRAC_BITS;
   uint32_t step_min = (wrap + (SNAIL_TABLE_CYCLE_FRAMES_MAX - 1)) / SNAIL_TABLE_CYCLE_FRAMES_MAX;
-  uint32_t step = table_u32(header + SNAIL_HDR_STEP);
+  uint32_t step = le_u32(header + SNAIL_HDR_STEP);
   if (step < step_min || step > wrap / 2) return SNAIL_ST_BAD_HEADER;  // 2 .. 65535 frames a cycle
-  uint16_t ramp = table_u16(header + SNAIL_HDR_RAMP_TICKS);
+  uint16_t ramp = le_u16(header + SNAIL_HDR_RAMP_TICKS);
   if (ramp < SNAIL_TABLE_RAMP_MIN || ramp > SNAIL_TABLE_RAMP_MAX) return SNAIL_ST_BAD_HEADER;
   if (!limits_ok(header, SNAIL_HDR_CH0_MIN_TICKS) || !limits_ok(header, SNAIL_HDR_CH1_MIN_TICKS)) {
     return SNAIL_ST_BAD_LIMITS;
@@ -78,7 +72,7 @@ uint8_t table_chunk(TableStore* store, uint16_t index, const uint8_t* data, uint
 
 static uint8_t samples_ok(const uint8_t* body, uint16_t body_len) {
   for (uint16_t i = 0; i < body_len; i = (uint16_t)(i + 2)) {
-    if (table_u16(body + i) > SNAIL_TABLE_SAMPLE_MAX) return 0;
+    if (le_u16(body + i) > SNAIL_TABLE_SAMPLE_MAX) return 0;
   }
   return 1;
 }

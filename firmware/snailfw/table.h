@@ -4,6 +4,8 @@
 
 #include <stdint.h>
 
+#include "le_bytes.h"
+
 #include "config.h"
 
 struct TableStore {
@@ -18,10 +20,6 @@ struct TableStore {
   uint16_t next_chunk;     // the chunk index expected next
 };
 
-// Reads a little-endian u16 at p.
-uint16_t table_u16(const uint8_t* p);
-// Reads a little-endian u32 at p.
-uint32_t table_u32(const uint8_t* p);
 // Empties both tables: nothing committed, no upload.
 void table_init(TableStore* store);
 // The status BEGIN answers for a 20-byte header: OK, BAD_HEADER or BAD_LIMITS.

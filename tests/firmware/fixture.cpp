@@ -80,7 +80,7 @@ uint8_t fx_chunk(const TableSource* src, uint16_t index) {
 uint8_t fx_commit(uint32_t* crc32) {
   uint8_t body[LINK_REPLY_BODY_MAX];
   uint8_t n = fx_request(SNAIL_MSG_COMMIT, 0, 0, body);
-  *crc32 = n == 5 ? table_u32(body + 1) : 0xDEADBEEFUL;
+  *crc32 = n == 5 ? le_u32(body + 1) : 0xDEADBEEFUL;
   return body[0];
 }
 

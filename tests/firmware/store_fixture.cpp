@@ -22,7 +22,7 @@ uint8_t sx_save(uint8_t autorun, uint32_t cycles, uint32_t* saved) {
                                           (uint8_t)(cycles >> 16), (uint8_t)(cycles >> 24)};
   uint8_t body[LINK_REPLY_BODY_MAX];
   uint8_t n = fx_request(SNAIL_MSG_SAVE, payload, sizeof payload, body);
-  *saved = n == 1 + SNAIL_SAVE_REP_SIZE ? table_u32(body + 1) : 0xDEADBEEFUL;
+  *saved = n == 1 + SNAIL_SAVE_REP_SIZE ? le_u32(body + 1) : 0xDEADBEEFUL;
   return body[0];
 }
 
@@ -94,8 +94,8 @@ void sx_check_nothing_loaded(void) {
   CHECK(!player_tick(&fx_device.player, out));
   CHECK_EQ(fx_device.player.state, SNAIL_STATE_IDLE);
   const uint8_t* f = sx_status_fields();
-  CHECK(table_u32(f + SNAIL_STATUS_REP_SAVED_CRC32) == 0);
-  CHECK(table_u32(f + SNAIL_STATUS_REP_TABLE_CRC32) == 0);
+  CHECK(le_u32(f + SNAIL_STATUS_REP_SAVED_CRC32) == 0);
+  CHECK(le_u32(f + SNAIL_STATUS_REP_TABLE_CRC32) == 0);
   CHECK_EQ(f[SNAIL_STATUS_REP_AUTORUN], 0);
   CHECK_EQ(fx_start(0), SNAIL_ST_NO_TABLE);
 }

@@ -41,16 +41,16 @@ static void identify(void) {
   CHECK_EQ(fx_request(SNAIL_MSG_IDENTIFY, 0, 0, body), 1 + SNAIL_IDENTIFY_REP_SIZE);
   const uint8_t* f = body + 1;
   CHECK_EQ(body[0], SNAIL_ST_OK);
-  CHECK(table_u32(f + SNAIL_IDENTIFY_REP_MAGIC) == SNAIL_MAGIC);
+  CHECK(le_u32(f + SNAIL_IDENTIFY_REP_MAGIC) == SNAIL_MAGIC);
   CHECK_EQ(f[0], 'S');
   CHECK_EQ(f[3], 'F');
   CHECK_EQ(f[SNAIL_IDENTIFY_REP_PROTO_VERSION], SNAIL_PROTO_VERSION);
-  CHECK(table_u32(f + SNAIL_IDENTIFY_REP_BUILD_ID) == (uint32_t)SNAILFW_BUILD_ID);
-  CHECK_EQ(table_u16(f + SNAIL_IDENTIFY_REP_TABLE_CAPACITY), 144);
-  CHECK_EQ(table_u16(f + SNAIL_IDENTIFY_REP_TABLE_MAX_BYTES), 20 + 4 * 144);
-  CHECK_EQ(table_u16(f + SNAIL_IDENTIFY_REP_TICK_NS), 500);
-  CHECK_EQ(table_u16(f + SNAIL_IDENTIFY_REP_FRAME_US), 20000);
-  CHECK(table_u32(f + SNAIL_IDENTIFY_REP_BAUD) == 115200UL);
+  CHECK(le_u32(f + SNAIL_IDENTIFY_REP_BUILD_ID) == (uint32_t)SNAILFW_BUILD_ID);
+  CHECK_EQ(le_u16(f + SNAIL_IDENTIFY_REP_TABLE_CAPACITY), 144);
+  CHECK_EQ(le_u16(f + SNAIL_IDENTIFY_REP_TABLE_MAX_BYTES), 20 + 4 * 144);
+  CHECK_EQ(le_u16(f + SNAIL_IDENTIFY_REP_TICK_NS), 500);
+  CHECK_EQ(le_u16(f + SNAIL_IDENTIFY_REP_FRAME_US), 20000);
+  CHECK(le_u32(f + SNAIL_IDENTIFY_REP_BAUD) == 115200UL);
   CHECK_EQ(f[SNAIL_IDENTIFY_REP_CHUNK_DATA_MAX], 48);
   CHECK_EQ(f[SNAIL_IDENTIFY_REP_CHANNELS], 2);
 }
@@ -67,8 +67,8 @@ static void states(void) {
   CHECK_EQ(fx_device.player.state, SNAIL_STATE_IDLE);
   CHECK_EQ(fx_request(SNAIL_MSG_STATUS, 0, 0, body), 1 + SNAIL_STATUS_REP_SIZE);
   CHECK_EQ(body[1 + SNAIL_STATUS_REP_STATE], SNAIL_STATE_IDLE);
-  CHECK_EQ(table_u16(body + 1 + SNAIL_STATUS_REP_CH0_TICKS), 0);
-  CHECK_EQ(table_u16(body + 1 + SNAIL_STATUS_REP_CH1_TICKS), 0);
+  CHECK_EQ(le_u16(body + 1 + SNAIL_STATUS_REP_CH0_TICKS), 0);
+  CHECK_EQ(le_u16(body + 1 + SNAIL_STATUS_REP_CH1_TICKS), 0);
 
   TableSpec spec = {8, 1UL << 23, 25, {1000, 1000}, {5000, 5000}, {2000, 3000},
                     sine_ish, 0};
@@ -89,11 +89,11 @@ static void states(void) {
   const uint8_t* f = body + 1;
   CHECK_EQ(f[SNAIL_STATUS_REP_STATE], SNAIL_STATE_RUN);
   CHECK_EQ(f[SNAIL_STATUS_REP_FAULTS], 0);
-  CHECK_EQ(table_u16(f + SNAIL_STATUS_REP_FRAME_IN_CYCLE), 3);
-  CHECK_EQ(table_u16(f + SNAIL_STATUS_REP_CH0_TICKS), out[0]);
-  CHECK_EQ(table_u16(f + SNAIL_STATUS_REP_CH1_TICKS), out[1]);
+  CHECK_EQ(le_u16(f + SNAIL_STATUS_REP_FRAME_IN_CYCLE), 3);
+  CHECK_EQ(le_u16(f + SNAIL_STATUS_REP_CH0_TICKS), out[0]);
+  CHECK_EQ(le_u16(f + SNAIL_STATUS_REP_CH1_TICKS), out[1]);
   CHECK_EQ(out[0], 2400 + 40 / 2 * 2);  // third RUN frame: phase 2 * 1/2 sample
-  CHECK(table_u32(f + SNAIL_STATUS_REP_TABLE_CRC32) == fx_source_crc32(&src));
+  CHECK(le_u32(f + SNAIL_STATUS_REP_TABLE_CRC32) == fx_source_crc32(&src));
   CHECK_EQ(fx_stop(), SNAIL_ST_OK);
   CHECK_EQ(fx_device.player.state, SNAIL_STATE_HOLD);
   CHECK_EQ(fx_stop(), SNAIL_ST_OK);
@@ -131,10 +131,10 @@ static void over_the_link(void) {
   const uint8_t* body = link_payload(rx, &len);
   CHECK_EQ(len, 1 + SNAIL_STATUS_REP_SIZE);
   CHECK_EQ(body[0], SNAIL_ST_OK);
-  CHECK_EQ(table_u16(body + 1 + SNAIL_STATUS_REP_FRAMES_OK), 2);  // STOP and this STATUS
-  CHECK_EQ(table_u16(body + 1 + SNAIL_STATUS_REP_DUPLICATES), 1);
-  CHECK_EQ(table_u16(body + 1 + SNAIL_STATUS_REP_CRC_ERRORS), 1);
-  CHECK_EQ(table_u16(body + 1 + SNAIL_STATUS_REP_RESYNCS), 0);
+  CHECK_EQ(le_u16(body + 1 + SNAIL_STATUS_REP_FRAMES_OK), 2);  // STOP and this STATUS
+  CHECK_EQ(le_u16(body + 1 + SNAIL_STATUS_REP_DUPLICATES), 1);
+  CHECK_EQ(le_u16(body + 1 + SNAIL_STATUS_REP_CRC_ERRORS), 1);
+  CHECK_EQ(le_u16(body + 1 + SNAIL_STATUS_REP_RESYNCS), 0);
 }
 
 void suite_device(void) {

@@ -15,7 +15,7 @@ static void round_trip(void) {
   CHECK_EQ(sx_save(0, 0, &saved), SNAIL_ST_OK);
   CHECK(saved == crc_a);
   const uint8_t* f = sx_status_fields();
-  CHECK(table_u32(f + SNAIL_STATUS_REP_SAVED_CRC32) == crc_a);
+  CHECK(le_u32(f + SNAIL_STATUS_REP_SAVED_CRC32) == crc_a);
   CHECK_EQ(f[SNAIL_STATUS_REP_AUTORUN], 0);
   CHECK_EQ(f[SNAIL_STATUS_REP_BOOT], SNAIL_BOOT_NONE);  // how this power-up went
   CHECK_EQ(fake_eeprom_peek(0), SNAIL_EEPROM_MAGIC);
@@ -27,8 +27,8 @@ static void round_trip(void) {
   f = sx_status_fields();
   CHECK_EQ(f[SNAIL_STATUS_REP_BOOT], SNAIL_BOOT_LOADED);
   CHECK_EQ(f[SNAIL_STATUS_REP_STATE], SNAIL_STATE_IDLE);
-  CHECK(table_u32(f + SNAIL_STATUS_REP_TABLE_CRC32) == crc_a);
-  CHECK(table_u32(f + SNAIL_STATUS_REP_SAVED_CRC32) == crc_a);
+  CHECK(le_u32(f + SNAIL_STATUS_REP_TABLE_CRC32) == crc_a);
+  CHECK(le_u32(f + SNAIL_STATUS_REP_SAVED_CRC32) == crc_a);
   CHECK_EQ(f[SNAIL_STATUS_REP_FAULTS], 0);
   uint16_t out[2];
   CHECK(!player_tick(&fx_device.player, out));  // loaded, not started: no pulses
@@ -39,8 +39,8 @@ static void round_trip(void) {
   fx_stop();
   CHECK_EQ(fx_upload(&src_b), SNAIL_ST_OK);
   f = sx_status_fields();
-  CHECK(table_u32(f + SNAIL_STATUS_REP_TABLE_CRC32) == fx_source_crc32(&src_b));
-  CHECK(table_u32(f + SNAIL_STATUS_REP_SAVED_CRC32) == crc_a);
+  CHECK(le_u32(f + SNAIL_STATUS_REP_TABLE_CRC32) == fx_source_crc32(&src_b));
+  CHECK(le_u32(f + SNAIL_STATUS_REP_SAVED_CRC32) == crc_a);
 }
 
 static void autorun(void) {
@@ -58,8 +58,8 @@ static void autorun(void) {
   CHECK_EQ(f[SNAIL_STATUS_REP_BOOT], SNAIL_BOOT_AUTORUN);
   CHECK_EQ(f[SNAIL_STATUS_REP_STATE], SNAIL_STATE_RAMP);
   CHECK_EQ(f[SNAIL_STATUS_REP_AUTORUN], 1);
-  CHECK_EQ(table_u16(f + SNAIL_STATUS_REP_CH0_TICKS), 2000);  // the ramp starts from home
-  CHECK_EQ(table_u16(f + SNAIL_STATUS_REP_CH1_TICKS), 3000);
+  CHECK_EQ(le_u16(f + SNAIL_STATUS_REP_CH0_TICKS), 2000);  // the ramp starts from home
+  CHECK_EQ(le_u16(f + SNAIL_STATUS_REP_CH1_TICKS), 3000);
   uint32_t autorun_hash = sx_pulse_hash(frames);
   CHECK_EQ(fx_device.player.state, SNAIL_STATE_HOLD);
   CHECK_EQ(fx_device.player.cycles_done, 2);
@@ -184,9 +184,9 @@ static void forget_and_args(void) {
   CHECK_EQ(fake_ee.writes, 1);
   CHECK_EQ(fake_eeprom_peek(0), STORE_MAGIC_CLEARED);
   const uint8_t* f = sx_status_fields();
-  CHECK(table_u32(f + SNAIL_STATUS_REP_SAVED_CRC32) == 0);
+  CHECK(le_u32(f + SNAIL_STATUS_REP_SAVED_CRC32) == 0);
   CHECK_EQ(f[SNAIL_STATUS_REP_AUTORUN], 0);
-  CHECK(table_u32(f + SNAIL_STATUS_REP_TABLE_CRC32) == crc_a);  // the table in use stays
+  CHECK(le_u32(f + SNAIL_STATUS_REP_TABLE_CRC32) == crc_a);  // the table in use stays
   CHECK_EQ(sx_forget(), SNAIL_ST_OK);
   CHECK_EQ(fake_ee.writes, 1);  // already cleared: not written again
   sx_reboot(0);

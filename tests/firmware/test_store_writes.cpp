@@ -68,9 +68,9 @@ static void lost_write(int32_t drop, bool table_byte) {
   CHECK_EQ(sx_save(1, 0, &saved), SNAIL_ST_EEPROM_FAIL);
   CHECK(table_byte ? saved != crc_b : saved == crc_b);  // the CRC-32 of the table bytes read back
   const uint8_t* f = sx_status_fields();
-  CHECK(table_u32(f + SNAIL_STATUS_REP_SAVED_CRC32) == 0);
+  CHECK(le_u32(f + SNAIL_STATUS_REP_SAVED_CRC32) == 0);
   CHECK_EQ(f[SNAIL_STATUS_REP_AUTORUN], 0);
-  CHECK(table_u32(f + SNAIL_STATUS_REP_TABLE_CRC32) == crc_b);
+  CHECK(le_u32(f + SNAIL_STATUS_REP_TABLE_CRC32) == crc_b);
   fake_eeprom_rearm();
   sx_reboot(0);
   CHECK(fx_device.boot == SNAIL_BOOT_NONE || fx_device.boot == SNAIL_BOOT_CORRUPT);

@@ -25,13 +25,13 @@ static TableSpec make_spec(uint8_t n, const RampCtx* ctx) {
 static uint32_t status_crc32(void) {
   uint8_t body[LINK_REPLY_BODY_MAX];
   fx_request(SNAIL_MSG_STATUS, 0, 0, body);
-  return table_u32(body + 1 + SNAIL_STATUS_REP_TABLE_CRC32);
+  return le_u32(body + 1 + SNAIL_STATUS_REP_TABLE_CRC32);
 }
 
 // The first pulse START would ramp to on channel 0 (the table in use's sample 0).
 static uint16_t first_pulse(void) {
   const uint8_t* t = table_in_use(&fx_device.tables);
-  return t ? (uint16_t)(table_u16(t + SNAIL_TABLE_HEADER_SIZE) / 8) : 0;
+  return t ? (uint16_t)(le_u16(t + SNAIL_TABLE_HEADER_SIZE) / 8) : 0;
 }
 
 static void good_uploads(void) {
