@@ -15,7 +15,7 @@ from typing import NamedTuple
 from . import protocol_defs as P
 from .codec import crc16, crc32
 from .protocol_defs import Boot, Status
-from .table import Table, check_header, check_samples, parse_header
+from .table import Table, check_samples
 
 SIZE = P.EEPROM_SIZE
 MAGIC = P.EEPROM_MAGIC
@@ -112,9 +112,10 @@ def boot(image):
     data = bytes(image[TABLE_OFFSET:TABLE_OFFSET + length])
     if crc32(data) != fields["table_crc32"]:
         return corrupt
-    if check_header(parse_header(data[:P.TABLE_HEADER_SIZE])) != Status.OK:
+    try:
+        table = Table.from_bytes(data)   # the header checks of BEGIN
+    except ValueError:
         return corrupt
-    table = Table.from_bytes(data)
     if check_samples(table) != Status.OK:
         return corrupt
     autorun = bool(fields["flags"] & AUTORUN_FLAG)
