@@ -21,7 +21,8 @@ help:
 	@echo "make hil-demo             run 'snailctl run --phase T/2' on the firmware in simavr"
 	@echo "make bench                print the firmware and emulator figures"
 	@echo "make fuzz [FUZZ_SECONDS=60]   fuzz the firmware's link, dispatcher and player (libFuzzer)"
-	@echo "make generate             regenerate protocol.h, protocol_defs.py and PROTOCOL.md"
+	@echo "make generate             regenerate protocol.h, wire/defs.py, PROTOCOL.md and the golden vectors"
+	@echo "make generate-check       fail if any generated file or golden vector is stale"
 
 include firmware/firmware.mk
 include emulator/emulator.mk
@@ -48,14 +49,18 @@ $(VENV)/.installed: host/pyproject.toml
 	$(VENV)/bin/pip install --quiet -e 'host[test]'
 	@touch $@
 
-generate:
-	python3 protocol/generate.py
+# The generator builds the golden vectors with the checkout's snailctl: it runs in the .venv.
+generate: venv
+	$(PY) protocol/generate.py
 
-generate-check:
-	python3 protocol/generate.py --check
+generate-check: venv
+	$(PY) protocol/generate.py --check
 
 test: deps venv generate-check firmware-test harness-selftest fuzz-smoke
 	$(PYTEST) -q tests
+
+# The toolchain comes first, also under `make -j`.
+firmware-test harness-selftest fuzz-smoke firmware harness: | deps
 
 bench: bench-firmware bench-emulator bench-hil
 

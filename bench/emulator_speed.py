@@ -8,8 +8,9 @@ import time
 
 import serial
 
-if "snailctl" not in serial.protocol_handler_packages:
-    serial.protocol_handler_packages.append("snailctl")
+from snailctl import urlhandler
+
+urlhandler.register()
 
 FREE_WALL_S = 2.0
 

@@ -12,13 +12,13 @@ import serial
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from snailctl import plan, ports  # noqa: E402,F401  (ports registers the URL handlers)
-from snailctl.client import Device  # noqa: E402
-from snailctl.protocol_defs import State  # noqa: E402
-from tests.conformance.faults import FaultyLink  # noqa: E402
-from tests.conformance.tables import gait_table  # noqa: E402
-
-URLS = {"snailsim": "snailsim://", "avrsim": f"avrsim://{ROOT}/build/firmware/snailfw.elf"}
+from snailctl.board import ports  # noqa: E402,F401  (registers the URL handlers)
+from snailctl.board.client import BoardClient  # noqa: E402
+from snailctl.gait import build  # noqa: E402
+from snailctl.wire.defs import State  # noqa: E402
+from tests.support.boards import URLS  # noqa: E402
+from tests.support.faults import FaultyLink  # noqa: E402
+from tests.support.tables import gait_table  # noqa: E402
 FAULTS = [("garbage", {"kind": "garbage", "p": 0.5}), ("bit flip", {"kind": "flip", "p": 0.3}),
           ("dropped byte", {"kind": "drop", "p": 0.3}), ("duplicated frame", {"kind": "duplicate", "p": 0.4}),
           ("truncated frame", {"kind": "truncate", "p": 0.3}), ("damaged replies", {"p_back": 0.03})]
@@ -29,18 +29,16 @@ def one(url, faults, seed):
     try:
         link = FaultyLink(port, seed=seed, **faults)
         link.enabled = False
-        dev = Device(link)
+        dev = BoardClient(link, observer=port.observer)
         dev.connect()
         table = gait_table()
         link.enabled = True
         ok = dev.upload(table) == table.crc32
         dev.start(1)
-        port.sleep((plan.ramp_frames(table) + table.cycle_frames + 5) * 0.02)
+        port.observer.sleep((build.ramp_frames(table) + table.cycle_frames + 5) * 0.02)
         link.enabled = False
         s = dev.status()
-        pulses = port.pulses()
-        pulses = [(round(f.ch0_ticks), round(f.ch1_ticks)) for f in pulses] if url.startswith("avrsim") \
-            else [tuple(p) for p in pulses]
+        pulses = [tuple(p) for p in port.observer.pulses()]
         inside = all(table.min_ticks[0] <= a <= table.max_ticks[0] and table.min_ticks[1] <= b <= table.max_ticks[1]
                      for a, b in pulses)
         played = ok and s["table_crc32"] == table.crc32 and s["state"] == State.HOLD and s["cycles_done"] == 1

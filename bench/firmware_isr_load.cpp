@@ -6,18 +6,14 @@
 
 #include "crc.h"
 #include "device.h"
-#include "servo_pwm.h"
+#include "hw_pwm.h"
+#include "le_bytes.h"
 
 static Device device;
 static LinkCounters counters;
 
 static uint8_t header[SNAIL_TABLE_HEADER_SIZE];
 static uint8_t chunk[SNAIL_CHUNK_DATA_MAX];
-
-static void put16(uint8_t* p, uint16_t v) {
-  p[0] = (uint8_t)v;
-  p[1] = (uint8_t)(v >> 8);
-}
 
 // Sample k (of 2n: ch0 then ch1): a zigzag between 0 and 40000, the largest deltas there are.
 static uint16_t sample(uint16_t k) { return k % 2 ? 40000 : (uint16_t)(k * 7u); }
@@ -31,13 +27,13 @@ static uint8_t body_byte(uint16_t offset) {
 static uint8_t load(uint8_t n, uint32_t step, uint16_t ramp, uint16_t lo, uint16_t hi, uint16_t home) {
   header[SNAIL_HDR_FORMAT] = SNAIL_TABLE_FORMAT;
   header[SNAIL_HDR_SAMPLES] = n;
-  for (uint8_t i = 0; i < 4; i++) header[SNAIL_HDR_STEP + i] = (uint8_t)(step >> (8 * i));
-  put16(header + SNAIL_HDR_RAMP_TICKS, ramp);
+  le_put_u32(header + SNAIL_HDR_STEP, step);
+  le_put_u16(header + SNAIL_HDR_RAMP_TICKS, ramp);
   for (uint8_t ch = 0; ch < 2; ch++) {
     uint8_t at = ch ? SNAIL_HDR_CH1_MIN_TICKS : SNAIL_HDR_CH0_MIN_TICKS;
-    put16(header + at, lo);
-    put16(header + at + 2, hi);
-    put16(header + at + 4, ch ? (uint16_t)(lo + hi - home) : home);
+    le_put_u16(header + at, lo);
+    le_put_u16(header + at + 2, hi);
+    le_put_u16(header + at + 4, ch ? (uint16_t)(lo + hi - home) : home);
   }
   uint16_t body_len = (uint16_t)(4u * n);
   uint32_t crc = CRC32_INIT;
@@ -61,7 +57,7 @@ static void frames(uint16_t count) {
 int main(void) {
   device_init(&device, &counters);
   set_sleep_mode(SLEEP_MODE_IDLE);
-  servo_pwm_init(&device.player);
+  pwm_init(&device.player);
   sei();
   GPIOR0 = 1;  // IDLE
   frames(5);

@@ -21,13 +21,14 @@ from pathlib import Path
 
 import serial
 
-from snailctl import calibration, plan, ports  # noqa: F401  (ports registers the URL handlers)
-from snailctl import protocol_defs as P
-from snailctl.client import Device
-from snailctl.schedule import Gait
+from snailctl.gait import calibration, build
+from snailctl.board import ports
+from snailctl.wire import defs as P
+from snailctl.board.client import BoardClient
+from snailctl.gait.schedule import Gait
 
 ROOT = Path(__file__).resolve().parents[1]
-HARNESS = ROOT / "build" / "emulator" / "avrsim"
+HARNESS = ROOT / "build" / "emulator" / "snail-emu"
 DEFAULT_ELF = ROOT / "build" / "firmware" / "snailfw.elf"
 CPU_HZ = 16_000_000
 FRAME_CYCLES = P.FRAME_US * CPU_HZ // 1_000_000
@@ -70,7 +71,7 @@ def play_one_cycle(port, dev, table):
     """START 1 and STATUS every few emulated seconds until the cycle's last frame, then until
     cycles_done = 1; the cycle's emulated and wall time."""
     frame_s = P.FRAME_US / 1e6
-    end_s = (plan.ramp_frames(table) + math.ceil(table.cycle_frames) + 1) * frame_s
+    end_s = (build.ramp_frames(table) + math.ceil(table.cycle_frames) + 1) * frame_s
     e0, w0 = port.emulated_seconds(), time.monotonic()
     dev.start(1)
     requests = 0
@@ -84,7 +85,7 @@ def play_one_cycle(port, dev, table):
         if st["cycles_done"] >= 1:
             break
     return {"cycle_emulated_s": port.emulated_seconds() - e0, "cycle_wall_s": time.monotonic() - w0,
-            "status_requests": requests, "status_faults": st["faults"], "ramp_frames": plan.ramp_frames(table),
+            "status_requests": requests, "status_faults": st["faults"], "ramp_frames": build.ramp_frames(table),
             "cycle_frames": table.cycle_frames}
 
 
@@ -93,12 +94,12 @@ def measure(elf):
         raise BenchError(f"the emulator {HARNESS} is missing: run `make harness` first.")
     if not elf.exists():
         raise BenchError(f"the firmware {elf} is missing: run `make firmware` first.")
-    table = plan.build_table(Gait("cosine-line", phase_s=5.0), calibration.DEFAULT)
+    table = build.build_table(Gait("cosine-line", phase_s=5.0), calibration.DEFAULT)
     data, bss = static_ram(elf)
     w0 = time.monotonic()
-    port = serial.serial_for_url(f"avrsim://{elf}?isr_stats=1&stack_paint=1", baudrate=P.BAUD, timeout=0.2)
+    port = serial.serial_for_url(f"avrsim://{elf}?isr_stats=1&stack_paint=1&emu={HARNESS}", baudrate=P.BAUD, timeout=0.2)
     try:
-        dev = Device(port)
+        dev = BoardClient(port, observer=port.observer)
         dev.connect()
         r = upload(port, dev, table)
         r.update(play_one_cycle(port, dev, table))

@@ -3,8 +3,8 @@ import time
 
 import numpy as np
 
-from snailctl.model import feet_from_lengths, predict, sweep
-from snailctl.schedule import Gait
+from snailctl.gait.model import feet_from_lengths, predict, sweep
+from snailctl.gait.schedule import Gait
 
 
 def _time_sweep(waveform, points=1000, repeats=5):

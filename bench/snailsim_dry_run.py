@@ -5,18 +5,20 @@
 """
 import time
 
-from snailctl import calibration, commands
+from snailctl.board import session
+from snailctl.gait import build, calibration
+from snailctl.gait.schedule import Gait
 
 URLS = ["snailsim://", "snailsim://?seed=1&drop=0.01&corrupt=0.01"]
 
 
 def main():
     for waveform, phase, cycles in (("cosine-line", "T/2", 1), ("cosine-line", "T/2", 10), ("cosine", "T/4", 1)):
-        gait = commands.make_gait(waveform, 10.0, phase)
-        the_plan = commands.make_plan(gait, calibration.DEFAULT, cycles)
+        gait = Gait.from_text(waveform, 10.0, phase)
+        the_plan = build.make_plan(gait, calibration.DEFAULT, cycles)
         for url in URLS:
             t0 = time.perf_counter()
-            result = commands.run(the_plan, url)
+            result = session.run(the_plan, url)
             wall_s = time.perf_counter() - t0
             link = result.link
             print(f"{waveform:<11} phi={phase:<4} cycles={cycles:<3} {url:<44} "

@@ -4,18 +4,18 @@ import sys
 
 import numpy as np
 
-from snailctl import calibration, plan
-from snailctl.schedule import Gait
+from snailctl.gait import calibration, build
+from snailctl.gait.schedule import Gait
 
 
 def worst_error(gait, samples=144):
     """The largest |pulse - exact| (ticks) over one cycle of RUN frames, both channels."""
     cal = calibration.DEFAULT
-    table = plan.build_table(gait, cal, samples=samples)
-    ramp = plan.ramp_frames(table)
+    table = build.build_table(gait, cal, samples=samples)
+    ramp = build.ramp_frames(table)
     count = math.ceil(table.cycle_frames) + 1
-    pulses = plan.predicted_pulses(table, ramp + count)[ramp:]
-    exact = np.stack(plan.exact_ticks(gait, cal, plan.run_phases(table, count) * gait.cycle_s), axis=1)
+    pulses = build.predicted_pulses(table, ramp + count)[ramp:]
+    exact = np.stack(build.exact_ticks(gait, cal, build.run_phases(table, count) * gait.cycle_s), axis=1)
     return float(np.abs(pulses - exact).max())
 
 

@@ -39,12 +39,12 @@ avr_t *emu_load(const char *elf_path, int fix_timer1, int verbose)
 	avr_global_logger_set(log_to_stderr);
 	memset(&fw, 0, sizeof(fw));
 	if (elf_read_firmware(elf_path, &fw) != 0) {
-		fprintf(stderr, "avrsim: cannot read firmware ELF %s\n", elf_path);
+		fprintf(stderr, "snail-emu: cannot read firmware ELF %s\n", elf_path);
 		return NULL;
 	}
 	avr_t *avr = avr_make_mcu_by_name("atmega328p");
 	if (!avr) {
-		fprintf(stderr, "avrsim: simavr has no atmega328p core\n");
+		fprintf(stderr, "snail-emu: simavr has no atmega328p core\n");
 		return NULL;
 	}
 	avr_init(avr);
@@ -55,7 +55,7 @@ avr_t *emu_load(const char *elf_path, int fix_timer1, int verbose)
 	avr->frequency = EMU_CPU_HZ;
 	avr->sleep = sleep_not;
 	if (fix_timer1 && timer_fix_mode14(avr) != 0) {
-		fprintf(stderr, "avrsim: no Timer1 found to patch\n");
+		fprintf(stderr, "snail-emu: no Timer1 found to patch\n");
 		return NULL;
 	}
 	return avr;

@@ -1,12 +1,14 @@
-# Emulator harness (simavr + pty + pulse timing) and its self-test; included by the top Makefile.
+# The simavr harness snail-emu (simavr + pty + pulse timing) and its self-test; included by the top Makefile.
 EMU_DIR := $(ROOT)/emulator
 EMU_BUILD := $(BUILD)/emulator
-EMU_SRCS := $(addprefix $(EMU_DIR)/,avrsim.c emu_run.c timer_fix.c pty_bridge.c pin_timing.c \
+EMU_SRCS := $(addprefix $(EMU_DIR)/,snail_emu.c emu_run.c timer_fix.c pty_bridge.c pin_timing.c \
               eeprom_image.c selftest_check.c isr_stats.c stack_paint.c)
 EMU_HDRS := $(wildcard $(EMU_DIR)/*.h) $(EMU_DIR)/selftest/sequence.h
-EMU_CFLAGS := -std=gnu11 -O2 -Wall -Wextra -I$(EMU_DIR) $(shell pkg-config --cflags simavr)
-EMU_LIBS := $(shell pkg-config --libs simavr) -lelf -lutil
-EMU_HARNESS := $(EMU_BUILD)/avrsim
+# The $$(pkg-config ...) runs in the recipe's shell, after `make deps` has installed simavr:
+# nothing here reads the toolchain while the Makefile is parsed.
+EMU_CFLAGS = -std=gnu11 -O2 -Wall -Wextra -I$(EMU_DIR) $$(pkg-config --cflags simavr)
+EMU_LIBS = $$(pkg-config --libs simavr) -lelf -lutil
+EMU_HARNESS := $(EMU_BUILD)/snail-emu
 EMU_SELFTEST_ELF := $(EMU_BUILD)/selftest.elf
 EMU_FIRMWARE_ELF ?= $(BUILD)/firmware/snailfw.elf
 

@@ -62,7 +62,7 @@ int stack_paint_apply(stack_paint_t *p, avr_t *avr, const char *elf_path)
 	int32_t low = static_ram_end(elf_path);
 	memset(p, 0, sizeof(*p));
 	if (low < 0 || low > avr->ramend) {
-		fprintf(stderr, "avrsim: --stack-paint found no __heap_start, _end or __bss_end within SRAM in %s\n",
+		fprintf(stderr, "snail-emu: --stack-paint found no __heap_start, _end or __bss_end within SRAM in %s\n",
 				elf_path);
 		return -1;
 	}

@@ -9,8 +9,10 @@ FW_ELF := $(FW_BUILD)/snailfw.elf
 FW_HEX := $(FW_BUILD)/snailfw.hex
 FW_TEST_ELF := $(FW_BUILD)/snailfw-test.elf
 
+# The logic (plain C++, also built and unit-tested with the host's g++) and the registers-only layer
+# (hw_*: the only files that include avr-libc's register headers; firmware-layer-check holds to it).
 FW_CORE := crc cobs link table player store device
-FW_HW := uart servo_pwm board watchdog eeprom_hw
+FW_HW := hw_uart hw_pwm hw_board hw_watchdog hw_eeprom
 FW_HEADERS := $(wildcard $(FW_SKETCH)/*.h)
 FW_FLASH_MAX := 16384
 FW_RAM_MAX := 1600
@@ -24,7 +26,8 @@ AVR_CXXFLAGS := $(AVR_MCU_FLAGS) -Os -std=gnu++14 -Wall -Wextra -Werror -ffuncti
 AVR_LDFLAGS := $(AVR_MCU_FLAGS) -Wl,--gc-sections
 HOST_CXXFLAGS := -std=gnu++14 -O1 -g -Wall -Wextra -Werror -fsanitize=address,undefined -fno-sanitize-recover=all
 
-.PHONY: firmware firmware-test-elf firmware-arduino-check flash firmware-test firmware-size-check bench-firmware
+.PHONY: firmware firmware-test-elf firmware-arduino-check flash firmware-test firmware-size-check \
+        firmware-layer-check bench-firmware
 
 # ---- the firmware, bare (no Arduino core) ----
 firmware: $(FW_ELF) $(FW_HEX)
@@ -77,6 +80,16 @@ firmware-size-check: $(FW_ELF)
 	  printf "snailfw: flash %d bytes (budget %d), data+bss %d bytes (budget %d)\n", flash, fmax, ram, rmax; \
 	  if (flash > fmax || ram > rmax) { print "snailfw is over its size budget"; exit 1 } }'
 	@if avr-nm $(FW_ELF) | grep -q watchdog_hang; then echo "snailfw.elf contains the TEST_HANG hook"; exit 1; fi
+
+# Fails when a register header is included outside the hw_* files, or a sketch .cpp is in neither list.
+FW_SKETCH_CPP := $(basename $(notdir $(wildcard $(FW_SKETCH)/*.cpp)))
+firmware-layer-check:
+	@bad=$$(grep -l -E '^[[:space:]]*#[[:space:]]*include[[:space:]]*<(avr|util)/' \
+	  $(filter-out $(FW_SKETCH)/hw_%,$(wildcard $(FW_SKETCH)/*.cpp $(FW_SKETCH)/*.h $(FW_SKETCH)/*.ino))); \
+	  if [ -n "$$bad" ]; then echo "register headers outside the hw_* files: $$bad"; exit 1; fi
+	@stray='$(filter-out $(FW_CORE) $(FW_HW),$(FW_SKETCH_CPP)) $(filter hw_%,$(FW_CORE)) $(filter-out hw_%,$(FW_HW))'; \
+	  if [ -n "$${stray// }" ]; then echo "firmware.mk: FW_CORE must list the logic, FW_HW the hw_* files: $$stray"; exit 1; fi
+	@echo "snailfw: register headers only in the hw_* files; $(words $(FW_CORE)) logic files, $(words $(FW_HW)) hw_* files"
 
 # ---- the same sketch folder through the Arduino core (arduino-mk), sources unchanged ----
 firmware-arduino-check:
@@ -145,13 +158,13 @@ $(FW_TEST_BUILD)/avr/store_tests.elf: $(FW_AVR_CORE_OBJS) \
 
 FW_AVR_TESTS := $(patsubst %,$(FW_TEST_BUILD)/avr/%_tests.elf,core player store)
 
-firmware-test: firmware firmware-test-elf firmware-size-check firmware-arduino-check $(FW_NATIVE) $(FW_AVR_TESTS)
+firmware-test: firmware firmware-test-elf firmware-size-check firmware-layer-check firmware-arduino-check $(FW_NATIVE) $(FW_AVR_TESTS)
 	@echo "native tests ($(FW_NATIVE)):"
 	@$(FW_NATIVE) $(ROOT)/protocol/vectors | sed -n '/^FAIL\|^  \|^PASS/p'; test $${PIPESTATUS[0]} -eq 0
 	@for elf in $(FW_AVR_TESTS); do $(FW_TESTS)/run_simavr.sh $$elf || exit 1; done
 
 # ---- bench: flash, RAM and the frame interrupt's worst case in cycles ----
-$(FW_TEST_BUILD)/bench/isr_load.elf: $(patsubst %,$(FW_TEST_BUILD)/avr/fw_%.o,$(FW_CORE) servo_pwm) \
+$(FW_TEST_BUILD)/bench/isr_load.elf: $(patsubst %,$(FW_TEST_BUILD)/avr/fw_%.o,$(FW_CORE) hw_pwm) \
                                      $(ROOT)/bench/firmware_isr_load.cpp $(FW_HEADERS)
 	@mkdir -p $(@D)
 	$(AVR_CXX) $(AVR_CXXFLAGS) -I$(FW_SKETCH) -c $(ROOT)/bench/firmware_isr_load.cpp -o $(@D)/isr_load.o

@@ -1,8 +1,12 @@
 #!/usr/bin/env python3
-"""Generate the firmware header, the host constants and the PROTOCOL.md tables from snailproto.toml.
+"""Generate everything that follows from the protocol: the firmware header, the host constants and the
+PROTOCOL.md tables from snailproto.toml, then the golden vectors (protocol/vectors/*.vec) from snailctl.
 
-    python3 protocol/generate.py          # write the generated files
-    python3 protocol/generate.py --check  # exit 1 if any generated file is stale
+    .venv/bin/python protocol/generate.py          # write the generated files (`make generate`)
+    .venv/bin/python protocol/generate.py --check  # exit 1 if any is stale (`make generate-check`)
+
+The vectors are made with the checkout's own snailctl (host/), after its constants are written, so
+it needs snailctl's dependencies (numpy): the project's .venv has them.
 """
 import pathlib
 import sys
@@ -11,7 +15,8 @@ import tomllib
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 DEFINITION = ROOT / "protocol" / "snailproto.toml"
 HEADER = ROOT / "firmware" / "snailfw" / "protocol.h"
-PYTHON = ROOT / "host" / "snailctl" / "protocol_defs.py"
+PYTHON = ROOT / "host" / "snailctl" / "wire" / "defs.py"
+VECTORS = ROOT / "protocol" / "vectors"
 SPEC = ROOT / "protocol" / "PROTOCOL.md"
 BEGIN_MARK = "<!-- BEGIN GENERATED: protocol/generate.py -->"
 END_MARK = "<!-- END GENERATED -->"
@@ -145,6 +150,10 @@ def py_module(d):
     out.append(f"TABLE_HEADER_FIELDS = {tuple(f['name'] for f in hdr)!r}")
     out.append(f"TABLE_HEADER_STRUCT = '<{''.join(STRUCT[f['type']] for f in hdr)}'")
     out.append("")
+    out.append("# Derived units: the host's only definitions of them.")
+    out.append("FRAME_S = FRAME_US / 1e6")
+    out.append("TICKS_PER_US = 1000 / TICK_NS")
+    out.append("")
 
     def enum(cls, items, key):
         out.append(f"class {cls}(IntEnum):")
@@ -256,23 +265,42 @@ def outputs():
     return {HEADER: c_header(d), PYTHON: py_module(d), SPEC: spec_text(d)}
 
 
+def vector_outputs():
+    """{path: text} of the golden vectors, made by the checkout's snailctl (imported only now, so that
+    it sees the constants just written)."""
+    sys.path[:0] = [str(ROOT / "host"), str(ROOT / "protocol")]
+    import golden
+    return {VECTORS / name: text for name, text in golden.files().items()}
+
+
 def main(argv):
     check = "--check" in argv
     stale = []
-    for path, text in outputs().items():
+    code = outputs()
+    if not check:
+        write_changed(code)
+    for path, text in {**code, **vector_outputs()}.items():
         current = path.read_text() if path.exists() else None
         if current == text:
             continue
         if check:
             stale.append(path.relative_to(ROOT))
         else:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(text)
-            print(f"wrote {path.relative_to(ROOT)}")
+            write_changed({path: text})
     if stale:
         print("stale generated files (run `make generate`): " + ", ".join(map(str, stale)), file=sys.stderr)
         return 1
     return 0
+
+
+def write_changed(files):
+    """Write each file whose text differs from `files`' and say so."""
+    for path, text in files.items():
+        if path.exists() and path.read_text() == text:
+            continue
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+        print(f"wrote {path.relative_to(ROOT)}")
 
 
 if __name__ == "__main__":

@@ -49,3 +49,15 @@ def test_make_command(line):
         args.append("FUZZ_SECONDS=3")
     done = subprocess.run(["make", "-s", *args], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+
+
+def test_the_python_example_runs():
+    text = (ROOT / "README.md").read_text()
+    (block,) = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    done = subprocess.run([sys.executable, "-c", block], capture_output=True, text=True, timeout=120, cwd="/")
+    assert done.returncode == 0, done.stderr
+    va, sim_pred, versions = done.stdout.splitlines()
+    assert abs(float(va) - 4 * 29 / 30) < 1e-9
+    simulated, predicted = map(float, sim_pred.split())
+    assert predicted == 116.0 and abs(simulated - predicted) < 1.0
+    assert versions.split()[1] == "1"

@@ -45,6 +45,9 @@
     SNAIL_SAVE_REP_SIZE > SNAIL_STATUS_REP_SIZE || SNAIL_BEGIN_REP_SIZE > SNAIL_STATUS_REP_SIZE
 #error "link.h sizes the reply cache for STATUS, the largest reply"
 #endif
+#if SNAIL_EEPROM_REC_RECORD_CRC16 + 2 != SNAIL_EEPROM_RECORD_SIZE
+#error "store.cpp appends record_crc16 as the record's last two bytes"
+#endif
 #if SNAIL_EEPROM_TABLE_OFFSET + SNAILFW_TABLE_BYTES_MAX > SNAIL_EEPROM_SIZE || \
     SNAIL_EEPROM_RECORD_SIZE > SNAIL_EEPROM_TABLE_OFFSET
 #error "the EEPROM record and the largest table must fit the EEPROM"

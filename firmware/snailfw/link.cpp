@@ -3,6 +3,7 @@
 
 #include "cobs.h"
 #include "crc.h"
+#include "le_bytes.h"
 
 static uint8_t wire_of_raw(const uint8_t* raw, uint8_t raw_len, uint8_t* wire) {
   wire[0] = SNAIL_DELIMITER;
@@ -37,7 +38,7 @@ static uint8_t end_of_frame(Link* link) {
     return LINK_NONE;
   }
   uint16_t want = crc16(link->rx, (uint16_t)(raw_len - 2));
-  uint16_t got = (uint16_t)(link->rx[raw_len - 2] | ((uint16_t)link->rx[raw_len - 1] << 8));
+  uint16_t got = le_u16(link->rx + raw_len - 2);
   link->frame_len = (uint8_t)raw_len;
   if (want != got) {
     link->counters.crc_errors++;
@@ -67,15 +68,18 @@ const uint8_t* link_payload(const Link* link, uint8_t* len) {
   return link->rx + 2;
 }
 
-uint8_t link_encode(uint8_t seq, uint8_t msg, const uint8_t* body, uint8_t body_len, uint8_t* wire) {
-  uint8_t raw[SNAIL_RAW_MAX];
+// Completes the raw frame whose body_len body bytes are at raw + 2: seq, msg, then the CRC-16.
+// Returns the raw length.
+static uint8_t seal(uint8_t* raw, uint8_t seq, uint8_t msg, uint8_t body_len) {
   raw[0] = seq;
   raw[1] = msg;
+  return (uint8_t)crc16_append(raw, (uint16_t)(2 + body_len));
+}
+
+uint8_t link_encode(uint8_t seq, uint8_t msg, const uint8_t* body, uint8_t body_len, uint8_t* wire) {
+  uint8_t raw[SNAIL_RAW_MAX];
   for (uint8_t i = 0; i < body_len; i++) raw[2 + i] = body[i];
-  uint16_t crc = crc16(raw, (uint16_t)(2 + body_len));
-  raw[2 + body_len] = (uint8_t)crc;
-  raw[3 + body_len] = (uint8_t)(crc >> 8);
-  return wire_of_raw(raw, (uint8_t)(body_len + 4), wire);
+  return wire_of_raw(raw, seal(raw, seq, msg, body_len), wire);
 }
 
 static uint8_t execute(Link* link, LinkHandler handler, void* ctx, uint8_t* wire) {
@@ -84,18 +88,12 @@ static uint8_t execute(Link* link, LinkHandler handler, void* ctx, uint8_t* wire
   uint8_t len;
   const uint8_t* payload = link_payload(link, &len);
   link->counters.frames_ok++;
-  uint8_t* raw = link->reply;
-  uint8_t body_len = handler(ctx, msg, payload, len, raw + 2);
-  raw[0] = seq;
-  raw[1] = (uint8_t)(msg | SNAIL_REPLY_FLAG);
-  uint16_t crc = crc16(raw, (uint16_t)(2 + body_len));
-  raw[2 + body_len] = (uint8_t)crc;
-  raw[3 + body_len] = (uint8_t)(crc >> 8);
-  link->reply_len = (uint8_t)(body_len + 4);
+  uint8_t body_len = handler(ctx, msg, payload, len, link->reply + 2);
+  link->reply_len = seal(link->reply, seq, (uint8_t)(msg | SNAIL_REPLY_FLAG), body_len);
   link->last_seq = seq;
   link->last_msg = msg;
   link->have_last = msg != SNAIL_MSG_IDENTIFY;
-  return wire_of_raw(raw, link->reply_len, wire);
+  return wire_of_raw(link->reply, link->reply_len, wire);
 }
 
 uint8_t link_process(Link* link, uint8_t byte, LinkHandler handler, void* ctx, uint8_t* wire) {

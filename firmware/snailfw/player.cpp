@@ -1,7 +1,7 @@
 // Fixed-point table playback: u32 phase, linear interpolation in 1/8 tick, clamping, ramp, cycles.
 #include "player.h"
 
-#include "critical.h"
+#include "hw_critical.h"
 #include "table.h"
 
 void player_init(Player* p) {

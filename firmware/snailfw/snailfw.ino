@@ -1,11 +1,11 @@
 // snailfw: plays two-channel servo waveform tables for the three-foot snail robot (wiring only).
-#include "board.h"
 #include "device.h"
-#include "eeprom_hw.h"
+#include "hw_board.h"
+#include "hw_eeprom.h"
+#include "hw_pwm.h"
+#include "hw_uart.h"
+#include "hw_watchdog.h"
 #include "link.h"
-#include "servo_pwm.h"
-#include "uart.h"
-#include "watchdog.h"
 
 static Link serial_link;
 static Device device;
@@ -16,7 +16,7 @@ void setup() {
   device_init(&device, &serial_link.counters);
   device_boot(&device, &eeprom_hw, watchdog_caused_reset() ? SNAIL_FAULT_WATCHDOG : 0);
   uart_init();
-  servo_pwm_init(&device.player);
+  pwm_init(&device.player);
   watchdog_start();
   board_enable_interrupts();
 }

@@ -10,7 +10,7 @@
 #define STORE_MAGIC_CLEARED 0xFF
 #define STORE_FLAG_AUTORUN 0x01
 
-// The EEPROM as the store sees it (the AVR's in eeprom_hw.cpp, a RAM fake in the tests).
+// The EEPROM as the store sees it (the AVR's in hw_eeprom.cpp, a RAM fake in the tests).
 struct Eeprom {
   uint8_t (*read)(void* ctx, uint16_t addr);                // the byte at addr
   void (*update)(void* ctx, uint16_t addr, uint8_t value);  // writes value unless addr holds it

@@ -1,2 +1,53 @@
-"""snailctl: plan, predict, upload and run gaits on the friction-driven three-foot snail robot."""
+"""snailctl: plan, predict, upload and run gaits on the friction-driven three-foot snail robot.
+
+The public API a script or notebook imports (loaded on first use, so `import snailctl` is cheap):
+
+    Gait, predict, sweep          the schedules and the paper's quasi-static model (snailctl.gait)
+    load_calibration, DEFAULT_CALIBRATION
+    build_table, make_plan        gait + calibration -> the firmware's table, checked
+    open_port, BoardClient        talk to a board: a real UNO, snailsim:// or avrsim://
+    run, save, forget, status, stop, identify    what the CLI's board commands do
+    SnailError, UsageError, BoardError           the exception tree (snailctl.errors)
+
+`__version__` is the host's version, `PROTOCOL_VERSION` the wire protocol it speaks.
+"""
+import importlib
+
 __version__ = "0.1.0"
+
+_API = {
+    "Gait": ("snailctl.gait.schedule", "Gait"),
+    "predict": ("snailctl.gait.model", "predict"),
+    "sweep": ("snailctl.gait.model", "sweep"),
+    "load_calibration": ("snailctl.gait.calibration", "load"),
+    "DEFAULT_CALIBRATION": ("snailctl.gait.calibration", "DEFAULT"),
+    "build_table": ("snailctl.gait.build", "build_table"),
+    "make_plan": ("snailctl.gait.build", "make_plan"),
+    "open_port": ("snailctl.board.ports", "open_port"),
+    "BoardClient": ("snailctl.board.client", "BoardClient"),
+    "run": ("snailctl.board.session", "run"),
+    "save": ("snailctl.board.session", "save"),
+    "forget": ("snailctl.board.session", "forget"),
+    "status": ("snailctl.board.session", "status"),
+    "stop": ("snailctl.board.session", "stop"),
+    "identify": ("snailctl.board.session", "identify"),
+    "SnailError": ("snailctl.errors", "SnailError"),
+    "UsageError": ("snailctl.errors", "UsageError"),
+    "BoardError": ("snailctl.errors", "BoardError"),
+    "PROTOCOL_VERSION": ("snailctl.wire.defs", "VERSION"),
+}
+__all__ = ["__version__", *_API]
+
+
+def __getattr__(name):
+    try:
+        module, attr = _API[name]
+    except KeyError:
+        raise AttributeError(f"module 'snailctl' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(module), attr)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(__all__)

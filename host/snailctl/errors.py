@@ -1,16 +1,26 @@
-"""The one exception tree of snailctl; the CLI turns each into an exit code and a sentence."""
+"""The one exception tree of snailctl, and the only place exit codes live.
+
+Every error a user can meet is a SnailError whose str() is one sentence; the CLI's one handler
+prints it as `Error: <sentence>` and exits with its exit_code. Nothing is sent to a board once a
+UsageError is raised: input is checked before a port is opened.
+"""
+
+EXIT_OK = 0
+EXIT_BOARD = 1          # the board is missing, busy, forbidden, the wrong one, or the link failed
+EXIT_USAGE = 2          # bad input: options, files, URLs (click's own usage errors too)
+EXIT_INTERRUPTED = 130  # Ctrl-C (128 + SIGINT), as a shell reports it
 
 
 class SnailError(Exception):
     """Base of every error snailctl reports to the user. str() is one sentence."""
 
-    exit_code = 1
+    exit_code = EXIT_BOARD
 
 
 class UsageError(SnailError):
-    """Bad input from the user (phase, period, calibration, limits): nothing was sent. Exit 2."""
+    """Bad input from the user (phase, period, calibration, limits, port URL): nothing was sent. Exit 2."""
 
-    exit_code = 2
+    exit_code = EXIT_USAGE
 
 
 class LimitError(UsageError):
@@ -21,9 +31,11 @@ class CalibrationError(UsageError):
     """A calibration file that cannot be read, parsed or validated."""
 
 
-class DeviceError(SnailError):
-    """The board is missing, busy, forbidden, the wrong device, or the link was lost. Exit 1."""
+class BoardError(SnailError):
+    """The board is missing, busy, forbidden, the wrong board, or the link was lost. Exit 1."""
+
+    exit_code = EXIT_BOARD
 
 
-class ProtocolError(DeviceError):
-    """The device answered, but not as the protocol says (bad status, wrong version, bad CRC)."""
+class ProtocolError(BoardError):
+    """The board answered, but not as the protocol says (bad status, wrong version, bad CRC)."""

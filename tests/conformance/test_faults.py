@@ -4,15 +4,15 @@ a damaged upload replace the table in use, and its pulses stay inside the limits
 retransmission or stops with a sentence."""
 import pytest
 
-from snailctl import plan
-from snailctl.client import Device
-from snailctl.codec import encode_frame
-from snailctl.errors import DeviceError
-from snailctl.protocol_defs import Msg, State
+from snailctl.gait import build
+from snailctl.board.client import BoardClient
+from snailctl.wire.codec import encode_frame
+from snailctl.errors import BoardError
+from snailctl.wire.defs import Msg, State
 
-from .conftest import align
-from .faults import FaultyLink
-from .tables import TABLE_A, gait_table
+from tests.support.boards import align
+from tests.support.faults import FaultyLink
+from tests.support.tables import TABLE_A, gait_table
 
 FRAME_S = 0.02
 
@@ -24,7 +24,7 @@ def within_limits(pulses, table):
 
 def faulty_device(board, **faults):
     link = FaultyLink(board.port, seed=7, **faults)
-    dev = Device(link, name=board.kind)
+    dev = BoardClient(link, name=board.kind, observer=board.observer)
     link.enabled = False  # IDENTIFY is never a duplicate: damage starts after it
     dev.connect()
     link.enabled = True
@@ -35,9 +35,9 @@ def play_through(board, dev, link, table):
     """Upload over the damaged link, play one cycle, then read the device's counters undamaged."""
     before = board.status()
     assert dev.upload(table) == table.crc32
-    board.mark_pulses(start_follows=True)
+    board.mark_pulses()
     dev.start(1)
-    board.sleep((plan.ramp_frames(table) + table.cycle_frames + 5) * FRAME_S)
+    board.sleep((build.ramp_frames(table) + table.cycle_frames + 5) * FRAME_S)
     link.enabled = False
     after = board.status()
     assert after["table_crc32"] == table.crc32 and after["state"] == State.HOLD
@@ -88,8 +88,8 @@ def test_damaged_replies_are_retransmitted_and_answered_from_the_cache(board):
 def test_a_damaged_upload_never_replaces_the_table_in_use(board):
     board.dev.upload(TABLE_A)
     link, dev = faulty_device(board, kind="flip", p=1.0)
-    with pytest.raises(DeviceError, match="lost the link to the board on .* after 4 tries"):
-        Device(link, name=board.kind, tries=4).upload(gait_table())
+    with pytest.raises(BoardError, match="lost the link to the board on .* after 4 tries"):
+        BoardClient(link, name=board.kind, observer=board.observer, tries=4).upload(gait_table())
     link.enabled = False
     s = board.status()
     assert s["table_crc32"] == TABLE_A.crc32 and s["crc_errors"] + s["resyncs"] >= 4
@@ -98,14 +98,14 @@ def test_a_damaged_upload_never_replaces_the_table_in_use(board):
 def test_a_host_that_vanishes_mid_frame(board):
     table = gait_table(period_s=2.0)
     board.dev.upload(table)
-    board.mark_pulses(start_follows=True)
+    board.mark_pulses()
     board.dev.start(0)
     board.send(encode_frame(0x77, Msg.STOP)[:5])   # the host dies half-way through a STOP
     cycle_frames = int(table.cycle_frames)
-    board.sleep((plan.ramp_frames(table) + 2 * cycle_frames) * FRAME_S)
-    predicted = plan.predicted_pulses(table, plan.ramp_frames(table) + 2 * cycle_frames - 5)
+    board.sleep((build.ramp_frames(table) + 2 * cycle_frames) * FRAME_S)
+    predicted = build.predicted_pulses(table, build.ramp_frames(table) + 2 * cycle_frames - 5)
     align(board.pulses(), predicted)                 # playback went on undisturbed
-    dev = Device(board.port, name=board.kind)        # a new host comes
+    dev = BoardClient(board.port, name=board.kind, observer=board.observer)        # a new host comes
     dev.connect()
     s = dev.status()
     assert s["state"] == State.RUN and s["cycles_done"] >= 1

@@ -1,8 +1,8 @@
 """Conformance, link layer: identify, counters, resynchronisation, CRC errors, duplicates, bad frames."""
-from snailctl import protocol_defs as P
-from snailctl.codec import encode_frame
-from snailctl.messages import NAK
-from snailctl.protocol_defs import Msg, Status
+from snailctl.wire import defs as P
+from snailctl.wire.codec import encode_frame
+from snailctl.wire.messages import NAK
+from snailctl.wire.defs import Msg, Status
 
 
 def test_identify_reports_the_protocol_constants(board):

@@ -4,11 +4,11 @@ import contextlib
 
 import pytest
 
-from snailctl import plan
-from snailctl.protocol_defs import Boot, Msg, State, Status
+from snailctl.gait import build
+from snailctl.wire.defs import Boot, Msg, State, Status
 
-from .conftest import Board, align, open_board
-from .tables import TABLE_A, gait_table
+from tests.support.boards import Board, align, open_board
+from tests.support.tables import TABLE_A, gait_table
 
 FRAME_S = 0.02
 
@@ -44,13 +44,13 @@ def test_autorun_plays_the_saved_table_at_power_up(kind, tmp_path):
         s = board.status()
         assert s["boot"] == Boot.AUTORUN and s["table_crc32"] == s["saved_crc32"] == table.crc32
         assert s["state"] in (State.RAMP, State.RUN)
-        frames = plan.ramp_frames(table) + 2 * int(table.cycle_frames) + 10
+        frames = build.ramp_frames(table) + 2 * int(table.cycle_frames) + 10
         board.sleep(frames * FRAME_S)
         assert board.status()["state"] == State.HOLD and board.status()["cycles_done"] == 2
         if kind == "avrsim":  # measured since power-up (snailsim keeps its pulses since the last START)
-            align(board.pulses(), plan.predicted_pulses(table, frames - 20, cycles=2))
+            align(board.pulses(), build.predicted_pulses(table, frames - 20, cycles=2))
         else:
-            assert board.pulses()[:frames - 20] == [tuple(p) for p in plan.predicted_pulses(table, frames - 20, cycles=2)]
+            assert board.pulses()[:frames - 20] == [tuple(p) for p in build.predicted_pulses(table, frames - 20, cycles=2)]
 
 
 def test_a_saved_table_without_autorun_is_loaded_but_idle(kind, tmp_path):
@@ -59,7 +59,7 @@ def test_a_saved_table_without_autorun_is_loaded_but_idle(kind, tmp_path):
         s = board.status()
         assert (s["boot"], s["state"], s["table_crc32"], s["ch0_ticks"]) == (Boot.LOADED, State.IDLE, TABLE_A.crc32, 0)
         board.dev.start(1)  # no upload needed
-        board.sleep((plan.ramp_frames(TABLE_A) + TABLE_A.cycle_frames + 5) * FRAME_S)
+        board.sleep((build.ramp_frames(TABLE_A) + TABLE_A.cycle_frames + 5) * FRAME_S)
         assert board.status()["state"] == State.HOLD
 
 
@@ -102,10 +102,10 @@ def test_save_while_playing_leaves_the_pulses_alone(kind, tmp_path):
     table = gait_table(period_s=2.0)
     with power_up(kind, tmp_path / "eeprom.bin") as board:
         board.dev.upload(table)
-        board.mark_pulses(start_follows=True)
+        board.mark_pulses()
         board.dev.start(1)
         board.sleep(0.5)
         board.dev.save(1, 1)
-        frames = plan.ramp_frames(table) + int(table.cycle_frames) + 10
+        frames = build.ramp_frames(table) + int(table.cycle_frames) + 10
         board.sleep(frames * FRAME_S)
-        align(board.pulses(), plan.predicted_pulses(table, frames - 40, cycles=1))
+        align(board.pulses(), build.predicted_pulses(table, frames - 40, cycles=1))

@@ -1,10 +1,10 @@
 """Conformance, playback: exact pulses, the ramp at start, clamping, stop, cycles, no pulses before start."""
-from snailctl import plan
-from snailctl import protocol_defs as P
-from snailctl.protocol_defs import Fault, State
+from snailctl.gait import build
+from snailctl.wire import defs as P
+from snailctl.wire.defs import Fault, State
 
-from .conftest import align
-from .tables import TABLE_A, gait_table, hand_table
+from tests.support.boards import align
+from tests.support.tables import TABLE_A, gait_table, hand_table
 
 FRAME_S = P.FRAME_US / 1e6
 
@@ -12,10 +12,10 @@ FRAME_S = P.FRAME_US / 1e6
 def play(board, table, cycles, frames, held=None):
     """Upload, START, wait `frames` frames; (measured pulses, predicted pulses from START)."""
     board.dev.upload(table)
-    board.mark_pulses(start_follows=True)
+    board.mark_pulses()
     board.dev.start(cycles)
     board.sleep(frames * FRAME_S)
-    predicted = [tuple(p) for p in plan.predicted_pulses(table, frames - 5, cycles=cycles, held=held)]
+    predicted = [tuple(p) for p in build.predicted_pulses(table, frames - 5, cycles=cycles, held=held)]
     return board.pulses(), predicted
 
 
@@ -27,7 +27,7 @@ def test_no_pulses_until_started(board):
 
 def test_one_cycle_of_the_default_gait_is_bit_exact(board):
     table = gait_table()
-    frames = plan.ramp_frames(table) + int(table.cycle_frames) + 20
+    frames = build.ramp_frames(table) + int(table.cycle_frames) + 20
     measured, predicted = play(board, table, 1, frames)
     align(measured, predicted)
     s = board.status()
@@ -88,7 +88,7 @@ def test_cycles_are_counted_and_a_cycle_need_not_be_whole_frames(board):
     table = gait_table(period_s=3.7)   # a 5.55 s cycle: 277.5 frames
     board.dev.upload(table)
     board.dev.start(2)
-    ramp = plan.ramp_frames(table)
+    ramp = build.ramp_frames(table)
     board.sleep((ramp + 300) * FRAME_S)
     s = board.status()
     assert (s["state"], s["cycles_done"]) == (State.RUN, 1)
@@ -99,6 +99,6 @@ def test_cycles_are_counted_and_a_cycle_need_not_be_whole_frames(board):
 
 
 def test_start_without_a_table(board):
-    from snailctl.protocol_defs import Msg, Status
+    from snailctl.wire.defs import Msg, Status
     assert board.call(Msg.START, cycles=1)[0] == Status.NO_TABLE
     assert board.status()["state"] == State.IDLE

@@ -3,11 +3,11 @@ import struct
 
 import pytest
 
-from snailctl import protocol_defs as P
-from snailctl.protocol_defs import Msg, State, Status
-from snailctl.table import Table
+from snailctl.wire import defs as P
+from snailctl.wire.defs import Msg, State, Status
+from snailctl.wire.table import Table
 
-from .tables import TABLE_A, TABLE_B, gait_table
+from tests.support.tables import TABLE_A, TABLE_B, gait_table
 
 
 def upload_raw(board, table, declared_crc=None, chunks=None):

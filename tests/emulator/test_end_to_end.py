@@ -7,13 +7,15 @@ import pytest
 import serial
 from click.testing import CliRunner
 
-from snailctl import calibration, measure, model, plan, ports  # noqa: F401  (ports registers the URL handlers)
-from snailctl import protocol_defs as P
+from snailctl.gait import calibration, measure, model, build
+from snailctl.board import ports
+from snailctl.wire import defs as P
 from snailctl.cli import cli
-from snailctl.client import Device
-from snailctl.schedule import Gait
+from snailctl.board.client import BoardClient
+from snailctl.gait.schedule import Gait
 
-from ..conformance.conftest import ELF, align
+from tests.support.boards import align
+from tests.support.paths import ELF
 
 FRAME_S = P.FRAME_US / 1e6
 CAL = calibration.DEFAULT
@@ -25,14 +27,14 @@ def run_on_firmware(table, frames):
     """Upload and play one cycle on snailfw in simavr; the measured frames after START."""
     port = serial.serial_for_url(f"avrsim://{ELF}", baudrate=P.BAUD, timeout=0.2)
     try:
-        dev = Device(port)
+        dev = BoardClient(port, observer=port.observer)
         dev.connect()
         assert dev.upload(table) == table.crc32
         port.clear_pulses()
         dev.start(1)
         port.sleep(frames * FRAME_S)
         assert dev.status()["cycles_done"] == 1
-        return port.pulses()
+        return port.frames()
     finally:
         port.close()
 
@@ -41,15 +43,15 @@ def run_on_firmware(table, frames):
 @pytest.mark.parametrize("waveform, phase_of_t", CASES)
 def test_a_cycle_on_the_emulated_firmware(waveform, phase_of_t, period_s):
     gait = Gait(waveform, period_s=period_s, phase_s=phase_of_t * period_s)
-    table = plan.build_table(gait, CAL)
-    ramp = plan.ramp_frames(table)
+    table = build.build_table(gait, CAL)
+    ramp = build.ramp_frames(table)
     cycle = int(round(table.cycle_frames))
     frames = ramp + cycle + 30
     measured = run_on_firmware(table, frames)
     ticks = [(round(f.ch0_ticks), round(f.ch1_ticks)) for f in measured]
 
     # 1. Every frame's pulse is the host's bit-exact prediction (simavr shows an OCR write a frame early).
-    predicted = [tuple(p) for p in plan.predicted_pulses(table, frames - 10, cycles=1)]
+    predicted = [tuple(p) for p in build.predicted_pulses(table, frames - 10, cycles=1)]
     lag = align(ticks, predicted)
 
     # 2. The measured pulses, turned back into L1, L2 and fed to the model, walk as the exact model says.

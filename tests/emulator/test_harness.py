@@ -1,4 +1,4 @@
-"""Tests of the simavr harness (build/emulator/avrsim) and the avrsim:// pyserial handler.
+"""Tests of the simavr harness (build/emulator/snail-emu) and the avrsim:// pyserial handler.
 
 They need `make harness` (harness and self-test ELF) and, for the IDENTIFY test, `make firmware`.
 """
@@ -10,30 +10,25 @@ from pathlib import Path
 import pytest
 import serial
 
-from snailctl import codec
-from snailctl import protocol_defs as P
-from snailctl.avrsim import CPU_HZ, Frame, parse_url
+from snailctl.wire import codec
+from snailctl.wire import defs as P
+from snailctl import urlhandler
+from snailctl.urlhandler.protocol_avrsim import CPU_HZ, EmuURL, Frame, find_elf, find_emulator, parse_url
 
-ROOT = Path(__file__).resolve().parents[2]
-HARNESS = ROOT / "build" / "emulator" / "avrsim"
-SELFTEST_ELF = ROOT / "build" / "emulator" / "selftest.elf"
-FIRMWARE_ELF = ROOT / "build" / "firmware" / "snailfw.elf"
+from tests.support.paths import ELF as FIRMWARE_ELF
+from tests.support.paths import EMU as HARNESS
+from tests.support.paths import SELFTEST_ELF, require
 SELFTEST_URL = f"avrsim://{SELFTEST_ELF}"
 BOOT_QUERY = 0xEE            # the self-test firmware answers it with EEPROM byte 0 read at boot
 FRAME_CYCLES = 20_000 * 16   # one 20 ms servo frame
 
-if "snailctl" not in serial.protocol_handler_packages:
-    serial.protocol_handler_packages.append("snailctl")
+urlhandler.register()
 
 
 def selftest_pulse_ticks(ch, k):
     """Python twin of emulator/selftest/sequence.h: the widths the self-test firmware plays."""
     k &= 0xFFFF
     return 1500 + (k * 397) % 3001 if ch == 0 else 4500 - (k * 211) % 3001
-
-
-def require(path, target):
-    assert path.exists(), f"{path} is missing: run `make {target}`"
 
 
 def open_selftest(**kwargs):
@@ -92,7 +87,7 @@ def test_read_timeout_counts_emulated_seconds():
 def test_pulse_widths_follow_the_ocr_sequence_exactly():
     with open_selftest(timeout=0) as port:
         port.sleep(1.0)
-        frames = port.pulses()
+        frames = port.frames()
     assert len(frames) == 49     # a frame is reported once the next one starts
     measured = frames[2:]   # the first frames play values set before the timer started
     for frame in measured:
@@ -112,7 +107,7 @@ def test_pulse_widths_follow_the_ocr_sequence_exactly():
 def test_frame_period_is_20000_us():
     with open_selftest(timeout=0) as port:
         port.sleep(0.5)
-        frames = port.pulses()
+        frames = port.frames()
     periods = [b.start_cycle - a.start_cycle for a, b in zip(frames, frames[1:])]
     assert len(periods) == 23
     assert all(abs(p - FRAME_CYCLES) <= 2 for p in periods), periods
@@ -122,11 +117,11 @@ def test_frame_period_is_20000_us():
 def test_clear_pulses_forgets_the_frames_so_far():
     with open_selftest(timeout=0) as port:
         port.sleep(0.2)
-        assert len(port.pulses()) == 9
+        assert len(port.frames()) == 9
         port.clear_pulses()
-        assert port.pulses() == []
+        assert port.frames() == []
         port.sleep(0.1)
-        frames = port.pulses()
+        frames = port.frames()
     assert len(frames) == 5
     assert all(isinstance(f, Frame) and 0.18 <= f.start_s < 0.3 for f in frames)
 
@@ -137,7 +132,7 @@ def _scripted_session():
         reply = port.read(7)
         arrival = port.emulated_seconds()
         port.sleep(0.3)
-        return reply, arrival, port.pulses()
+        return reply, arrival, port.frames()
 
 
 def test_stepped_runs_are_deterministic():
@@ -179,10 +174,33 @@ def test_closing_ends_the_emulator():
     assert not port.is_open
 
 
-def test_missing_harness_says_to_run_make_harness(monkeypatch):
-    monkeypatch.setenv("SNAILCTL_AVRSIM", "/nonexistent/avrsim")
-    with pytest.raises(serial.SerialException, match="run `make harness`"):
+def test_a_missing_emulator_named_by_the_environment_is_reported(monkeypatch):
+    monkeypatch.setenv("SNAILCTL_EMU", "/nonexistent/snail-emu")
+    with pytest.raises(serial.SerialException, match=r"the emulator /nonexistent/snail-emu given by \$SNAILCTL_EMU"):
         serial.serial_for_url(SELFTEST_URL)
+
+
+def test_without_any_emulator_it_says_what_it_needs(monkeypatch, tmp_path):
+    """Outside a checkout: no emu=, no $SNAILCTL_EMU, nothing on PATH, no build tree beside the ELF."""
+    monkeypatch.delenv("SNAILCTL_EMU", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path))
+    elf = tmp_path / "fw" / "snailfw.elf"
+    elf.parent.mkdir()
+    elf.write_bytes(b"\x7fELF")
+    with pytest.raises(serial.SerialException) as e:
+        serial.serial_for_url(f"avrsim://{elf}")
+    assert str(e.value) == ("avrsim:// needs the emulator snail-emu (build it with `make harness` in a snailctl "
+                            "checkout), found on PATH, in $SNAILCTL_EMU or given as avrsim://<elf>?emu=<path>")
+
+
+def test_the_emulator_is_found_on_path_or_beside_the_build(monkeypatch, tmp_path):
+    require(HARNESS, "harness")
+    monkeypatch.delenv("SNAILCTL_EMU", raising=False)
+    monkeypatch.setenv("PATH", str(HARNESS.parent))
+    assert find_emulator(EmuURL(tmp_path / "x.elf")) == HARNESS
+    monkeypatch.setenv("PATH", str(tmp_path))
+    assert find_emulator(EmuURL(FIRMWARE_ELF)) == HARNESS          # build/firmware/.. /emulator/snail-emu
+    assert find_emulator(EmuURL(tmp_path / "x.elf", emu=str(HARNESS))) == HARNESS
 
 
 def test_a_file_that_is_no_elf_is_reported(tmp_path):
@@ -194,14 +212,15 @@ def test_a_file_that_is_no_elf_is_reported(tmp_path):
 
 
 def test_url_parsing():
-    elf, mode, eeprom, slice_us = parse_url(f"avrsim://{SELFTEST_ELF}?mode=free&slice_us=500")
-    assert (elf, mode, eeprom, slice_us) == (SELFTEST_ELF, "free", None, 500)
+    url = parse_url(f"avrsim://{SELFTEST_ELF}?mode=free&slice_us=500")
+    assert (url.elf, url.mode, url.eeprom, url.slice_us) == (SELFTEST_ELF, "free", None, 500)
     rel = os.path.relpath(SELFTEST_ELF, Path.cwd())
-    assert parse_url(f"avrsim://{rel}")[:2] == (SELFTEST_ELF, "stepped")
-    with pytest.raises(serial.SerialException, match="does not understand the option"):
+    assert find_elf(parse_url(f"avrsim://{rel}").elf) == SELFTEST_ELF
+    assert parse_url("avrsim://").elf == Path("build/firmware/snailfw.elf")
+    with pytest.raises(urlhandler.URLOptionError, match="does not understand the option"):
         parse_url(f"avrsim://{SELFTEST_ELF}?mode=fast")
     with pytest.raises(serial.SerialException, match="does not exist"):
-        parse_url("avrsim://no/such/firmware.elf")
+        find_elf(parse_url("avrsim://no/such/firmware.elf").elf)
 
 
 def _read_frame(port, decoder):

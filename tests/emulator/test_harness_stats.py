@@ -9,20 +9,16 @@ from pathlib import Path
 import pytest
 import serial
 
-from snailctl import ports  # noqa: F401  (registers the URL handlers)
-from snailctl import protocol_defs as P
-from snailctl.avrsim import CPU_HZ, parse_url, url_measures
-from snailctl.client import Device
+from snailctl.board import ports
+from snailctl.wire import defs as P
+from snailctl.urlhandler.protocol_avrsim import CPU_HZ, parse_url
+from snailctl.board.client import BoardClient
 
-ROOT = Path(__file__).resolve().parents[2]
-HARNESS = ROOT / "build" / "emulator" / "avrsim"
-FIRMWARE_ELF = ROOT / "build" / "firmware" / "snailfw.elf"
+from tests.support.paths import ELF as FIRMWARE_ELF
+from tests.support.paths import EMU as HARNESS
+from tests.support.paths import require
 RAM_BYTES = 2048
 FRAME_CYCLES = P.FRAME_US * CPU_HZ // 1_000_000
-
-
-def require(path, target):
-    assert path.exists(), f"{path} is missing: run `make {target}`"
 
 
 def open_firmware(query):
@@ -42,7 +38,7 @@ def test_isr_count_follows_the_frames_and_its_cycles_are_ordered():
     with open_firmware("isr_stats=1") as port:
         port.sleep(1.0)
         idle = port.stats()
-        dev = Device(port)
+        dev = BoardClient(port, observer=port.observer)
         dev.connect()
         dev.status()
         port.sleep(0.5)
@@ -59,7 +55,7 @@ def test_isr_count_follows_the_frames_and_its_cycles_are_ordered():
 def test_stack_high_water_mark_is_within_the_free_ram():
     free_ram = RAM_BYTES - static_ram_bytes()
     with open_firmware("stack_paint=1") as port:
-        dev = Device(port)
+        dev = BoardClient(port, observer=port.observer)
         dev.connect()
         booted = port.stats()
         dev.status()
@@ -126,8 +122,8 @@ def test_without_the_options_the_output_is_unchanged():
 
 def test_measurement_url_options():
     url = f"avrsim://{FIRMWARE_ELF}?mode=stepped&isr_stats=1&stack_paint=0"
-    assert url_measures(url) == ("--isr-stats",)
-    assert url_measures(f"avrsim://{FIRMWARE_ELF}?stack_paint=1&isr_stats=1") == ("--isr-stats", "--stack-paint")
-    assert parse_url(url)[1:] == ("stepped", None, 1000)
+    assert parse_url(url).flags == ("--isr-stats",)
+    assert parse_url(f"avrsim://{FIRMWARE_ELF}?stack_paint=1&isr_stats=1").flags == ("--isr-stats", "--stack-paint")
+    assert (parse_url(url).mode, parse_url(url).eeprom, parse_url(url).slice_us) == ("stepped", None, 1000)
     with pytest.raises(serial.SerialException, match="does not understand the option"):
         parse_url(f"avrsim://{FIRMWARE_ELF}?isr_stats=yes")

@@ -11,15 +11,17 @@ import shutil
 import pytest
 import serial
 
-from snailctl import calibration, plan, ports  # noqa: F401  (ports registers the URL handlers)
-from snailctl import protocol_defs as P
-from snailctl.client import Device
-from snailctl.codec import encode_frame
-from snailctl.messages import pack_request
-from snailctl.protocol_defs import Boot, Msg, State, Status
-from snailctl.schedule import Gait
+from snailctl.gait import calibration, build
+from snailctl.board import ports
+from snailctl.wire import defs as P
+from snailctl.board.client import BoardClient
+from snailctl.wire.codec import encode_frame
+from snailctl.wire.messages import pack_request
+from snailctl.wire.defs import Boot, Msg, State, Status
+from snailctl.gait.schedule import Gait
 
-from ..conformance.conftest import ELF, HARNESS, align
+from tests.support.boards import align
+from tests.support.paths import ELF, EMU as HARNESS
 
 FRAME_S = P.FRAME_US / 1e6
 SNAPSHOT_US = 20           # emulated time between two EEPROM snapshots while timing a SAVE
@@ -31,15 +33,15 @@ def tables():
     """Two different tables: A (144 samples, 5 s cosine-line) and B (120 samples, 8 s cosine)."""
     assert ELF.exists() and HARNESS.exists(), "run `make firmware harness` first"
     cal = calibration.DEFAULT
-    a = plan.build_table(Gait("cosine-line", period_s=5.0, phase_s=2.5), cal)
-    b = plan.build_table(Gait("cosine", period_s=8.0, phase_s=2.0), cal, samples=120, ramp_ticks=35)
+    a = build.build_table(Gait("cosine-line", period_s=5.0, phase_s=2.5), cal)
+    b = build.build_table(Gait("cosine", period_s=8.0, phase_s=2.0), cal, samples=120, ramp_ticks=35)
     assert a.crc32 != b.crc32 and len(a.to_bytes()) != len(b.to_bytes())
     return a, b
 
 
 def open_board(image):
     port = serial.serial_for_url(f"avrsim://{ELF}?eeprom={image}", baudrate=P.BAUD, timeout=0.2)
-    dev = Device(port)
+    dev = BoardClient(port, observer=port.observer)
     dev.connect()
     return port, dev
 
@@ -51,14 +53,14 @@ def save(dev, autorun, cycles=0):
 
 
 def ticks(port):
-    return [(round(f.ch0_ticks), round(f.ch1_ticks)) for f in port.pulses()]
+    return [(round(f.ch0_ticks), round(f.ch1_ticks)) for f in port.frames()]
 
 
 def check_plays_from_home(port, table, cycles, frames):
     """The pulses measured since power-up are the host's prediction of START(cycles) from home."""
     measured = ticks(port)
     assert len(measured) >= frames
-    assert align(measured, plan.predicted_pulses(table, frames, cycles=cycles)) == -1
+    assert align(measured, build.predicted_pulses(table, frames, cycles=cycles)) == -1
 
 
 def saved_image(tmp_path, table, autorun, cycles=0):
@@ -95,7 +97,7 @@ def test_a_saved_table_autoruns_after_a_power_cycle(tmp_path, tables):
         assert s["boot"] == Boot.AUTORUN and s["state"] in (State.RAMP, State.RUN)
         assert s["table_crc32"] == s["saved_crc32"] == a.crc32 and s["autorun"] == 1
         assert s["faults"] == 0
-        frames = plan.ramp_frames(a) + int(round(a.cycle_frames)) + 20
+        frames = build.ramp_frames(a) + int(round(a.cycle_frames)) + 20
         port.sleep((frames + 5) * FRAME_S)
         check_plays_from_home(port, a, cycles=1, frames=frames)
         s = dev.status()
@@ -113,12 +115,12 @@ def test_a_saved_table_without_autorun_waits_for_start(tmp_path, tables):
         assert (s["boot"], s["state"], s["autorun"]) == (Boot.LOADED, State.IDLE, 0)
         assert s["table_crc32"] == s["saved_crc32"] == b.crc32
         port.sleep(0.5)
-        assert port.pulses() == []
+        assert port.frames() == []
         port.clear_pulses()
         dev.start(0)
-        frames = plan.ramp_frames(b) + 30
+        frames = build.ramp_frames(b) + 30
         port.sleep((frames + 5) * FRAME_S)
-        assert align(ticks(port), plan.predicted_pulses(b, frames)) == -1
+        assert align(ticks(port), build.predicted_pulses(b, frames)) == -1
     finally:
         port.close()
 
@@ -167,7 +169,7 @@ def boot_outcome(image, old, new):
         port.sleep(0.4)
         if s["boot"] in (Boot.NONE, Boot.CORRUPT):
             assert (s["state"], s["table_crc32"], s["saved_crc32"], s["autorun"]) == (State.IDLE, 0, 0, 0)
-            assert port.pulses() == []
+            assert port.frames() == []
             assert dev.request(Msg.START, allowed=tuple(Status), cycles=0)[0] == Status.NO_TABLE
             return "none"
         assert s["boot"] == Boot.AUTORUN, s
@@ -227,7 +229,7 @@ def test_forget_clears_the_saved_table(tmp_path, tables):
         s = dev.status()
         assert (s["boot"], s["table_crc32"], s["saved_crc32"], s["state"]) == (Boot.NONE, 0, 0, State.IDLE)
         port.sleep(0.3)
-        assert port.pulses() == []
+        assert port.frames() == []
         assert save(dev, autorun=2) == (Status.BAD_ARG, 0)
         assert save(dev, autorun=0) == (Status.NO_TABLE, 0)
     finally:

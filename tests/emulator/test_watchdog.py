@@ -8,15 +8,17 @@ watchdog at its shortest timeout, as the hardware does; the EEPROM survives the 
 import pytest
 import serial
 
-from snailctl import calibration, plan, ports  # noqa: F401  (ports registers the URL handlers)
-from snailctl import protocol_defs as P
-from snailctl.avrsim import CPU_HZ
-from snailctl.client import Device
-from snailctl.codec import encode_frame
-from snailctl.protocol_defs import Boot, Fault, Msg, State, Status
-from snailctl.schedule import Gait
+from snailctl.gait import calibration, build
+from snailctl.board import ports
+from snailctl.wire import defs as P
+from snailctl.urlhandler.protocol_avrsim import CPU_HZ
+from snailctl.board.client import BoardClient
+from snailctl.wire.codec import encode_frame
+from snailctl.wire.defs import Boot, Fault, Msg, State, Status
+from snailctl.gait.schedule import Gait
 
-from ..conformance.conftest import ELF, HARNESS, align
+from tests.support.boards import align
+from tests.support.paths import ELF, EMU as HARNESS
 
 TEST_ELF = ELF.parent / "snailfw-test.elf"
 FRAME_S = P.FRAME_US / 1e6
@@ -27,13 +29,13 @@ WATCHDOG_S = 0.256          # WDTO_250MS: 32768 cycles of the 128 kHz watchdog o
 @pytest.fixture(scope="module")
 def table():
     assert TEST_ELF.exists() and HARNESS.exists(), "run `make firmware-test-elf harness` first"
-    return plan.build_table(Gait("cosine-line", period_s=5.0, phase_s=2.5), calibration.DEFAULT)
+    return build.build_table(Gait("cosine-line", period_s=5.0, phase_s=2.5), calibration.DEFAULT)
 
 
 def open_board(elf, image=None):
     url = f"avrsim://{elf}" + (f"?eeprom={image}" if image else "")
     port = serial.serial_for_url(url, baudrate=P.BAUD, timeout=0.2)
-    dev = Device(port)
+    dev = BoardClient(port, observer=port.observer)
     dev.connect()
     return port, dev
 
@@ -62,13 +64,13 @@ def test_a_hang_resets_the_board_into_its_power_up_state(table):
     try:
         dev.upload(table)
         dev.start(0)
-        port.sleep((plan.ramp_frames(table) + 10) * FRAME_S)
+        port.sleep((build.ramp_frames(table) + 10) * FRAME_S)
         assert dev.status()["state"] == State.RUN
         port.clear_pulses()
         sent_s = hang(port)
         port.sleep(0.6)
         assert port.read(64) == b""     # a hung board does not answer
-        before, after = split_at_reset(port.pulses())
+        before, after = split_at_reset(port.frames())
         assert after == []              # no pulses after the reset
         # The pulses went on, every 20 ms, until the watchdog fired about 256 ms after the hang.
         assert all(b.start_cycle - a.start_cycle in range(FRAME_CYCLES - 1, FRAME_CYCLES + 2)
@@ -104,12 +106,12 @@ def test_after_a_hang_the_saved_table_autoruns_again(tmp_path, table):
         port.sleep(0.3)
         port.clear_pulses()
         hang(port)
-        frames = plan.ramp_frames(table) + 20
+        frames = build.ramp_frames(table) + 20
         port.sleep(WATCHDOG_S + (frames + 10) * FRAME_S)
-        _, after = split_at_reset(port.pulses())
+        _, after = split_at_reset(port.frames())
         assert len(after) >= frames
         # From home again (the position is unknown after a reset), exactly as predicted.
-        assert align(ticks(after), plan.predicted_pulses(table, frames)) == -1
+        assert align(ticks(after), build.predicted_pulses(table, frames)) == -1
         dev.connect()
         s = dev.status()
         assert (s["boot"], s["faults"], s["state"]) == (Boot.AUTORUN, Fault.WATCHDOG, State.RUN)
@@ -127,7 +129,7 @@ def test_the_shipped_firmware_has_no_hang(table):
         assert dev.request(Msg.TEST_HANG, allowed=tuple(Status))[0] == Status.UNKNOWN_MSG
         port.clear_pulses()
         port.sleep(1.0)
-        before, after = split_at_reset(port.pulses())
+        before, after = split_at_reset(port.frames())
         assert after == [] and len(before) >= 45
         s = dev.status()
         assert (s["state"], s["faults"], s["boot"]) == (State.RUN, 0, Boot.NONE)

@@ -2,6 +2,7 @@
 #include "fixture.h"
 
 #include "crc.h"
+#include "le_bytes.h"
 
 Link fx_link;
 Device fx_device;
@@ -53,12 +54,12 @@ uint8_t fx_request(uint8_t msg, const uint8_t* payload, uint8_t len, uint8_t* bo
 uint8_t fx_begin(const TableSource* src, uint32_t crc32, uint16_t* chunks) {
   uint8_t payload[SNAIL_BEGIN_REQ_SIZE];
   uint8_t body[LINK_REPLY_BODY_MAX];
-  for (uint8_t i = 0; i < 4; i++) payload[i] = (uint8_t)(crc32 >> (8 * i));
+  le_put_u32(payload + SNAIL_BEGIN_REQ_TABLE_CRC32, crc32);
   for (uint8_t i = 0; i < SNAIL_TABLE_HEADER_SIZE; i++) {
     payload[SNAIL_BEGIN_REQ_HEADER + i] = src->byte_at(src->ctx, i);
   }
   uint8_t n = fx_request(SNAIL_MSG_BEGIN, payload, sizeof payload, body);
-  *chunks = n == 3 ? (uint16_t)(body[1] | (body[2] << 8)) : 0;
+  *chunks = n == 1 + SNAIL_BEGIN_REP_SIZE ? le_u16(body + 1 + SNAIL_BEGIN_REP_CHUNKS) : 0;
   return body[0];
 }
 
@@ -67,8 +68,7 @@ uint8_t fx_chunk(const TableSource* src, uint16_t index) {
   uint8_t body[LINK_REPLY_BODY_MAX];
   uint16_t start = (uint16_t)(SNAIL_TABLE_HEADER_SIZE + index * (uint16_t)SNAIL_CHUNK_DATA_MAX);
   uint8_t len = 0;
-  payload[0] = (uint8_t)index;
-  payload[1] = (uint8_t)(index >> 8);
+  le_put_u16(payload + SNAIL_CHUNK_REQ_INDEX, index);
   while (len < SNAIL_CHUNK_DATA_MAX && start + len < src->len) {
     payload[2 + len] = src->byte_at(src->ctx, (uint16_t)(start + len));
     len++;
@@ -94,10 +94,10 @@ uint8_t fx_upload(const TableSource* src) {
 }
 
 uint8_t fx_start(uint32_t cycles) {
-  uint8_t payload[4] = {(uint8_t)cycles, (uint8_t)(cycles >> 8), (uint8_t)(cycles >> 16),
-                        (uint8_t)(cycles >> 24)};
+  uint8_t payload[SNAIL_START_REQ_SIZE];
+  le_put_u32(payload + SNAIL_START_REQ_CYCLES, cycles);
   uint8_t body[LINK_REPLY_BODY_MAX];
-  fx_request(SNAIL_MSG_START, payload, 4, body);
+  fx_request(SNAIL_MSG_START, payload, sizeof payload, body);
   return body[0];
 }
 

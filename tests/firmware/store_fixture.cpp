@@ -3,6 +3,7 @@
 
 #include "check.h"
 #include "crc.h"
+#include "le_bytes.h"
 #include "fake_eeprom.h"
 
 uint16_t sx_ramp_samples(const void*, uint8_t ch, uint8_t k) {
@@ -18,8 +19,9 @@ const TableSpec sx_spec_a = {8, 1UL << 23, 25, {1000, 1000}, {5000, 5000}, {2000
 const TableSpec sx_spec_b = {12, 3UL << 22, 40, {1100, 1200}, {4800, 4900}, {3500, 1500}, other_samples, 0};
 
 uint8_t sx_save(uint8_t autorun, uint32_t cycles, uint32_t* saved) {
-  uint8_t payload[SNAIL_SAVE_REQ_SIZE] = {autorun, (uint8_t)cycles, (uint8_t)(cycles >> 8),
-                                          (uint8_t)(cycles >> 16), (uint8_t)(cycles >> 24)};
+  uint8_t payload[SNAIL_SAVE_REQ_SIZE];
+  payload[SNAIL_SAVE_REQ_AUTORUN] = autorun;
+  le_put_u32(payload + SNAIL_SAVE_REQ_CYCLES, cycles);
   uint8_t body[LINK_REPLY_BODY_MAX];
   uint8_t n = fx_request(SNAIL_MSG_SAVE, payload, sizeof payload, body);
   *saved = n == 1 + SNAIL_SAVE_REP_SIZE ? le_u32(body + 1) : 0xDEADBEEFUL;

@@ -1,4 +1,4 @@
-// CRC check values: CRC-16/CCITT-FALSE 0x29B1 and CRC-32 0xCBF43926 for "123456789".
+// CRC check values: CRC-16/CCITT-FALSE 0x29B1 and CRC-32 0xCBF43926 for "123456789"; the CRC-16 trailer.
 #include "check.h"
 #include "crc.h"
 #include "suites.h"
@@ -21,4 +21,8 @@ void suite_crc(void) {
   }
   CHECK_EQ(c16, 0x29B1);
   CHECK(crc32_final(c32) == 0xCBF43926UL);
+  uint8_t framed[11] = {'1', '2', '3', '4', '5', '6', '7', '8', '9', 0, 0};
+  CHECK_EQ(crc16_append(framed, 9), 11);
+  CHECK_EQ(framed[9], 0xB1);  // little-endian trailer
+  CHECK_EQ(framed[10], 0x29);
 }

@@ -108,10 +108,10 @@ static void corrupt(void) {
 }
 
 static void fix_record_crc16(void) {
-  uint16_t crc = CRC16_INIT;
-  for (uint8_t i = 0; i < SNAIL_EEPROM_REC_RECORD_CRC16; i++) crc = crc16_update(crc, fake_eeprom_peek(i));
-  fake_eeprom_poke(SNAIL_EEPROM_REC_RECORD_CRC16, (uint8_t)crc);
-  fake_eeprom_poke(SNAIL_EEPROM_REC_RECORD_CRC16 + 1, (uint8_t)(crc >> 8));
+  uint8_t head[SNAIL_EEPROM_RECORD_SIZE];
+  for (uint8_t i = 0; i < SNAIL_EEPROM_RECORD_SIZE; i++) head[i] = fake_eeprom_peek(i);
+  crc16_append(head, SNAIL_EEPROM_REC_RECORD_CRC16);
+  for (uint8_t i = SNAIL_EEPROM_REC_RECORD_CRC16; i < SNAIL_EEPROM_RECORD_SIZE; i++) fake_eeprom_poke(i, head[i]);
 }
 
 static uint8_t forged_bytes[SNAIL_TABLE_HEADER_SIZE + 4 * 4];

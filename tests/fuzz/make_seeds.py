@@ -9,10 +9,10 @@ import struct
 import sys
 from pathlib import Path
 
-from snailctl import protocol_defs as P
-from snailctl.codec import encode_frame
-from snailctl.protocol_defs import Msg
-from snailctl.table import Table
+from snailctl.wire import defs as P
+from snailctl.wire.codec import encode_frame
+from snailctl.wire.defs import Msg
+from snailctl.wire.table import Table
 
 ROOT = Path(__file__).resolve().parents[2]
 VECTORS = ROOT / "protocol" / "vectors"

@@ -1,16 +1,11 @@
-"""Shared fixtures of tests/host: a registry of the simulated boards a test opened."""
-import os
-import sys
-
+"""Fixtures of the host tests: the simulated boards a test opened."""
 import pytest
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # the helpers simhelp.py, vecfile.py
-import simhelp  # noqa: E402
+from tests.support.simboard import recording_opens
 
 
 @pytest.fixture
-def sims():
-    """The list of snailsim:// ports opened during the test (cleared before it)."""
-    simhelp.clear_sims()
-    yield simhelp.opened_sims
-    simhelp.clear_sims()
+def sims(monkeypatch):
+    """A callable: the snailsim:// ports opened during the test so far."""
+    with recording_opens(monkeypatch) as opened:
+        yield opened

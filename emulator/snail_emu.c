@@ -1,0 +1,308 @@
+// snail-emu: runs a firmware ELF on an emulated Arduino UNO (ATmega328P, 16 MHz) with UART0 on a pty,
+// servo pulse widths on D9/D10 reported per frame, and emulated time granted by the host.
+//
+// stdout (line protocol; simavr's own chatter goes to stderr):
+//   PTY <slave path>                 first line: open it like a serial port
+//   P <frame_start_cycle> <ch0_high_cycles> <ch1_high_cycles>   one line per servo frame
+//   AT <cycle> <pty_bytes_written>   after RUN (once the granted time has run) or NOW
+//   SAVED | BYE | ERR <text> | END <done|crashed> <cycle>
+//   ISR <count> <min> <mean> <max>   --isr-stats: TIMER1_OVF_vect cycles, on STATS and at exit
+//   STACK <max used> <free>          --stack-paint: stack high-water mark in bytes, same times
+// stdin (control):
+//   RUN <us> [<pty_bytes_read>]      stepped mode: emulate <us> more microseconds, first waiting
+//                                    until the host's bytes (counted since start) have been read
+//   NOW | SAVE_EEPROM | QUIT (save EEPROM, exit) | CUT (exit at once: a power cut, no save)
+//   STATS                            the ISR and STACK lines of the measurements on, then AT
+#include <errno.h>
+#include <getopt.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/prctl.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "eeprom_image.h"
+#include "emu_run.h"
+#include "isr_stats.h"
+#include "pin_timing.h"
+#include "pty_bridge.h"
+#include "selftest_check.h"
+#include "stack_paint.h"
+
+#define SLICE_US 1000u
+#define HOST_BYTES_TIMEOUT_MS 10000
+
+enum time_mode { MODE_STEPPED, MODE_FREE, MODE_REALTIME };
+
+typedef struct harness_t {
+	avr_t *avr;
+	enum time_mode mode;
+	const char *eeprom_path;
+	FILE *ctl;       /* the line protocol, on the original stdout */
+	FILE *pulses;    /* where P lines go (ctl unless --pulses) */
+	pty_bridge_t pty;
+	pin_timing_t timing;
+	int isr_on, stack_on;  /* --isr-stats, --stack-paint */
+	isr_stats_t isr;
+	stack_paint_t stack;
+	uint64_t granted; /* stepped mode: run until this cycle */
+	char line[256];
+	size_t line_len;
+	struct timespec wall_start;
+} harness_t;
+
+static harness_t h;
+
+static void usage(void)
+{
+	fprintf(stderr,
+		"usage: snail-emu [--stepped|--free|--realtime] [--eeprom FILE] [--pulses FILE] [--verbose]\n"
+		"                 [--no-fix] [--isr-stats] [--stack-paint] FIRMWARE.elf\n"
+		"       snail-emu --self-test [--no-fix] SELFTEST.elf\n");
+	exit(2);
+}
+
+static void emit_frame(void *ctx, uint64_t start_cycle, const uint32_t high_cycles[2])
+{
+	harness_t *hh = ctx;
+	fprintf(hh->pulses, "P %llu %u %u\n", (unsigned long long)start_cycle,
+			high_cycles[0], high_cycles[1]);
+}
+
+static void save_eeprom(void)
+{
+	if (h.eeprom_path && eeprom_image_save(h.avr, h.eeprom_path) != 0)
+		fprintf(stderr, "snail-emu: cannot save EEPROM image %s: %s\n", h.eeprom_path, strerror(errno));
+}
+
+static void report_stats(void)
+{
+	if (h.isr_on)
+		isr_stats_report(&h.isr, h.ctl);
+	if (h.stack_on)
+		stack_paint_report(&h.stack, h.ctl);
+}
+
+// Ends the process: measurements, then the farewell line (if any), then the EEPROM file (if save).
+static void finish(int code, int save, const char *farewell)
+{
+	report_stats();
+	if (farewell)
+		fputs(farewell, h.ctl);
+	if (save)
+		save_eeprom();
+	fflush(h.pulses);
+	fflush(h.ctl);
+	exit(code);
+}
+
+static void report_time(void)
+{
+	pty_bridge_service(&h.pty);
+	fflush(h.pulses);
+	fprintf(h.ctl, "AT %llu %llu\n", (unsigned long long)h.avr->cycle,
+			(unsigned long long)h.pty.written_total);
+	fflush(h.ctl);
+}
+
+static void run_command(char *line)
+{
+	unsigned long long us = 0, host_bytes = 0;
+	int fields;
+
+	if ((fields = sscanf(line, "RUN %llu %llu", &us, &host_bytes)) >= 1) {
+		if (h.mode != MODE_STEPPED) {
+			fprintf(h.ctl, "ERR RUN needs --stepped\n");
+			fflush(h.ctl);
+			return;
+		}
+		if (fields == 2 && pty_bridge_wait_read_total(&h.pty, host_bytes, HOST_BYTES_TIMEOUT_MS) != 0)
+			fprintf(stderr, "snail-emu: host bytes did not arrive on the pty\n");
+		if (h.granted < h.avr->cycle)
+			h.granted = h.avr->cycle;
+		h.granted += us * EMU_CYCLES_PER_US;
+		if (h.granted <= h.avr->cycle)
+			report_time();
+	} else if (strcmp(line, "NOW") == 0) {
+		report_time();
+	} else if (strcmp(line, "STATS") == 0) {
+		report_stats();
+		report_time();
+	} else if (strcmp(line, "SAVE_EEPROM") == 0) {
+		if (!h.eeprom_path)
+			fprintf(h.ctl, "ERR no --eeprom file\n");
+		else if (eeprom_image_save(h.avr, h.eeprom_path) != 0)
+			fprintf(h.ctl, "ERR cannot save %s\n", h.eeprom_path);
+		else
+			fprintf(h.ctl, "SAVED\n");
+		fflush(h.ctl);
+	} else if (strcmp(line, "QUIT") == 0) {
+		finish(0, 1, "BYE\n");
+	} else if (strcmp(line, "CUT") == 0) {
+		finish(0, 0, NULL);
+	} else if (line[0] != '\0') {
+		fprintf(h.ctl, "ERR unknown command: %s\n", line);
+		fflush(h.ctl);
+	}
+}
+
+// Reads what stdin has and runs every complete line; stdin EOF ends the run like QUIT.
+static void read_control(void)
+{
+	char buf[256];
+	ssize_t n = read(STDIN_FILENO, buf, sizeof(buf));
+	if (n == 0 || (n < 0 && errno != EINTR && errno != EAGAIN))
+		finish(0, 1, NULL);
+	for (ssize_t i = 0; i < n; i++) {
+		if (buf[i] == '\n') {
+			h.line[h.line_len] = '\0';
+			h.line_len = 0;
+			run_command(h.line);
+		} else if (h.line_len + 1 < sizeof(h.line)) {
+			h.line[h.line_len++] = buf[i];
+		}
+	}
+}
+
+// Waits up to timeout_ms for the host (control or pty bytes) and serves what arrived.
+static void wait_host(int timeout_ms)
+{
+	struct pollfd fds[2] = {
+		{ .fd = STDIN_FILENO, .events = POLLIN },
+		{ .fd = h.pty.master_fd, .events = POLLIN },
+	};
+	if (poll(fds, 2, timeout_ms) <= 0)
+		return;
+	if (fds[1].revents & POLLIN)
+		pty_bridge_service(&h.pty);
+	if (fds[0].revents & (POLLIN | POLLHUP | POLLERR))
+		read_control();
+}
+
+static int64_t realtime_lead_us(void)
+{
+	struct timespec now;
+	clock_gettime(CLOCK_MONOTONIC, &now);
+	int64_t wall_us = (int64_t)(now.tv_sec - h.wall_start.tv_sec) * 1000000
+			+ (now.tv_nsec - h.wall_start.tv_nsec) / 1000;
+	return (int64_t)(h.avr->cycle / EMU_CYCLES_PER_US) - wall_us;
+}
+
+static void run_slice(uint64_t end_cycle)
+{
+	int state = emu_run_until(h.avr, end_cycle);
+	pin_timing_poll(&h.timing);
+	pty_bridge_service(&h.pty);
+	if (emu_state_is_final(state)) {
+		char end[64];
+		snprintf(end, sizeof(end), "END %s %llu\n", state == cpu_Done ? "done" : "crashed",
+				(unsigned long long)h.avr->cycle);
+		finish(3, 1, end);
+	}
+}
+
+static void main_loop(void)
+{
+	const uint64_t slice = (uint64_t)SLICE_US * EMU_CYCLES_PER_US;
+	for (;;) {
+		if (h.mode == MODE_STEPPED) {
+			if (h.avr->cycle < h.granted) {
+				uint64_t end = h.avr->cycle + slice;
+				run_slice(end < h.granted ? end : h.granted);
+				if (h.avr->cycle >= h.granted)
+					report_time();
+			} else {
+				wait_host(-1);
+			}
+			continue;
+		}
+		run_slice(h.avr->cycle + slice);
+		if (h.mode == MODE_REALTIME) {
+			int64_t lead = realtime_lead_us();
+			wait_host(lead > 1000 ? (int)(lead / 1000) : 0);
+		} else {
+			wait_host(0);
+		}
+	}
+}
+
+int main(int argc, char **argv)
+{
+	static const struct option options[] = {
+		{ "stepped", no_argument, NULL, 's' },
+		{ "free", no_argument, NULL, 'f' },
+		{ "realtime", no_argument, NULL, 'r' },
+		{ "eeprom", required_argument, NULL, 'e' },
+		{ "pulses", required_argument, NULL, 'p' },
+		{ "no-fix", no_argument, NULL, 'n' },
+		{ "self-test", no_argument, NULL, 't' },
+		{ "verbose", no_argument, NULL, 'v' },
+		{ "isr-stats", no_argument, NULL, 'i' },
+		{ "stack-paint", no_argument, NULL, 'k' },
+		{ NULL, 0, NULL, 0 },
+	};
+	const char *pulses_path = NULL;
+	int fix = 1, self_test = 0, verbose = 0, opt;
+
+	prctl(PR_SET_PDEATHSIG, SIGKILL);
+	if (getppid() == 1)
+		return 1;
+	signal(SIGPIPE, SIG_IGN);
+	h.mode = MODE_STEPPED;
+	while ((opt = getopt_long(argc, argv, "", options, NULL)) != -1) {
+		switch (opt) {
+		case 's': h.mode = MODE_STEPPED; break;
+		case 'f': h.mode = MODE_FREE; break;
+		case 'r': h.mode = MODE_REALTIME; break;
+		case 'e': h.eeprom_path = optarg; break;
+		case 'p': pulses_path = optarg; break;
+		case 'n': fix = 0; break;
+		case 't': self_test = 1; break;
+		case 'v': verbose = 1; break;
+		case 'i': h.isr_on = 1; break;
+		case 'k': h.stack_on = 1; break;
+		default: usage();
+		}
+	}
+	if (optind != argc - 1)
+		usage();
+
+	/* keep the original stdout for the line protocol; anything else printing goes to stderr */
+	h.ctl = fdopen(dup(STDOUT_FILENO), "w");
+	dup2(STDERR_FILENO, STDOUT_FILENO);
+	h.pulses = pulses_path ? fopen(pulses_path, "w") : h.ctl;
+	if (!h.ctl || !h.pulses) {
+		fprintf(stderr, "snail-emu: cannot open output: %s\n", strerror(errno));
+		return 2;
+	}
+
+	h.avr = emu_load(argv[optind], fix, verbose);
+	if (!h.avr)
+		return 2;
+	if (self_test)
+		return selftest_run(h.avr, h.ctl) == 0 ? 0 : 1;
+	if (h.stack_on && stack_paint_apply(&h.stack, h.avr, argv[optind]) != 0)
+		return 2;
+	if (h.isr_on && isr_stats_attach(&h.isr, h.avr, ISR_TIMER1_OVF_VECTOR) != 0) {
+		fprintf(stderr, "snail-emu: the MCU has no interrupt vector %u to time\n", ISR_TIMER1_OVF_VECTOR);
+		return 2;
+	}
+
+	if (h.eeprom_path && eeprom_image_load(h.avr, h.eeprom_path) < 0) {
+		fprintf(stderr, "snail-emu: cannot read EEPROM image %s: %s\n", h.eeprom_path, strerror(errno));
+		return 2;
+	}
+	if (pty_bridge_open(&h.pty, h.avr) != 0) {
+		fprintf(stderr, "snail-emu: cannot open a pty: %s\n", strerror(errno));
+		return 2;
+	}
+	pin_timing_attach(&h.timing, h.avr, emit_frame, &h);
+	fprintf(h.ctl, "PTY %s\n", h.pty.slave_path);
+	fflush(h.ctl);
+	clock_gettime(CLOCK_MONOTONIC, &h.wall_start);
+	main_loop();
+	return 0;
+}

@@ -1,0 +1,220 @@
+"""The host end of the link: stop-and-wait requests with retransmission, and the board's operations.
+
+Each request gets a new seq; a NAK, a reply with a bad CRC or a reply timeout (counted in device
+time: a read that returns nothing after the port's timeout) sends the same frame again with the
+same seq, up to `tries` times. Waits go through the board's observer when it has one (the virtual
+clocks of snailsim:// and avrsim://), else time.sleep.
+"""
+import time
+from dataclasses import asdict, dataclass
+
+import serial
+
+from snailctl.wire import messages
+from snailctl.wire import defs as P
+from snailctl.wire.codec import FrameDecoder, encode_frame
+from snailctl.errors import BoardError, ProtocolError
+from snailctl.wire.defs import Msg, Status
+
+REPLY_TIMEOUT_S = 0.2
+EEPROM_BYTE_S = 0.0033      # one EEPROM byte write on the ATmega328P
+SAVE_TIMEOUT_S = round((P.EEPROM_TABLE_OFFSET + P.TABLE_HEADER_SIZE + 4 * P.TABLE_SAMPLES_MAX)
+                       * EEPROM_BYTE_S * 1.5 + REPLY_TIMEOUT_S, 1)   # 612 bytes: 2.0 s, with margin 3.2 s
+TRIES = 30  # a 1% drop + 1% corrupt link (snailsim faults) loses ~70% of CHUNK round trips
+BOOT_TIMEOUT_S = 3.0
+IDENTIFY_POLL_S = 0.2
+_READ_BUDGET = 4 * P.FRAME_WIRE_MAX  # bytes read for one reply before giving up on it
+
+
+@dataclass
+class LinkStats:
+    """What the host saw of the link: requests, retransmissions and the damage that caused them."""
+
+    frames: int = 0
+    retransmits: int = 0
+    crc_errors: int = 0
+    naks: int = 0
+    timeouts: int = 0
+    resyncs: int = 0
+
+    def as_dict(self):
+        return asdict(self)
+
+
+def port_name(port):
+    """The port's name for sentences: its device path or URL."""
+    return getattr(port, "portstr", None) or getattr(port, "port", None) or str(port)
+
+
+class BoardClient:
+    """The host's client of one snail board behind an open pyserial port (observer: its BoardObserver, if virtual)."""
+
+    def __init__(self, port, name=None, observer=None, tries=TRIES, reply_timeout_s=REPLY_TIMEOUT_S):
+        self.port = port
+        self.observer = observer
+        self.name = name or port_name(port)
+        self.tries = tries
+        self.reply_timeout_s = reply_timeout_s
+        self.link = LinkStats()
+        self.info = None
+        self._decoder = FrameDecoder()
+        self._seq = 0
+
+    def sleep(self, seconds):
+        """Wait on the board's clock (virtual on simulated and emulated boards)."""
+        if self.observer is not None:
+            self.observer.sleep(seconds)
+        else:
+            time.sleep(seconds)
+
+    # The link.
+    def _io(self, call, *args):
+        try:
+            return call(*args)
+        except serial.SerialException as e:
+            raise BoardError(f"lost the link to the board on {self.name}: {e}.") from None
+
+    def _await(self, seq, msg, timeout_s):
+        """The reply frame to (seq, msg), or None on a NAK, a damaged reply or a timeout."""
+        if self.port.timeout != timeout_s:
+            self.port.timeout = timeout_s
+        want, budget = messages.reply_msg(msg), _READ_BUDGET
+        while budget > 0:
+            waiting = self._io(lambda: self.port.in_waiting)
+            data = self._io(self.port.read, max(1, waiting))
+            if not data:
+                self.link.timeouts += 1
+                return None
+            budget -= len(data)
+            resyncs = self._decoder.resyncs
+            frames = self._decoder.feed(data)
+            self.link.resyncs += self._decoder.resyncs - resyncs
+            for frame in frames:
+                if not frame.crc_ok:
+                    self.link.crc_errors += 1
+                    return None
+                if frame.msg == messages.NAK and frame.seq == seq:
+                    self.link.naks += 1
+                    return None
+                if frame.seq == seq and frame.msg == want:
+                    return frame
+        self.link.timeouts += 1
+        return None
+
+    def exchange(self, msg, payload=b"", tries=None, timeout_s=None):
+        """Send one request until its reply arrives; the reply's raw payload (status byte first)."""
+        tries = tries or self.tries
+        seq, self._seq = self._seq, (self._seq + 1) & 0xFF
+        wire = encode_frame(seq, msg, payload)
+        self.link.frames += 1
+        for attempt in range(tries):
+            if attempt:
+                self.link.retransmits += 1
+            self._io(self.port.write, wire)
+            frame = self._await(seq, msg, timeout_s or self.reply_timeout_s)
+            if frame is not None:
+                return frame.payload
+        raise BoardError(f"lost the link to the board on {self.name} after {tries} tries")
+
+    def request(self, msg, allowed=(Status.OK,), timeout_s=None, **fields):
+        """(status, reply fields) of one request; ProtocolError for a status not in `allowed`."""
+        payload = self.exchange(msg, messages.pack_request(msg, **fields), timeout_s=timeout_s)
+        try:
+            status, values = messages.unpack_reply(msg, payload)
+        except ValueError:
+            raise ProtocolError(f"the board on {self.name} sent a malformed reply to {Msg(msg).name}") from None
+        if status not in allowed:
+            raise ProtocolError(f"the board on {self.name} refused {Msg(msg).name}: {P.STATUS_TEXT[status]}")
+        return status, values
+
+    # The board's operations.
+    def connect(self, boot_timeout_s=BOOT_TIMEOUT_S, poll_s=IDENTIFY_POLL_S):
+        """Poll IDENTIFY until the board answers (an UNO resets when its port opens); check who it is."""
+        tries = max(1, round(boot_timeout_s / poll_s))
+        try:
+            payload = self.exchange(Msg.IDENTIFY, tries=tries, timeout_s=poll_s)
+        except BoardError:
+            raise BoardError(
+                f"no answer from a board on {self.name} within {boot_timeout_s:g} s: "
+                "is it an UNO running snailfw (`make flash`)?") from None
+        info = self._check_identity(payload)
+        self.link = LinkStats(frames=1)  # the polls while the board booted are not link faults
+        return info
+
+    def _check_identity(self, payload):
+        magic = int.from_bytes(payload[1:5], "little") if len(payload) >= 5 else None
+        if magic != P.MAGIC:
+            raise BoardError(f"the device on {self.name} is not a snail board running snailfw "
+                              f"(it did not identify itself with the magic number 0x{P.MAGIC:08x})")
+        version = payload[5] if len(payload) > 5 else None
+        if version != P.VERSION:
+            raise ProtocolError(
+                f"the device speaks protocol v{version} but snailctl speaks v{P.VERSION}: "
+                "flash the firmware of this snailctl with `make flash`")
+        try:
+            status, self.info = messages.unpack_reply(Msg.IDENTIFY, payload)
+        except ValueError:
+            raise ProtocolError(f"the board on {self.name} sent a malformed reply to IDENTIFY") from None
+        return self.info
+
+    def identify(self):
+        """The IDENTIFY reply fields (magic, proto_version, build_id, table_capacity, ...)."""
+        return self._check_identity(self.exchange(Msg.IDENTIFY))
+
+    def upload(self, table, progress=None):
+        """BEGIN, every CHUNK, COMMIT; the board's CRC-32 of the table, checked against the table's."""
+        _, begun = self.request(Msg.BEGIN, table_crc32=table.crc32, header=table.header_bytes())
+        chunks = table.chunks()
+        if begun["chunks"] != len(chunks):
+            raise ProtocolError(f"the board on {self.name} expects {begun['chunks']} chunks, not {len(chunks)}")
+        for index, data in enumerate(chunks):
+            self.request(Msg.CHUNK, index=index, data=data)
+            if progress:
+                progress(index + 1, len(chunks))
+        status, committed = self.request(Msg.COMMIT, allowed=tuple(Status))
+        if status == Status.BUSY:
+            raise BoardError(f"the board on {self.name} is playing a table: stop it first (`snailctl stop`)")
+        if status not in (Status.OK, Status.CRC_MISMATCH):
+            raise ProtocolError(f"the board on {self.name} refused COMMIT: {P.STATUS_TEXT[status]}")
+        if committed["table_crc32"] != table.crc32:
+            raise ProtocolError(f"the board on {self.name} received a table with CRC-32 "
+                                f"0x{committed['table_crc32']:08x}, not 0x{table.crc32:08x}")
+        return committed["table_crc32"]
+
+    def start(self, cycles):
+        """Ramp to the first setpoint, then play `cycles` cycles (0 = until STOP)."""
+        self.request(Msg.START, cycles=cycles)
+
+    def stop(self):
+        """Hold the current pulses."""
+        self.request(Msg.STOP)
+
+    def status(self):
+        """The STATUS fields: state, faults, cycles_done, frame_in_cycle, pulses, counters, table_crc32,
+        saved_crc32, autorun, boot."""
+        return self.request(Msg.STATUS)[1]
+
+    def save(self, autorun, cycles, table_crc32=None):
+        """Store the table in use in EEPROM (autorun: play `cycles` at power-up, 0 = until STOP).
+
+        Checks that the board read back `table_crc32` (default: the table in use's CRC-32, from
+        STATUS); returns the saved CRC-32. Takes about 2 s on hardware (3.3 ms an EEPROM byte)."""
+        if table_crc32 is None:
+            table_crc32 = self.status()["table_crc32"]
+        status, fields = self.request(Msg.SAVE, allowed=tuple(Status), timeout_s=SAVE_TIMEOUT_S,
+                                      autorun=int(bool(autorun)), cycles=cycles)
+        if status == Status.NO_TABLE:
+            raise BoardError(f"the board on {self.name} has no table in use to save: upload one first")
+        if status == Status.EEPROM_FAIL:
+            raise BoardError(f"the board on {self.name} could not save the table: its EEPROM read back "
+                              f"CRC-32 0x{fields['saved_crc32']:08x}, not 0x{table_crc32:08x} (worn EEPROM?)")
+        if status != Status.OK:
+            raise ProtocolError(f"the board on {self.name} refused SAVE: {P.STATUS_TEXT[status]}")
+        if fields["saved_crc32"] != table_crc32:
+            raise ProtocolError(f"the board on {self.name} saved a table with CRC-32 "
+                                f"0x{fields['saved_crc32']:08x}, not 0x{table_crc32:08x}")
+        return fields["saved_crc32"]
+
+    def forget(self):
+        """Invalidate the saved table: the board boots with no table from now on."""
+        self.request(Msg.FORGET)

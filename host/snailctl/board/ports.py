@@ -1,0 +1,126 @@
+"""Serial ports as pyserial URLs: open one (snailsim:// and avrsim:// included), find an UNO, explain failures.
+
+The only code that knows URLs. `auto` picks the one attached board whose USB VID:PID is an UNO's (or
+a CH340 clone's). OS errors become one-sentence BoardErrors: no such port, permission denied
+(dialout group), busy; a malformed URL or a bad URL option is a UsageError on every scheme. A
+virtual board's port comes with its observer (snailctl.observer), a real one with None.
+"""
+import errno
+import os
+from dataclasses import dataclass
+
+import serial
+import serial.tools.list_ports
+
+from snailctl import urlhandler
+from snailctl.errors import BoardError, UsageError
+from snailctl.wire import defs as P
+
+urlhandler.register()
+
+AUTO = "auto"
+SIM_URL = "snailsim://"
+VIRTUAL_SCHEMES = ("snailsim", "avrsim")   # URL handlers whose port carries a BoardObserver
+UNO_USB_IDS = {
+    (0x2341, 0x0043): "Arduino UNO",
+    (0x2341, 0x0001): "Arduino UNO",
+    (0x2A03, 0x0043): "Arduino UNO (arduino.org)",
+    (0x2341, 0x0243): "Arduino UNO R3",
+    (0x1A86, 0x7523): "CH340 (UNO clone)",
+}
+_BUSY = {errno.EBUSY, errno.EAGAIN, errno.EWOULDBLOCK}
+
+
+@dataclass(frozen=True)
+class PortInfo:
+    """A serial port the OS lists, and whether its USB ids say it is an UNO."""
+
+    device: str
+    description: str
+    usb_id: str
+    likely_uno: bool
+
+    def as_dict(self):
+        return {"device": self.device, "description": self.description, "usb_id": self.usb_id,
+                "likely_uno": self.likely_uno}
+
+
+def list_ports():
+    """Every serial port the OS knows, UNO-like ones marked."""
+    out = []
+    for p in sorted(serial.tools.list_ports.comports(), key=lambda p: p.device):
+        usb_id = f"{p.vid:04X}:{p.pid:04X}" if p.vid is not None and p.pid is not None else ""
+        out.append(PortInfo(p.device, p.description or "", usb_id, (p.vid, p.pid) in UNO_USB_IDS))
+    return out
+
+
+def find_uno(ports=None):
+    """The device path of the one attached UNO; BoardError if there is none or several."""
+    ports = list_ports() if ports is None else ports
+    unos = [p.device for p in ports if p.likely_uno]
+    if len(unos) == 1:
+        return unos[0]
+    if unos:
+        raise BoardError(f"several boards look like an UNO ({', '.join(unos)}): choose one with --port")
+    seen = ", ".join(f"{p.device} ({p.usb_id or 'no USB id'})" for p in ports) or "no serial ports at all"
+    raise BoardError(f"no Arduino UNO found on USB (seen: {seen}): plug it in or choose a port with --port")
+
+
+def open_error(url, exc):
+    """The BoardError (or UsageError for a malformed URL) sentence for a port that failed to open."""
+    code = getattr(exc, "errno", None)
+    text = str(exc)
+    if code == errno.ENOENT or "FileNotFoundError" in text or "No such file" in text:
+        return BoardError(f"there is no serial port {url}: is the board plugged in? (`snailctl ports` lists them)")
+    if code == errno.EACCES or "PermissionError" in text or "Permission denied" in text:
+        return BoardError(f"permission denied on {url}: add yourself to the dialout group "
+                           "(`sudo usermod -aG dialout $USER`, then log in again)")
+    if code == errno.ENOTTY or "Could not configure port" in text or "Inappropriate ioctl" in text:
+        return BoardError(f"{url} is not a serial port: choose the board's port (`snailctl ports` lists them)")
+    if code in _BUSY or "exclusively lock" in text or "busy" in text.lower():
+        return BoardError(f"{url} is busy: another program (a serial monitor, another snailctl) has it open")
+    reason = os.strerror(code) if isinstance(code, int) and code > 0 else text.rstrip(".")
+    return BoardError(f"cannot open {url}: {reason}")
+
+
+def resolve(url):
+    """The URL to open: `auto` becomes the attached UNO's device path."""
+    return find_uno() if url == AUTO else url
+
+
+@dataclass
+class OpenPort:
+    """An open pyserial port, the name sentences give it, and the board's observer (None on a real board)."""
+
+    serial: object
+    name: str
+    observer: object = None
+
+    def close(self):
+        self.serial.close()
+
+
+def scheme(url):
+    """The URL's scheme ('' for a device path such as /dev/ttyACM0 or COM3)."""
+    head, sep, _ = url.partition("://")
+    return head.lower() if sep else ""
+
+
+def open_port(url, calibration=None):
+    """The OpenPort for `url` (8N1 at the protocol's baud rate, exclusive where the OS can); the
+    calibration goes to a virtual board's observer, which turns its pulses into lengths."""
+    url = resolve(url)
+    try:
+        port = serial.serial_for_url(url, baudrate=P.BAUD, timeout=0.2, exclusive=True)
+    except urlhandler.URLOptionError as e:   # a virtual board's bad option, on every scheme
+        raise UsageError(f"cannot open {url}: {str(e).rstrip('.')}.") from None
+    except ValueError as e:                   # pyserial's own bad URLs
+        raise UsageError(f"cannot open the port {url!r}: {str(e).rstrip('.')}.") from None
+    except serial.SerialException as e:
+        raise open_error(url, e) from None
+    except OSError as e:
+        raise open_error(url, e) from None
+    observer = port.observer if scheme(url) in VIRTUAL_SCHEMES else None
+    if calibration is not None and observer is not None:
+        observer.set_calibration(calibration)
+    return OpenPort(port, getattr(port, "port", None) or url, observer)

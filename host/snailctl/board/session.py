@@ -1,0 +1,210 @@
+"""What each board command does, without printing: upload -> verify -> run -> summary; save, forget, status.
+
+The CLI parses options and prints; everything here returns values or raises SnailError. The plan is
+made and checked (gait, calibration, limits, cycles) before a port is opened, so bad input sends
+nothing. A run reports its progress to an optional callable (the CLI's progress bar); the board's
+observer, where the port has one (snailctl.observer), adds the simulated and measured motion.
+"""
+import contextlib
+from dataclasses import dataclass
+
+from snailctl.board import ports
+from snailctl.board.client import BoardClient
+from snailctl.errors import BoardError
+from snailctl.gait import measure
+from snailctl.wire.defs import FRAME_S, State
+
+POLL_S = 0.5
+
+
+@dataclass
+class RunResult:
+    """The summary of a run."""
+
+    port: str
+    cycles: int
+    cycles_done: int
+    duration_s: float
+    predicted_mm: float
+    predicted_mm_s: float
+    table_crc32: int
+    link: dict
+    simulated_mm: float = None
+    simulated_feet_mm: tuple = None
+    measured_mm: float = None
+    measured_feet_mm: tuple = None
+    faults: int = 0
+    interrupted: bool = False
+    autorun: bool = False
+
+    def as_dict(self):
+        out = {"port": self.port, "cycles": self.cycles_done, "cycles_requested": self.cycles,
+               "duration_s": self.duration_s, "predicted_mm": self.predicted_mm,
+               "predicted_mm_s": self.predicted_mm_s, "table_crc32": f"{self.table_crc32:08x}",
+               "faults": self.faults, "interrupted": self.interrupted, "autorun": self.autorun,
+               "link": self.link}
+        if self.simulated_mm is not None:
+            out["simulated_mm"] = self.simulated_mm
+            out["simulated_feet_mm"] = list(self.simulated_feet_mm)
+        if self.measured_mm is not None:
+            out["measured_mm"] = self.measured_mm
+            out["measured_feet_mm"] = list(self.measured_feet_mm)
+        return out
+
+
+@contextlib.contextmanager
+def connected(url, calibration=None):
+    """An identified BoardClient on the port `url` (auto, a path or a URL), closed afterwards."""
+    port = ports.open_port(url, calibration)
+    try:
+        board = BoardClient(port.serial, name=port.name, observer=port.observer)
+        board.connect()
+        yield board
+    finally:
+        port.close()
+
+
+def _wait(board, the_plan, progress, poll_s):
+    """Poll STATUS until the board holds after the last cycle; the last status."""
+    table, cycles = the_plan.table, the_plan.cycles
+    limit_s = the_plan.frames_total * FRAME_S * 1.5 + 10.0
+    waited_s, frames_ok = 0.0, None
+    while True:
+        board.sleep(poll_s)
+        waited_s += poll_s
+        st = board.status()
+        if frames_ok is not None and 0 < (frames_ok - st["frames_ok"]) % 65536 < 32768:
+            raise BoardError(f"the board on {board.name} reset during the run (servo power dip?)")
+        frames_ok = st["frames_ok"]
+        if progress:
+            progress(min(the_plan.frames_total, st["cycles_done"] * table.cycle_frames + st["frame_in_cycle"]))
+        if st["state"] == State.HOLD and st["cycles_done"] >= cycles:
+            return st
+        if st["table_crc32"] != table.crc32:
+            raise BoardError(f"the board on {board.name} reset during the run (servo power dip?)")
+        if st["state"] in (State.IDLE, State.HOLD):
+            raise BoardError(f"the board on {board.name} stopped after {st['cycles_done']} of {cycles} cycles")
+        if waited_s > limit_s:
+            raise BoardError(f"the board on {board.name} did not finish {cycles} cycles in {limit_s:.0f} s")
+
+
+def _upload_verified(board, table):
+    """Stop the board if it plays (an autorun table may, after the reset), upload `table`, check it is in use."""
+    st = board.status()
+    if st["state"] in (State.RAMP, State.RUN):
+        board.stop()
+    crc = board.upload(table)
+    if board.status()["table_crc32"] != table.crc32:
+        raise BoardError(f"the board on {board.name} does not report the uploaded table as in use")
+    return crc
+
+
+def _save_verified(board, table, autorun, cycles):
+    """SAVE the table in use and check that STATUS reports it saved, with the autorun flag asked for."""
+    board.save(autorun, cycles, table.crc32)
+    st = board.status()
+    if st["saved_crc32"] != table.crc32 or st["autorun"] != int(bool(autorun)):
+        raise BoardError(f"the board on {board.name} does not report the table as saved")
+    return st
+
+
+def run(the_plan, url, progress=None, poll_s=POLL_S, autorun=False):
+    """Upload, verify, play the plan's cycles and summarise; Ctrl-C sends STOP (the servos hold).
+
+    With autorun, the table is also saved (before playing) to play the same cycles at every power-up."""
+    with connected(url, the_plan.calibration) as board:
+        crc = _upload_verified(board, the_plan.table)
+        if autorun:
+            _save_verified(board, the_plan.table, True, the_plan.cycles)
+        if board.observer is not None:
+            board.observer.clear_pulses()
+        board.start(the_plan.cycles)
+        interrupted = False
+        try:
+            st = _wait(board, the_plan, progress, poll_s)
+        except KeyboardInterrupt:
+            board.stop()
+            st, interrupted = board.status(), True
+        result = _summary(the_plan, board, st, crc, interrupted)
+        result.autorun = bool(autorun)
+        return result
+
+
+def _summary(the_plan, board, st, crc, interrupted):
+    table, pred = the_plan.table, the_plan.prediction
+    result = RunResult(
+        port=board.name, cycles=the_plan.cycles, cycles_done=st["cycles_done"],
+        duration_s=st["cycles_done"] * table.cycle_frames * FRAME_S + (
+            st["frame_in_cycle"] * FRAME_S if interrupted else 0.0),
+        predicted_mm=pred.net_mm_per_cycle * st["cycles_done"], predicted_mm_s=pred.va_mm_s,
+        table_crc32=crc, link=board.link.as_dict(), faults=st["faults"], interrupted=interrupted)
+    observer = board.observer
+    if observer is not None and observer.feet_mm() is not None:   # a simulated robot: its feet
+        start = observer.playback_start_feet_mm()
+        if start is not None:
+            moved = tuple(b - a for a, b in zip(start, observer.feet_mm()))
+            result.simulated_feet_mm = moved
+            result.simulated_mm = sum(moved) / 3
+    elif observer is not None:   # an emulated board: the measured pulses through the model
+        ticks = observer.pulses()
+        first = measure.playback_start(ticks, table)
+        if first is not None:
+            result.measured_mm, result.measured_feet_mm = measure.displacement_mm(ticks[first:], the_plan.calibration)
+    result.link["board"] = {k: st[k] for k in ("frames_ok", "crc_errors", "resyncs", "duplicates")}
+    return result
+
+
+def identify(url):
+    """The board's IDENTIFY fields."""
+    with connected(url) as board:
+        return dict(board.info, port=board.name)
+
+
+def status(url):
+    """The board's STATUS fields (opening an UNO's port resets it: expect IDLE on hardware)."""
+    with connected(url) as board:
+        return dict(board.status(), port=board.name)
+
+
+@dataclass
+class SaveResult:
+    """What `snailctl save` left on the board."""
+
+    port: str
+    table_crc32: int
+    autorun: bool
+    cycles: int
+    table_bytes: int
+    link: dict
+
+    def as_dict(self):
+        return {"port": self.port, "saved_crc32": f"{self.table_crc32:08x}", "autorun": self.autorun,
+                "cycles": self.cycles, "table_bytes": self.table_bytes, "link": self.link}
+
+
+def save(the_plan, url, autorun):
+    """Upload the plan's table (opening the port reset the board), verify it, save it with the autorun flag."""
+    with connected(url, the_plan.calibration) as board:
+        _upload_verified(board, the_plan.table)
+        _save_verified(board, the_plan.table, autorun, the_plan.cycles)
+        return SaveResult(board.name, the_plan.table.crc32, bool(autorun), the_plan.cycles,
+                          len(the_plan.table.to_bytes()), board.link.as_dict())
+
+
+def forget(url):
+    """Invalidate the saved table and stop what it autoran at the reset (the servos hold); the status after."""
+    with connected(url) as board:
+        board.forget()
+        if board.status()["state"] in (State.RAMP, State.RUN):
+            board.stop()
+        st = board.status()
+        if st["saved_crc32"] != 0:
+            raise BoardError(f"the board on {board.name} still reports a saved table")
+        return dict(st, port=board.name)
+
+
+def stop(url):
+    """Send STOP (the servos hold) and return the status after it."""
+    with connected(url) as board:
+        board.stop()
+        return dict(board.status(), port=board.name)

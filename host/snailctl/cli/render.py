@@ -1,0 +1,155 @@
+"""Readable text for snailctl's results: predictions, sweeps, run summaries, board info and status."""
+from snailctl.wire import defs as P
+from snailctl.wire.defs import Boot, Fault, State
+
+
+def _f(x, decimals):
+    """x rounded, without a minus sign on zero."""
+    return round(x, decimals) + 0.0
+
+
+def _g(x, digits=4):
+    return f"{x:.{digits}g}"
+
+
+def gait_line(gait):
+    phase_t = gait.phase_s / gait.period_s
+    return (f"{gait.waveform}, T = {_g(gait.period_s)} s, A = {_g(gait.amplitude_mm)} mm, "
+            f"B = {_g(gait.offset_mm)} mm, phi = {_g(gait.phase_s)} s ({_g(phase_t, 3)} T), "
+            f"cycle {_g(gait.cycle_s)} s")
+
+
+def prediction(gait, pred, friction_n):
+    feet = ", ".join(f"{_f(x, 2):.2f}" for x in pred.feet_mm_per_cycle)
+    return "\n".join([
+        gait_line(gait),
+        f"net displacement: {_f(pred.net_mm_per_cycle, 2):.2f} mm per cycle",
+        f"mean velocity Va: {_f(pred.va_mm_s, 3):.3f} mm/s",
+        f"mean power Pa:    {pred.pa_mw:.2f} mW (kinetic friction {_g(friction_n)} N per foot)",
+        f"feet per cycle:   {feet} mm (tail, middle, head)",
+    ])
+
+
+def sweep(gait, preds):
+    lines = [f"{gait.waveform}, T = {_g(gait.period_s)} s, A = {_g(gait.amplitude_mm)} mm, "
+             f"B = {_g(gait.offset_mm)} mm, cycle {_g(gait.cycle_s)} s",
+             f"{'phase_s':>9} {'phase/T':>8} {'net_mm':>9} {'va_mm_s':>9} {'pa_mw':>8}"]
+    for p in preds:
+        lines.append(f"{p.phase_s:9.3f} {p.phase_s / p.period_s:8.3f} {_f(p.net_mm_per_cycle, 2):9.2f} "
+                     f"{_f(p.va_mm_s, 3):9.3f} {p.pa_mw:8.2f}")
+    return "\n".join(lines)
+
+
+def link(stats):
+    return (f"{stats['frames']} frames, {stats['retransmits']} retransmits, "
+            f"{stats['crc_errors']} crc errors")
+
+
+def run_summary(gait, result):
+    head = "stopped by Ctrl-C after" if result.interrupted else "played"
+    plural = "" if result.cycles_done == 1 else "s"
+    lines = [
+        f"{head} {result.cycles_done} cycle{plural} ({result.duration_s:.2f} s) on {result.port}",
+        f"gait: {gait_line(gait)}",
+        f"predicted: {_f(result.predicted_mm, 2):+.2f} mm ({_f(result.predicted_mm_s, 3):+.3f} mm/s)",
+    ]
+    if result.simulated_mm is not None:
+        feet = ", ".join(f"{_f(x, 2):+.2f}" for x in result.simulated_feet_mm)
+        lines.append(f"simulated: {_f(result.simulated_mm, 2):+.2f} mm (feet {feet} mm)")
+    if result.measured_mm is not None:
+        feet = ", ".join(f"{_f(x, 2):+.2f}" for x in result.measured_feet_mm)
+        lines.append(f"measured: {_f(result.measured_mm, 2):+.2f} mm (pulses on D9/D10 through the model; "
+                     f"feet {feet} mm)")
+    if result.faults:
+        lines.append(f"faults: {faults(result.faults)}")
+    lines.append(f"link: {link(result.link)}")
+    if result.autorun:
+        lines.append(f"saved: CRC-32 {result.table_crc32:08x}, plays {_cycles(result.cycles)} at every power-up")
+    if result.interrupted:
+        lines.append("the servos hold their last position")
+    return "\n".join(lines)
+
+
+def _cycles(n):
+    return "until power-off" if n == 0 else f"{n} cycle{'' if n == 1 else 's'}"
+
+
+def save_summary(gait, result):
+    at_power_up = (f"plays {_cycles(result.cycles)} at every power-up" if result.autorun
+                   else "loaded at every power-up, not played (no --autorun)")
+    return "\n".join([
+        f"saved the table (CRC-32 {result.table_crc32:08x}, {result.table_bytes} bytes) on {result.port}: "
+        + at_power_up,
+        f"gait: {gait_line(gait)}",
+        f"link: {link(result.link)}",
+    ])
+
+
+def saved(fields):
+    """The saved-table line of a status: CRC-32 and what power-up does with it."""
+    if not fields["saved_crc32"]:
+        return "saved table: none"
+    what = "played at power-up (autorun)" if fields["autorun"] else "loaded at power-up, not played"
+    return f"saved table: CRC-32 {fields['saved_crc32']:08x}, {what}"
+
+
+def boot(code):
+    try:
+        code = Boot(code)
+    except ValueError:
+        return f"unknown boot code {code}"
+    return f"{code.name} ({P.BOOT_TEXT[code]})"
+
+
+def faults(bits):
+    names = [f.name for f in Fault if bits & f]
+    unknown = bits & ~sum(Fault)
+    words = [f"{n} ({P.FAULT_TEXT[Fault[n]]})" for n in names] + ([f"unknown bits 0x{unknown:02x}"] if unknown else [])
+    return ", ".join(words) or "none"
+
+
+def info(fields):
+    return "\n".join([
+        f"snail board on {fields['port']}: snailfw protocol v{fields['proto_version']}, "
+        f"build {fields['build_id']:08x}",
+        f"table: up to {fields['table_capacity']} samples per channel ({fields['table_max_bytes']} bytes), "
+        f"{fields['channels']} channels",
+        f"timing: tick {fields['tick_ns']} ns, frame {fields['frame_us']} us, {fields['baud']} baud, "
+        f"{fields['chunk_data_max']} bytes per chunk",
+    ])
+
+
+def status(fields):
+    def us(ticks):
+        return f"{ticks / 2:g} us" if ticks else "off"
+    state = State(fields["state"])
+    return "\n".join([
+        f"board on {fields['port']}: {state.name} ({P.STATE_TEXT[state]})",
+        f"cycles done: {fields['cycles_done']}, frame {fields['frame_in_cycle']} of the current cycle",
+        f"pulses: tail {us(fields['ch0_ticks'])}, head {us(fields['ch1_ticks'])}",
+        f"faults: {faults(fields['faults'])}",
+        "table in use: " + (f"CRC-32 {fields['table_crc32']:08x}" if fields["table_crc32"] else "none"),
+        saved(fields),
+        f"last power-up: {boot(fields['boot'])}",
+        f"link: {fields['frames_ok']} frames ok, {fields['crc_errors']} crc errors, "
+        f"{fields['resyncs']} resyncs, {fields['duplicates']} duplicates",
+    ])
+
+
+def calibration(cal, source):
+    lines = [f"calibration: {source}",
+             f"{'servo':<6}{'pin':>4}{'mm0':>8}{'us0':>8}{'us_per_mm':>11}{'min_us':>8}{'max_us':>8}"]
+    for c in cal.channels:
+        lines.append(f"{c.name:<6}{c.pin:>4}{c.mm0:>8g}{c.us0:>8g}{c.us_per_mm:>11g}{c.min_us:>8g}{c.max_us:>8g}")
+    return "\n".join(lines)
+
+
+def ports(infos):
+    if not infos:
+        return "no serial ports found"
+    lines = []
+    for p in infos:
+        mark = "  <- looks like an UNO" if p.likely_uno else ""
+        usb = f" [{p.usb_id}]" if p.usb_id else ""
+        lines.append(f"{p.device}: {p.description}{usb}{mark}")
+    return "\n".join(lines)

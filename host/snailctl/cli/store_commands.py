@@ -1,0 +1,58 @@
+"""snailctl commands that keep a table on the board across power cycles: save, forget."""
+import json
+
+import click
+
+from snailctl.board import session
+from snailctl.cli import render
+from snailctl.cli.options import calibration_option, gait_options, json_option, make_gait, port_option
+from snailctl.errors import UsageError
+from snailctl.gait import build, calibration
+
+
+@click.command()
+@gait_options
+@click.option("--autorun/--no-autorun", default=False, show_default=True,
+              help="Play the table at every power-up (untethered), or only load it.")
+@click.option("--cycles", type=int, default=None, metavar="N",
+              help="Cycles to play at each power-up with --autorun  [default: until power-off].")
+@port_option
+@calibration_option
+@json_option
+def save(gait_args, autorun, cycles, port_url, calibration_path, as_json):
+    """Plan a gait, check it, upload it and save it in the board's EEPROM.
+
+    At power-up the board loads the saved table; with --autorun it also plays it (the ramp from
+    home, then the cycles), so the robot walks without a computer. Opening the port resets an
+    UNO, so save uploads the table itself. Saving writes about 600 EEPROM bytes: 2 s.
+
+    \b
+    Example:
+      snailctl save --phase T/2 --autorun --port /dev/ttyACM0
+      snailctl save --phase 3T/4 --autorun --cycles 20 --port snailsim://
+    """
+    if cycles is not None and not autorun:
+        raise UsageError("--cycles sets how long the saved table plays at power-up: add --autorun, "
+                         "or leave --cycles out.")
+    gait = make_gait(gait_args)
+    cal = calibration.load(calibration_path)
+    the_plan = build.make_plan(gait, cal, cycles, saved=True)
+    result = session.save(the_plan, port_url, autorun)
+    click.echo(json.dumps(result.as_dict()) if as_json else render.save_summary(gait, result))
+
+
+@click.command()
+@port_option
+@json_option
+def forget(port_url, as_json):
+    """Invalidate the table saved in the board's EEPROM: it boots with no table from then on.
+
+    Opening an UNO's port resets it, which autoruns a saved autorun table: forget also stops it
+    (the servos hold where they are).
+
+    \b
+    Example:
+      snailctl forget --port /dev/ttyACM0
+    """
+    fields = session.forget(port_url)
+    click.echo(json.dumps(fields) if as_json else render.status(fields))

@@ -1,0 +1,157 @@
+"""Turn a gait and a calibration into the firmware's waveform table, and predict the pulses it plays.
+
+Samples: f_k = 8 * exact_ticks(t_k) (1/8 tick), t_k = k * cycle / N; each knot is pre-corrected
+by a sixteenth of the cyclic second difference, s_k = round(f_k - (f_{k-1} - 2 f_k + f_{k+1}) / 16),
+which centres the linear interpolation's error (f'' h^2 / 8 at mid-interval) around zero.
+step = round(N * 2^24 * frame / cycle); limits are the calibration's, in ticks (2 per us).
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from snailctl.errors import LimitError, UsageError
+from snailctl.gait import model
+from snailctl.gait.player import pulse_at, run_pulses
+from snailctl.gait.schedule import Gait
+from snailctl.wire import defs as P
+from snailctl.wire.defs import FRAME_S, TICKS_PER_US
+from snailctl.wire.table import Table, step_max, step_min
+
+_TOLERANCE_US = 1e-9
+CYCLES_MAX = 0xFFFFFFFF
+ENDLESS = 0   # cycles of a saved table that plays until power-off
+
+
+def _num(x):
+    """A number for a sentence: at most one decimal, no trailing zeros."""
+    return f"{x:.1f}".rstrip("0").rstrip(".")
+
+
+def exact_ticks(gait, calibration, t):
+    """(ticks0, ticks1): the exact (float) pulses in ticks the schedule asks for at times t (s)."""
+    L1, L2 = gait.lengths(t)
+    return (TICKS_PER_US * calibration.mm_to_us(0, L1), TICKS_PER_US * calibration.mm_to_us(1, L2))
+
+
+def _extremes(gait):
+    """Per channel, (L, t) at the schedule's largest and smallest distance."""
+    a, b, phi, half = gait.amplitude_mm, gait.offset_mm, gait.phase_s, gait.period_s / 2
+    return (((b + a, 0.0), (b - a, half)),
+            ((b + a, phi), (b - a, math.fmod(phi + half, gait.cycle_s))))
+
+
+def check_limits(gait, calibration):
+    """Raise LimitError naming the worst excursion if the schedule leaves a channel's pulse limits."""
+    worst = None
+    for ch, points in enumerate(_extremes(gait)):
+        c = calibration.channel(ch)
+        for length_mm, t_s in points:
+            us = float(calibration.mm_to_us(ch, length_mm))
+            for excess, side, limit in ((us - c.max_us, "above", c.max_us), (c.min_us - us, "below", c.min_us)):
+                if excess > _TOLERANCE_US and (worst is None or excess > worst[0]):
+                    worst = (excess, c.name, us, ch, length_mm, t_s, side, limit)
+    if worst:
+        excess, name, us, ch, length_mm, t_s, side, limit = worst
+        raise LimitError(
+            f"the {name} servo would need {_num(us)} us at L{ch + 1} = {_num(length_mm)} mm "
+            f"(t = {t_s:.2f} s), {_num(excess)} us {side} its {_num(limit)} us limit.")
+
+
+def _int_in(name, value, lo, hi):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not lo <= value <= hi:
+        raise UsageError(f"the {name} must be a whole number from {lo} to {hi}, not {value!r}.")
+    return int(value)
+
+
+def table_step(cycle_s, samples):
+    """The phase step per frame for a cycle of cycle_s seconds; UsageError if the player cannot play it."""
+    step = round(samples * (1 << P.TABLE_PHASE_FRAC_BITS) * FRAME_S / cycle_s)
+    if not step_min(samples) <= step <= step_max(samples):
+        raise UsageError(
+            f"a cycle of {cycle_s:g} s cannot be played: it must last {2 * FRAME_S:g} s to "
+            f"{P.TABLE_CYCLE_FRAMES_MAX * FRAME_S:g} s.")
+    return step
+
+
+def knots(exact):
+    """Table samples (1/8 tick) for exact pulses in ticks at uniform phases: pre-corrected, rounded, in range."""
+    f = P.TABLE_SAMPLE_UNITS_PER_TICK * np.asarray(exact, dtype=float)
+    s = np.rint(f - (np.roll(f, 1) - 2 * f + np.roll(f, -1)) / 16)
+    return tuple(int(v) for v in np.clip(s, 0, P.TABLE_SAMPLE_MAX))
+
+
+def build_table(gait, calibration, samples=144, ramp_ticks=20):
+    """The Table playing `gait` once per cycle; LimitError if it leaves the calibrated limits."""
+    samples = _int_in("number of samples", samples, P.TABLE_SAMPLES_MIN, P.TABLE_SAMPLES_MAX)
+    ramp_ticks = _int_in("ramp (ticks per frame)", ramp_ticks, P.TABLE_RAMP_MIN, P.TABLE_RAMP_MAX)
+    check_limits(gait, calibration)
+    step = table_step(gait.cycle_s, samples)
+    t = np.arange(samples) * (gait.cycle_s / samples)
+    ticks0, ticks1 = exact_ticks(gait, calibration, t)
+    lo, hi, home = [], [], []
+    for c in calibration.channels:
+        lo.append(math.ceil(TICKS_PER_US * c.min_us - 1e-9))
+        hi.append(math.floor(TICKS_PER_US * c.max_us + 1e-9))
+        home.append(min(max(round(TICKS_PER_US * c.us0), lo[-1]), hi[-1]))
+    return Table(step=step, ramp_ticks=ramp_ticks, min_ticks=tuple(lo), max_ticks=tuple(hi),
+                 home_ticks=tuple(home), ch0=knots(ticks0), ch1=knots(ticks1))
+
+
+def first_setpoint(table):
+    """The (ch0, ch1) pulses of phase 0, clamped: where START ramps to."""
+    return tuple(min(max(pulse_at(s, 0), table.min_ticks[ch]), table.max_ticks[ch])
+                 for ch, s in enumerate((table.ch0, table.ch1)))
+
+
+def ramp_frames(table, held=None):
+    """The frames START spends in RAMP, from power-up (home) or from `held` pulses; at least 1."""
+    start = table.home_ticks if held is None else held
+    return max(1, *(-(-abs(t - s) // table.ramp_ticks) for t, s in zip(first_setpoint(table), start)))
+
+
+def run_phases(table, frames):
+    """The cycle fraction [0, 1) the player is at in RUN frames 0..frames-1 (exact, from its integers)."""
+    return (np.arange(frames, dtype=np.int64) * table.step % table.wrap) / table.wrap
+
+
+def predicted_pulses(table, frames, cycles=0, held=None):
+    """(frames, 2) int array: the pulses the firmware emits in the frames after START (ramp included)."""
+    out, _ = run_pulses(table, frames, cycles=cycles, held=held)
+    return np.array([(0, 0) if p is None else p for p in out], dtype=np.int64).reshape(frames, 2)
+
+
+def check_cycles(cycles, saved=False):
+    """The number of cycles to play: a whole number from 1 to CYCLES_MAX (UsageError otherwise). For a
+    saved table (`saved`), None means until power-off (ENDLESS)."""
+    if saved and cycles is None:
+        return ENDLESS
+    if isinstance(cycles, bool) or not isinstance(cycles, (int, np.integer)) or not 1 <= cycles <= CYCLES_MAX:
+        hint = " (leave --cycles out to play until power-off)" if saved else ""
+        raise UsageError(f"the number of cycles must be a whole number from 1 to {CYCLES_MAX}, not {cycles!r}{hint}.")
+    return int(cycles)
+
+
+@dataclass
+class Plan:
+    """A checked gait ready to upload: its table and the model's prediction."""
+
+    gait: Gait
+    calibration: object
+    table: Table
+    prediction: object
+    cycles: int
+
+    @property
+    def frames_total(self):
+        """Frames from START to the end of the last cycle, the ramp from home included."""
+        return ramp_frames(self.table) + self.cycles * self.table.cycle_frames
+
+
+def make_plan(gait, calibration, cycles=1, friction_n=1.0, saved=False):
+    """Check the cycles and the limits, build the table, predict the motion (nothing is sent).
+
+    A table to save (`saved`) may have cycles=None: at power-up it plays until power-off (ENDLESS)."""
+    cycles = check_cycles(cycles, saved)
+    table = build_table(gait, calibration)
+    return Plan(gait, calibration, table, model.predict(gait, friction_n), cycles)

@@ -1,0 +1,198 @@
+"""The simulated board on a virtual clock (the firmware's hw_ files: board, UART, Timer1 interrupt,
+watchdog): UART bytes at the baud rate, a 20 ms player frame, faults.
+
+Time is integer nanoseconds since power-up. Host bytes reach the device one byte time (10 bits)
+apart; the device answers a frame the moment its closing delimiter arrives, its reply bytes
+leaving one byte time apart. The player ticks every 20 ms from the end of the boot delay (the
+UNO's reset on port open); bytes arriving while it boots are lost. Seeded faults drop or corrupt
+bytes in both directions. Power-up reads the EEPROM record (LOADED, AUTORUN, CORRUPT or NONE). A
+SAVE keeps the main loop busy while its EEPROM bytes are written (3.3 ms each; the player keeps
+playing): bytes arriving meanwhile wait in the receive buffer, and the reply follows the last
+write. A hang (TEST_HANG with test hooks) loses the bytes that follow; 250 ms later the watchdog
+resets the device: RAM state is lost, it boots from the EEPROM and shows fault WATCHDOG.
+"""
+import random
+from collections import deque
+
+import numpy as np
+
+from snailctl.wire import defs as P
+from snailctl.gait.player import Player
+from snailctl.wire.defs import Fault, State
+from snailctl.simboard.eeprom import Eeprom
+from snailctl.simboard.link import Link
+from snailctl.simboard.servo import Feet, Servo
+
+FRAME_NS = P.FRAME_US * 1000
+WATCHDOG_NS = 250_000_000
+
+
+class Faults:
+    """Seeded byte faults: each byte is dropped with probability `drop`, else corrupted with `corrupt`."""
+
+    def __init__(self, seed=0, drop=0.0, corrupt=0.0):
+        self.rng = random.Random(seed)
+        self.drop, self.corrupt = drop, corrupt
+        self.dropped = self.corrupted = 0
+
+    def apply(self, byte):
+        """The byte as it arrives, or None if it is lost."""
+        if not (self.drop or self.corrupt):
+            return byte
+        r = self.rng.random()
+        if r < self.drop:
+            self.dropped += 1
+            return None
+        if r < self.drop + self.corrupt:
+            self.corrupted += 1
+            return byte ^ self.rng.randrange(1, 256)
+        return byte
+
+
+class SimBoard:
+    """The whole simulated board; the snailsim:// port drives it with write(), read_ready() and advance()."""
+
+    def __init__(self, calibration, boot_ms=300, s_per_60_degrees=0.1, deadband_us=2.0,
+                 faults=None, baud=P.BAUD, build_id=0, eeprom=None, test_hooks=False):
+        self.calibration = calibration
+        self.now_ns = 0
+        self.boot_ns = int(boot_ms * 1_000_000)
+        self.byte_ns = round(10 * 1e9 / baud)
+        self.faults = faults or Faults()
+        self.eeprom = eeprom or Eeprom()
+        self._board = (build_id, bool(test_hooks))
+        self._reset_ns = None
+        self.watchdog_resets = 0
+        self.received = bytearray()
+        self._to_device = deque()   # (arrival ns, byte)
+        self._to_host = deque()     # (ready ns, byte)
+        self._host_line_free_ns = 0
+        self._device_line_free_ns = 0
+        self._next_tick_ns = self.boot_ns
+        self._servo_args = (s_per_60_degrees, deadband_us)
+        self.set_calibration(calibration)
+        self._power_up()
+
+    def _power_up(self):
+        """A fresh firmware (RAM cleared) that reads the EEPROM record; the servos stay where they are."""
+        self.player = Player()
+        self.link = Link(self.player, self._board[0], self.eeprom, self._board[1])
+        self.booted = self.link.dispatcher.power_up()
+        self._pulses = []
+        self._run_start_feet = None
+
+    def _watchdog_reset(self, t_ns):
+        self._reset_ns = None
+        self.watchdog_resets += 1
+        self.eeprom.settle(t_ns)
+        self._power_up()
+        self.player.faults |= Fault.WATCHDOG
+        self._next_tick_ns = t_ns + FRAME_NS
+
+    def set_calibration(self, calibration):
+        """Use `calibration` for lengths; the servos rest at its us0 (done before any motion)."""
+        self.calibration = calibration
+        self.servos = [Servo(c.us0, *self._servo_args) for c in calibration.channels]
+        self.feet = Feet(*self._lengths_mm())
+
+    def _lengths_mm(self):
+        return tuple(float(self.calibration.us_to_mm(ch, s.position_us)) for ch, s in enumerate(self.servos))
+
+    def write(self, data):
+        """The host sends `data`: queue each byte's arrival; the clock runs to the end of sending."""
+        for byte in data:
+            self.received.append(byte)
+            self._host_line_free_ns = max(self.now_ns, self._host_line_free_ns) + self.byte_ns
+            byte = self.faults.apply(byte)
+            if byte is not None:
+                self._to_device.append((self._host_line_free_ns, byte))
+        self.advance(self._host_line_free_ns)
+
+    def read_ready(self, size):
+        """Up to `size` reply bytes that have arrived at the host by now."""
+        out = bytearray()
+        while self._to_host and len(out) < size and self._to_host[0][0] <= self.now_ns:
+            out.append(self._to_host.popleft()[1])
+        return bytes(out)
+
+    def ready_count(self):
+        return sum(1 for t, _ in self._to_host if t <= self.now_ns)
+
+    def time_of_byte(self, n):
+        """When the n-th (1-based) pending reply byte reaches the host, or None if none is coming."""
+        return self._to_host[n - 1][0] if len(self._to_host) >= n else None
+
+    def discard_ready(self):
+        while self._to_host and self._to_host[0][0] <= self.now_ns:
+            self._to_host.popleft()
+
+    def advance(self, t_ns):
+        """Run the device up to time t_ns: byte arrivals and player frames, in time order."""
+        while True:
+            t_byte = None
+            if self._to_device:  # a byte waits in the receive buffer while the main loop is busy
+                t_byte = max(self._to_device[0][0], self.link.dispatcher.busy_until_ns)
+            t_reset = self._reset_ns
+            if t_reset is not None and t_reset <= min(t_ns, self._next_tick_ns) and (
+                    t_byte is None or t_reset <= t_byte):
+                self._watchdog_reset(t_reset)
+            elif t_byte is not None and t_byte <= t_ns and t_byte <= self._next_tick_ns:
+                self._arrive(t_byte, self._to_device.popleft()[1])
+            elif self._next_tick_ns <= t_ns:
+                self._tick()
+                self._next_tick_ns += FRAME_NS
+            else:
+                break
+        self.eeprom.settle(t_ns)
+        self.now_ns = max(self.now_ns, t_ns)
+
+    def _arrive(self, t_ns, byte):
+        if t_ns < self.boot_ns:
+            return  # the bootloader eats it
+        dispatcher = self.link.dispatcher
+        starts, dispatcher.now_ns = dispatcher.starts, t_ns
+        reply = self.link.receive(bytes([byte]))
+        if dispatcher.starts != starts:
+            self._run_start_feet = None
+        if self.link.hung and self._reset_ns is None:
+            self._reset_ns = t_ns + WATCHDOG_NS
+        sent_ns = max(t_ns, dispatcher.busy_until_ns)
+        for out in reply:
+            self._device_line_free_ns = max(sent_ns, self._device_line_free_ns) + self.byte_ns
+            out = self.faults.apply(out)
+            if out is not None:
+                self._to_host.append((self._device_line_free_ns, out))
+
+    def _tick(self):
+        was = self.player.state
+        pulses = self.player.tick()
+        if pulses is not None:
+            self._pulses.append(pulses)
+        for servo, ticks in zip(self.servos, pulses or (None, None)):
+            servo.follow(None if ticks is None else ticks / 2)
+        self.feet.add(*self._lengths_mm())
+        if was == State.RAMP and self.player.state == State.RUN:
+            self._run_start_feet = self.feet.positions_mm()
+
+    def pulses(self):
+        """The (ch0, ch1) pulses in ticks of every frame since power-up or clear_pulses(), as a (frames, 2) array."""
+        return np.array(self._pulses, dtype=np.int64).reshape(-1, 2)
+
+    def clear_pulses(self):
+        """Forget the pulses so far."""
+        self._pulses = []
+
+    def power_off(self, keep_pending):
+        """The board loses power (keep_pending=False: writes in flight are lost) or runs on unwatched."""
+        if keep_pending:
+            self.eeprom.settle(float("inf"))
+        else:
+            self.eeprom.settle(self.now_ns)
+            self.eeprom.drop_pending()
+
+    def feet_mm(self):
+        return self.feet.positions_mm()
+
+    def playback_start_feet_mm(self):
+        """The feet when the last START's ramp ended and playback began, None before that."""
+        return self._run_start_feet

@@ -1,0 +1,66 @@
+"""Servo and feet kinematics of the simulated robot: pulses -> servo positions -> L1, L2 -> feet.
+
+A hobby servo is modelled as a position (in pulse-equivalent microseconds: 10 us of pulse per
+degree) that follows the commanded pulse at a limited speed (default 0.1 s per 60 degrees, i.e.
+6000 us/s or 120 us per 20 ms frame) and ignores errors within its deadband (default 2 us).
+Lengths come from the calibration's inverse (us_to_mm); the feet from model.feet_from_lengths,
+applied incrementally so the state carries across frames.
+"""
+import numpy as np
+
+from snailctl.gait import model
+from snailctl.wire.defs import FRAME_S
+
+US_PER_DEGREE = 10.0
+
+
+
+class Servo:
+    """One servo's shaft position, stepped once per 20 ms frame toward the commanded pulse."""
+
+    def __init__(self, position_us, s_per_60_degrees=0.1, deadband_us=2.0):
+        self.position_us = float(position_us)
+        self.deadband_us = float(deadband_us)
+        if s_per_60_degrees > 0:
+            self.max_step_us = 60 * US_PER_DEGREE / s_per_60_degrees * FRAME_S
+        else:
+            self.max_step_us = float("inf")
+
+    def follow(self, command_us):
+        """One frame with a pulse of `command_us` (None: unpowered, the shaft stays put)."""
+        if command_us is None:
+            return
+        error = command_us - self.position_us
+        if abs(error) > self.deadband_us:
+            self.position_us += max(-self.max_step_us, min(self.max_step_us, error))
+
+
+class Feet:
+    """The three feet's positions (mm), advanced by model.feet_from_lengths one batch of frames at a time."""
+
+    FLUSH_FRAMES = 4096
+
+    def __init__(self, l1_mm, l2_mm):
+        self._x_mm = np.array([-float(l1_mm), 0.0, float(l2_mm)])
+        self._last = (float(l1_mm), float(l2_mm))
+        self._pending = []
+
+    def add(self, l1_mm, l2_mm):
+        """Lengths after one more frame."""
+        self._pending.append((float(l1_mm), float(l2_mm)))
+        if len(self._pending) >= self.FLUSH_FRAMES:
+            self._flush()
+
+    def _flush(self):
+        if not self._pending:
+            return
+        series = np.array([self._last] + self._pending)
+        x1, x2, x3 = model.feet_from_lengths(series[:, 0], series[:, 1])
+        self._x_mm += np.array([x1[-1] - x1[0], x2[-1] - x2[0], x3[-1] - x3[0]])
+        self._last = self._pending[-1]
+        self._pending = []
+
+    def positions_mm(self):
+        """(x1, x2, x3) now, in mm."""
+        self._flush()
+        return tuple(float(v) for v in self._x_mm)

@@ -1,0 +1,127 @@
+"""The snail-emu harness process behind an avrsim:// port: its control lines on stdin, its reports read by two threads.
+
+The harness's line protocol is described at the top of emulator/snail_emu.c.
+"""
+import subprocess
+import threading
+from collections import deque
+from dataclasses import dataclass
+from queue import Empty, Queue
+
+from serial.serialutil import SerialException
+
+CPU_HZ = 16_000_000
+CYCLES_PER_TICK = 8
+HARNESS_REPLY_S = 30.0                    # wall-clock limit on any one answer from the harness
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One 20 ms servo frame measured on the pins: start cycle and high times in 0.5 us ticks."""
+
+    start_cycle: int
+    ch0_ticks: float
+    ch1_ticks: float
+
+    @property
+    def start_s(self):
+        """Emulated time of the frame's first rising edge, in seconds."""
+        return self.start_cycle / CPU_HZ
+
+
+class HarnessProcess:
+    """The snail-emu process: its control lines on stdin, its report lines read by two threads."""
+
+    def __init__(self, executable, elf, mode, eeprom, flags=()):
+        args = [str(executable), f"--{mode}", *flags]
+        if eeprom is not None:
+            args += ["--eeprom", str(eeprom)]
+        self.frames = []
+        self.frames_lock = threading.Lock()
+        self.replies = Queue()
+        self.stderr_tail = deque(maxlen=20)
+        self.pty_path = None
+        self._pty_ready = threading.Event()
+        self.proc = subprocess.Popen(args + [str(elf)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     stderr=subprocess.PIPE, text=True, bufsize=1)
+        threading.Thread(target=self._read_stdout, daemon=True).start()
+        self._stderr_reader = threading.Thread(target=self._read_stderr, daemon=True)
+        self._stderr_reader.start()
+        if not self._pty_ready.wait(HARNESS_REPLY_S) or self.pty_path is None:
+            self.kill()
+            self._stderr_reader.join(timeout=1.0)
+            raise SerialException(f"the emulator did not start: {self.last_words()}")
+
+    def _read_stdout(self):
+        for line in self.proc.stdout:
+            word, _, rest = line.strip().partition(" ")
+            if word == "P":
+                start, high0, high1 = (int(v) for v in rest.split())
+                with self.frames_lock:
+                    self.frames.append(Frame(start, high0 / CYCLES_PER_TICK, high1 / CYCLES_PER_TICK))
+            elif word == "PTY":
+                self.pty_path = rest
+                self._pty_ready.set()
+            elif word:
+                self.replies.put((word, rest))
+        self._pty_ready.set()
+        self.replies.put(("EOF", ""))
+
+    def _read_stderr(self):
+        for line in self.proc.stderr:
+            self.stderr_tail.append(line.rstrip())
+
+    def last_words(self):
+        """What the emulator said on stderr lately, for an error message."""
+        return " / ".join(self.stderr_tail) or f"exit status {self.proc.poll()}"
+
+    def ask(self, command, expect):
+        """Send one control line and return the rest of the reply line starting with `expect`."""
+        self._send(command)
+        word, rest = self._reply(command)
+        if word != expect:
+            raise SerialException(f"the emulator answered {command!r} with {word} {rest}")
+        return rest
+
+    def ask_lines(self, command, last):
+        """Send one control line; its reply lines as (word, rest), up to and including the one starting with `last`."""
+        self._send(command)
+        lines = [self._reply(command)]
+        while lines[-1][0] != last:
+            lines.append(self._reply(command))
+        return lines
+
+    def _send(self, command):
+        try:
+            self.proc.stdin.write(command + "\n")
+            self.proc.stdin.flush()
+        except (BrokenPipeError, ValueError, OSError):
+            raise SerialException(f"the emulator has stopped: {self.last_words()}") from None
+
+    def _reply(self, command):
+        try:
+            word, rest = self.replies.get(timeout=HARNESS_REPLY_S)
+        except Empty:
+            raise SerialException(f"the emulator did not answer {command!r}") from None
+        if word in ("EOF", "END"):
+            raise SerialException(f"the emulated firmware stopped ({rest or 'emulator exited'}): "
+                                  f"{self.last_words()}")
+        return word, rest
+
+    def stop(self, command):
+        """Send QUIT (save the EEPROM) or CUT (power cut) and wait for the process to end."""
+        try:
+            self.proc.stdin.write(command + "\n")
+            self.proc.stdin.close()
+        except (BrokenPipeError, ValueError, OSError):
+            pass
+        try:
+            self.proc.wait(timeout=HARNESS_REPLY_S)
+        except subprocess.TimeoutExpired:
+            self.kill()
+
+    def kill(self):
+        """End the process without asking."""
+        if self.proc.poll() is None:
+            self.proc.kill()
+        self.proc.wait()

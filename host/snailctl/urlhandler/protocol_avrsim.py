@@ -1,0 +1,380 @@
+"""pyserial URL handler `avrsim://`: the real firmware ELF, run in simavr, is the device.
+
+    avrsim://[<elf>][?mode=stepped|free|realtime][&eeprom=<file>][&slice_us=<us>]
+             [&isr_stats=1][&stack_paint=1][&emu=<snail-emu>]
+
+`<elf>` is relative to the working directory or absolute (`avrsim:///abs/fw.elf`); `avrsim://`
+alone means `build/firmware/snailfw.elf`. The emulator is the harness program `snail-emu` (built
+by `make harness` in a snailctl checkout): the URL's `emu=`, else $SNAILCTL_EMU, else `snail-emu`
+on PATH, else the build tree's own (`<elf dir>/../emulator/snail-emu`, as `make` lays it out).
+Opening starts a fresh emulated UNO (as a real UNO resets when its port opens); closing ends it.
+`eeprom=<file>` keeps the EEPROM in that file: loaded at open when it exists, saved at close.
+`isr_stats=1` times every Timer1 overflow interrupt (CPU cycles, vector taken to end of RETI, plus
+the hardware's 4-cycle interrupt response); `stack_paint=1` fills the SRAM above .bss with 0xA5
+before the firmware starts, to find the stack's high-water mark. Both are read with `stats()`.
+
+Time. In `stepped` mode (the default) the emulator runs only when this object grants it time, so
+every timeout is in emulated seconds and a run is deterministic whatever the machine's load:
+`read()` grants time in slices until it has its bytes or its timeout (emulated) has passed;
+`sleep(s)` grants `s`; `flush()` grants the wire time of the bytes written since the last grant;
+`write()` and `in_waiting` never advance time, so poll with `sleep()`, not `time.sleep()`.
+`free` runs as fast as it can and `realtime` follows the wall clock; in both, timeouts and
+`sleep()` are wall-clock like a real port.
+
+The host's view beyond the serial line is `port.observer` (snailctl.observer.BoardObserver).
+Beyond the pyserial API:
+    sleep(seconds)        advance emulated time (stepped), else time.sleep
+    emulated_seconds()    emulated time since power-up
+    frames()              the servo frames measured on D9/D10 so far, as a list of Frame
+                          (a frame is listed once the next one starts; none while no pin pulses)
+    pulses()              the same frames as a (frames, 2) int64 array of ticks, rounded
+    clear_pulses()        forget them (they accumulate until then)
+    save_eeprom()         write the EEPROM file now (needs eeprom=)
+    power_cut()           end the emulator at once without saving the EEPROM, and close
+    stats()               dict of the measurements the URL turned on, at the current emulated time
+    wire_bytes()          (bytes written to the firmware, bytes it sent) since open (stepped mode)
+
+A Frame holds `start_cycle` (the CPU cycle of the frame's first rising edge; 16 per us) and the
+high time of each channel in ticks of 0.5 us, as measured (`ch0_ticks`, tail, D9; `ch1_ticks`,
+head, D10; 0.0 when the pin stayed low); edges are stamped between instructions (+-1 cycle =
++-0.125 tick), so `round()` gives the exact tick count. simavr applies an OCR1x write made in the
+Timer1 overflow interrupt to the frame that just began, one frame earlier than the hardware.
+"""
+import math
+import os
+import shutil
+import time
+import urllib.parse
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import serial
+from serial.serialutil import PortNotOpenError, SerialBase, SerialException
+
+from snailctl.observer import PortObserver
+from snailctl.urlhandler import URLOptionError
+from snailctl.urlhandler.emu_process import CPU_HZ, Frame, HarnessProcess
+from snailctl.wire import defs as P
+
+EMU_NAME = "snail-emu"
+EMU_ENV = "SNAILCTL_EMU"
+DEFAULT_ELF = "build/firmware/snailfw.elf"
+MODES = ("stepped", "free", "realtime")
+BYTE_BITS_SIMAVR = 11                     # simavr paces a UART byte as 11 bits
+WIRE_US_PER_BYTE = 10 * 1e6 / P.BAUD      # fastest a byte can arrive: 10 bits at the protocol's baud rate
+PTY_BYTES_S = 5.0                         # wall-clock limit for reported bytes to reach the pty
+MEASURES = {"isr_stats": "--isr-stats", "stack_paint": "--stack-paint"}  # URL option: harness flag
+_OPTIONS_TEXT = (f"mode={'|'.join(MODES)}, eeprom=<file>, slice_us=<us>, isr_stats=0|1, stack_paint=0|1, "
+                 f"emu=<{EMU_NAME}>")
+
+
+@dataclass(frozen=True)
+class EmuURL:
+    """An avrsim:// URL, parsed: the firmware, the mode, the EEPROM file, the time slice, harness flags."""
+
+    elf: Path
+    mode: str = "stepped"
+    eeprom: Path = None
+    slice_us: int = 1000
+    flags: tuple = ()
+    emu: str = None
+
+
+def parse_url(url):
+    """The EmuURL of an avrsim:// URL (the ELF not yet looked for); URLOptionError if an option is bad."""
+    parts = urllib.parse.urlsplit(url)
+    if parts.scheme.lower() != "avrsim":
+        raise URLOptionError(f"expected a URL of the form avrsim://<firmware.elf>?mode=stepped, not {url!r}")
+    mode, eeprom, slice_us, measures, emu = "stepped", None, 1000, {}, None
+    for option, values in urllib.parse.parse_qs(parts.query, keep_blank_values=True).items():
+        value = values[-1]
+        if option == "mode" and value in MODES:
+            mode = value
+        elif option == "eeprom" and value:
+            eeprom = Path(value).resolve()
+        elif option == "slice_us" and value.isdigit() and int(value) > 0:
+            slice_us = int(value)
+        elif option in MEASURES and value in ("0", "1"):
+            measures[option] = value == "1"
+        elif option == "emu" and value:
+            emu = value
+        else:
+            raise URLOptionError(f"avrsim:// does not understand the option {option}={value!r} ({_OPTIONS_TEXT})")
+    flags = tuple(flag for option, flag in MEASURES.items() if measures.get(option))
+    return EmuURL(Path(parts.netloc + parts.path or DEFAULT_ELF), mode, eeprom, slice_us, flags, emu)
+
+
+def find_elf(path):
+    """The firmware ELF's absolute path; SerialException saying how to get it if it is not there."""
+    path = Path(path)
+    if path.is_file():
+        return path.resolve()
+    hint = " (build it with `make firmware` in a snailctl checkout)" if path.name == "snailfw.elf" else ""
+    raise SerialException(f"the firmware ELF {path} does not exist{hint}")
+
+
+def find_emulator(url):
+    """The snail-emu program to run for `url` (an EmuURL); SerialException in one sentence if there is none."""
+    given = url.emu or os.environ.get(EMU_ENV)
+    if given:
+        found = shutil.which(given) or (given if os.access(given, os.X_OK) and Path(given).is_file() else None)
+        if found is None:
+            where = "emu=" if url.emu else f"${EMU_ENV}"
+            raise SerialException(f"the emulator {given} given by {where} is not an executable program")
+        return Path(found)
+    found = shutil.which(EMU_NAME)
+    if found:
+        return Path(found)
+    beside = url.elf.resolve().parent.parent / "emulator" / EMU_NAME
+    if os.access(beside, os.X_OK) and beside.is_file():
+        return beside
+    raise SerialException(f"avrsim:// needs the emulator {EMU_NAME} (build it with `make harness` in a snailctl "
+                          f"checkout), found on PATH, in ${EMU_ENV} or given as avrsim://<elf>?emu=<path>")
+
+
+class Serial(SerialBase):
+    """A serial port whose far end is the firmware running in simavr (see the module docstring)."""
+
+    BAUDRATES = (P.BAUD,)
+
+    def __init__(self, *args, **kwargs):
+        self.observer = EmuObserver(self)
+        self._harness = None
+        self._pty = None
+        self._mode = "stepped"
+        self._slice_us = 1000
+        self._cycle = 0              # emulated cycle at the last grant (stepped)
+        self._host_bytes = 0         # bytes written to the pty by us
+        self._device_bytes = 0       # bytes the harness reports having written to the pty
+        self._seen_bytes = 0         # of those, bytes read into _rx
+        self._unflushed = 0          # bytes written since the last grant
+        self._rx = bytearray()
+        super().__init__(*args, **kwargs)
+
+    # --- pyserial interface -------------------------------------------------------------
+    def open(self):
+        """Start the emulator on the URL's firmware and open its pty."""
+        if self.is_open:
+            raise SerialException("Port is already open.")
+        if self._port is None:
+            raise SerialException("Port must be configured before it can be used.")
+        url = parse_url(self._port)
+        elf = find_elf(url.elf)
+        executable = find_emulator(url)
+        self._mode, self._slice_us = url.mode, url.slice_us
+        self._harness = HarnessProcess(executable, elf, self._mode, url.eeprom, url.flags)
+        try:
+            self._pty = serial.Serial(self._harness.pty_path, P.BAUD, timeout=0)
+        except SerialException:
+            self._harness.kill()
+            raise
+        self._cycle = self._host_bytes = self._device_bytes = self._seen_bytes = self._unflushed = 0
+        self._rx = bytearray()
+        self.is_open = True
+
+    def close(self):
+        """End the emulator (saving the EEPROM file if any) and close the pty."""
+        self._shutdown("QUIT")
+
+    def _reconfigure_port(self):
+        """Serial settings mean nothing to the pty; accepted and ignored."""
+
+    def _update_dtr_state(self):
+        """DTR would reset a real UNO; the emulator starts fresh at open instead."""
+
+    def _update_rts_state(self):
+        """RTS is not wired on an UNO."""
+
+    def _update_break_state(self):
+        """Break is not used by the protocol."""
+
+    @property
+    def in_waiting(self):
+        """Bytes readable now, without advancing emulated time."""
+        self._check_open()
+        if self._mode == "stepped":
+            self._pull()
+            return len(self._rx)
+        return len(self._rx) + self._pty.in_waiting
+
+    @property
+    def out_waiting(self):
+        """Bytes written but not yet taken by the emulator (always 0: the pty takes them)."""
+        self._check_open()
+        return 0
+
+    def read(self, size=1):
+        """Read up to size bytes; stepped: grant emulated time until they come or the timeout passes."""
+        self._check_open()
+        if self._mode != "stepped":
+            data = bytes(self._rx[:size]) + self._pty_read_wall(size - min(size, len(self._rx)))
+            del self._rx[:size]
+            return data
+        self._pull()
+        deadline = None if self._timeout is None else self._cycle + round(self._timeout * CPU_HZ)
+        while len(self._rx) < size and (deadline is None or self._cycle < deadline):
+            missing = size - len(self._rx)
+            step_us = max(self._slice_us, int((missing - 1) * WIRE_US_PER_BYTE))
+            if deadline is not None:
+                step_us = min(step_us, math.ceil((deadline - self._cycle) / (CPU_HZ // 1_000_000)))
+            self._grant(step_us)
+        data = bytes(self._rx[:size])
+        del self._rx[:size]
+        return data
+
+    def write(self, data):
+        """Send bytes to the firmware's UART; they are consumed as emulated time passes."""
+        self._check_open()
+        data = serial.to_bytes(data)
+        self._pty.write(data)
+        self._host_bytes += len(data)
+        self._unflushed += len(data)
+        return len(data)
+
+    def flush(self):
+        """Stepped: grant the wire time of the bytes written since the last grant."""
+        self._check_open()
+        if self._mode == "stepped" and self._unflushed:
+            self._grant(math.ceil(self._unflushed * BYTE_BITS_SIMAVR * 1e6 / P.BAUD))
+
+    def reset_input_buffer(self):
+        """Drop every byte received so far."""
+        self._check_open()
+        if self._mode == "stepped":
+            self._pull()
+        else:
+            self._pty.reset_input_buffer()
+        self._rx.clear()
+
+    def reset_output_buffer(self):
+        """Nothing to drop: written bytes are already on their way to the emulator."""
+        self._check_open()
+
+    # modem lines: an UNO wires none of them to the ATmega328P
+    cts = dsr = cd = property(lambda self: True)
+    ri = property(lambda self: False)
+
+    # --- emulator extras -----------------------------------------------------------------
+    def sleep(self, seconds):
+        """Let `seconds` pass: emulated time in stepped mode, wall-clock time otherwise."""
+        self._check_open()
+        if self._mode != "stepped":
+            time.sleep(seconds)
+            return
+        remaining_us = round(seconds * 1e6)
+        while remaining_us > 0:
+            step_us = min(remaining_us, 100_000)
+            self._grant(step_us)
+            remaining_us -= step_us
+
+    def emulated_seconds(self):
+        """Emulated time since the emulated power-up, in seconds."""
+        self._check_open()
+        if self._mode != "stepped":
+            self._cycle = int(self._harness.ask("NOW", "AT").split()[0])
+        return self._cycle / CPU_HZ
+
+    def frames(self):
+        """The servo frames measured so far (oldest first), as Frame objects."""
+        self._check_open()
+        with self._harness.frames_lock:
+            return list(self._harness.frames)
+
+    def pulses(self):
+        """The frames measured so far as a (frames, 2) int64 array of (tail, head) ticks, rounded."""
+        frames = self.frames()
+        return np.array([(round(f.ch0_ticks), round(f.ch1_ticks)) for f in frames], dtype=np.int64).reshape(-1, 2)
+
+    def clear_pulses(self):
+        """Forget the frames measured so far."""
+        self._check_open()
+        with self._harness.frames_lock:
+            self._harness.frames.clear()
+
+    def save_eeprom(self):
+        """Write the emulated EEPROM to the eeprom= file now."""
+        self._check_open()
+        self._harness.ask("SAVE_EEPROM", "SAVED")
+
+    def stats(self):
+        """The measurements the URL turned on, now: emulated_s, and isr_count, isr_min_cycles,
+        isr_mean_cycles, isr_max_cycles (isr_stats=1), stack_used_bytes, stack_free_bytes (stack_paint=1)."""
+        self._check_open()
+        out = {}
+        for word, rest in self._harness.ask_lines("STATS", "AT"):
+            values = rest.split()
+            if word == "ISR":
+                out.update(isr_count=int(values[0]), isr_min_cycles=int(values[1]),
+                           isr_mean_cycles=float(values[2]), isr_max_cycles=int(values[3]))
+            elif word == "STACK":
+                out.update(stack_used_bytes=int(values[0]), stack_free_bytes=int(values[1]))
+            elif word == "AT":
+                out["emulated_s"] = int(values[0]) / CPU_HZ
+            else:
+                raise SerialException(f"the emulator answered STATS with {word} {rest}")
+        return out
+
+    def wire_bytes(self):
+        """(bytes written to the firmware's UART, bytes the firmware sent) since open; stepped mode
+        counts the firmware's bytes as of the last grant of time."""
+        self._check_open()
+        return self._host_bytes, self._device_bytes
+
+    def power_cut(self):
+        """End the emulator at once, as if the board lost power: the EEPROM file is not saved."""
+        self._shutdown("CUT")
+
+    # --- internals ---------------------------------------------------------------------------
+    def _check_open(self):
+        if not self.is_open:
+            raise PortNotOpenError()
+
+    def _shutdown(self, command):
+        if self._harness is not None:
+            self._harness.stop(command)
+            self._harness = None
+        if self._pty is not None:
+            self._pty.close()
+            self._pty = None
+        self.is_open = False
+
+    def _grant(self, microseconds):
+        at = self._harness.ask(f"RUN {max(1, int(microseconds))} {self._host_bytes}", "AT").split()
+        self._cycle, self._device_bytes = int(at[0]), int(at[1])
+        self._unflushed = 0
+        self._pull()
+
+    def _pull(self):
+        """Read every byte the harness has reported writing, waiting (wall clock) for the pty."""
+        missing = self._device_bytes - self._seen_bytes
+        if missing <= 0:
+            return
+        self._pty.timeout = PTY_BYTES_S
+        try:
+            data = self._pty.read(missing)
+        finally:
+            self._pty.timeout = 0
+        self._rx += data
+        self._seen_bytes += len(data)
+        if len(data) < missing:
+            raise SerialException(f"{missing - len(data)} bytes from the emulator never reached the pty")
+
+    def _pty_read_wall(self, size):
+        if size <= 0:
+            return b""
+        self._pty.timeout = self._timeout
+        try:
+            return self._pty.read(size)
+        finally:
+            self._pty.timeout = 0
+
+
+class EmuObserver(PortObserver):
+    """The host's view of an avrsim:// board: the emulated clock and the pulses measured on D9/D10."""
+
+    def clock_s(self):
+        return self._port.emulated_seconds()
+
+    def set_calibration(self, calibration):
+        """The emulated firmware moves no servos: nothing to calibrate."""

@@ -1,0 +1,231 @@
+"""The pyserial port class of `snailsim://`: a SimBoard behind the ordinary Serial API, on virtual time.
+
+URL options (all optional):
+`snailsim://?boot_ms=300&speed=0.1&deadband_us=2&seed=1&drop=0.01&corrupt=0.01&realtime=1&eeprom=<file>&test_hooks=1`
+  boot_ms      virtual ms after opening during which the board boots and answers nothing (default 300)
+  speed        servo speed in s per 60 degrees (default 0.1; 0 = instant)
+  deadband_us  servo deadband in us of pulse (default 2)
+  seed, drop, corrupt   seeded fault injection: probability that a byte is dropped / corrupted, both ways
+  realtime     1 = the virtual clock follows wall time (default 0: reads that would wait advance it instantly)
+  eeprom       the EEPROM image file (1024 raw bytes, as avrsim:// eeprom=): loaded at open if it exists
+               (else erased), saved at close; without it the EEPROM starts erased and is not kept
+  test_hooks   1 = behave as a SNAILFW_TEST_HOOKS build: TEST_HANG hangs until the watchdog resets it
+The host's view beyond the serial line is `port.observer` (snailctl.observer.BoardObserver).
+Extras for tests and dry runs: sleep(s), clock_s, simulated_feet(), playback_start_feet(),
+received_bytes(), pulses(), set_calibration(cal), eeprom_image(), save_eeprom(), power_cut(), and
+`board`, the snailctl.simboard.board.SimBoard itself.
+"""
+import time
+import urllib.parse
+
+from serial.serialutil import PortNotOpenError, SerialBase, SerialException
+
+from snailctl.observer import PortObserver
+from snailctl.gait import calibration as calib
+from snailctl.simboard.board import Faults, SimBoard
+from snailctl.simboard.eeprom import Eeprom
+from snailctl.urlhandler import URLOptionError
+
+_FLOAT_OPTIONS = {"boot_ms": 300.0, "speed": 0.1, "deadband_us": 2.0, "drop": 0.0, "corrupt": 0.0}
+_INT_OPTIONS = {"seed": 0, "realtime": 0, "test_hooks": 0}
+_TEXT_OPTIONS = {"eeprom": None}
+
+
+def parse_options(url):
+    """The URL's options with their defaults; URLOptionError naming a bad one."""
+    parts = urllib.parse.urlsplit(url)
+    if parts.scheme != "snailsim":
+        raise URLOptionError(f"expected a snailsim:// URL, not {url!r}")
+    options = dict(_FLOAT_OPTIONS, **_INT_OPTIONS, **_TEXT_OPTIONS)
+    for key, values in urllib.parse.parse_qs(parts.query, keep_blank_values=True).items():
+        if key not in options:
+            known = ", ".join(sorted(options))
+            raise URLOptionError(f"unknown snailsim:// option {key!r} (known: {known})")
+        if key in _TEXT_OPTIONS:
+            if not values[-1]:
+                raise URLOptionError(f"snailsim:// option {key} needs a file name")
+            options[key] = values[-1]
+            continue
+        try:
+            value = (float if key in _FLOAT_OPTIONS else int)(values[-1])
+        except ValueError:
+            raise URLOptionError(f"snailsim:// option {key} needs a number, not {values[-1]!r}") from None
+        if value < 0 or value != value or value == float("inf"):
+            raise URLOptionError(f"snailsim:// option {key} must be a finite number >= 0")
+        options[key] = value
+    if options["drop"] + options["corrupt"] > 1:
+        raise URLOptionError("snailsim:// options drop + corrupt must not exceed 1")
+    return options
+
+
+class Serial(SerialBase):
+    """A serial port whose other end is a simulated snail board."""
+
+    def __init__(self, *args, **kwargs):
+        self.board = None
+        self.observer = SimObserver(self)
+        self.options = None
+        self._wall_t0 = 0.0
+        super().__init__(*args, **kwargs)
+
+    def open(self):
+        if self.is_open:
+            raise SerialException("Port is already open.")
+        if self._port is None:
+            raise SerialException("Port must be configured before it can be used.")
+        self.options = o = parse_options(self._port)
+        try:
+            eeprom = Eeprom.from_file(o["eeprom"])
+        except (OSError, ValueError) as e:
+            raise URLOptionError(f"cannot load the EEPROM image {o['eeprom']}: {e}") from None
+        self.board = SimBoard(
+            calib.DEFAULT, boot_ms=o["boot_ms"], s_per_60_degrees=o["speed"], deadband_us=o["deadband_us"],
+            faults=Faults(o["seed"], o["drop"], o["corrupt"]), baud=self._baudrate, eeprom=eeprom,
+            test_hooks=o["test_hooks"])
+        self._wall_t0 = time.monotonic()
+        self.is_open = True
+
+    def close(self):
+        """Close the port; the board runs on (EEPROM writes in flight complete) and its image is saved."""
+        if self.is_open:
+            self.board.power_off(keep_pending=True)
+            if self.options["eeprom"]:
+                self.board.eeprom.save_file(self.options["eeprom"])
+        self.is_open = False
+
+    def _reconfigure_port(self):
+        pass
+
+    def _update_dtr_state(self):
+        pass
+
+    def _update_rts_state(self):
+        pass
+
+    def _update_break_state(self):
+        pass
+
+    def _board(self):
+        if not self.is_open:
+            raise PortNotOpenError()
+        if self.options["realtime"]:
+            self.board.advance(int((time.monotonic() - self._wall_t0) * 1e9))
+        return self.board
+
+    @property
+    def in_waiting(self):
+        return self._board().ready_count()
+
+    @property
+    def out_waiting(self):
+        return 0
+
+    def write(self, data):
+        self._board().write(bytes(data))
+        return len(data)
+
+    def read(self, size=1):
+        """Up to `size` bytes; waiting for them advances the virtual clock (or wall time with realtime=1)."""
+        dev = self._board()
+        out = bytearray(dev.read_ready(size))
+        if len(out) >= size or self._timeout == 0:
+            return bytes(out)
+        deadline_ns = None if self._timeout is None else dev.now_ns + int(self._timeout * 1e9)
+        while len(out) < size:
+            t_next = dev.time_of_byte(size - len(out))
+            if self.options["realtime"]:
+                if deadline_ns is None and t_next is None:
+                    raise SerialException("snailsim:// read without a timeout would wait forever")
+                if deadline_ns is not None and dev.now_ns >= deadline_ns:
+                    break
+                time.sleep(0.0005)
+                self._board()
+            elif t_next is not None and (deadline_ns is None or t_next <= deadline_ns):
+                dev.advance(t_next)
+            elif deadline_ns is None:
+                raise SerialException("snailsim:// read without a timeout would wait forever")
+            else:
+                dev.advance(deadline_ns)
+                out += dev.read_ready(size - len(out))
+                break
+            out += dev.read_ready(size - len(out))
+        return bytes(out)
+
+    def reset_input_buffer(self):
+        self._board().discard_ready()
+
+    def reset_output_buffer(self):
+        pass
+
+    # Extras of the simulated port (tests, dry runs).
+    def sleep(self, seconds):
+        """Let `seconds` pass on the device's clock (instantly unless realtime=1)."""
+        if self.options["realtime"]:
+            time.sleep(seconds)
+            self._board()
+        else:
+            self._board().advance(self.board.now_ns + int(seconds * 1e9))
+
+    @property
+    def clock_s(self):
+        """The device's clock: seconds since the port was opened (power-up)."""
+        return self._board().now_ns / 1e9
+
+    def set_calibration(self, calibration):
+        """The calibration whose inverse turns servo positions into lengths (call before any motion)."""
+        self._board().set_calibration(calibration)
+
+    def simulated_feet(self):
+        """Ground truth: (x1, x2, x3) of the simulated feet now, in mm."""
+        return self._board().feet_mm()
+
+    def playback_start_feet(self):
+        """(x1, x2, x3) in mm when the last START's ramp ended, None if playback has not begun."""
+        return self._board().playback_start_feet_mm()
+
+    def received_bytes(self):
+        """Every byte the host has written to this device (faults or not)."""
+        return bytes(self.board.received) if self.board else b""
+
+    def pulses(self):
+        """The (ch0, ch1) pulses in ticks of every frame since power-up or clear_pulses(), as a (frames, 2)
+        int64 array."""
+        return self._board().pulses()
+
+    def clear_pulses(self):
+        """Forget the pulses so far."""
+        self._board().clear_pulses()
+
+    def eeprom_image(self):
+        """The 1024 EEPROM bytes now (the writes that have landed)."""
+        dev = self._board()
+        dev.eeprom.settle(dev.now_ns)
+        return dev.eeprom.image()
+
+    def save_eeprom(self):
+        """Write the EEPROM as it is now to the eeprom= file (as avrsim:// save_eeprom())."""
+        if not self.options["eeprom"]:
+            raise SerialException("save_eeprom() needs the snailsim:// option eeprom=<file>")
+        self._board().eeprom.settle(self.board.now_ns)
+        self.board.eeprom.save_file(self.options["eeprom"])
+
+    def power_cut(self):
+        """Cut the power now: writes in flight are lost and the EEPROM file is not saved (as avrsim://)."""
+        self._board().power_off(keep_pending=False)
+        self.is_open = False
+
+
+class SimObserver(PortObserver):
+    """The host's view of a snailsim:// board: its virtual clock, its pulses and its simulated feet."""
+
+    def clock_s(self):
+        return self._port.clock_s
+
+    def set_calibration(self, calibration):
+        self._port.set_calibration(calibration)
+
+    def feet_mm(self):
+        return self._port.simulated_feet()
+
+    def playback_start_feet_mm(self):
+        return self._port.playback_start_feet()

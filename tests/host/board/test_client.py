@@ -1,0 +1,219 @@
+"""Tests for snailctl.board.client: stop-and-wait with retransmission, identity checks, upload, run control."""
+import pytest
+import serial
+
+from snailctl.gait import calibration, build
+from snailctl.board import ports
+from snailctl.board.client import BoardClient
+from snailctl.wire.codec import encode_frame
+from snailctl.errors import BoardError, ProtocolError
+from snailctl.wire.defs import Msg, State, Status
+from snailctl.gait.schedule import Gait
+
+
+def open_device(options=""):
+    port = ports.open_port("snailsim://" + (f"?{options}" if options else "")).serial
+    dev = BoardClient(port, observer=port.observer)
+    dev.connect()
+    return port, dev
+
+
+def table(**kw):
+    return build.build_table(Gait("cosine-line", **kw), calibration.DEFAULT)
+
+
+def test_connect_polls_identify_through_the_boot_delay():
+    port = ports.open_port("snailsim://?boot_ms=1000").serial
+    dev = BoardClient(port, observer=port.observer)
+    info = dev.connect()
+    assert info["magic"] == 0x464C4E53 and info["table_capacity"] == 144
+    assert 1.0 <= port.clock_s < 1.3                  # polled every 0.2 s, no fixed sleep
+    assert dev.link.frames == 1 and dev.link.retransmits == 0
+    assert port.received_bytes() == encode_frame(0, Msg.IDENTIFY) * 6  # 5 lost while it booted
+
+
+def test_no_answer_within_3_s():
+    port = ports.open_port("snailsim://?boot_ms=5000").serial
+    with pytest.raises(BoardError) as e:
+        BoardClient(port, observer=port.observer).connect()
+    assert str(e.value) == ("no answer from a board on snailsim://?boot_ms=5000 within 3 s: "
+                            "is it an UNO running snailfw (`make flash`)?")
+    assert port.clock_s == pytest.approx(3.0, abs=0.05)
+
+
+def test_upload_start_and_status():
+    port, dev = open_device()
+    t = table()
+    assert dev.upload(t) == t.crc32
+    assert dev.link.retransmits == 0 and dev.link.frames == 3 + len(t.chunks())
+    dev.start(1)
+    dev.sleep(17.0)
+    st = dev.status()
+    assert (st["state"], st["cycles_done"], st["table_crc32"]) == (State.HOLD, 1, t.crc32)
+
+
+def test_fault_injected_upload_completes_with_retransmits_counted():
+    port, dev = open_device("seed=1&drop=0.01&corrupt=0.01")
+    t = table()
+    for _ in range(3):
+        assert dev.upload(t) == t.crc32
+    st = dev.status()
+    assert st["table_crc32"] == t.crc32
+    assert dev.link.retransmits > 0
+    assert dev.link.crc_errors + dev.link.naks + dev.link.timeouts >= dev.link.retransmits
+    assert st["duplicates"] > 0                       # lost replies were answered from the cache
+    assert st["crc_errors"] + st["resyncs"] > 0
+
+
+def test_nak_and_bad_reply_crc_cause_a_retransmission_of_the_same_frame():
+    port, dev = open_device()
+    sent = []
+    write = port.board.write
+
+    def damage_first_request(data):
+        sent.append(bytes(data))
+        if len(sent) == 1:
+            data = data[:3] + bytes([data[3] ^ 0x20]) + data[4:]
+        write(data)
+    port.board.write = damage_first_request
+    dev.stop()
+    assert sent[0] == sent[1] and dev.link.naks == 1 and dev.link.retransmits == 1
+
+    receive = port.board.link.receive
+    replies = []
+
+    def damage_first_reply(data):
+        out = receive(data)
+        if out:
+            replies.append(out)
+            if len(replies) == 1:
+                out = out[:3] + bytes([out[3] ^ 0x20]) + out[4:]
+        return out
+    port.board.link.receive = damage_first_reply
+    dev.stop()
+    assert dev.link.crc_errors == 1 and dev.link.retransmits == 2
+    assert dev.status()["duplicates"] == 1            # the resent STOP was not executed again
+
+
+def test_lost_link_after_n_tries():
+    port, dev = open_device()
+    port.board.faults.drop = 1.0
+    with pytest.raises(BoardError) as e:
+        dev.status()
+    assert str(e.value) == "lost the link to the board on snailsim:// after 30 tries"
+    dev.tries = 5
+    with pytest.raises(BoardError) as e:
+        dev.stop()
+    assert str(e.value) == "lost the link to the board on snailsim:// after 5 tries"
+
+
+def _identify_as(port, **changes):
+    dispatcher = port.board.link.dispatcher
+    identify = dispatcher._identify
+
+    def patched():
+        status, fields = identify()
+        return status, dict(fields, **changes)
+    dispatcher._identify = patched
+
+
+def test_version_and_magic_checks():
+    port = ports.open_port("snailsim://").serial
+    _identify_as(port, proto_version=2)
+    with pytest.raises(ProtocolError) as e:
+        BoardClient(port, observer=port.observer).connect()
+    assert str(e.value) == ("the device speaks protocol v2 but snailctl speaks v1: "
+                            "flash the firmware of this snailctl with `make flash`")
+    port = ports.open_port("snailsim://").serial
+    _identify_as(port, magic=0x12345678)
+    with pytest.raises(BoardError) as e:
+        BoardClient(port, observer=port.observer).connect()
+    assert str(e.value).startswith("the device on snailsim:// is not a snail board running snailfw")
+
+
+def test_commit_crc_is_verified():
+    port, dev = open_device()
+    dispatcher = port.board.link.dispatcher
+    chunk = dispatcher._chunk
+    dispatcher._chunk = lambda index, data: chunk(index, bytes([data[0] ^ 1]) + data[1:])
+    t = table()
+    with pytest.raises(ProtocolError) as e:
+        dev.upload(t)
+    assert str(e.value).startswith("the board on snailsim:// received a table with CRC-32 0x")
+    assert str(e.value).endswith(f", not 0x{t.crc32:08x}")
+
+
+def test_busy_and_refusals_are_sentences():
+    port, dev = open_device()
+    with pytest.raises(ProtocolError) as e:
+        dev.start(1)
+    assert str(e.value) == "the board on snailsim:// refused START: no verified table has been committed"
+    dev.upload(table())
+    dev.start(0)
+    with pytest.raises(BoardError) as e:
+        dev.upload(table(period_s=8.0))
+    assert str(e.value) == "the board on snailsim:// is playing a table: stop it first (`snailctl stop`)"
+    dev.stop()
+    assert dev.status()["state"] == State.HOLD
+    assert dev.request(0x07)[0] == Status.OK
+
+
+class _BrokenPort:
+    port = "/dev/ttyACM0"
+    timeout = 0.2
+    in_waiting = 0
+
+    def write(self, data):
+        raise serial.SerialException("write failed: [Errno 5] Input/output error")
+
+
+def test_serial_errors_become_device_errors():
+    with pytest.raises(BoardError) as e:
+        BoardClient(_BrokenPort()).status()
+    assert str(e.value) == ("lost the link to the board on /dev/ttyACM0: "
+                            "write failed: [Errno 5] Input/output error.")
+
+
+def test_save_the_largest_table_within_the_save_timeout_and_forget():
+    from snailctl.board import client
+    from snailctl.wire import eeprom as store
+    port, dev = open_device()
+    t = table()
+    assert len(t.to_bytes()) == 596
+    dev.upload(t)
+    t0 = port.clock_s
+    assert dev.save(True, 3) == t.crc32
+    assert dev.link.retransmits == 0 and dev.link.timeouts == 0      # 2 s of writes, one reply
+    assert 612 * 0.0033 < port.clock_s - t0 < client.SAVE_TIMEOUT_S
+    st = dev.status()
+    assert (st["saved_crc32"], st["autorun"]) == (t.crc32, 1)
+    assert port.eeprom_image()[:612] == store.record_bytes(t, True, 3)
+    dev.forget()
+    assert dev.status()["saved_crc32"] == 0
+
+
+def test_save_over_a_lossy_link_still_saves_once():
+    port, dev = open_device("seed=3&drop=0.01&corrupt=0.01")
+    t = table()
+    dev.upload(t)
+    for autorun in (True, False):
+        assert dev.save(autorun, 0) == t.crc32
+        assert dev.status()["autorun"] == int(autorun)
+
+
+def test_save_refusals_are_sentences():
+    port, dev = open_device()
+    with pytest.raises(BoardError) as e:
+        dev.save(True, 0)
+    assert str(e.value) == "the board on snailsim:// has no table in use to save: upload one first"
+    t = table()
+    dev.upload(t)
+    port.board.eeprom.stuck[16 + 30] = 0x00
+    with pytest.raises(BoardError) as e:
+        dev.save(True, 0)
+    assert str(e.value).startswith("the board on snailsim:// could not save the table: its EEPROM read back CRC-32 0x")
+    assert str(e.value).endswith(f", not 0x{t.crc32:08x} (worn EEPROM?)")
+    port.board.eeprom.stuck.clear()
+    with pytest.raises(ProtocolError) as e:
+        dev.save(True, 0, table_crc32=t.crc32 ^ 1)
+    assert "saved a table with CRC-32" in str(e.value)

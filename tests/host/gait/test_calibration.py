@@ -1,0 +1,95 @@
+"""Tests for snailctl.gait.calibration: defaults, the mm <-> us map, and loading and validating TOML files."""
+import numpy as np
+import pytest
+
+from snailctl.gait import calibration
+from snailctl.errors import CalibrationError, UsageError
+
+GOOD = """
+[tail]
+pin = 9
+mm0 = 110.0
+us0 = 1450
+us_per_mm = 18.5
+min_us = 700
+max_us = 2300
+[head]
+mm0 = 115.0
+us0 = 1550.0
+us_per_mm = -21.0
+min_us = 750.0
+max_us = 2250.0
+"""
+
+
+def test_defaults_and_exact_json_shape():
+    assert calibration.DEFAULT.as_dict() == {"channels": [
+        {"pin": 9, "name": "tail", "mm0": 113.0, "us0": 1500.0, "us_per_mm": 20.0, "min_us": 800.0, "max_us": 2200.0},
+        {"pin": 10, "name": "head", "mm0": 113.0, "us0": 1500.0, "us_per_mm": -20.0, "min_us": 800.0, "max_us": 2200.0},
+    ]}
+
+
+def test_mm_to_us_and_back_numpy():
+    cal = calibration.DEFAULT
+    mm = np.array([84.0, 113.0, 142.0])
+    assert np.array_equal(cal.mm_to_us(0, mm), [920.0, 1500.0, 2080.0])
+    assert np.array_equal(cal.mm_to_us("head", mm), [2080.0, 1500.0, 920.0])
+    assert np.allclose(cal.us_to_mm(1, cal.mm_to_us(1, mm)), mm)
+    assert float(cal.us_to_mm("tail", 2080)) == 142.0
+    assert cal.channel("head") is cal.channels[1] and cal.channel(0).pin == 9
+
+
+def _write(tmp_path, text, name="cal.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_load_a_file(tmp_path):
+    cal = calibration.load(_write(tmp_path, GOOD))
+    tail, head = cal.channels
+    assert (tail.pin, tail.name, tail.mm0, tail.us0, tail.us_per_mm, tail.min_us, tail.max_us) == \
+        (9, "tail", 110.0, 1450.0, 18.5, 700.0, 2300.0)
+    assert (head.pin, head.name, head.us_per_mm) == (10, "head", -21.0)
+    assert isinstance(tail.us0, float)
+
+
+def test_env_var_then_default(tmp_path, monkeypatch):
+    path = _write(tmp_path, GOOD)
+    monkeypatch.setenv(calibration.ENV_VAR, str(path))
+    assert calibration.load().channels[0].mm0 == 110.0
+    assert calibration.load(_write(tmp_path, GOOD.replace("110.0", "111.0"), "b.toml")).channels[0].mm0 == 111.0
+    monkeypatch.delenv(calibration.ENV_VAR)
+    assert calibration.load() is calibration.DEFAULT
+    monkeypatch.setenv(calibration.ENV_VAR, "")
+    assert calibration.load() is calibration.DEFAULT
+
+
+@pytest.mark.parametrize("text,words", [
+    ("[tail\nmm0 = 1", "not valid TOML"),
+    (GOOD.replace("us0 = 1450\n", ""), "missing the key 'us0'"),
+    (GOOD.replace("[head]", "[nose]"), "unknown table [nose]"),
+    (GOOD.split("[head]")[0], "the [head] table is missing"),
+    (GOOD.replace("mm0 = 110.0", 'mm0 = "110"'), "tail.mm0 must be a finite number"),
+    (GOOD.replace("mm0 = 110.0", "mm0 = true"), "tail.mm0 must be a finite number"),
+    (GOOD.replace("mm0 = 110.0", "mm0 = nan"), "tail.mm0 must be a finite number"),
+    (GOOD.replace("min_us = 700", "min_us = 2300"), "min_us < max_us"),
+    (GOOD.replace("min_us = 700", "min_us = 2400"), "min_us < max_us"),
+    (GOOD.replace("min_us = 700", "min_us = 499"), "500 <= min_us"),
+    (GOOD.replace("max_us = 2250.0", "max_us = 2500.5"), "max_us <= 2500"),
+    (GOOD.replace("us_per_mm = -21.0", "us_per_mm = 0"), "head.us_per_mm must not be 0"),
+    (GOOD.replace("pin = 9", "pin = 10"), "pin 9, not 10"),
+    (GOOD.replace("pin = 9", "gain = 9"), "unknown key 'gain'"),
+    ("tail = 3\n[head]\nmm0 = 1", "[tail] must be a table"),
+])
+def test_bad_files_are_calibration_errors(tmp_path, text, words):
+    path = _write(tmp_path, text)
+    with pytest.raises(CalibrationError) as e:
+        calibration.load(path)
+    assert words in str(e.value) and str(path) in str(e.value)
+    assert isinstance(e.value, UsageError)
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(CalibrationError, match="cannot read the calibration file"):
+        calibration.load(tmp_path / "nope.toml")

@@ -1,0 +1,89 @@
+"""Tests for protocol/vectors: the committed files are fresh, and their run records are the player's output."""
+import zlib
+
+import pytest
+
+import golden
+from snailctl.gait import build
+from snailctl.gait.player import run_pulses
+from snailctl.wire.defs import State, Status
+from snailctl.wire.table import Table, check_header, check_samples, parse_header
+from tests.support.vectors import VECTOR_DIR
+
+
+def _records(text):
+    out = []
+    for line in text.splitlines():
+        if not line or line.startswith("#"):
+            continue
+        kind, *pairs = line.split(" ")
+        out.append((kind, dict(p.split("=", 1) for p in pairs)))
+    return out
+
+
+@pytest.fixture(scope="module")
+def generated():
+    return golden.files()
+
+
+def test_committed_vector_files_are_fresh(generated):
+    for name, text in generated.items():
+        path = VECTOR_DIR / name
+        assert path.exists(), f"{path} is missing: run `make generate`"
+        assert path.read_text() == text, f"{path} is stale: run `make generate`"
+
+
+def test_tables_vec_is_small_and_well_formed():
+    text = (VECTOR_DIR / "tables.vec").read_text()
+    assert len(text.encode()) < 200_000
+    kinds = {kind for kind, _ in _records(text)}
+    assert kinds == {"table", "run"}
+
+
+def _tables(text):
+    tables = {}
+    for kind, r in _records(text):
+        if kind == "table":
+            data = bytes.fromhex(r["bytes"])
+            assert int(r["crc32"], 16) == zlib.crc32(data)
+            assert check_header(parse_header(data[:20])) == Status.OK
+            table = Table.from_bytes(data)
+            assert check_samples(table) == Status.OK and table.to_bytes() == data
+            tables[r["name"]] = table
+    return tables
+
+
+def test_run_records_are_the_players_output():
+    text = (VECTOR_DIR / "tables.vec").read_text()
+    tables = _tables(text)
+    runs = [r for kind, r in _records(text) if kind == "run"]
+    assert len(runs) >= 8
+    for r in runs:
+        table = tables[r["table"]]
+        held = None if r["from"] == "home" else tuple(int(v) for v in r["from"].split(","))
+        frames, cycles = int(r["frames"]), int(r["cycles"])
+        out, player = run_pulses(table, frames, cycles=cycles, held=held)
+        assert [int(v) for v in r["ch0"].split(",")] == [p[0] for p in out], r["name"]
+        assert [int(v) for v in r["ch1"].split(",")] == [p[1] for p in out], r["name"]
+        assert int(r["state"]) == player.state
+
+
+def test_the_vectors_cover_the_edge_cases():
+    text = (VECTOR_DIR / "tables.vec").read_text()
+    tables = _tables(text)
+    runs = {r["name"]: r for kind, r in _records(text) if kind == "run"}
+    assert any(r["cycles"] == "1" and int(r["state"]) == State.HOLD and r["from"] == "home" for r in runs.values())
+    assert {"cosine_line_t10_half", "cosine_line_t3p7_3q", "cosine_t5_quarter"} <= set(tables)
+    for name, r in runs.items():
+        table = tables[r["table"]]
+        held = None if r["from"] == "home" else tuple(int(v) for v in r["from"].split(","))
+        assert int(r["frames"]) > build.ramp_frames(table, held) + table.cycle_frames or r["cycles"] != "0", name
+    clamp = tables["clamp_n4"]
+    ch0 = [int(v) for v in runs["clamp_home"]["ch0"].split(",")]
+    ch1 = [int(v) for v in runs["clamp_home"]["ch1"].split(",")]
+    assert min(clamp.ch0) < 8 * clamp.min_ticks[0] and max(clamp.ch0) > 8 * clamp.max_ticks[0]
+    assert {clamp.min_ticks[0], clamp.max_ticks[0]} <= set(ch0)
+    assert {clamp.min_ticks[1], clamp.max_ticks[1]} <= set(ch1)
+    assert build.first_setpoint(tables["home_first"]) == tables["home_first"].home_ticks
+    assert build.ramp_frames(tables["home_first"]) == 1
+    assert tables["big_ramp"].ramp_ticks == 50 and build.ramp_frames(tables["big_ramp"]) > 50

@@ -1,0 +1,106 @@
+"""snailctl works when installed, not only from the checkout: a wheel built from host/, and `pip install ./host`,
+each into a fresh virtual environment, run from a directory outside the repository."""
+import shutil
+import subprocess
+import sys
+import venv
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from tests.support.paths import ROOT
+
+HOST = ROOT / "host"
+
+
+def run(args, cwd, env=None, timeout=600):
+    return subprocess.run([str(a) for a in args], cwd=cwd, capture_output=True, text=True, timeout=timeout, env=env)
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory):
+    out = tmp_path_factory.mktemp("wheel")
+    done = run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", out, HOST], cwd=out)
+    assert done.returncode == 0, done.stderr
+    (path,) = out.glob("snailctl-*.whl")
+    return path
+
+
+def fresh_venv(where):
+    venv.EnvBuilder(with_pip=True).create(where)
+    return where / "bin"
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory, wheel):
+    """(bin dir, a working directory outside the checkout) of a venv holding only the wheel and its dependencies."""
+    base = tmp_path_factory.mktemp("venv")
+    bin_dir = fresh_venv(base / "venv")
+    done = run([bin_dir / "pip", "install", "-q", wheel], cwd=base)
+    assert done.returncode == 0, done.stderr
+    work = base / "elsewhere"
+    work.mkdir()
+    return bin_dir, work
+
+
+def clean_env(bin_dir):
+    """The environment of a new user: no SNAILCTL_* settings, this venv first on PATH, no checkout on sys.path."""
+    import os
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("SNAILCTL_", "PYTHON"))}
+    env["PATH"] = f"{bin_dir}:/usr/bin:/bin"
+    return env
+
+
+def test_the_wheel_holds_every_subpackage_and_nothing_of_the_tests(wheel):
+    names = zipfile.ZipFile(wheel).namelist()
+    for package in ("wire", "gait", "board", "cli", "urlhandler", "simboard"):
+        assert f"snailctl/{package}/__init__.py" in names, package
+    assert "snailctl/__main__.py" in names and "snailctl/urlhandler/protocol_snailsim.py" in names
+    assert not [n for n in names if n.startswith(("tests/", "golden/")) or "vectors" in n]
+
+
+@pytest.mark.parametrize("args, expect", [
+    (["predict", "--phase", "T/2", "--json"], '"net_mm_per_cycle": 58.0'),
+    (["sweep", "--points", "4"], "phase_s"),
+    (["run", "--phase", "T/2", "--dry-run"], "simulated: +57."),
+    (["--version"], "wire protocol v"),
+])
+def test_commands_work_from_another_directory(installed, args, expect):
+    bin_dir, work = installed
+    done = run([bin_dir / "snailctl", *args], cwd=work, env=clean_env(bin_dir))
+    assert done.returncode == 0, done.stderr
+    assert expect in done.stdout
+
+
+def test_python_dash_m_snailctl(installed):
+    bin_dir, work = installed
+    done = run([bin_dir / "python", "-m", "snailctl", "--help"], cwd=work, env=clean_env(bin_dir))
+    assert done.returncode == 0, done.stderr
+    assert "Usage: python -m snailctl" in done.stdout or "Usage: snailctl" in done.stdout
+
+
+def test_avrsim_outside_a_checkout_says_what_it_needs(installed):
+    bin_dir, work = installed
+    elf = work / "snailfw.elf"
+    elf.write_bytes(b"\x7fELF")
+    done = run([bin_dir / "snailctl", "info", "--port", f"avrsim://{elf}"], cwd=work, env=clean_env(bin_dir))
+    assert done.returncode == 1
+    assert done.stderr == (f"Error: cannot open avrsim://{elf}: avrsim:// needs the emulator snail-emu (build it with "
+                           "`make harness` in a snailctl checkout), found on PATH, in $SNAILCTL_EMU or given as "
+                           "avrsim://<elf>?emu=<path>.\n")
+    done = run([bin_dir / "snailctl", "info", "--port", "avrsim://"], cwd=work, env=clean_env(bin_dir))
+    assert done.returncode == 1
+    assert done.stderr == ("Error: cannot open avrsim://: the firmware ELF build/firmware/snailfw.elf does not exist "
+                           "(build it with `make firmware` in a snailctl checkout).\n")
+
+
+def test_pip_install_of_the_folder_works_too(tmp_path, installed):
+    bin_dir, work = installed
+    other = fresh_venv(tmp_path / "venv")
+    copy = shutil.copytree(HOST, tmp_path / "host", ignore=shutil.ignore_patterns("build", "*.egg-info"))
+    done = run([other / "pip", "install", "-q", copy], cwd=tmp_path)   # pip builds in the folder: not the checkout's
+    assert done.returncode == 0, done.stderr
+    done = run([other / "snailctl", "run", "--phase", "T/2", "--dry-run"], cwd=work, env=clean_env(other))
+    assert done.returncode == 0, done.stderr
+    assert "simulated: +57." in done.stdout

@@ -1,0 +1,112 @@
+"""The two boards the conformance suite holds to one behaviour, snailsim:// and snailfw in simavr,
+with raw-frame access and one way to read their pulses (the BoardObserver's)."""
+import contextlib
+
+import serial
+
+from snailctl.board import ports  # noqa: F401  (registers the snailctl URL handlers with pyserial)
+from snailctl.board.client import BoardClient
+from snailctl.wire import defs as P
+from snailctl.wire.codec import FrameDecoder, encode_frame
+from snailctl.wire.messages import pack_request, unpack_reply
+from tests.support.paths import ELF, EMU, require
+
+URLS = {"snailsim": "snailsim://", "avrsim": f"avrsim://{ELF}?emu={EMU}"}
+KINDS = tuple(URLS)
+
+
+class Board:
+    """An open device with raw-frame access, for tests that must see exactly what crosses the link."""
+
+    def __init__(self, kind, port):
+        self.kind = kind
+        self.port = port
+        self.observer = port.observer
+        self.dev = BoardClient(port, observer=port.observer)
+        self.info = self.dev.connect()
+        self.decoder = FrameDecoder()
+        self.seq = 0x40
+
+    def next_seq(self):
+        self.seq = (self.seq + 1) & 0xFF
+        return self.seq
+
+    def send(self, data):
+        self.port.write(data)
+
+    def frames(self, want=1, timeout_s=0.3):
+        """The frames the device sends within timeout_s of device time (stops early at `want`)."""
+        out, waited = [], 0.0
+        self.port.timeout = 0.02
+        while len(out) < want and waited < timeout_s:
+            data = self.port.read(256)
+            if not data:
+                waited += 0.02
+            out += self.decoder.feed(data)
+        return out
+
+    def raw(self, msg, payload=b"", seq=None):
+        """Send one frame; its single reply frame (asserts exactly one arrives)."""
+        seq = self.next_seq() if seq is None else seq
+        self.send(encode_frame(seq, msg, payload))
+        replies = self.frames()
+        assert len(replies) == 1, f"{self.kind}: expected one reply to msg {msg}, got {replies}"
+        return replies[0]
+
+    def call(self, msg, **fields):
+        """(status, fields) of one request sent as a raw frame."""
+        reply = self.raw(msg, pack_request(msg, **fields))
+        assert reply.crc_ok and reply.msg == msg | P.REPLY_FLAG
+        return unpack_reply(msg, reply.payload)
+
+    def status(self):
+        return self.dev.status()
+
+    def sleep(self, seconds):
+        self.observer.sleep(seconds)
+
+    def mark_pulses(self):
+        """Forget the pulses seen so far."""
+        self.observer.clear_pulses()
+
+    def pulses(self):
+        """[(ch0, ch1)] ticks of each frame since power-up or mark_pulses() (on avrsim: measured on the pins)."""
+        return [tuple(int(x) for x in row) for row in self.observer.pulses()]
+
+
+def align(measured, predicted, held=None, max_lag=3):
+    """The lag L with measured[i + L] == predicted[i] for every predicted frame (frames after START).
+
+    L = -1 on the emulator from IDLE: simavr applies an OCR write at once, one frame earlier than the
+    hardware, so the frame in which the outputs switch on shows no pulse and the next one already
+    shows the second setpoint. L >= 0: frames of the previous (held) pulses precede START's first."""
+    predicted = [tuple(int(x) for x in p) for p in predicted]
+    measured = [tuple(p) for p in measured]
+    for lag in range(-1, max_lag + 1):
+        skip = max(0, -lag)
+        if measured[lag + skip:lag + len(predicted)] == predicted[skip:] and len(measured) >= lag + len(predicted):
+            assert all(p == tuple(held or (0, 0)) for p in measured[:max(lag, 0)]), measured[:lag]
+            return lag
+    first_bad = next((i for i, (m, p) in enumerate(zip(measured, predicted)) if m != p), None)
+    raise AssertionError(f"pulses differ from the prediction (first at frame {first_bad}): "
+                         f"measured {measured[:6]}..., predicted {predicted[:6]}...")
+
+
+def open_board(kind, eeprom=None):
+    """The open port of a fresh (just powered-up) board; `eeprom`: its EEPROM image file."""
+    if kind == "avrsim":
+        require(ELF, "firmware")
+        require(EMU, "harness")
+    sep = "&" if "?" in URLS[kind] else "?"
+    url = URLS[kind] + (f"{sep}eeprom={eeprom}" if eeprom else "")
+    return serial.serial_for_url(url, baudrate=P.BAUD, timeout=0.2)
+
+
+@contextlib.contextmanager
+def opened_board(kind, eeprom=None):
+    """A Board on a fresh port, closed afterwards."""
+    port = open_board(kind, eeprom)
+    try:
+        yield Board(kind, port)
+    finally:
+        port.close()

@@ -1,0 +1,20 @@
+"""Where the tests find the build products of a checkout: the firmware ELFs and the snail-emu harness."""
+import os
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+BUILD = ROOT / "build"
+ELF = BUILD / "firmware" / "snailfw.elf"
+TEST_ELF = BUILD / "firmware" / "snailfw-test.elf"
+EMU = BUILD / "emulator" / "snail-emu"
+SELFTEST_ELF = BUILD / "emulator" / "selftest.elf"
+
+
+def require(path, target):
+    """Fail (not skip) when a build product is missing: `make test` builds them all first."""
+    assert path.exists(), f"{path} is missing: run `make {target}`"
+
+
+def use_checkout_emulator():
+    """Let avrsim:// find this checkout's snail-emu (as a user's PATH would), for this process and its children."""
+    os.environ["SNAILCTL_EMU"] = str(EMU)
