@@ -9,6 +9,7 @@ EXIT_OK = 0
 EXIT_BOARD = 1          # the board is missing, busy, forbidden, the wrong one, or the link failed
 EXIT_USAGE = 2          # bad input: options, files, URLs (click's own usage errors too)
 EXIT_INTERRUPTED = 130  # Ctrl-C (128 + SIGINT), as a shell reports it
+EXIT_TERMINATED = 143   # SIGTERM (128 + 15)
 
 
 class SnailError(Exception):
@@ -18,9 +19,16 @@ class SnailError(Exception):
 
 
 class UsageError(SnailError):
-    """Bad input from the user (phase, period, calibration, limits, port URL): nothing was sent. Exit 2."""
+    """Bad input from the user (phase, period, calibration, limits, port URL): nothing was sent. Exit 2.
+
+    `field` names the value at fault where there is one (a Gait field such as "period_s", or "cycles",
+    "friction_n", "points"), so that a front end can say where the value came from."""
 
     exit_code = EXIT_USAGE
+
+    def __init__(self, message, field=None):
+        super().__init__(message)
+        self.field = field
 
 
 class LimitError(UsageError):
@@ -39,3 +47,7 @@ class BoardError(SnailError):
 
 class ProtocolError(BoardError):
     """The board answered, but not as the protocol says (bad status, wrong version, bad CRC)."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM arrived (the CLI turns the signal into this): handled as Ctrl-C is, then exit 143."""

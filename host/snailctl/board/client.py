@@ -5,6 +5,7 @@ time: a read that returns nothing after the port's timeout) sends the same frame
 same seq, up to `tries` times. Waits go through the board's observer when it has one (the virtual
 clocks of snailsim:// and avrsim://), else time.sleep.
 """
+import logging
 import time
 from dataclasses import asdict, dataclass
 
@@ -24,6 +25,14 @@ TRIES = 30  # a 1% drop + 1% corrupt link (snailsim faults) loses ~70% of CHUNK 
 BOOT_TIMEOUT_S = 3.0
 IDENTIFY_POLL_S = 0.2
 _READ_BUDGET = 4 * P.FRAME_WIRE_MAX  # bytes read for one reply before giving up on it
+log = logging.getLogger("snailctl.link")
+
+
+def _msg_name(msg):
+    try:
+        return Msg(msg & ~P.REPLY_FLAG).name + (" reply" if msg & P.REPLY_FLAG else "")
+    except ValueError:
+        return "NAK" if msg == messages.NAK else f"msg 0x{msg:02x}"
 
 
 @dataclass
@@ -92,13 +101,18 @@ class BoardClient:
             for frame in frames:
                 if not frame.crc_ok:
                     self.link.crc_errors += 1
+                    log.debug("<- damaged frame for seq %d (bad CRC)", frame.seq)
                     return None
                 if frame.msg == messages.NAK and frame.seq == seq:
                     self.link.naks += 1
+                    log.debug("<- NAK seq %d", seq)
                     return None
                 if frame.seq == seq and frame.msg == want:
+                    log.debug("<- seq %d %s: %s", frame.seq, _msg_name(frame.msg), bytes(frame.payload).hex())
                     return frame
+                log.debug("<- seq %d %s ignored (waiting for seq %d)", frame.seq, _msg_name(frame.msg), seq)
         self.link.timeouts += 1
+        log.debug("   no reply to seq %d within its read budget", seq)
         return None
 
     def exchange(self, msg, payload=b"", tries=None, timeout_s=None):
@@ -110,9 +124,13 @@ class BoardClient:
         for attempt in range(tries):
             if attempt:
                 self.link.retransmits += 1
+                log.info("retransmitting seq %d %s (try %d of %d)", seq, _msg_name(msg), attempt + 1, tries)
+            log.debug("-> seq %d %s: %s", seq, _msg_name(msg), bytes(payload).hex())
+            started = time.perf_counter()
             self._io(self.port.write, wire)
             frame = self._await(seq, msg, timeout_s or self.reply_timeout_s)
             if frame is not None:
+                log.debug("   seq %d answered in %.1f ms (host time)", seq, (time.perf_counter() - started) * 1e3)
                 return frame.payload
         raise BoardError(f"lost the link to the board on {self.name} after {tries} tries")
 

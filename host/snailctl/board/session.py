@@ -2,19 +2,40 @@
 
 The CLI parses options and prints; everything here returns values or raises SnailError. The plan is
 made and checked (gait, calibration, limits, cycles) before a port is opened, so bad input sends
-nothing. A run reports its progress to an optional callable (the CLI's progress bar); the board's
-observer, where the port has one (snailctl.observer), adds the simulated and measured motion.
+nothing. A run reports its progress to an optional callable, one Progress event at a time (the
+CLI's progress display); the board's observer, where the port has one (snailctl.observer), adds the
+simulated and measured motion.
 """
 import contextlib
 from dataclasses import dataclass
 
 from snailctl.board import ports
 from snailctl.board.client import BoardClient
-from snailctl.errors import BoardError
+from snailctl.errors import BoardError, Terminated
 from snailctl.gait import measure
+from snailctl.gait.build import ramp_frames as build_ramp_frames
 from snailctl.wire.defs import FRAME_S, State
 
 POLL_S = 0.5
+PHASES = ("connecting", "uploading", "ramping", "playing")
+
+
+@dataclass(frozen=True)
+class Progress:
+    """Where a run is: its phase (one of PHASES), how far into it (done of total: chunks while
+    uploading, frames while ramping and playing), the cycle it plays and the board time left."""
+
+    phase: str
+    done: int = 0
+    total: int = 0
+    cycle: int = 0
+    cycles: int = 0
+    seconds_left: float = None
+
+
+def _report(progress, *args, **kwargs):
+    if progress is not None:
+        progress(Progress(*args, **kwargs))
 
 
 @dataclass
@@ -35,13 +56,15 @@ class RunResult:
     measured_feet_mm: tuple = None
     faults: int = 0
     interrupted: bool = False
+    terminated: bool = False
     autorun: bool = False
 
     def as_dict(self):
         out = {"port": self.port, "cycles": self.cycles_done, "cycles_requested": self.cycles,
                "duration_s": self.duration_s, "predicted_mm": self.predicted_mm,
                "predicted_mm_s": self.predicted_mm_s, "table_crc32": f"{self.table_crc32:08x}",
-               "faults": self.faults, "interrupted": self.interrupted, "autorun": self.autorun,
+               "faults": self.faults, "interrupted": self.interrupted, "terminated": self.terminated,
+               "autorun": self.autorun,
                "link": self.link}
         if self.simulated_mm is not None:
             out["simulated_mm"] = self.simulated_mm
@@ -53,11 +76,12 @@ class RunResult:
 
 
 @contextlib.contextmanager
-def connected(url, calibration=None):
+def connected(url, calibration=None, progress=None):
     """An identified BoardClient on the port `url` (auto, a path or a URL), closed afterwards."""
     port = ports.open_port(url, calibration)
     try:
         board = BoardClient(port.serial, name=port.name, observer=port.observer)
+        _report(progress, "connecting")
         board.connect()
         yield board
     finally:
@@ -67,6 +91,8 @@ def connected(url, calibration=None):
 def _wait(board, the_plan, progress, poll_s):
     """Poll STATUS until the board holds after the last cycle; the last status."""
     table, cycles = the_plan.table, the_plan.cycles
+    ramp = build_ramp_frames(table)
+    cycle_frames = table.cycle_frames
     limit_s = the_plan.frames_total * FRAME_S * 1.5 + 10.0
     waited_s, frames_ok = 0.0, None
     while True:
@@ -76,8 +102,13 @@ def _wait(board, the_plan, progress, poll_s):
         if frames_ok is not None and 0 < (frames_ok - st["frames_ok"]) % 65536 < 32768:
             raise BoardError(f"the board on {board.name} reset during the run (servo power dip?)")
         frames_ok = st["frames_ok"]
-        if progress:
-            progress(min(the_plan.frames_total, st["cycles_done"] * table.cycle_frames + st["frame_in_cycle"]))
+        if st["state"] == State.RAMP:
+            _report(progress, "ramping", min(ramp, round(waited_s / FRAME_S)), ramp, 0, cycles,
+                    (the_plan.frames_total - min(ramp, waited_s / FRAME_S)) * FRAME_S)
+        elif st["state"] == State.RUN or (st["state"] == State.HOLD and st["cycles_done"] >= cycles):
+            done = min(cycles * cycle_frames, st["cycles_done"] * cycle_frames + st["frame_in_cycle"])
+            _report(progress, "playing", int(done), int(cycles * cycle_frames), min(cycles, st["cycles_done"] + 1),
+                    cycles, (cycles * cycle_frames - done) * FRAME_S)
         if st["state"] == State.HOLD and st["cycles_done"] >= cycles:
             return st
         if st["table_crc32"] != table.crc32:
@@ -88,12 +119,13 @@ def _wait(board, the_plan, progress, poll_s):
             raise BoardError(f"the board on {board.name} did not finish {cycles} cycles in {limit_s:.0f} s")
 
 
-def _upload_verified(board, table):
+def _upload_verified(board, table, progress=None):
     """Stop the board if it plays (an autorun table may, after the reset), upload `table`, check it is in use."""
     st = board.status()
     if st["state"] in (State.RAMP, State.RUN):
         board.stop()
-    crc = board.upload(table)
+    _report(progress, "uploading", 0, len(table.chunks()))
+    crc = board.upload(table, lambda done, total: _report(progress, "uploading", done, total))
     if board.status()["table_crc32"] != table.crc32:
         raise BoardError(f"the board on {board.name} does not report the uploaded table as in use")
     return crc
@@ -112,21 +144,23 @@ def run(the_plan, url, progress=None, poll_s=POLL_S, autorun=False):
     """Upload, verify, play the plan's cycles and summarise; Ctrl-C sends STOP (the servos hold).
 
     With autorun, the table is also saved (before playing) to play the same cycles at every power-up."""
-    with connected(url, the_plan.calibration) as board:
-        crc = _upload_verified(board, the_plan.table)
+    with connected(url, the_plan.calibration, progress) as board:
+        crc = _upload_verified(board, the_plan.table, progress)
         if autorun:
             _save_verified(board, the_plan.table, True, the_plan.cycles)
         if board.observer is not None:
             board.observer.clear_pulses()
         board.start(the_plan.cycles)
-        interrupted = False
+        _report(progress, "ramping", 0, build_ramp_frames(the_plan.table), 0, the_plan.cycles,
+                the_plan.frames_total * FRAME_S)
+        interrupted = terminated = False
         try:
             st = _wait(board, the_plan, progress, poll_s)
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as e:   # Ctrl-C, or SIGTERM (Terminated): the servos hold
             board.stop()
-            st, interrupted = board.status(), True
+            st, interrupted, terminated = board.status(), True, isinstance(e, Terminated)
         result = _summary(the_plan, board, st, crc, interrupted)
-        result.autorun = bool(autorun)
+        result.autorun, result.terminated = bool(autorun), terminated
         return result
 
 
@@ -136,7 +170,8 @@ def _summary(the_plan, board, st, crc, interrupted):
         port=board.name, cycles=the_plan.cycles, cycles_done=st["cycles_done"],
         duration_s=st["cycles_done"] * table.cycle_frames * FRAME_S + (
             st["frame_in_cycle"] * FRAME_S if interrupted else 0.0),
-        predicted_mm=pred.net_mm_per_cycle * st["cycles_done"], predicted_mm_s=pred.va_mm_s,
+        predicted_mm=measure.predicted_displacement_mm(
+            the_plan.gait, st["cycles_done"], st["frame_in_cycle"] if interrupted else 0), predicted_mm_s=pred.va_mm_s,
         table_crc32=crc, link=board.link.as_dict(), faults=st["faults"], interrupted=interrupted)
     observer = board.observer
     if observer is not None and observer.feet_mm() is not None:   # a simulated robot: its feet

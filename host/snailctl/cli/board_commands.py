@@ -5,43 +5,71 @@ import sys
 import click
 
 from snailctl.board import ports, session
-from snailctl.cli import render
-from snailctl.cli.options import calibration_option, gait_options, json_option, make_gait, port_option
-from snailctl.errors import EXIT_INTERRUPTED
+from snailctl.cli import json_out, render
+from click.core import ParameterSource
+
+from snailctl.cli.options import (calibration_option, gait_options, json_option, make_gait, option, port_option,
+                                  speed_limit_option)
+from snailctl.errors import EXIT_INTERRUPTED, EXIT_TERMINATED, UsageError
 from snailctl.gait import build, calibration
+from snailctl.wire.defs import FRAME_S
 
 
-class _Progress:
-    """A progress bar on stderr, shown from the first report on (after the upload succeeded)."""
+class ProgressDisplay:
+    """Shows a run's Progress events on stderr: a bar a phase on a terminal, else one line a phase."""
 
-    def __init__(self, frames_total):
-        self.frames_total, self.bar, self.done = frames_total, None, 0
+    LINES = {"connecting": "connecting to the board", "uploading": "uploading the table ({total} chunks)",
+             "ramping": "ramping to the first setpoint", "playing": "playing {cycles} cycle{s} ({seconds:.1f} s)"}
 
-    def __call__(self, frames):
-        if self.bar is None:
-            self.bar = click.progressbar(length=self.frames_total, label="playing", file=sys.stderr,
-                                         show_eta=False).__enter__()
-        self.bar.update(max(0, int(frames) - self.done))
-        self.done = max(self.done, int(frames))
+    def __init__(self, stream=None):
+        self.stream = stream or sys.stderr
+        self.tty = self.stream.isatty()
+        self.phase, self.bar, self.shown = None, None, 0
+
+    def __call__(self, event):
+        if event.phase != self.phase:
+            self._end_bar()
+            self.phase = event.phase
+            text = self.LINES[event.phase].format(total=event.total, cycles=event.cycles,
+                                                  s="" if event.cycles == 1 else "s", seconds=event.total * FRAME_S)
+            if self.tty and event.total:
+                self.bar = click.progressbar(length=event.total, label=text, file=self.stream,
+                                             show_eta=False, show_pos=event.phase == "uploading").__enter__()
+                self.shown = 0
+            else:
+                click.echo(text, file=self.stream)
+        if self.bar is not None:
+            if event.phase == "playing":
+                self.bar.label = (f"cycle {event.cycle} of {event.cycles}, "
+                                  f"{event.seconds_left or 0:.0f} s left")
+            self.bar.update(max(0, event.done - self.shown))
+            self.shown = max(self.shown, event.done)
+
+    def _end_bar(self):
+        if self.bar is not None:
+            self.bar.__exit__(None, None, None)
+            self.bar = None
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
-        if self.bar is not None:
-            self.bar.__exit__(*exc)
+        self._end_bar()
 
 
 @click.command()
 @gait_options
-@click.option("--cycles", type=int, default=1, show_default=True, metavar="N", help="Cycles to play.")
+@option("--cycles", type=int, default=1, show_default=True, metavar="N", help="Cycles to play.")
 @port_option
-@click.option("--dry-run", is_flag=True, help="Run on the simulated board (same as --port snailsim://).")
-@click.option("--autorun", is_flag=True,
-              help="Also save the table to play the same cycles at every power-up (see `snailctl save`).")
+@option("--dry-run", is_flag=True,
+        help="Run on the simulated board: snailsim://, or the snailsim:// URL given with --port.")
+@option("--autorun", is_flag=True,
+        help="Also save the table to play the same cycles at every power-up (see `snailctl save`).")
 @calibration_option
+@speed_limit_option
 @json_option
-def run(gait_args, cycles, port_url, dry_run, autorun, calibration_path, as_json):
+@click.pass_context
+def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ignore_speed_limit, as_json):
     """Plan a gait, check it, upload it, play it and summarise the motion.
 
     Everything is checked before a port is opened: bad input sends nothing to the board. Ctrl-C
@@ -57,19 +85,29 @@ def run(gait_args, cycles, port_url, dry_run, autorun, calibration_path, as_json
     """
     gait = make_gait(gait_args)
     cal = calibration.load(calibration_path)
-    the_plan = build.make_plan(gait, cal, cycles)
-    url = ports.SIM_URL if dry_run else port_url
+    the_plan = build.make_plan(gait, cal, cycles, ignore_speed_limit=ignore_speed_limit)
+    url = _dry_run_url(ctx, port_url) if dry_run else port_url
     if as_json:
         result = session.run(the_plan, url, autorun=autorun)
     else:
-        with _Progress(int(the_plan.frames_total) + 1) as progress:
+        with ProgressDisplay() as progress:
             result = session.run(the_plan, url, progress=progress, autorun=autorun)
     if as_json:
-        click.echo(json.dumps(result.as_dict()))
+        click.echo(json.dumps(json_out.run(gait, result)))
     else:
         click.echo(render.run_summary(gait, result))
     if result.interrupted:
-        sys.exit(EXIT_INTERRUPTED)
+        sys.exit(EXIT_TERMINATED if result.terminated else EXIT_INTERRUPTED)
+
+
+def _dry_run_url(ctx, port_url):
+    """--dry-run's port: snailsim://, or the snailsim:// URL given on the command line with its options."""
+    if ctx.get_parameter_source("port_url") is not ParameterSource.COMMANDLINE:
+        return ports.SIM_URL   # a default or a SNAILCTL_PORT of the user's real board: not for a dry run
+    if ports.scheme(port_url) != "snailsim":
+        raise UsageError(f"--dry-run runs on the simulated board, not on {port_url}: leave --port out, "
+                         "or give a snailsim:// URL with its options (--port 'snailsim://?drop=0.01').")
+    return port_url
 
 
 @click.command()
@@ -83,7 +121,7 @@ def info(port_url, as_json):
       snailctl info --port /dev/ttyACM0
     """
     fields = session.identify(port_url)
-    click.echo(json.dumps(fields) if as_json else render.info(fields))
+    click.echo(json.dumps(json_out.info(fields)) if as_json else render.info(fields))
 
 
 @click.command()
@@ -100,7 +138,7 @@ def status(port_url, as_json):
       snailctl status --port snailsim:// --json
     """
     fields = session.status(port_url)
-    click.echo(json.dumps(fields) if as_json else render.status(fields))
+    click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))
 
 
 @click.command()
@@ -114,7 +152,7 @@ def stop(port_url, as_json):
       snailctl stop --port /dev/ttyACM0
     """
     fields = session.stop(port_url)
-    click.echo(json.dumps(fields) if as_json else render.status(fields))
+    click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))
 
 
 @click.command("ports")
@@ -127,4 +165,4 @@ def ports_cmd(as_json):
       snailctl ports
     """
     infos = ports.list_ports()
-    click.echo(json.dumps([p.as_dict() for p in infos]) if as_json else render.ports(infos))
+    click.echo(json.dumps(json_out.ports(infos)) if as_json else render.ports(infos))

@@ -1,43 +1,54 @@
 """snailctl commands that need no board: predict, sweep, calibration."""
 import json
-import os
 
 import click
 
-from snailctl.cli import render
-from snailctl.cli.options import calibration_option, gait_options, gait_options_without_phase, json_option, make_gait
+from snailctl.cli import json_out, render
+from snailctl.cli.options import (calibration_option, friction_option, gait_options, gait_options_without_phase,
+                                  json_option, make_gait, option, speed_limit_option)
+from snailctl.gait import build, model
 from snailctl.gait import calibration as calib
-from snailctl.gait import model
+
+
+def _check_speed(gait, calibration_path, ignore_speed_limit):
+    """Refuse a gait the servos cannot follow (as run and save do), unless told to ignore the limit."""
+    if not ignore_speed_limit:
+        build.check_speed(gait, calib.load(calibration_path))
 
 
 @click.command()
 @gait_options
-@click.option("--friction-n", "friction_n", type=float, default=1.0, show_default=True, metavar="N",
-              help="Kinetic friction on each moving foot, in N (scales Pa).")
+@friction_option
+@calibration_option
+@speed_limit_option
 @json_option
-def predict(gait_args, friction_n, as_json):
+def predict(gait_args, friction_n, calibration_path, ignore_speed_limit, as_json):
     """Predict the motion of one gait with the quasi-static friction model.
 
     Prints the net displacement per cycle, the mean velocity Va, the mean power Pa and each
-    foot's displacement per cycle.
+    foot's displacement per cycle. A gait faster than the calibration's servos can follow is
+    refused, as `run` refuses it.
 
     \b
     Example:
       snailctl predict --phase 3T/4 --period 10 --json
     """
     gait = make_gait(gait_args)
+    _check_speed(gait, calibration_path, ignore_speed_limit)
     pred = model.predict(gait, friction_n)
-    click.echo(json.dumps(pred.as_dict()) if as_json else render.prediction(gait, pred, friction_n))
+    click.echo(json.dumps(json_out.predict(gait, pred, friction_n)) if as_json
+               else render.prediction(gait, pred, friction_n))
 
 
 @click.command()
-@click.option("--points", type=int, default=12, show_default=True, metavar="N",
-              help="Number of equidistant phases k * cycle / N.")
+@option("--points", type=int, default=12, show_default=True, metavar="N",
+        help="Number of equidistant phases k * cycle / N.")
 @gait_options_without_phase
-@click.option("--friction-n", "friction_n", type=float, default=1.0, show_default=True, metavar="N",
-              help="Kinetic friction on each moving foot, in N.")
+@friction_option
+@calibration_option
+@speed_limit_option
 @json_option
-def sweep(points, gait_args, friction_n, as_json):
+def sweep(points, gait_args, friction_n, calibration_path, ignore_speed_limit, as_json):
     """Predict the motion at N equidistant phases over one cycle.
 
     \b
@@ -45,11 +56,9 @@ def sweep(points, gait_args, friction_n, as_json):
       snailctl sweep --points 24 --waveform cosine
     """
     gait = make_gait(gait_args)
+    _check_speed(gait, calibration_path, ignore_speed_limit)
     preds = model.sweep(gait, points, friction_n)
-    if as_json:
-        click.echo(json.dumps([p.as_dict() for p in preds]))
-    else:
-        click.echo(render.sweep(gait, preds))
+    click.echo(json.dumps(json_out.sweep(gait, preds, friction_n)) if as_json else render.sweep(gait, preds))
 
 
 @click.command("calibration")
@@ -63,8 +72,5 @@ def calibration_cmd(calibration_path, as_json):
       snailctl calibration --calibration my-robot.toml --json
     """
     cal = calib.load(calibration_path)
-    if as_json:
-        click.echo(json.dumps(cal.as_dict()))
-    else:
-        source = calibration_path or os.environ.get(calib.ENV_VAR) or "built-in defaults"
-        click.echo(render.calibration(cal, source))
+    source = calibration_path or "built-in defaults"
+    click.echo(json.dumps(json_out.calibration(cal, source)) if as_json else render.calibration(cal, source))

@@ -1,26 +1,70 @@
-"""Options shared by snailctl's commands (gait, calibration, port, json); values are checked by the core."""
+"""Options shared by snailctl's commands; values are checked by the core, not here.
+
+Every option also reads the environment variable named after it, the same for every command:
+--phase reads SNAILCTL_PHASE, --port SNAILCTL_PORT, --cycles SNAILCTL_CYCLES; `--help` shows each.
+A value that came from the environment is remembered, so that the error handler can name the
+variable when the core refuses it.
+"""
 import functools
 
 import click
+from click.core import ParameterSource
 
 from snailctl.board import ports
 from snailctl.errors import UsageError
-from snailctl.gait import calibration as calib
 from snailctl.gait.schedule import WAVEFORMS, Gait
+
+ENV_PREFIX = "SNAILCTL_"
+FROM_ENV = "snailctl.from_env"   # ctx.meta key: {parameter name: environment variable}
+
+
+def env_name(option_name):
+    """The environment variable of an option: --dry-run -> SNAILCTL_DRY_RUN."""
+    return ENV_PREFIX + option_name.lstrip("-").upper().replace("-", "_")
+
+
+def _note_source(ctx, param, value):
+    if ctx.get_parameter_source(param.name) is ParameterSource.ENVIRONMENT:
+        ctx.meta.setdefault(FROM_ENV, {})[param.name] = param.envvar
+    return value
+
+
+class SnailOption(click.Option):
+    """An option whose error hint names its environment variable only when the value came from it."""
+
+    def get_error_hint(self, ctx):
+        hint = " / ".join(f"'{x}'" for x in self.opts)
+        if ctx is not None and ctx.get_parameter_source(self.name) is ParameterSource.ENVIRONMENT:
+            hint += f" (from ${self.envvar})"
+        return hint
+
+
+def option(name, *args, **kwargs):
+    """click.option with the option's own SNAILCTL_* variable, shown in --help."""
+    kwargs.setdefault("envvar", env_name(name))
+    kwargs.setdefault("show_envvar", True)
+    kwargs.setdefault("callback", _note_source)
+    kwargs.setdefault("cls", SnailOption)
+    return click.option(name, *args, **kwargs)
+
+
+def env_source(ctx, parameter):
+    """The environment variable that gave `parameter` its value in this invocation, or None."""
+    return ctx.meta.get(FROM_ENV, {}).get(parameter)
 
 
 def _gait_options(fn, with_phase):
     options = [
-        click.option("--waveform", type=click.Choice(WAVEFORMS), default="cosine-line", show_default=True,
-                     help="Actuation schedule: cosine-line (cycle 3T/2) or pure cosine (cycle T)."),
-        click.option("--period", "period_s", default="10", show_default=True, metavar="S",
-                     help="Period T in seconds."),
-        click.option("--phase", "phase_text", default="T/2", show_default=True, metavar="PHI",
-                     help="Phase of L2 behind L1: T/2, 3T/4, 0.5T, 1.25*T, 2.5s or 2.5 (seconds)."),
-        click.option("--amplitude", "amplitude_mm", default="29", show_default=True, metavar="MM",
-                     help="Amplitude A in mm."),
-        click.option("--offset", "offset_mm", default="113", show_default=True, metavar="MM",
-                     help="Offset B (mean foot distance) in mm."),
+        option("--waveform", type=click.Choice(WAVEFORMS), default="cosine-line", show_default=True,
+               help="Actuation schedule: cosine-line (cycle 3T/2) or pure cosine (cycle T)."),
+        option("--period", "period_s", default="10", show_default=True, metavar="S",
+               help="Period T: seconds, as 10, 10s or 500ms."),
+        option("--phase", "phase_text", default="T/2", show_default=True, metavar="PHI",
+               help="Phase of L2 behind L1: T/2, 3T/4, 0.5T, 1.25*T, or a time: 2.5s, 2.5, 500ms."),
+        option("--amplitude", "amplitude_mm", default="29", show_default=True, metavar="MM",
+               help="Amplitude A in mm."),
+        option("--offset", "offset_mm", default="113", show_default=True, metavar="MM",
+               help="Offset B (mean foot distance) in mm."),
     ]
     if not with_phase:  # accepted only to say why it does not belong here
         options[2] = click.option("--phase", "phase_text", default=None, hidden=True)
@@ -33,8 +77,8 @@ def _gait_options(fn, with_phase):
                          amplitude_mm=amplitude_mm, offset_mm=offset_mm)
         return fn(gait_args=gait_args, **kwargs)
 
-    for option in reversed(options):
-        wrapper = option(wrapper)
+    for opt in reversed(options):
+        wrapper = opt(wrapper)
     return wrapper
 
 
@@ -53,12 +97,20 @@ def make_gait(gait_args):
     return Gait.from_text(**gait_args)
 
 
-calibration_option = click.option(
-    "--calibration", "calibration_path", metavar="FILE", envvar=calib.ENV_VAR, default=None,
-    help="Calibration TOML file ([tail] and [head]); default: $SNAILCTL_CALIBRATION, else built-in.")
+calibration_option = option(
+    "--calibration", "calibration_path", metavar="FILE", default=None,
+    help="Calibration TOML file ([tail] and [head]); default: built in (`snailctl calibration` shows it).")
 
-port_option = click.option(
-    "--port", "port_url", metavar="URL", envvar="SNAILCTL_PORT", default=ports.AUTO, show_default=True,
+port_option = option(
+    "--port", "port_url", metavar="URL", default=ports.AUTO, show_default=True,
     help="Serial port or pyserial URL: /dev/ttyACM0, COM3, snailsim://, avrsim://..., or auto (find the UNO).")
 
-json_option = click.option("--json", "as_json", is_flag=True, help="Print JSON instead of text.")
+speed_limit_option = option(
+    "--ignore-speed-limit", is_flag=True,
+    help="Play a gait faster than the calibration's servo speed (max_mm_s) allows, to see what the servos do.")
+
+friction_option = option(
+    "--friction-n", "friction_n", type=float, default=1.0, show_default=True, metavar="N",
+    help="Kinetic friction on each moving foot, in N (scales Pa).")
+
+json_option = option("--json", "as_json", is_flag=True, help="Print JSON instead of text (docs/json.md).")

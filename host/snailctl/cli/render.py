@@ -122,9 +122,13 @@ def info(fields):
 def status(fields):
     def us(ticks):
         return f"{ticks / 2:g} us" if ticks else "off"
-    state = State(fields["state"])
+    try:
+        state = State(fields["state"])
+        state_text = f"{state.name} ({P.STATE_TEXT[state]})"
+    except ValueError:
+        state_text = f"unknown state {fields['state']} (a newer firmware? `snailctl info` shows its protocol)"
     return "\n".join([
-        f"board on {fields['port']}: {state.name} ({P.STATE_TEXT[state]})",
+        f"board on {fields['port']}: {state_text}",
         f"cycles done: {fields['cycles_done']}, frame {fields['frame_in_cycle']} of the current cycle",
         f"pulses: tail {us(fields['ch0_ticks'])}, head {us(fields['ch1_ticks'])}",
         f"faults: {faults(fields['faults'])}",
@@ -138,9 +142,10 @@ def status(fields):
 
 def calibration(cal, source):
     lines = [f"calibration: {source}",
-             f"{'servo':<6}{'pin':>4}{'mm0':>8}{'us0':>8}{'us_per_mm':>11}{'min_us':>8}{'max_us':>8}"]
+             f"{'servo':<6}{'pin':>4}{'mm0':>8}{'us0':>8}{'us_per_mm':>11}{'min_us':>8}{'max_us':>8}{'max_mm_s':>10}"]
     for c in cal.channels:
-        lines.append(f"{c.name:<6}{c.pin:>4}{c.mm0:>8g}{c.us0:>8g}{c.us_per_mm:>11g}{c.min_us:>8g}{c.max_us:>8g}")
+        lines.append(f"{c.name:<6}{c.pin:>4}{c.mm0:>8g}{c.us0:>8g}{c.us_per_mm:>11g}{c.min_us:>8g}{c.max_us:>8g}"
+                     f"{c.max_mm_s:>10g}")
     return "\n".join(lines)
 
 

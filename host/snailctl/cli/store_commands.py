@@ -4,22 +4,24 @@ import json
 import click
 
 from snailctl.board import session
-from snailctl.cli import render
-from snailctl.cli.options import calibration_option, gait_options, json_option, make_gait, port_option
+from snailctl.cli import json_out, render
+from snailctl.cli.options import (calibration_option, gait_options, json_option, make_gait, option, port_option,
+                                  speed_limit_option)
 from snailctl.errors import UsageError
 from snailctl.gait import build, calibration
 
 
 @click.command()
 @gait_options
-@click.option("--autorun/--no-autorun", default=False, show_default=True,
+@option("--autorun/--no-autorun", envvar="SNAILCTL_AUTORUN", default=False, show_default=True,
               help="Play the table at every power-up (untethered), or only load it.")
-@click.option("--cycles", type=int, default=None, metavar="N",
+@option("--cycles", type=int, default=None, metavar="N",
               help="Cycles to play at each power-up with --autorun  [default: until power-off].")
 @port_option
 @calibration_option
+@speed_limit_option
 @json_option
-def save(gait_args, autorun, cycles, port_url, calibration_path, as_json):
+def save(gait_args, autorun, cycles, port_url, calibration_path, ignore_speed_limit, as_json):
     """Plan a gait, check it, upload it and save it in the board's EEPROM.
 
     At power-up the board loads the saved table; with --autorun it also plays it (the ramp from
@@ -36,9 +38,9 @@ def save(gait_args, autorun, cycles, port_url, calibration_path, as_json):
                          "or leave --cycles out.")
     gait = make_gait(gait_args)
     cal = calibration.load(calibration_path)
-    the_plan = build.make_plan(gait, cal, cycles, saved=True)
+    the_plan = build.make_plan(gait, cal, cycles, saved=True, ignore_speed_limit=ignore_speed_limit)
     result = session.save(the_plan, port_url, autorun)
-    click.echo(json.dumps(result.as_dict()) if as_json else render.save_summary(gait, result))
+    click.echo(json.dumps(json_out.save(gait, result)) if as_json else render.save_summary(gait, result))
 
 
 @click.command()
@@ -55,4 +57,4 @@ def forget(port_url, as_json):
       snailctl forget --port /dev/ttyACM0
     """
     fields = session.forget(port_url)
-    click.echo(json.dumps(fields) if as_json else render.status(fields))
+    click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))

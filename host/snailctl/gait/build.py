@@ -58,6 +58,24 @@ def check_limits(gait, calibration):
             f"(t = {t_s:.2f} s), {_num(excess)} us {side} its {_num(limit)} us limit.")
 
 
+def fastest_rate_mm_s(gait):
+    """(tail, head): the fastest |dL/dt| the schedule asks of each servo, mm/s (the cosine's 2 pi A / T)."""
+    rate = gait.amplitude_mm * 2 * math.pi / gait.period_s
+    return rate, rate
+
+
+def check_speed(gait, calibration):
+    """Raise LimitError if the schedule asks a servo to move faster than its calibrated max_mm_s."""
+    for ch, rate in enumerate(fastest_rate_mm_s(gait)):
+        c = calibration.channel(ch)
+        if rate > c.max_mm_s * (1 + 1e-12):
+            slowest_s = gait.amplitude_mm * 2 * math.pi / c.max_mm_s
+            raise LimitError(
+                f"the {c.name} servo would have to move L{ch + 1} at {_num(rate)} mm/s, faster than its "
+                f"{_num(c.max_mm_s)} mm/s limit (max_mm_s in the calibration): use a period of at least "
+                f"{slowest_s:.3g} s or a smaller amplitude, or --ignore-speed-limit to try it anyway.")
+
+
 def _int_in(name, value, lo, hi):
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not lo <= value <= hi:
         raise UsageError(f"the {name} must be a whole number from {lo} to {hi}, not {value!r}.")
@@ -128,7 +146,8 @@ def check_cycles(cycles, saved=False):
         return ENDLESS
     if isinstance(cycles, bool) or not isinstance(cycles, (int, np.integer)) or not 1 <= cycles <= CYCLES_MAX:
         hint = " (leave --cycles out to play until power-off)" if saved else ""
-        raise UsageError(f"the number of cycles must be a whole number from 1 to {CYCLES_MAX}, not {cycles!r}{hint}.")
+        raise UsageError(f"the number of cycles must be a whole number from 1 to {CYCLES_MAX}, not {cycles!r}{hint}.",
+                         "cycles")
     return int(cycles)
 
 
@@ -148,10 +167,11 @@ class Plan:
         return ramp_frames(self.table) + self.cycles * self.table.cycle_frames
 
 
-def make_plan(gait, calibration, cycles=1, friction_n=1.0, saved=False):
-    """Check the cycles and the limits, build the table, predict the motion (nothing is sent).
-
-    A table to save (`saved`) may have cycles=None: at power-up it plays until power-off (ENDLESS)."""
+def make_plan(gait, calibration, cycles=1, friction_n=1.0, saved=False, ignore_speed_limit=False):
+    """Check the cycles, the servos' speed and the pulse limits, build the table, predict the motion (nothing
+    is sent). A table to save (`saved`) may have cycles=None: at power-up it plays until power-off (ENDLESS)."""
     cycles = check_cycles(cycles, saved)
+    if not ignore_speed_limit:
+        check_speed(gait, calibration)
     table = build_table(gait, calibration)
     return Plan(gait, calibration, table, model.predict(gait, friction_n), cycles)

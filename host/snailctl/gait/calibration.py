@@ -2,21 +2,26 @@
 
 pulse_us = us0 + us_per_mm * (L_mm - mm0), allowed within [min_us, max_us] (inside 500..2500 us).
 Channel 0 is the tail servo (pin D9, L1), channel 1 the head servo (pin D10, L2). A calibration file
-is TOML with one table per servo; every key but `pin` is required, `pin` must match if given:
+is TOML with one table per servo; every key but `pin` and `max_mm_s` is required, `pin` must match
+if given:
 
     [tail]            # pin 9, L1
     mm0 = 113.0       # the distance (mm) at which the servo gets us0
-    us0 = 1500.0      # also the home pulse the firmware ramps from after power-up
+    us0 = 1500.0      # also the home pulse the firmware ramps from after power-up: within the limits
     us_per_mm = 20.0  # sign: which way the servo turns (the head servo is mirror-mounted: -20)
     min_us = 800.0
     max_us = 2200.0
+    max_mm_s = 200.0  # optional: the fastest the servo moves its foot, mm/s (default below)
     [head]            # pin 10, L2
     ...
 
-load() reads the given path, else the file named by $SNAILCTL_CALIBRATION, else uses DEFAULT.
+The default speed limit, DEFAULT_MAX_MM_S = 200 mm/s, is a typical hobby servo (SG90, MG90S: 0.1 s
+per 60 degrees unloaded, about 0.15 s loaded, i.e. 400 degrees/s) at 10 us of pulse per degree
+through the default rack of 20 us/mm: 400 * 10 / 20 = 200 mm/s at the foot.
+
+load() reads the given path, or gives DEFAULT (the CLI's --calibration also reads $SNAILCTL_CALIBRATION).
 """
 import math
-import os
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -28,11 +33,16 @@ try:
 except ImportError:  # Python 3.10
     import tomli as tomllib
 
-ENV_VAR = "SNAILCTL_CALIBRATION"
 PULSE_MIN_US, PULSE_MAX_US = 500.0, 2500.0
 NAMES = ("tail", "head")
 PINS = (9, 10)
 KEYS = ("mm0", "us0", "us_per_mm", "min_us", "max_us")
+OPTIONAL_KEYS = ("max_mm_s",)
+DEFAULT_MAX_MM_S = 200.0
+MM0_MAX = 10_000.0                 # |mm0|: a foot distance beyond 10 m is a typo
+US_PER_MM_RANGE = (0.1, 1000.0)    # |us_per_mm|: below, a 1000 us swing would take a 10 m rack
+MAX_MM_S_MAX = 100_000.0
+FILE_BYTES_MAX = 64 * 1024         # a calibration is a few hundred bytes: never read more than this
 
 
 @dataclass(frozen=True)
@@ -46,6 +56,7 @@ class Channel:
     us_per_mm: float
     min_us: float
     max_us: float
+    max_mm_s: float = DEFAULT_MAX_MM_S
 
 
 @dataclass(frozen=True)
@@ -78,29 +89,65 @@ DEFAULT = Calibration((
 ))
 
 
+def toml_text(value):
+    """A value as TOML spells it, for sentences about a calibration file (true, "x", 1.5)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, (int, float)):
+        return f"{value:g}" if isinstance(value, float) or abs(value) < 10 ** 15 else "an integer too large"
+    if isinstance(value, dict):
+        return "a table"
+    if isinstance(value, list):
+        return "an array"
+    return str(value)
+
+
+def _number(where, name, key, value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CalibrationError(f"{where}: {name}.{key} must be a finite number, not {toml_text(value)}.")
+    try:
+        number = float(value)
+    except OverflowError:
+        raise CalibrationError(f"{where}: {name}.{key} must be a finite number, not an integer too large.") from None
+    if not math.isfinite(number):
+        raise CalibrationError(f"{where}: {name}.{key} must be a finite number, not {toml_text(value)}.")
+    return number
+
+
 def _channel(where, index, table):
     name, pin = NAMES[index], PINS[index]
     if not isinstance(table, dict):
         raise CalibrationError(f"{where}: [{name}] must be a table of {', '.join(KEYS)}.")
-    unknown = sorted(set(table) - set(KEYS) - {"pin"})
+    unknown = sorted(set(table) - set(KEYS) - set(OPTIONAL_KEYS) - {"pin"})
     if unknown:
-        raise CalibrationError(f"{where}: [{name}] has an unknown key {unknown[0]!r} (keys: {', '.join(KEYS)}).")
+        raise CalibrationError(f"{where}: [{name}] has an unknown key {unknown[0]!r} "
+                               f"(keys: {', '.join(KEYS + OPTIONAL_KEYS)}).")
     if "pin" in table and (isinstance(table["pin"], bool) or table["pin"] != pin):
-        raise CalibrationError(f"{where}: the {name} servo is on pin {pin}, not {table['pin']!r}.")
+        raise CalibrationError(f"{where}: the {name} servo is on pin {pin}, not {toml_text(table['pin'])}.")
     values = {}
     for key in KEYS:
         if key not in table:
             raise CalibrationError(f"{where}: [{name}] is missing the key {key!r}.")
-        value = table[key]
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise CalibrationError(f"{where}: {name}.{key} must be a finite number, not {value!r}.")
-        values[key] = float(value)
-    if values["us_per_mm"] == 0:
-        raise CalibrationError(f"{where}: {name}.us_per_mm must not be 0.")
+        values[key] = _number(where, name, key, table[key])
+    values["max_mm_s"] = _number(where, name, "max_mm_s", table.get("max_mm_s", DEFAULT_MAX_MM_S))
+    if abs(values["mm0"]) > MM0_MAX:
+        raise CalibrationError(f"{where}: {name}.mm0 must be within +-{MM0_MAX:g} mm, not {values['mm0']:g} mm.")
+    lo, hi = US_PER_MM_RANGE
+    if not lo <= abs(values["us_per_mm"]) <= hi:
+        raise CalibrationError(f"{where}: {name}.us_per_mm must be {lo:g} to {hi:g} us/mm in size (either sign), "
+                               f"not {values['us_per_mm']:g}.")
     if not PULSE_MIN_US <= values["min_us"] < values["max_us"] <= PULSE_MAX_US:
         raise CalibrationError(
             f"{where}: the {name} limits must satisfy {PULSE_MIN_US:g} <= min_us < max_us <= "
             f"{PULSE_MAX_US:g}, not {values['min_us']:g}..{values['max_us']:g} us.")
+    if not values["min_us"] <= values["us0"] <= values["max_us"]:
+        raise CalibrationError(f"{where}: {name}.us0 ({values['us0']:g} us, the home pulse) must lie within "
+                               f"its limits {values['min_us']:g}..{values['max_us']:g} us.")
+    if not 0 < values["max_mm_s"] <= MAX_MM_S_MAX:
+        raise CalibrationError(f"{where}: {name}.max_mm_s must be above 0 and at most {MAX_MM_S_MAX:g} mm/s, "
+                               f"not {values['max_mm_s']:g}.")
     return Channel(pin=pin, name=name, **values)
 
 
@@ -116,15 +163,21 @@ def from_dict(data, where="calibration"):
 
 
 def load(path=None):
-    """The calibration from `path`, else from $SNAILCTL_CALIBRATION, else DEFAULT."""
-    path = path if path is not None else os.environ.get(ENV_VAR) or None
+    """The calibration from the TOML file `path`, or DEFAULT for None."""
     if path is None:
         return DEFAULT
     try:
         with open(path, "rb") as f:
-            data = tomllib.load(f)
+            raw = f.read(FILE_BYTES_MAX + 1)
     except OSError as e:
         raise CalibrationError(f"cannot read the calibration file {path}: {e.strerror or e}.") from None
+    if len(raw) > FILE_BYTES_MAX:
+        raise CalibrationError(f"the calibration file {path} is over {FILE_BYTES_MAX // 1024} KiB: "
+                               "is it the right file?")
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as e:
+        raise CalibrationError(f"the calibration file {path} is not UTF-8 text (byte {e.start}).") from None
     except tomllib.TOMLDecodeError as e:
         raise CalibrationError(f"the calibration file {path} is not valid TOML: {e}.") from None
     return from_dict(data, where=str(path))

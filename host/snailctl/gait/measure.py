@@ -2,7 +2,8 @@
 import numpy as np
 
 from snailctl.gait import build, model
-from snailctl.wire.defs import TICKS_PER_US
+from snailctl.wire.defs import FRAME_S, TICKS_PER_US
+
 
 
 
@@ -27,3 +28,14 @@ def playback_start(ticks, table):
     first = build.first_setpoint(table)
     hits = np.flatnonzero(np.all(np.asarray(ticks).reshape(-1, 2) == first, axis=1))
     return int(hits[0]) if hits.size else None
+
+
+def predicted_displacement_mm(gait, cycles, frames=0):
+    """The model's net displacement in mm after `cycles` whole cycles and `frames` more 20 ms frames of the
+    next one, from phase 0 (the whole cycles exactly, the part cycle from the schedule sampled a frame apart,
+    as the board plays it)."""
+    whole = model.predict(gait).net_mm_per_cycle * cycles
+    if frames < 1:
+        return whole
+    L1, L2 = gait.lengths(np.arange(int(frames) + 1) * FRAME_S)
+    return whole + sum(float(x[-1] - x[0]) for x in model.feet_from_lengths(L1, L2)) / 3

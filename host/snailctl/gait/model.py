@@ -115,14 +115,14 @@ def check_friction(friction_n):
     if isinstance(friction_n, bool) or not isinstance(friction_n, (int, float, np.floating)) \
             or not 0 < friction_n < math.inf:
         shown = f"{friction_n:g} N" if isinstance(friction_n, (int, float)) else repr(friction_n)
-        raise UsageError(f"the friction must be a finite force above 0 N, not {shown}.")
+        raise UsageError(f"the friction must be a finite force above 0 N, not {shown}.", "friction_n")
     return float(friction_n)
 
 
 def check_points(points):
     """The number of sweep phases: a whole number from 1 to SWEEP_POINTS_MAX (UsageError otherwise)."""
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or not 1 <= points <= SWEEP_POINTS_MAX:
-        raise UsageError(f"the number of points must be from 1 to {SWEEP_POINTS_MAX}, not {points!r}.")
+        raise UsageError(f"the number of points must be from 1 to {SWEEP_POINTS_MAX}, not {points!r}.", "points")
     return int(points)
 
 

@@ -2,7 +2,7 @@
 
 Forms (whitespace anywhere, T or t, optional leading sign):
   [k][*]T[/d]   a multiple of the period T: T, T/2, 3T/4, 0.5T, 1.25*T, 3*T/4
-  x[s]          seconds: 2.5s, 2.5, 0
+  x[s|ms]       seconds: 2.5s, 2.5, 0, 500ms
 The result is not wrapped here (parse_phase does not know the waveform's cycle); Gait wraps any
 phase, negative or beyond the cycle, modulo the cycle: -T/4 of a cosine-line gait is 5T/4.
 """
@@ -14,13 +14,28 @@ from snailctl.errors import UsageError
 _NUMBER = r"(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
 _PERIOD_FORM = re.compile(
     rf"(?P<sign>[+-]?)(?:(?P<k>{_NUMBER})\*?)?[tT](?:/(?P<d>{_NUMBER}))?")
-_SECONDS_FORM = re.compile(rf"(?P<sign>[+-]?)(?P<x>{_NUMBER})s?")
+_SECONDS_FORM = re.compile(rf"(?P<sign>[+-]?)(?P<x>{_NUMBER})(?P<unit>s|ms)?")
+_UNIT_S = {None: 1.0, "s": 1.0, "ms": 1e-3}
 
-FORMS = "T/2, 3T/4, 0.5T, 1.25*T, T, or seconds like 2.5s or 2.5"
+FORMS = "T/2, 3T/4, 0.5T, 1.25*T, T, or a time like 2.5s, 2.5 or 500ms"
+
+
+def parse_seconds(text):
+    """A time typed with or without its unit (10, 10s, 10 s, 500ms) as a float in seconds; any other text
+    is returned as it is, for the caller's own check to name it."""
+    if not isinstance(text, str):
+        return text
+    match = _SECONDS_FORM.fullmatch(re.sub(r"\s+", "", text))
+    if not match:
+        return text
+    value = float(match["x"]) * _UNIT_S[match["unit"]]
+    if not math.isfinite(value):
+        return text   # 1e999: the caller's check says so in the user's own words
+    return -value if match["sign"] == "-" else value
 
 
 def _bad(text, why=""):
-    return UsageError(f"cannot read the phase {text!r}{why}: write it like {FORMS}.")
+    return UsageError(f"cannot read the phase {text!r}{why}: write it like {FORMS}.", "phase_s")
 
 
 def parse_phase(text: str, period_s: float) -> float:
@@ -40,7 +55,7 @@ def parse_phase(text: str, period_s: float) -> float:
         value = k / d * period_s
         sign = period["sign"]
     elif seconds:
-        value = float(seconds["x"])
+        value = float(seconds["x"]) * _UNIT_S[seconds["unit"]]
         sign = seconds["sign"]
     else:
         raise _bad(text)

@@ -14,6 +14,8 @@ import numpy as np
 from snailctl.errors import UsageError
 
 WAVEFORMS = ("cosine-line", "cosine")
+PERIOD_MAX_S = 1e6            # about 11 days: longer is a typo
+LENGTH_MAX_MM = 10_000.0      # an amplitude or offset of 10 m is a typo
 
 
 def cycle_of(waveform, period_s):
@@ -35,15 +37,19 @@ def shape_at(waveform, period_s, amplitude_mm, offset_mm, t):
     return length_mm, rate_mm_s
 
 
+_FIELDS = {"period": "period_s", "amplitude": "amplitude_mm", "offset": "offset_mm", "phase": "phase_s"}
+
+
 def _number(name, value):
+    field = _FIELDS[name]
     if isinstance(value, bool):
-        raise UsageError(f"the {name} must be a number, not {value!r}.")
+        raise UsageError(f"the {name} must be a number, not {value!r}.", field)
     try:
         number = float(value)
-    except (TypeError, ValueError):
-        raise UsageError(f"the {name} must be a number, not {value!r}.") from None
+    except (TypeError, ValueError, OverflowError):
+        raise UsageError(f"the {name} must be a number, not {value!r}.", field) from None
     if not math.isfinite(number):
-        raise UsageError(f"the {name} must be a finite number, not {value!r}.")
+        raise UsageError(f"the {name} must be a finite number, not {value!r}.", field)
     return number
 
 
@@ -59,18 +65,23 @@ class Gait:
 
     def __post_init__(self):
         if self.waveform not in WAVEFORMS:
-            raise UsageError(f"unknown waveform {self.waveform!r}: use one of {', '.join(WAVEFORMS)}.")
+            raise UsageError(f"unknown waveform {self.waveform!r}: use one of {', '.join(WAVEFORMS)}.", "waveform")
         period_s = _number("period", self.period_s)
         if period_s <= 0:
-            raise UsageError(f"the period must be above 0 s, not {period_s:g} s.")
+            raise UsageError(f"the period must be above 0 s, not {period_s:g} s.", "period_s")
+        if period_s > PERIOD_MAX_S:
+            raise UsageError(f"the period must be at most {PERIOD_MAX_S:g} s, not {period_s:g} s.", "period_s")
         amplitude_mm = _number("amplitude", self.amplitude_mm)
         if amplitude_mm < 0:
-            raise UsageError(f"the amplitude must be 0 mm or more, not {amplitude_mm:g} mm.")
+            raise UsageError(f"the amplitude must be 0 mm or more, not {amplitude_mm:g} mm.", "amplitude_mm")
         offset_mm = _number("offset", self.offset_mm)
+        for name, value in (("amplitude", amplitude_mm), ("offset", offset_mm)):
+            if abs(value) > LENGTH_MAX_MM:
+                raise UsageError(f"the {name} must be at most {LENGTH_MAX_MM:g} mm, not {value:g} mm.", _FIELDS[name])
         if offset_mm - amplitude_mm <= 0:
             raise UsageError(
                 f"the offset ({offset_mm:g} mm) must exceed the amplitude ({amplitude_mm:g} mm), "
-                "or the feet would collide.")
+                "or the feet would collide.", "offset_mm")
         phase_s = period_s / 2 if self.phase_s is None else _number("phase", self.phase_s)
         cycle_s = cycle_of(self.waveform, period_s)
         phase_s = math.fmod(phase_s, cycle_s)
@@ -91,8 +102,8 @@ class Gait:
     def from_text(cls, waveform="cosine-line", period_s=10.0, phase_text=None, amplitude_mm=29.0,
                   offset_mm=113.0):
         """The validated gait whose phase is text such as T/2, 3T/4 or 2.5s (None: T/2); UsageError if bad."""
-        from snailctl.gait.phase import parse_phase
-        period_s = cls(waveform, period_s, amplitude_mm, offset_mm).period_s
+        from snailctl.gait.phase import parse_phase, parse_seconds
+        period_s = cls(waveform, parse_seconds(period_s), amplitude_mm, offset_mm).period_s
         phase_s = None if phase_text is None else parse_phase(phase_text, period_s)
         return cls(waveform, period_s, amplitude_mm, offset_mm, phase_s)
 

@@ -28,16 +28,34 @@ class Eeprom:
 
     @classmethod
     def from_file(cls, path):
-        """The EEPROM kept in `path`, erased if the file does not exist yet."""
-        if path and os.path.exists(path):
+        """The EEPROM kept in `path`, erased if the file does not exist yet; ValueError (with the reason) for a
+        file that is not an EEPROM image or a folder where it could not be written."""
+        if not path:
+            return cls()
+        if os.path.isdir(path):
+            raise ValueError("it is a folder")
+        if os.path.exists(path):
+            size = os.path.getsize(path)
+            if size != record.SIZE:
+                raise ValueError(f"it has {size} bytes, not the {record.SIZE} of an EEPROM image")
             with open(path, "rb") as f:
                 return cls(f.read())
+        folder = os.path.dirname(os.path.abspath(path))
+        if not os.path.isdir(folder):
+            raise ValueError(f"the folder {folder} does not exist")
+        if not os.access(folder, os.W_OK):
+            raise ValueError(f"the folder {folder} is not writable")
         return cls()
 
     def save_file(self, path):
-        """Write the cells (the writes that have landed) to `path`."""
-        with open(path, "wb") as f:
+        """Write the cells (the writes that have landed) to `path`, atomically: a crash leaves the old image or
+        the new one, never a part."""
+        tmp = f"{path}.tmp-{os.getpid()}"
+        with open(tmp, "wb") as f:
             f.write(bytes(self.cells))
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
 
     def write(self, now_ns, writes):
         """Schedule `writes` in order from now_ns, one BYTE_NS each; the ns when the last one lands."""

@@ -3,6 +3,7 @@
 Both ends use it: the host client and the simulated device decode with the same FrameDecoder, whose
 counters (resyncs, crc_errors) mirror the firmware's receiver.
 """
+import binascii
 import struct
 import zlib
 from dataclasses import dataclass
@@ -14,13 +15,9 @@ RAW_MIN = 4                         # seq, msg, crc16
 
 
 def crc16(data, crc=0xFFFF):
-    """CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection): b'123456789' -> 0x29B1."""
-    for byte in data:
-        crc ^= byte << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1021) if crc & 0x8000 else (crc << 1)
-            crc &= 0xFFFF
-    return crc
+    """CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection): b'123456789' -> 0x29B1.
+    The standard library's binascii.crc_hqx is this very CRC; the golden vectors check it."""
+    return binascii.crc_hqx(bytes(data), crc)
 
 
 def crc32(data):

@@ -12,7 +12,7 @@ from snailctl.wire.defs import Msg, State
 from snailctl.gait.schedule import Gait
 from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
 
-PHASE_FORMS = "write it like T/2, 3T/4, 0.5T, 1.25*T, T, or seconds like 2.5s or 2.5."
+PHASE_FORMS = "write it like T/2, 3T/4, 0.5T, 1.25*T, T, or a time like 2.5s, 2.5 or 500ms."
 
 
 def invoke(*args, env=None):
@@ -62,7 +62,7 @@ GOOD_HEAD = "[head]\nmm0 = 113\nus0 = 1500\nus_per_mm = -20\nmin_us = 800\nmax_u
     ("[tail]\nmm0 = 113\nus0 = 1500\nus_per_mm = 20\nmin_us = 800\n" + GOOD_HEAD,
      "[tail] is missing the key 'max_us'."),
     ("[tail]\nmm0 = 113\nus0 = 1500\nus_per_mm = 'fast'\nmin_us = 800\nmax_us = 2200\n" + GOOD_HEAD,
-     "tail.us_per_mm must be a finite number, not 'fast'."),
+     "tail.us_per_mm must be a finite number, not \"fast\"."),
 ])
 def test_bad_calibration_file_exits_2_and_sends_nothing(sims, cal_file, text, message):
     path = cal_file(text)
@@ -137,7 +137,7 @@ def test_dry_runs_that_stay_put(args):
 
 
 def test_dry_run_text_summary_and_env_fallback():
-    result = invoke("run", "--period", "4", env={"SNAILCTL_PORT": "snailsim://", "SNAILCTL_RUN_CYCLES": "2"})
+    result = invoke("run", "--period", "4", env={"SNAILCTL_PORT": "snailsim://", "SNAILCTL_CYCLES": "2"})
     assert result.exit_code == 0, result.output
     lines = result.stdout.splitlines()
     assert lines[0] == "played 2 cycles (12.00 s) on snailsim://"
@@ -177,8 +177,11 @@ def test_predict_json_and_text():
     result = invoke("predict", "--phase", "T/2", "--json")
     assert result.exit_code == 0
     out = json.loads(result.stdout)
-    assert set(out) >= {"phase_s", "period_s", "cycle_s", "net_mm_per_cycle", "va_mm_s", "pa_mw", "feet_mm_per_cycle"}
-    assert out["net_mm_per_cycle"] == pytest.approx(58.0) and out["cycle_s"] == 15.0
+    assert set(out) == {"gait", "friction_n", "phase_s", "phase_fraction", "net_mm_per_cycle", "va_mm_s", "pa_mw",
+                        "feet_mm_per_cycle"}
+    assert out["net_mm_per_cycle"] == pytest.approx(58.0) and out["gait"]["cycle_s"] == 15.0
+    assert out["gait"] == {"waveform": "cosine-line", "period_s": 10.0, "phase_s": 5.0, "amplitude_mm": 29.0,
+                           "offset_mm": 113.0, "cycle_s": 15.0}
     text = invoke("predict", "--phase", "3T/4", "--friction-n", "2").stdout
     assert "net displacement: 0.00 mm per cycle" in text and "kinetic friction 2 N" in text
     bad = invoke("predict", "--friction-n", "-1")
@@ -187,8 +190,10 @@ def test_predict_json_and_text():
 
 def test_sweep_json_and_table():
     out = json.loads(invoke("sweep", "--points", "6", "--json").stdout)
-    assert len(out) == 6 and [p["phase_s"] for p in out] == pytest.approx([0, 2.5, 5, 7.5, 10, 12.5])
-    assert out[2]["net_mm_per_cycle"] == pytest.approx(58.0)
+    assert out["gait"]["period_s"] == 10.0 and "phase_s" not in out["gait"]
+    points = out["points"]
+    assert len(points) == 6 and [p["phase_s"] for p in points] == pytest.approx([0, 2.5, 5, 7.5, 10, 12.5])
+    assert points[2]["net_mm_per_cycle"] == pytest.approx(58.0)
     text = invoke("sweep", "--points", "4", "--waveform", "cosine").stdout.splitlines()
     assert text[1].split() == ["phase_s", "phase/T", "net_mm", "va_mm_s", "pa_mw"] and len(text) == 6
     assert invoke("sweep", "--points", "0").exit_code == 2
@@ -196,7 +201,7 @@ def test_sweep_json_and_table():
 
 def test_calibration_command(cal_file):
     out = json.loads(invoke("calibration", "--json").stdout)
-    assert out == calibration.DEFAULT.as_dict()
+    assert out == {"source": "built-in defaults", **calibration.DEFAULT.as_dict()}
     assert [c["pin"] for c in out["channels"]] == [9, 10]
     path = cal_file(GOOD_HEAD.replace("head", "tail").replace("-20", "25") + GOOD_HEAD)
     out = json.loads(invoke("calibration", "--json", env={"SNAILCTL_CALIBRATION": path}).stdout)
@@ -209,7 +214,7 @@ def test_board_commands_on_the_simulator():
     status = invoke("status", "--port", "snailsim://")
     assert status.exit_code == 0 and "IDLE" in status.stdout
     stop = json.loads(invoke("stop", "--port", "snailsim://", "--json").stdout)
-    assert stop["state"] == State.IDLE
+    assert stop["state"] == "IDLE" and stop["boot"] == "NONE" and stop["tail_pulse_us"] is None
     assert invoke("ports").exit_code == 0
     assert json.loads(invoke("ports", "--json").stdout) is not None
 

@@ -59,8 +59,8 @@ def test_save_without_autorun_loads_at_power_up(url):
     assert result.exit_code == 0, result.output
     assert result.stdout.splitlines()[0].endswith(": loaded at every power-up, not played (no --autorun)")
     st = json.loads(invoke("status", "--port", url, "--json").stdout)
-    assert (st["boot"], st["autorun"], st["state"]) == (Boot.LOADED, 0, State.IDLE)
-    assert st["saved_crc32"] == st["table_crc32"] != 0
+    assert (st["boot"], st["autorun"], st["state"]) == ("LOADED", False, "IDLE")
+    assert st["saved_crc32"] == st["table_crc32"] != None
 
 
 def test_save_over_an_autorunning_board_stops_it_first(url, sims):
@@ -77,9 +77,9 @@ def test_forget_then_the_board_boots_with_nothing(url, sims):
     result = invoke("forget", "--port", url, "--json")
     assert result.exit_code == 0, result.output
     st = json.loads(result.stdout)
-    assert st["saved_crc32"] == 0 and st["state"] == State.HOLD   # the autorun it met was stopped
+    assert st["saved_crc32"] is None and st["state"] == "HOLD"   # the autorun it met was stopped
     after = json.loads(invoke("status", "--port", url, "--json").stdout)
-    assert (after["boot"], after["table_crc32"], after["state"]) == (Boot.NONE, 0, State.IDLE)
+    assert (after["boot"], after["table_crc32"], after["state"]) == ("NONE", None, "IDLE")
     assert "saved table: none" in invoke("status", "--port", url).stdout
 
 
@@ -95,7 +95,7 @@ def test_run_autorun_saves_then_plays(url, sims):
     text = invoke("run", "--phase", "T/2", "--autorun", "--port", url).stdout
     assert "saved: CRC-32 " in text and "plays 1 cycle at every power-up" in text
     st = json.loads(invoke("status", "--port", url, "--json").stdout)
-    assert st["boot"] == Boot.AUTORUN and st["autorun"] == 1
+    assert st["boot"] == "AUTORUN" and st["autorun"] is True
 
 
 def test_an_autorun_board_plays_from_home_untethered(url, sims):

@@ -24,8 +24,10 @@ max_us = 2250.0
 
 def test_defaults_and_exact_json_shape():
     assert calibration.DEFAULT.as_dict() == {"channels": [
-        {"pin": 9, "name": "tail", "mm0": 113.0, "us0": 1500.0, "us_per_mm": 20.0, "min_us": 800.0, "max_us": 2200.0},
-        {"pin": 10, "name": "head", "mm0": 113.0, "us0": 1500.0, "us_per_mm": -20.0, "min_us": 800.0, "max_us": 2200.0},
+        {"pin": 9, "name": "tail", "mm0": 113.0, "us0": 1500.0, "us_per_mm": 20.0, "min_us": 800.0, "max_us": 2200.0,
+         "max_mm_s": 200.0},
+        {"pin": 10, "name": "head", "mm0": 113.0, "us0": 1500.0, "us_per_mm": -20.0, "min_us": 800.0, "max_us": 2200.0,
+         "max_mm_s": 200.0},
     ]}
 
 
@@ -54,15 +56,15 @@ def test_load_a_file(tmp_path):
     assert isinstance(tail.us0, float)
 
 
-def test_env_var_then_default(tmp_path, monkeypatch):
-    path = _write(tmp_path, GOOD)
-    monkeypatch.setenv(calibration.ENV_VAR, str(path))
-    assert calibration.load().channels[0].mm0 == 110.0
+def test_a_path_or_the_default_and_no_environment_in_the_core(tmp_path, monkeypatch):
+    monkeypatch.setenv("SNAILCTL_CALIBRATION", str(_write(tmp_path, GOOD)))   # the CLI's business, not load()'s
+    assert calibration.load() is calibration.DEFAULT
     assert calibration.load(_write(tmp_path, GOOD.replace("110.0", "111.0"), "b.toml")).channels[0].mm0 == 111.0
-    monkeypatch.delenv(calibration.ENV_VAR)
-    assert calibration.load() is calibration.DEFAULT
-    monkeypatch.setenv(calibration.ENV_VAR, "")
-    assert calibration.load() is calibration.DEFAULT
+
+
+def test_the_speed_limit_is_optional_and_checked(tmp_path):
+    cal = calibration.load(_write(tmp_path, GOOD.replace("max_us = 2300\n", "max_us = 2300\nmax_mm_s = 80\n")))
+    assert (cal.channels[0].max_mm_s, cal.channels[1].max_mm_s) == (80.0, calibration.DEFAULT_MAX_MM_S)
 
 
 @pytest.mark.parametrize("text,words", [
@@ -77,7 +79,14 @@ def test_env_var_then_default(tmp_path, monkeypatch):
     (GOOD.replace("min_us = 700", "min_us = 2400"), "min_us < max_us"),
     (GOOD.replace("min_us = 700", "min_us = 499"), "500 <= min_us"),
     (GOOD.replace("max_us = 2250.0", "max_us = 2500.5"), "max_us <= 2500"),
-    (GOOD.replace("us_per_mm = -21.0", "us_per_mm = 0"), "head.us_per_mm must not be 0"),
+    (GOOD.replace("us_per_mm = -21.0", "us_per_mm = 1e-9"), "head.us_per_mm must be 0.1 to 1000 us/mm in size"),
+    (GOOD.replace("us0 = 1450", "us0 = 2400"), "tail.us0 (2400 us, the home pulse) must lie within its limits 700..2300"),
+    (GOOD.replace("mm0 = 110.0", "mm0 = true"), "tail.mm0 must be a finite number, not true."),
+    (GOOD.replace("mm0 = 110.0", "mm0 = " + "9" * 400), "tail.mm0 must be a finite number, not an integer too large."),
+    (GOOD.replace("us_per_mm = 18.5", "us_per_mm = 1e308"), "tail.us_per_mm must be 0.1 to 1000 us/mm in size"),
+    (GOOD.replace("max_us = 2300", "max_us = 2300\nmax_mm_s = 0"), "tail.max_mm_s must be above 0"),
+    (GOOD.replace("max_us = 2300", "max_us = 2300\nmax_mm_s = -5"), "tail.max_mm_s must be above 0"),
+    (GOOD.replace("us_per_mm = -21.0", "us_per_mm = 0"), "head.us_per_mm must be 0.1 to 1000 us/mm in size (either sign), not 0."),
     (GOOD.replace("pin = 9", "pin = 10"), "pin 9, not 10"),
     (GOOD.replace("pin = 9", "gain = 9"), "unknown key 'gain'"),
     ("tail = 3\n[head]\nmm0 = 1", "[tail] must be a table"),
@@ -93,3 +102,17 @@ def test_bad_files_are_calibration_errors(tmp_path, text, words):
 def test_missing_file(tmp_path):
     with pytest.raises(CalibrationError, match="cannot read the calibration file"):
         calibration.load(tmp_path / "nope.toml")
+
+
+def test_a_file_that_is_not_utf8_is_one_sentence(tmp_path):
+    path = tmp_path / "b.toml"
+    path.write_bytes(b"\xff\xfe")
+    with pytest.raises(CalibrationError) as e:
+        calibration.load(path)
+    assert str(e.value) == f"the calibration file {path} is not UTF-8 text (byte 0)."
+
+
+def test_an_endless_file_is_read_only_up_to_its_cap(tmp_path):
+    with pytest.raises(CalibrationError) as e:
+        calibration.load("/dev/zero")
+    assert str(e.value) == "the calibration file /dev/zero is over 64 KiB: is it the right file?"

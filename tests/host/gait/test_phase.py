@@ -2,14 +2,14 @@
 import pytest
 
 from snailctl.errors import UsageError
-from snailctl.gait.phase import parse_phase
+from snailctl.gait.phase import parse_phase, parse_seconds
 from snailctl.gait.schedule import Gait
 
 
 @pytest.mark.parametrize("text,seconds", [
     ("T/2", 5.0), ("3T/4", 7.5), ("0.5T", 5.0), ("T", 10.0), ("0", 0.0), ("1.25*T", 12.5),
     ("2.5s", 2.5), ("2.5", 2.5), (" 3 T / 4 ", 7.5), ("t/2", 5.0), ("3*T/4", 7.5), (".5T", 5.0),
-    ("2.5 s", 2.5), ("-T/4", -2.5), ("+T/4", 2.5), ("1e-1s", 0.1), ("0T", 0.0), ("5T/4", 12.5), ("\tT\n", 10.0),
+    ("2.5 s", 2.5), ("2500ms", 2.5), ("2.5ms", 0.0025), ("-T/4", -2.5), ("+T/4", 2.5), ("1e-1s", 0.1), ("0T", 0.0), ("5T/4", 12.5), ("\tT\n", 10.0),
 ])
 def test_accepted_forms(text, seconds):
     assert parse_phase(text, 10.0) == pytest.approx(seconds)
@@ -21,12 +21,23 @@ def test_period_scales_t_but_not_seconds():
 
 
 @pytest.mark.parametrize("text", ["T/0", "abc", "-", "1e999", "3T/", "nan", "inf", "-inf", "", " ", "T*2",
-                                  "T/1e999", "1e999T", "2.5ms", "T/2/2", "0x10", "1,5", "TT", "3/4"])
+                                  "T/1e999", "1e999T", "2.5 ks", "T/2/2", "0x10", "1,5", "TT", "3/4"])
 def test_rejected_forms_name_the_accepted_ones(text):
     with pytest.raises(UsageError) as e:
         parse_phase(text, 10.0)
     message = str(e.value)
     assert repr(text) in message and "T/2" in message and "2.5s" in message and message.endswith(".")
+
+
+@pytest.mark.parametrize("text,seconds", [("10", 10.0), ("10s", 10.0), ("10 s", 10.0), ("500ms", 0.5), ("-2", -2.0)])
+def test_times_take_their_unit(text, seconds):
+    assert parse_seconds(text) == seconds
+    assert Gait.from_text("cosine", "8", phase_text=text).phase_s == pytest.approx(seconds % 8)
+
+
+@pytest.mark.parametrize("text", ["abc", "10 min", "1e999", "nan"])
+def test_other_time_text_is_left_for_the_caller_to_name(text):
+    assert parse_seconds(text) == text
 
 
 def test_not_a_string_is_a_usage_error():

@@ -1,0 +1,93 @@
+"""The --json documents of snailctl's commands, one schema each (docs/json.md states them; a test checks
+every command's output against it). Conventions: CRC-32s and build ids are 8 lowercase hex digits,
+states, boot codes and faults are names, pulses are in microseconds (`_us`), a value that does not
+apply is null, never left out.
+"""
+from snailctl.wire import defs as P
+from snailctl.wire.defs import Boot, Fault, State
+
+
+def hex32(value):
+    return f"{int(value):08x}"
+
+
+def _name(enum, code):
+    try:
+        return enum(code).name
+    except ValueError:
+        return f"UNKNOWN_{int(code)}"
+
+
+def fault_names(bits):
+    """The names of the fault bits set, unknown bits as BIT<n>."""
+    known = [f.name for f in Fault if bits & f]
+    unknown = [f"BIT{i}" for i in range(8) if bits & (1 << i) and not any(f == 1 << i for f in Fault)]
+    return known + unknown
+
+
+def gait(g):
+    return {"waveform": g.waveform, "period_s": g.period_s, "phase_s": g.phase_s, "amplitude_mm": g.amplitude_mm,
+            "offset_mm": g.offset_mm, "cycle_s": g.cycle_s}
+
+
+def _prediction(p):
+    return {"phase_s": p.phase_s, "phase_fraction": p.phase_s / p.cycle_s, "net_mm_per_cycle": p.net_mm_per_cycle,
+            "va_mm_s": p.va_mm_s, "pa_mw": p.pa_mw, "feet_mm_per_cycle": list(p.feet_mm_per_cycle)}
+
+
+def predict(g, pred, friction_n):
+    return {"gait": gait(g), "friction_n": friction_n, **_prediction(pred)}
+
+
+def sweep(g, preds, friction_n):
+    return {"gait": {k: v for k, v in gait(g).items() if k != "phase_s"}, "friction_n": friction_n,
+            "points": [_prediction(p) for p in preds]}
+
+
+def run(g, result):
+    r = result
+    return {"port": r.port, "gait": gait(g), "cycles": r.cycles_done, "cycles_requested": r.cycles,
+            "duration_s": r.duration_s, "predicted_mm": r.predicted_mm, "predicted_mm_s": r.predicted_mm_s,
+            "simulated_mm": r.simulated_mm,
+            "simulated_feet_mm": None if r.simulated_feet_mm is None else list(r.simulated_feet_mm),
+            "measured_mm": r.measured_mm,
+            "measured_feet_mm": None if r.measured_feet_mm is None else list(r.measured_feet_mm),
+            "table_crc32": hex32(r.table_crc32), "faults": fault_names(r.faults), "interrupted": r.interrupted,
+            "terminated": r.terminated, "autorun": r.autorun, "link": r.link}
+
+
+def save(g, result):
+    r = result
+    return {"port": r.port, "gait": gait(g), "saved_crc32": hex32(r.table_crc32), "autorun": r.autorun,
+            "cycles": r.cycles, "table_bytes": r.table_bytes, "link": r.link}
+
+
+def _pulse_us(ticks):
+    return None if not ticks else ticks * P.TICK_NS / 1000
+
+
+def status(fields):
+    f = fields
+    return {"port": f["port"], "state": _name(State, f["state"]), "faults": fault_names(f["faults"]),
+            "cycles_done": f["cycles_done"], "frame_in_cycle": f["frame_in_cycle"],
+            "tail_pulse_us": _pulse_us(f["ch0_ticks"]), "head_pulse_us": _pulse_us(f["ch1_ticks"]),
+            "table_crc32": hex32(f["table_crc32"]) if f["table_crc32"] else None,
+            "saved_crc32": hex32(f["saved_crc32"]) if f["saved_crc32"] else None,
+            "autorun": bool(f["autorun"]), "boot": _name(Boot, f["boot"]),
+            "link": {k: f[k] for k in ("frames_ok", "crc_errors", "resyncs", "duplicates")}}
+
+
+def info(fields):
+    f = fields
+    return {"port": f["port"], "magic": hex32(f["magic"]), "proto_version": f["proto_version"],
+            "build_id": hex32(f["build_id"]), "table_capacity": f["table_capacity"],
+            "table_max_bytes": f["table_max_bytes"], "tick_ns": f["tick_ns"], "frame_us": f["frame_us"],
+            "baud": f["baud"], "chunk_data_max": f["chunk_data_max"], "channels": f["channels"]}
+
+
+def calibration(cal, source):
+    return {"source": source, **cal.as_dict()}
+
+
+def ports(infos):
+    return [p.as_dict() for p in infos]

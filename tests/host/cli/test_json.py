@@ -1,0 +1,83 @@
+"""Every command's --json output against its schema in docs/json.md (the page is the contract), and errors as JSON."""
+import json
+import re
+
+import jsonschema
+import pytest
+from click.testing import CliRunner
+
+from snailctl.cli import cli
+from tests.support.paths import ROOT
+
+DOC = ROOT / "docs" / "json.md"
+
+
+def schemas():
+    """{name: schema} of the ```json <name> blocks of docs/json.md, with {"$ref": name} resolved."""
+    blocks = dict(re.findall(r"```json (\w+)\n(.*?)```", DOC.read_text(), flags=re.S))
+    parsed = {name: json.loads(text) for name, text in blocks.items()}
+
+    def resolve(node):
+        if isinstance(node, dict):
+            if set(node) == {"$ref"}:
+                return resolve(parsed[node["$ref"]])
+            return {k: resolve(v) for k, v in node.items()}
+        if isinstance(node, list):
+            return [resolve(v) for v in node]
+        return node
+    return {name: resolve(schema) for name, schema in parsed.items()}
+
+
+SCHEMAS = schemas()
+COMMANDS = [
+    ("predict", ["predict", "--phase", "3T/4"]),
+    ("predict", ["predict", "--waveform", "cosine", "--period", "4s"]),
+    ("sweep", ["sweep", "--points", "5"]),
+    ("run", ["run", "--dry-run", "--period", "2"]),
+    ("run", ["run", "--port", "avrsim://build/firmware/snailfw.elf", "--period", "1"]),
+    ("save", ["save", "--port", "snailsim://", "--autorun", "--cycles", "3"]),
+    ("status", ["status", "--port", "snailsim://"]),
+    ("status", ["stop", "--port", "snailsim://"]),
+    ("status", ["forget", "--port", "snailsim://"]),
+    ("info", ["info", "--port", "snailsim://"]),
+    ("calibration", ["calibration"]),
+    ("ports", ["ports"]),
+]
+
+
+def invoke(args, env=None):
+    return CliRunner().invoke(cli, [*args, "--json"], env=dict({"SNAILCTL_PORT": None}, **(env or {})))
+
+
+@pytest.mark.parametrize("schema, args", COMMANDS, ids=lambda v: " ".join(v) if isinstance(v, list) else v)
+def test_the_output_follows_its_schema(schema, args, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    result = invoke(args)
+    assert result.exit_code == 0, result.output
+    jsonschema.validate(json.loads(result.stdout), SCHEMAS[schema])
+
+
+def test_every_command_with_json_is_checked():
+    commands = {name for name, command in cli.commands.items()
+                if any(p.name == "as_json" for p in command.params)}
+    assert commands == {args[0] for _, args in COMMANDS}
+
+
+def test_a_run_on_the_simulated_board_fills_simulated_and_nulls_measured():
+    out = json.loads(invoke(["run", "--dry-run", "--period", "2"]).stdout)
+    assert out["simulated_mm"] is not None and out["measured_mm"] is None and out["faults"] == []
+    assert re.fullmatch("[0-9a-f]{8}", out["table_crc32"])
+
+
+@pytest.mark.parametrize("args, code, sentence", [
+    (["predict", "--period", "0"], 2, "the period must be above 0 s, not 0 s."),
+    (["run", "--cycles", "two"], 2, "Invalid value for '--cycles': 'two' is not a valid integer."),
+    (["info", "--port", "snailsim://?boot_ms=9000"], 1,
+     "no answer from a board on snailsim://?boot_ms=9000 within 3 s: is it an UNO running snailfw (`make flash`)?"),
+])
+def test_errors_under_json_are_a_json_object_on_stdout(args, code, sentence):
+    result = invoke(args)
+    assert result.exit_code == code and result.stderr == ""
+    out = json.loads(result.stdout)
+    jsonschema.validate(out, SCHEMAS["error"])
+    assert out == {"error": sentence, "exit_code": code}
