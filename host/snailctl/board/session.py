@@ -93,11 +93,13 @@ def _wait(board, the_plan, progress, poll_s):
     table, cycles = the_plan.table, the_plan.cycles
     ramp = build_ramp_frames(table)
     cycle_frames = table.cycle_frames
-    limit_s = the_plan.frames_total * FRAME_S * 1.5 + 10.0
+    total_s = the_plan.frames_total * FRAME_S
+    limit_s = total_s * 1.5 + 10.0
     waited_s, frames_ok = 0.0, None
     while True:
-        board.sleep(poll_s)
-        waited_s += poll_s
+        wait_s = _next_poll_s(total_s - waited_s, total_s, poll_s)
+        board.sleep(wait_s)
+        waited_s += wait_s
         st = board.status()
         if frames_ok is not None and 0 < (frames_ok - st["frames_ok"]) % 65536 < 32768:
             raise BoardError(f"the board on {board.name} reset during the run (servo power dip?)")
@@ -117,6 +119,14 @@ def _wait(board, the_plan, progress, poll_s):
             raise BoardError(f"the board on {board.name} stopped after {st['cycles_done']} of {cycles} cycles")
         if waited_s > limit_s:
             raise BoardError(f"the board on {board.name} did not finish {cycles} cycles in {limit_s:.0f} s")
+
+
+def _next_poll_s(remaining_s, total_s, poll_s):
+    """How long to wait before the next STATUS, on the board's clock: a hundredth of the run (at least
+    poll_s) while it plays, then just past its expected end, then poll_s until it holds."""
+    if remaining_s <= 0:
+        return poll_s
+    return min(max(poll_s, total_s / 100), remaining_s + 2 * FRAME_S)
 
 
 def _upload_verified(board, table, progress=None):

@@ -4,15 +4,15 @@ import sys
 
 import click
 
-from snailctl.board import ports, session
-from snailctl.cli import json_out, render
 from click.core import ParameterSource
 
+from snailctl.cli import json_out, render
 from snailctl.cli.options import (calibration_option, gait_options, json_option, make_gait, option, port_option,
                                   speed_limit_option)
 from snailctl.errors import EXIT_INTERRUPTED, EXIT_TERMINATED, UsageError
-from snailctl.gait import build, calibration
 from snailctl.wire.defs import FRAME_S
+
+# The core (numpy, pyserial) is imported by each command when it runs, so that --help starts fast.
 
 
 class ProgressDisplay:
@@ -83,6 +83,8 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
       snailctl run --phase 3T/4 --period 8 --cycles 3 --port /dev/ttyACM0
       snailctl run --phase T/2 --cycles 10 --autorun --port /dev/ttyACM0
     """
+    from snailctl.board import session
+    from snailctl.gait import build, calibration
     gait = make_gait(gait_args)
     cal = calibration.load(calibration_path)
     the_plan = build.make_plan(gait, cal, cycles, ignore_speed_limit=ignore_speed_limit)
@@ -102,6 +104,7 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
 
 def _dry_run_url(ctx, port_url):
     """--dry-run's port: snailsim://, or the snailsim:// URL given on the command line with its options."""
+    from snailctl.board import ports
     if ctx.get_parameter_source("port_url") is not ParameterSource.COMMANDLINE:
         return ports.SIM_URL   # a default or a SNAILCTL_PORT of the user's real board: not for a dry run
     if ports.scheme(port_url) != "snailsim":
@@ -120,6 +123,7 @@ def info(port_url, as_json):
     Example:
       snailctl info --port /dev/ttyACM0
     """
+    from snailctl.board import session
     fields = session.identify(port_url)
     click.echo(json.dumps(json_out.info(fields)) if as_json else render.info(fields))
 
@@ -137,6 +141,7 @@ def status(port_url, as_json):
     Example:
       snailctl status --port snailsim:// --json
     """
+    from snailctl.board import session
     fields = session.status(port_url)
     click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))
 
@@ -151,6 +156,7 @@ def stop(port_url, as_json):
     Example:
       snailctl stop --port /dev/ttyACM0
     """
+    from snailctl.board import session
     fields = session.stop(port_url)
     click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))
 
@@ -164,5 +170,6 @@ def ports_cmd(as_json):
     Example:
       snailctl ports
     """
+    from snailctl.board import ports
     infos = ports.list_ports()
     click.echo(json.dumps(json_out.ports(infos)) if as_json else render.ports(infos))

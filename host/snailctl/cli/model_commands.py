@@ -6,14 +6,13 @@ import click
 from snailctl.cli import json_out, render
 from snailctl.cli.options import (calibration_option, friction_option, gait_options, gait_options_without_phase,
                                   json_option, make_gait, option, speed_limit_option)
-from snailctl.gait import build, model
-from snailctl.gait import calibration as calib
 
 
 def _check_speed(gait, calibration_path, ignore_speed_limit):
     """Refuse a gait the servos cannot follow (as run and save do), unless told to ignore the limit."""
+    from snailctl.gait import build, calibration
     if not ignore_speed_limit:
-        build.check_speed(gait, calib.load(calibration_path))
+        build.check_speed(gait, calibration.load(calibration_path))
 
 
 @click.command()
@@ -35,6 +34,7 @@ def predict(gait_args, friction_n, calibration_path, ignore_speed_limit, as_json
     """
     gait = make_gait(gait_args)
     _check_speed(gait, calibration_path, ignore_speed_limit)
+    from snailctl.gait import model
     pred = model.predict(gait, friction_n)
     click.echo(json.dumps(json_out.predict(gait, pred, friction_n)) if as_json
                else render.prediction(gait, pred, friction_n))
@@ -57,6 +57,7 @@ def sweep(points, gait_args, friction_n, calibration_path, ignore_speed_limit, a
     """
     gait = make_gait(gait_args)
     _check_speed(gait, calibration_path, ignore_speed_limit)
+    from snailctl.gait import model
     preds = model.sweep(gait, points, friction_n)
     click.echo(json.dumps(json_out.sweep(gait, preds, friction_n)) if as_json else render.sweep(gait, preds))
 
@@ -71,6 +72,7 @@ def calibration_cmd(calibration_path, as_json):
     Example:
       snailctl calibration --calibration my-robot.toml --json
     """
-    cal = calib.load(calibration_path)
+    from snailctl.gait import calibration
+    cal = calibration.load(calibration_path)
     source = calibration_path or "built-in defaults"
     click.echo(json.dumps(json_out.calibration(cal, source)) if as_json else render.calibration(cal, source))

@@ -10,9 +10,10 @@ import functools
 import click
 from click.core import ParameterSource
 
-from snailctl.board import ports
 from snailctl.errors import UsageError
-from snailctl.gait.schedule import WAVEFORMS, Gait
+from snailctl.gait.waveforms import WAVEFORMS
+
+AUTO_PORT = "auto"   # snailctl.board.ports.AUTO (a test holds them equal): importing ports would load pyserial
 
 ENV_PREFIX = "SNAILCTL_"
 FROM_ENV = "snailctl.from_env"   # ctx.meta key: {parameter name: environment variable}
@@ -94,6 +95,7 @@ def gait_options_without_phase(fn):
 
 def make_gait(gait_args):
     """The validated Gait for the gait options (UsageError for bad values)."""
+    from snailctl.gait.schedule import Gait
     return Gait.from_text(**gait_args)
 
 
@@ -102,7 +104,7 @@ calibration_option = option(
     help="Calibration TOML file ([tail] and [head]); default: built in (`snailctl calibration` shows it).")
 
 port_option = option(
-    "--port", "port_url", metavar="URL", default=ports.AUTO, show_default=True,
+    "--port", "port_url", metavar="URL", default=AUTO_PORT, show_default=True,
     help="Serial port or pyserial URL: /dev/ttyACM0, COM3, snailsim://, avrsim://..., or auto (find the UNO).")
 
 speed_limit_option = option(

@@ -3,12 +3,10 @@ import json
 
 import click
 
-from snailctl.board import session
 from snailctl.cli import json_out, render
 from snailctl.cli.options import (calibration_option, gait_options, json_option, make_gait, option, port_option,
                                   speed_limit_option)
 from snailctl.errors import UsageError
-from snailctl.gait import build, calibration
 
 
 @click.command()
@@ -36,6 +34,8 @@ def save(gait_args, autorun, cycles, port_url, calibration_path, ignore_speed_li
     if cycles is not None and not autorun:
         raise UsageError("--cycles sets how long the saved table plays at power-up: add --autorun, "
                          "or leave --cycles out.")
+    from snailctl.board import session
+    from snailctl.gait import build, calibration
     gait = make_gait(gait_args)
     cal = calibration.load(calibration_path)
     the_plan = build.make_plan(gait, cal, cycles, saved=True, ignore_speed_limit=ignore_speed_limit)
@@ -56,5 +56,6 @@ def forget(port_url, as_json):
     Example:
       snailctl forget --port /dev/ttyACM0
     """
+    from snailctl.board import session
     fields = session.forget(port_url)
     click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import UsageError
+from snailctl.gait.waveforms import WAVEFORMS
 
-WAVEFORMS = ("cosine-line", "cosine")
 PERIOD_MAX_S = 1e6            # about 11 days: longer is a typo
 LENGTH_MAX_MM = 10_000.0      # an amplitude or offset of 10 m is a typo
 

@@ -230,3 +230,21 @@ def test_version_names_the_host_and_the_wire_protocol():
     from snailctl.wire.defs import VERSION
     done = CliRunner().invoke(cli, ["--version"])
     assert done.exit_code == 0 and done.output == f"snailctl {__version__} (wire protocol v{VERSION})\n"
+
+
+def test_help_and_version_load_neither_numpy_nor_pyserial():
+    """The core is imported by each command when it runs: --help starts with click alone (bench/startup.py)."""
+    code = ("import sys\nfrom snailctl.cli import cli\n"
+            "for args in (['--help'], ['run', '--help'], ['--version']):\n"
+            "    try:\n        cli.main(args, prog_name='snailctl')\n    except SystemExit:\n        pass\n"
+            "print(sorted(m for m in ('numpy', 'serial') if m in sys.modules))")
+    import subprocess
+    import sys
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.stdout.splitlines()[-1] == "[]", done.stderr
+
+
+def test_the_cli_default_port_is_the_core_auto():
+    from snailctl.board import ports
+    from snailctl.cli import options
+    assert options.AUTO_PORT == ports.AUTO
