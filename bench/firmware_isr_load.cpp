@@ -69,13 +69,14 @@ int main(void) {
   frames(300);
   player_stop(&device.player);
   GPIOR0 = 4;  // RUN ending a cycle (RUN -> HOLD), again and again
+  player_release(&device.player);  // the held pulses may lie outside the next table's limits
   load(2, (uint32_t)1 << 24, SNAIL_TABLE_RAMP_MAX, 1500, 3500, 1500);
   for (uint8_t i = 0; i < 20; i++) {
     player_start(&device.player, table_in_use(&device.tables), 1);
     frames(50);
   }
   GPIOR0 = 5;  // RUN with an odd step over the largest table
-  player_stop(&device.player);
+  player_release(&device.player);
   load(144, 123456789UL, 1, 2000, 4000, 3000);
   player_start(&device.player, table_in_use(&device.tables), 0);
   frames(2000);

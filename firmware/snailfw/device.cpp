@@ -58,6 +58,7 @@ static int8_t request_size(uint8_t msg) {
     case SNAIL_MSG_STATUS: return SNAIL_STATUS_REQ_SIZE;
     case SNAIL_MSG_SAVE: return SNAIL_SAVE_REQ_SIZE;
     case SNAIL_MSG_FORGET: return SNAIL_FORGET_REQ_SIZE;
+    case SNAIL_MSG_RELEASE: return SNAIL_RELEASE_REQ_SIZE;
 #ifdef SNAILFW_TEST_HOOKS
     case SNAIL_MSG_TEST_HANG: return SNAIL_TEST_HANG_REQ_SIZE;
 #endif
@@ -165,6 +166,8 @@ uint8_t device_handle(void* ctx, uint8_t msg, const uint8_t* payload, uint8_t le
                       le_u32(payload + SNAIL_START_REQ_CYCLES));
   } else if (msg == SNAIL_MSG_STOP) {
     player_stop(&dev->player);
+  } else if (msg == SNAIL_MSG_RELEASE) {
+    player_release(&dev->player);
   } else if (msg == SNAIL_MSG_SAVE) {
     uint32_t saved = 0;
     st = save(dev, payload, &saved);

@@ -72,6 +72,16 @@ static void load(Player* p, const uint8_t* table) {
   }
 }
 
+// 1 when the held pulses cur lie within the limits of table on both channels (the ramp from them to
+// the clamped first setpoint then stays within the limits: it moves monotonically between the two).
+static uint8_t held_within(const Player* p, const uint8_t* table) {
+  for (uint8_t ch = 0; ch < 2; ch++) {
+    const uint8_t* limits = table + (ch ? SNAIL_HDR_CH1_MIN_TICKS : SNAIL_HDR_CH0_MIN_TICKS);
+    if (p->cur[ch] < le_u16(limits) || p->cur[ch] > le_u16(limits + 2)) return 0;
+  }
+  return 1;
+}
+
 uint8_t player_start(Player* p, const uint8_t* table, uint32_t cycles) {
   uint8_t status = SNAIL_ST_OK;
   SNAIL_CRITICAL {
@@ -79,6 +89,8 @@ uint8_t player_start(Player* p, const uint8_t* table, uint32_t cycles) {
       status = SNAIL_ST_BUSY;
     } else if (!table) {
       status = SNAIL_ST_NO_TABLE;
+    } else if (p->known && !held_within(p, table)) {
+      status = SNAIL_ST_HELD_OUTSIDE;
     } else {
       load(p, table);
       p->faults &= (uint8_t)~SNAIL_FAULT_CLAMPED;
@@ -99,6 +111,13 @@ uint8_t player_start(Player* p, const uint8_t* table, uint32_t cycles) {
 void player_stop(Player* p) {
   SNAIL_CRITICAL {
     if (p->state == SNAIL_STATE_RAMP || p->state == SNAIL_STATE_RUN) p->state = SNAIL_STATE_HOLD;
+  }
+}
+
+void player_release(Player* p) {
+  SNAIL_CRITICAL {
+    p->state = SNAIL_STATE_IDLE;
+    p->known = 0;
   }
 }
 

@@ -43,10 +43,13 @@ void player_init(Player* p);
 uint16_t player_pulse(const uint8_t* samples, uint8_t n, uint32_t pos);
 // 1 while RAMP or RUN (a new table may not be committed then).
 uint8_t player_busy(const Player* p);
-// START with table (header + samples, 0 if none): OK, NO_TABLE, or BUSY while RAMP or RUN.
+// START with table (header + samples, 0 if none): OK, NO_TABLE, BUSY while RAMP or RUN, or
+// HELD_OUTSIDE when the held pulses (position known) lie outside the table's limits.
 uint8_t player_start(Player* p, const uint8_t* table, uint32_t cycles);
 // STOP: RAMP or RUN becomes HOLD (cur is held); IDLE stays IDLE.
 void player_stop(Player* p);
+// RELEASE: from any state to IDLE with the position unknown (no pulses, as after power-up).
+void player_release(Player* p);
 // One 20 ms frame (from the Timer1 overflow interrupt): writes the two pulses in ticks to out
 // and returns 1, or returns 0 when there are no pulses (IDLE).
 uint8_t player_tick(Player* p, uint16_t out[2]);

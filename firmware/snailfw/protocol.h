@@ -55,6 +55,7 @@
 #define SNAIL_MSG_STATUS 0x07
 #define SNAIL_MSG_SAVE 0x08
 #define SNAIL_MSG_FORGET 0x09
+#define SNAIL_MSG_RELEASE 0x0A
 #define SNAIL_MSG_TEST_HANG 0x70
 
 // Status codes: the first byte of every reply's payload.
@@ -73,6 +74,7 @@
 #define SNAIL_ST_BUSY 12
 #define SNAIL_ST_BAD_ARG 13
 #define SNAIL_ST_EEPROM_FAIL 14
+#define SNAIL_ST_HELD_OUTSIDE 15
 
 // Player states.
 #define SNAIL_STATE_IDLE 0
@@ -159,6 +161,8 @@
 #define SNAIL_SAVE_REP_SAVED_CRC32 0  // u32
 #define SNAIL_FORGET_REQ_SIZE 0
 #define SNAIL_FORGET_REP_SIZE 0
+#define SNAIL_RELEASE_REQ_SIZE 0
+#define SNAIL_RELEASE_REP_SIZE 0
 #define SNAIL_TEST_HANG_REQ_SIZE 0
 #define SNAIL_TEST_HANG_REP_SIZE 0
 

@@ -107,6 +107,12 @@ uint8_t fx_stop(void) {
   return body[0];
 }
 
+uint8_t fx_release(void) {
+  uint8_t body[LINK_REPLY_BODY_MAX];
+  fx_request(SNAIL_MSG_RELEASE, 0, 0, body);
+  return body[0];
+}
+
 uint8_t fx_tick(uint16_t out[2]) {
   if (!player_tick(&fx_device.player, out)) out[0] = out[1] = 0;
   return fx_device.player.state;

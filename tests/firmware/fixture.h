@@ -54,6 +54,8 @@ uint8_t fx_upload(const TableSource* src);
 uint8_t fx_start(uint32_t cycles);
 // STOP; returns the status.
 uint8_t fx_stop(void);
+// RELEASE; returns the status.
+uint8_t fx_release(void);
 // One frame of the player: out gets the pulses (0, 0 when none); returns the state after it.
 uint8_t fx_tick(uint16_t out[2]);
 // Ticks until the player leaves RAMP (at most limit frames); returns the frames ticked.

@@ -203,6 +203,48 @@ static void ramp_and_hold(void) {
   CHECK_EQ(out[1], 2993);
 }
 
+static uint16_t narrow(const void*, uint8_t ch, uint8_t k) { return (uint16_t)(8u * (ch ? 2400u - 100u * k : 2100u + 200u * k)); }
+
+// From START on no pulse leaves the limits of the table started: a START from pulses held
+// outside them is refused (HELD_OUTSIDE, the pulses stay held); RELEASE forgets the position.
+static void start_within_limits(void) {
+  TableSpec spec = {2, 1UL << 22, 50, {2000, 2200}, {2600, 2400}, {2300, 2300}, narrow, 0};
+  TableSource src = fx_spec_source(&spec);
+  uint16_t out[2];
+  const uint16_t outside[][2] = {{4800, 1200}, {1999, 2300}, {2300, 2401}, {2601, 2199}};
+  for (uint8_t i = 0; i < sizeof outside / sizeof outside[0]; i++) {
+    fx_reset();
+    CHECK_EQ(fx_hold_at(outside[i][0], outside[i][1]), SNAIL_ST_OK);
+    CHECK_EQ(fx_upload(&src), SNAIL_ST_OK);
+    CHECK_EQ(fx_start(0), SNAIL_ST_HELD_OUTSIDE);
+    CHECK_EQ(fx_tick(out), SNAIL_STATE_HOLD);
+    CHECK_EQ(out[0], outside[i][0]);
+    CHECK_EQ(out[1], outside[i][1]);
+  }
+  CHECK_EQ(fx_release(), SNAIL_ST_OK);  // limp, position unknown: START ramps from home
+  CHECK_EQ(fx_tick(out), SNAIL_STATE_IDLE);
+  CHECK_EQ(out[0], 0);
+  CHECK_EQ(fx_start(0), SNAIL_ST_OK);
+  bool within = true;
+  for (uint16_t m = 0; m < 300; m++) {
+    fx_tick(out);
+    within = within && out[0] >= 2000 && out[0] <= 2600 && out[1] >= 2200 && out[1] <= 2400;
+  }
+  CHECK(within);
+  CHECK_EQ(fx_device.player.faults & SNAIL_FAULT_CLAMPED, 0);
+  CHECK_EQ(fx_release(), SNAIL_ST_OK);  // from RUN too
+  CHECK_EQ(fx_tick(out), SNAIL_STATE_IDLE);
+  CHECK_EQ(fx_device.player.known, 0);
+
+  fx_reset();  // held exactly on the limits: allowed
+  CHECK_EQ(fx_hold_at(2000, 2400), SNAIL_ST_OK);
+  CHECK_EQ(fx_upload(&src), SNAIL_ST_OK);
+  CHECK_EQ(fx_start(0), SNAIL_ST_OK);
+  CHECK_EQ(fx_tick(out), SNAIL_STATE_RAMP);
+  CHECK_EQ(out[0], 2050);
+  CHECK_EQ(out[1], 2400);
+}
+
 static uint16_t steps(const void*, uint8_t ch, uint8_t k) { return (uint16_t)(8u * (2000u + 100u * k + ch)); }
 
 static void cycles(void) {
@@ -260,6 +302,7 @@ void suite_player(void) {
   gait_exactness();
   clamping();
   ramp_and_hold();
+  start_within_limits();
   cycles();
   drift();
 }

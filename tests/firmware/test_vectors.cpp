@@ -285,9 +285,25 @@ void run_record(const Record& r, const std::map<std::string, Record>& tables) {
   expect(fx_device.player.state == number(r, "state", 10), r, "final state");
 }
 
+// A refused record: hold at `from`, upload the table, START must answer `status` and keep holding.
+void refused_record(const Record& r, const std::map<std::string, Record>& tables) {
+  const std::string& table_name = r.fields.at("table");
+  if (!expect(tables.count(table_name) > 0, r, "unknown table " + table_name)) return;
+  Bytes bytes = hex(tables.at(table_name).fields.at("bytes"));
+  fx_reset();
+  std::vector<long> held = list(r.fields.at("from"));
+  if (!expect(held.size() == 2, r, "from")) return;
+  expect(fx_hold_at((uint16_t)held[0], (uint16_t)held[1]) == SNAIL_ST_OK, r, "hold at from");
+  TableSource src = fx_bytes_source(bytes.data(), (uint16_t)bytes.size());
+  if (!expect(fx_upload(&src) == SNAIL_ST_OK, r, "upload")) return;
+  expect(fx_start(0) == number(r, "status", 10), r, "START status");
+  uint16_t out[2];
+  expect(fx_tick(out) == SNAIL_STATE_HOLD && out[0] == held[0] && out[1] == held[1], r, "still held");
+}
+
 void table_records(const std::vector<Record>& records) {
   std::map<std::string, Record> tables;
-  int runs = 0;
+  int runs = 0, refusals = 0;
   for (const Record& r : records) {
     if (r.kind == "table" && need(r, "name") && need(r, "bytes") && need(r, "crc32")) {
       Bytes b = hex(r.fields.at("bytes"));
@@ -297,9 +313,14 @@ void table_records(const std::vector<Record>& records) {
                need(r, "frames") && need(r, "ch0") && need(r, "ch1") && need(r, "state")) {
       runs++;
       run_record(r, tables);
+    } else if (r.kind == "refused" && need(r, "table") && need(r, "from") && need(r, "status")) {
+      refusals++;
+      refused_record(r, tables);
     }
   }
-  if (!CHECK(!tables.empty() && runs > 0)) say("  tables.vec has no table or no run record\n");
+  if (!CHECK(!tables.empty() && runs > 0 && refusals > 0)) {
+    say("  tables.vec has no table, no run or no refused record\n");
+  }
 }
 
 }  // namespace

@@ -10,7 +10,8 @@
 //                     fresh seqs; op bit 0: wrong declared CRC-32, bit 1: no COMMIT, bit 2: send
 //                     each CHUNK twice, bit 3: make the header valid, bit 4: cap samples at 40000
 //   0x80-0x9F CMD     op & 7: IDENTIFY, COMMIT, START(k cycles), STOP, STATUS, START(endless),
-//                     resend the last generated frame (a duplicate), START(u32 cycles)
+//                     resend the last generated frame (a duplicate), START(u32 cycles);
+//                     op bit 3 with op & 7 = 1 or 4: RELEASE instead of COMMIT or STATUS
 //   0xA0-0xA1 POWER   power-cycle: reset, then power-up from the EEPROM (op bit 0: after a watchdog reset)
 //   0xA2      CUT     k (u16): the power fails at the (k + 1)-th EEPROM byte write from now on
 //   0xA3      POKE    addr (u16, mod 1024), x: EEPROM byte addr ^= x (x = 0 counts as 0x01)
@@ -236,7 +237,7 @@ static void tick(uint32_t frames) {
       CHECK(out[ch] == want[ch]);
       CHECK(out[ch] >= SNAIL_TABLE_PULSE_MIN_TICKS && out[ch] <= SNAIL_TABLE_PULSE_MAX_TICKS);
       uint32_t lo = ref_u16(t + (ch ? 14 : 8)), hi = ref_u16(t + (ch ? 16 : 10));
-      if (state == SNAIL_STATE_RUN) CHECK(out[ch] >= lo && out[ch] <= hi);
+      CHECK(out[ch] >= lo && out[ch] <= hi);  // from START on, RAMP and HOLD included
       if (state == SNAIL_STATE_RAMP) CHECK(abs((int)out[ch] - (int)prev[ch]) <= (int)ramp);
       if (state == SNAIL_STATE_HOLD) CHECK(out[ch] == prev[ch]);
     }
@@ -314,6 +315,10 @@ static void op_upload(uint8_t op, Input* in) {
 
 static void op_cmd(uint8_t op, Input* in) {
   uint8_t cycles[4] = {0, 0, 0, 0};
+  if ((op & 8) && ((op & 7) == 1 || (op & 7) == 4)) {
+    send_frame(SNAIL_MSG_RELEASE, 0, 0);
+    return;
+  }
   switch (op & 7) {
     case 0: send_frame(SNAIL_MSG_IDENTIFY, 0, 0); break;
     case 1: send_frame(SNAIL_MSG_COMMIT, 0, 0); break;

@@ -109,6 +109,16 @@ def seeds():
                                + cmd(START_U32, b"\x02\x00\x00\x00") + bytes([TICK | 3, 20]) + cmd(STATUS))
     out["ops-frames"] = (bytes([FRAME, 9, Msg.STATUS, 0, FRAME | 2, 9, Msg.STATUS, 0, FRAME | 1, 10, 0x7F, 3, 1, 2, 3])
                          + bytes([0xA5, 0xFF, 0xC0]) + raw(b"\x55" * 70) + bytes([FRAME, 11, Msg.IDENTIFY, 0]))
+    # The start-ramp hole: hold far outside a narrow table's limits, commit it, START (HELD_OUTSIDE),
+    # RELEASE, START again from home.
+    wide = tables["big_ramp"]
+    narrow = Table(step=b.step, ramp_ticks=5, min_ticks=(2900, 2900), max_ticks=(3100, 3100),
+                   home_ticks=(3000, 3000), ch0=b.ch0, ch1=b.ch1)
+    s = Session()
+    out["held-outside-then-release"] = (s.upload(wide) + s.frame(Msg.START, bytes(4)) + ticks(120)
+                                        + s.frame(Msg.STOP) + s.upload(narrow) + s.frame(Msg.START, bytes(4))
+                                        + ticks(500) + s.frame(Msg.STATUS) + s.frame(Msg.RELEASE) + ticks(3)
+                                        + s.frame(Msg.START, bytes(4)) + ticks(500) + s.frame(Msg.STATUS))
     s = Session()
     save = s.upload(a) + s.frame(Msg.SAVE, struct.pack("<BI", 1, 1)) + s.frame(Msg.STATUS)
     out["save-autorun-reboot"] = save + bytes([POWER]) + ticks(900) + s.frame(Msg.STATUS)

@@ -47,6 +47,14 @@ static uint32_t pulse(RefPlayer* p, int ch) {
   return (uint32_t)c;
 }
 
+int ref_held_within(const RefPlayer* p, const uint8_t* table) {
+  if (!p->known) return 1;  // the ramp starts at home, which BEGIN checked to lie within the limits
+  for (int ch = 0; ch < 2; ch++) {
+    if (p->cur[ch] < lim(table, ch, 0) || p->cur[ch] > lim(table, ch, 1)) return 0;
+  }
+  return 1;
+}
+
 void ref_start(RefPlayer* p, const uint8_t* table, size_t len, uint32_t crc, uint32_t cycles) {
   memcpy(p->table, table, len);
   p->table_crc = crc;
@@ -111,6 +119,7 @@ int ref_header_status(const uint8_t* h) {
 static int request_len_ok(uint8_t msg, size_t len) {
   switch (msg) {
     case SNAIL_MSG_IDENTIFY: case SNAIL_MSG_COMMIT: case SNAIL_MSG_STOP: case SNAIL_MSG_STATUS:
+    case SNAIL_MSG_RELEASE:
       return len == 0;
     case SNAIL_MSG_BEGIN: return len == 24;
     case SNAIL_MSG_CHUNK: return len >= 3 && len <= 2 + 48;
@@ -256,11 +265,16 @@ size_t ref_execute(RefDevice* d, uint8_t msg, const uint8_t* pl, size_t len, uin
       st = SNAIL_ST_BUSY;
     } else if (!d->has_table) {
       st = SNAIL_ST_NO_TABLE;
+    } else if (!ref_held_within(&d->player, d->in_use)) {
+      st = SNAIL_ST_HELD_OUTSIDE;
     } else {
       ref_start(&d->player, d->in_use, d->in_use_len, d->in_use_crc, ref_u32(pl));
     }
   } else if (msg == SNAIL_MSG_STOP) {
     if (ref_busy(d)) d->player.state = SNAIL_STATE_HOLD;
+  } else if (msg == SNAIL_MSG_RELEASE) {
+    d->player.state = SNAIL_STATE_IDLE;
+    d->player.known = 0;
 #ifdef SNAIL_MSG_SAVE
   } else if (msg == SNAIL_MSG_SAVE) {
     st = save(d, pl, f);

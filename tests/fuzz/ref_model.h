@@ -88,6 +88,8 @@ size_t ref_execute(RefDevice* d, uint8_t msg, const uint8_t* payload, size_t len
 int ref_is_save(uint8_t msg);
 // 1 while RAMP or RUN.
 int ref_busy(const RefDevice* d);
+// 1 when START of table may ramp from the player's pulses: position unknown, or held within its limits.
+int ref_held_within(const RefPlayer* p, const uint8_t* table);
 // START of table (len bytes, CRC-32 crc) for cycles cycles.
 void ref_start(RefPlayer* p, const uint8_t* table, size_t len, uint32_t crc, uint32_t cycles);
 // One player frame: 1 and the two pulses, or 0 when IDLE.

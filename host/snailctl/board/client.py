@@ -182,12 +182,28 @@ class BoardClient:
         return committed["table_crc32"]
 
     def start(self, cycles):
-        """Ramp to the first setpoint, then play `cycles` cycles (0 = until STOP)."""
-        self.request(Msg.START, cycles=cycles)
+        """Ramp to the first setpoint, then play `cycles` cycles (0 = until STOP).
+
+        BoardError when the board holds its servos outside the table's limits (HELD_OUTSIDE) or
+        is already playing (BUSY): each with the way out."""
+        status, _ = self.request(Msg.START, allowed=tuple(Status), cycles=cycles)
+        if status == Status.HELD_OUTSIDE:
+            raise BoardError(
+                f"the board on {self.name} holds its servos outside the limits of the table to play, "
+                "so it refused to start: `snailctl release` lets them go limp (the next start ramps from "
+                "the calibration's centre), or use a calibration whose limits include where they are")
+        if status == Status.BUSY:
+            raise BoardError(f"the board on {self.name} is already playing a table: stop it first (`snailctl stop`)")
+        if status != Status.OK:
+            raise ProtocolError(f"the board on {self.name} refused START: {P.STATUS_TEXT[status]}")
 
     def stop(self):
         """Hold the current pulses."""
         self.request(Msg.STOP)
+
+    def release(self):
+        """Stop sending pulses: the servos go limp, as after power-up (the next START ramps from home)."""
+        self.request(Msg.RELEASE)
 
     def status(self):
         """The STATUS fields: state, faults, cycles_done, frame_in_cycle, pulses, counters, table_crc32,

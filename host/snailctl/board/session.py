@@ -1,4 +1,5 @@
-"""What each board command does, without printing: upload -> verify -> run -> summary; save, forget, status.
+"""What each board command does, without printing: upload -> verify -> run -> summary; save, forget, status,
+stop, release.
 
 The CLI parses options and prints; everything here returns values or raises SnailError. The plan is
 made and checked (gait, calibration, limits, cycles) before a port is opened, so bad input sends
@@ -88,11 +89,32 @@ def _wait(board, the_plan, progress, poll_s):
             raise BoardError(f"the board on {board.name} did not finish {cycles} cycles in {limit_s:.0f} s")
 
 
-def _upload_verified(board, table):
-    """Stop the board if it plays (an autorun table may, after the reset), upload `table`, check it is in use."""
+def _held_outside(board, st, table):
+    """The sentence refusing to play `table` from servos held (STATUS `st`) outside its limits, or None.
+
+    START would refuse it (HELD_OUTSIDE): its ramp would begin outside the limits. The session does
+    not RELEASE on its own: the servos would then jump to the calibration's centre at full speed."""
+    held = (st["ch0_ticks"], st["ch1_ticks"])
+    if st["state"] != State.HOLD or all(lo <= p <= hi for p, lo, hi in zip(held, table.min_ticks, table.max_ticks)):
+        return None
+    return (f"the servos on {board.name} hold at {held[0] / 2:g} us (tail) and {held[1] / 2:g} us (head), "
+            f"outside this calibration's limits ({table.min_ticks[0] / 2:g}-{table.max_ticks[0] / 2:g} us tail, "
+            f"{table.min_ticks[1] / 2:g}-{table.max_ticks[1] / 2:g} us head), so the table was not sent: "
+            f"`snailctl release --port {board.name}` lets them go limp (the next run ramps from the "
+            "calibration's centre), or use a calibration whose limits include them")
+
+
+def _upload_verified(board, table, to_start=False):
+    """Stop the board if it plays (an autorun table may, after the reset), upload `table`, check it is in use.
+
+    With to_start, refuses (before uploading) a table that START would refuse from the held pulses."""
     st = board.status()
     if st["state"] in (State.RAMP, State.RUN):
         board.stop()
+        st = board.status()
+    refusal = _held_outside(board, st, table) if to_start else None
+    if refusal:
+        raise BoardError(refusal)
     crc = board.upload(table)
     if board.status()["table_crc32"] != table.crc32:
         raise BoardError(f"the board on {board.name} does not report the uploaded table as in use")
@@ -113,7 +135,7 @@ def run(the_plan, url, progress=None, poll_s=POLL_S, autorun=False):
 
     With autorun, the table is also saved (before playing) to play the same cycles at every power-up."""
     with connected(url, the_plan.calibration) as board:
-        crc = _upload_verified(board, the_plan.table)
+        crc = _upload_verified(board, the_plan.table, to_start=True)
         if autorun:
             _save_verified(board, the_plan.table, True, the_plan.cycles)
         if board.observer is not None:
@@ -183,7 +205,10 @@ class SaveResult:
 
 
 def save(the_plan, url, autorun):
-    """Upload the plan's table (opening the port reset the board), verify it, save it with the autorun flag."""
+    """Upload the plan's table (opening the port reset the board), verify it, save it with the autorun flag.
+
+    Saving starts nothing, so servos held outside the table's limits do not matter here: an autorun
+    table starts at power-up, from the calibration's centre."""
     with connected(url, the_plan.calibration) as board:
         _upload_verified(board, the_plan.table)
         _save_verified(board, the_plan.table, autorun, the_plan.cycles)
@@ -207,4 +232,11 @@ def stop(url):
     """Send STOP (the servos hold) and return the status after it."""
     with connected(url) as board:
         board.stop()
+        return dict(board.status(), port=board.name)
+
+
+def release(url):
+    """Send RELEASE (no pulses: the servos go limp, as after power-up) and return the status after it."""
+    with connected(url) as board:
+        board.release()
         return dict(board.status(), port=board.name)

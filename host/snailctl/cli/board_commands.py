@@ -1,4 +1,4 @@
-"""snailctl commands that talk to a board: run, info, status, stop, ports."""
+"""snailctl commands that talk to a board: run, info, status, stop, release, ports."""
 import json
 import sys
 
@@ -114,6 +114,23 @@ def stop(port_url, as_json):
       snailctl stop --port /dev/ttyACM0
     """
     fields = session.stop(port_url)
+    click.echo(json.dumps(fields) if as_json else render.status(fields))
+
+
+@click.command()
+@port_option
+@json_option
+def release(port_url, as_json):
+    """Stop sending pulses: the servos go limp, as after power-up.
+
+    The next run then ramps from the calibration's centre, whatever the servos held before (a
+    board refuses to start a table from servos held outside its limits).
+
+    \b
+    Example:
+      snailctl release --port /dev/ttyACM0
+    """
+    fields = session.release(port_url)
     click.echo(json.dumps(fields) if as_json else render.status(fields))
 
 

@@ -52,8 +52,15 @@ class Player:
         """Make `table` the table in use (the caller checks can_load())."""
         self.table = table
 
+    def held_within(self, table):
+        """Whether START of `table` may ramp from here: the position is unknown (the ramp starts at
+        home) or the held pulses lie within the table's limits on both channels."""
+        return not self.known or all(table.min_ticks[ch] <= self.cur[ch] <= table.max_ticks[ch] for ch in (0, 1))
+
     def start(self, cycles):
-        """START: ramp from where the servos are (home after power-up) to the first setpoint."""
+        """START: ramp from where the servos are (home after power-up) to the first setpoint.
+
+        The caller checks held_within(self.table) first (the device answers HELD_OUTSIDE otherwise)."""
         self.faults &= ~Fault.CLAMPED
         self.pos = 0
         for ch in (0, 1):
@@ -69,6 +76,11 @@ class Player:
         """STOP: hold the current pulses."""
         if self.state in (State.RAMP, State.RUN):
             self.state = State.HOLD
+
+    def release(self):
+        """RELEASE: no pulses, position unknown (the power-up state; the table stays loaded)."""
+        self.state = State.IDLE
+        self.known = False
 
     def pulses(self):
         """The pulses being emitted now, (0, 0) when there are none."""
@@ -102,11 +114,15 @@ class Player:
 
 
 def run_pulses(table, frames, cycles=0, held=None):
-    """The pulses of the `frames` frames after START, from power-up or from `held` (ch0, ch1) pulses."""
+    """The pulses of the `frames` frames after START, from power-up or from `held` (ch0, ch1) pulses.
+
+    ValueError when `held` lies outside the table's limits: the device refuses that START (HELD_OUTSIDE)."""
     p = Player()
     p.load(table)
     if held is not None:
         p.cur, p.known, p.state = list(held), True, State.HOLD
+    if not p.held_within(table):
+        raise ValueError(f"held pulses {tuple(held)} lie outside the table's limits: START is refused")
     p.start(cycles)
     out = [p.tick() for _ in range(frames)]
     return out, p

@@ -1,7 +1,7 @@
 """The simulated device's message dispatcher: the semantics of PROTOCOL.md, as the firmware has them.
 
 Upload into a staging table (BEGIN, CHUNK, COMMIT), swap it in only when its CRC-32 and samples
-check out and nothing is playing; START, STOP and STATUS drive the player; SAVE and FORGET write
+check out and nothing is playing; START, STOP, RELEASE and STATUS drive the player; SAVE and FORGET write
 the EEPROM record (snailctl.wire.eeprom) and power-up reads it (boot()). TEST_HANG hangs the device (its
 watchdog resets it) only with test hooks on, as a SNAILFW_TEST_HOOKS build; else UNKNOWN_MSG.
 """
@@ -117,12 +117,18 @@ class Dispatcher:
             return Status.NO_TABLE, {}
         if not self.player.can_load():
             return Status.BUSY, {}
+        if not self.player.held_within(self.player.table):
+            return Status.HELD_OUTSIDE, {}
         self.player.start(cycles)
         self.starts += 1
         return Status.OK, {}
 
     def _stop(self):
         self.player.stop()
+        return Status.OK, {}
+
+    def _release(self):
+        self.player.release()
         return Status.OK, {}
 
     def _status(self):

@@ -55,6 +55,7 @@ class Msg(IntEnum):
     STATUS = 7
     SAVE = 8
     FORGET = 9
+    RELEASE = 10
     TEST_HANG = 112
 
 
@@ -74,6 +75,7 @@ class Status(IntEnum):
     BUSY = 12
     BAD_ARG = 13
     EEPROM_FAIL = 14
+    HELD_OUTSIDE = 15
 
 
 class State(IntEnum):
@@ -112,6 +114,7 @@ STATUS_TEXT = {
     Status.BUSY: 'the device is playing; stop it first',
     Status.BAD_ARG: 'an argument is out of range',
     Status.EEPROM_FAIL: 'the EEPROM did not read back what was written',
+    Status.HELD_OUTSIDE: 'the servos hold pulses outside the limits of the table to start',
 }
 STATE_TEXT = {
     State.IDLE: 'idle, no pulses',
@@ -143,5 +146,6 @@ FIELDS = {
     Msg.STATUS: ([], [('state', 'u8', 1, False), ('faults', 'u8', 1, False), ('cycles_done', 'u32', 4, False), ('frame_in_cycle', 'u16', 2, False), ('ch0_ticks', 'u16', 2, False), ('ch1_ticks', 'u16', 2, False), ('frames_ok', 'u16', 2, False), ('crc_errors', 'u16', 2, False), ('resyncs', 'u16', 2, False), ('duplicates', 'u16', 2, False), ('table_crc32', 'u32', 4, False), ('saved_crc32', 'u32', 4, False), ('autorun', 'u8', 1, False), ('boot', 'u8', 1, False)]),
     Msg.SAVE: ([('autorun', 'u8', 1, False), ('cycles', 'u32', 4, False)], [('saved_crc32', 'u32', 4, True)]),
     Msg.FORGET: ([], []),
+    Msg.RELEASE: ([], []),
     Msg.TEST_HANG: ([], []),
 }

@@ -217,3 +217,29 @@ def test_save_refusals_are_sentences():
     with pytest.raises(ProtocolError) as e:
         dev.save(True, 0, table_crc32=t.crc32 ^ 1)
     assert "saved a table with CRC-32" in str(e.value)
+
+
+def test_start_from_pulses_held_outside_the_tables_limits_is_refused_with_the_way_out():
+    from tests.support.tables import hand_table
+    port, dev = open_device()
+    dev.upload(hand_table([4800, 4800], [1200, 1200], ramp=50))
+    dev.start(0)
+    port.observer.sleep(3.0)
+    dev.stop()
+    narrow = hand_table([2300, 2400], [2300, 2200], lo=(2000, 2000), hi=(2600, 2600), home=(2300, 2300))
+    dev.upload(narrow)
+    with pytest.raises(BoardError) as e:
+        dev.start(0)
+    assert str(e.value) == (
+        "the board on snailsim:// holds its servos outside the limits of the table to play, so it refused "
+        "to start: `snailctl release` lets them go limp (the next start ramps from the calibration's centre), "
+        "or use a calibration whose limits include where they are")
+    st = dev.status()
+    assert (st["state"], st["ch0_ticks"], st["ch1_ticks"]) == (State.HOLD, 4800, 1200)
+    dev.release()
+    st = dev.status()
+    assert (st["state"], st["ch0_ticks"], st["ch1_ticks"]) == (State.IDLE, 0, 0)
+    dev.start(0)
+    port.observer.sleep(1.0)
+    st = dev.status()
+    assert st["state"] == State.RUN and 2000 <= st["ch0_ticks"] <= 2600 and st["faults"] == 0

@@ -52,6 +52,7 @@ actions = st.one_of(  # uploads, starts and sleeps weighted up so that tables ge
     st.tuples(st.just("garbage"), st.binary(max_size=90)),
     st.tuples(st.just("save"), st.integers(0, 2), st.integers(0, 2**32 - 1)),
     st.tuples(st.just("forget")),
+    st.tuples(st.just("release")),
 )
 
 
@@ -66,6 +67,7 @@ class Host:
         self.good_crcs = set()    # CRC-32s of the good tables sent whole and right
         self.dirty = False        # bytes after the last delimiter sent may be half a frame
         self.saved = (0, 0)       # (saved_crc32, autorun) the board must report
+        self.limits = {}          # CRC-32 of a good table -> ((ch0 min, max), (ch1 min, max)) ticks
 
     def send_wire(self, wire, wait_s=0.0):
         self.port.write(wire)
@@ -121,6 +123,8 @@ def run_action(host, action):
         header, body = action[1]
         crc = zlib.crc32(header + body)
         host.good_crcs.add(crc)
+        lim = struct.unpack(P.TABLE_HEADER_STRUCT, header)[4:]
+        host.limits[crc] = ((lim[0], lim[1]), (lim[3], lim[4]))
         for i, chunk in enumerate(host.upload(header, body, crc)):
             assert host.ask(Msg.CHUNK, struct.pack("<H", i) + chunk)[0] == Status.OK
         before = host.in_use_crc
@@ -142,12 +146,24 @@ def run_action(host, action):
         assert host.ask(Msg.COMMIT)[0] != Status.OK
         assert host.status()["table_crc32"] == before
     elif kind == "start":
-        busy = host.status()["state"] in (State.RAMP, State.RUN)  # RUN may end before the START
+        before = host.status()
+        busy = before["state"] in (State.RAMP, State.RUN)  # RUN may end before the START
         status, _ = host.ask(Msg.START, struct.pack("<I", action[1]))
         if host.in_use_crc == 0:
             assert status == Status.NO_TABLE
-        else:
-            assert status in ((Status.BUSY, Status.OK) if busy else (Status.OK,))
+        elif busy:
+            assert status in (Status.BUSY, Status.OK, Status.HELD_OUTSIDE)
+        else:  # IDLE: position unknown, the ramp starts at home; HOLD: it must start within the limits
+            held = (before["ch0_ticks"], before["ch1_ticks"])
+            outside = before["state"] == State.HOLD and any(
+                not lo <= p <= hi for p, (lo, hi) in zip(held, host.limits[host.in_use_crc]))
+            assert status == (Status.HELD_OUTSIDE if outside else Status.OK)
+            if outside:
+                event("start refused: held outside")
+    elif kind == "release":
+        assert host.ask(Msg.RELEASE)[0] == Status.OK
+        fields = host.status()
+        assert (fields["state"], fields["ch0_ticks"], fields["ch1_ticks"]) == (State.IDLE, 0, 0)
     elif kind == "stop":
         assert host.ask(Msg.STOP)[0] == Status.OK
     elif kind == "status":

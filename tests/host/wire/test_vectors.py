@@ -37,7 +37,7 @@ def test_tables_vec_is_small_and_well_formed():
     text = (VECTOR_DIR / "tables.vec").read_text()
     assert len(text.encode()) < 200_000
     kinds = {kind for kind, _ in _records(text)}
-    assert kinds == {"table", "run"}
+    assert kinds == {"table", "run", "refused"}
 
 
 def _tables(text):
@@ -87,3 +87,22 @@ def test_the_vectors_cover_the_edge_cases():
     assert build.first_setpoint(tables["home_first"]) == tables["home_first"].home_ticks
     assert build.ramp_frames(tables["home_first"]) == 1
     assert tables["big_ramp"].ramp_ticks == 50 and build.ramp_frames(tables["big_ramp"]) > 50
+
+
+def test_refused_records_are_the_players_refusals():
+    text = (VECTOR_DIR / "tables.vec").read_text()
+    tables = _tables(text)
+    refused = [r for kind, r in _records(text) if kind == "refused"]
+    assert len(refused) >= 3
+    for r in refused:
+        table = tables[r["table"]]
+        held = tuple(int(v) for v in r["from"].split(","))
+        assert int(r["status"]) == Status.HELD_OUTSIDE
+        assert any(not table.min_ticks[ch] <= held[ch] <= table.max_ticks[ch] for ch in (0, 1)), r["name"]
+        with pytest.raises(ValueError):
+            run_pulses(table, 5, held=held)
+    # every run record from held pulses starts within the limits (the ramp never leaves them)
+    for kind, r in _records(text):
+        if kind == "run" and r["from"] != "home":
+            held, table = [int(v) for v in r["from"].split(",")], tables[r["table"]]
+            assert all(table.min_ticks[ch] <= held[ch] <= table.max_ticks[ch] for ch in (0, 1)), r["name"]
