@@ -8,7 +8,7 @@ import sys
 import click
 
 from snailctl import __version__
-from snailctl.cli.board_commands import info, ports_cmd, run, status, stop
+from snailctl.cli.board_commands import info, ports_cmd, release, run, status, stop
 from snailctl.cli.model_commands import calibration_cmd, predict, sweep
 from snailctl.cli.options import FROM_ENV
 from snailctl.cli.store_commands import forget, save
@@ -138,7 +138,7 @@ def cli(verbose):
     _set_up_logging(verbose, os.environ.get("SNAILCTL_LOG"))
 
 
-for command in (run, save, forget, predict, sweep, ports_cmd, info, status, stop, calibration_cmd):
+for command in (run, save, forget, predict, sweep, ports_cmd, info, status, stop, release, calibration_cmd):
     cli.add_command(command)
 
 

@@ -39,6 +39,7 @@ COMMANDS = [
     ("status", ["status", "--port", "snailsim://"]),
     ("status", ["stop", "--port", "snailsim://"]),
     ("status", ["forget", "--port", "snailsim://"]),
+    ("status", ["release", "--port", "snailsim://"]),
     ("info", ["info", "--port", "snailsim://"]),
     ("calibration", ["calibration"]),
     ("ports", ["ports"]),
