@@ -9,7 +9,7 @@ from snailctl.gait import calibration, build
 from snailctl.wire import eeprom as wire_eeprom
 from snailctl.cli import cli
 from snailctl.wire.codec import FrameDecoder
-from snailctl.wire.defs import Boot, Fault, Msg, State
+from snailctl.wire.defs import Fault, Msg, State
 from snailctl.gait.schedule import Gait
 
 

@@ -11,11 +11,9 @@ import pytest
 from click.testing import CliRunner
 
 from snailctl.cli import cli, json_out, render
-from snailctl.gait import build, calibration
+from snailctl.gait import build
 from snailctl.gait.schedule import Gait
 from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
-from snailctl.wire.codec import FrameDecoder
-from snailctl.wire.defs import Msg, State
 
 
 def invoke(*args, env=None):
