@@ -46,7 +46,7 @@ $(VENV)/.installed: host/pyproject.toml
 	@mkdir -p $(BUILD)
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --upgrade pip >/dev/null
-	$(VENV)/bin/pip install --quiet -e 'host[test]'
+	$(VENV)/bin/pip install --quiet -e 'host[test,plot]'
 	@touch $@
 
 # The generator builds the golden vectors with the checkout's snailctl: it runs in the .venv.

@@ -5,7 +5,10 @@ import click
 
 from snailctl import __version__
 from snailctl.cli.board_commands import info, ports_cmd, run, status, stop
+from snailctl.cli.experiment_commands import experiment
 from snailctl.cli.model_commands import calibration_cmd, predict, sweep
+from snailctl.cli.notebook_commands import notebook_group
+from snailctl.cli.plot_commands import plot
 from snailctl.cli.store_commands import forget, save
 from snailctl.errors import EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, SnailError
 from snailctl.wire.defs import VERSION as PROTOCOL_VERSION
@@ -56,7 +59,8 @@ def cli():
     """
 
 
-for command in (run, save, forget, predict, sweep, ports_cmd, info, status, stop, calibration_cmd):
+for command in (run, save, forget, predict, sweep, ports_cmd, info, status, stop, calibration_cmd,
+                experiment, notebook_group, plot):
     cli.add_command(command)
 
 

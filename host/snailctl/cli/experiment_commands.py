@@ -1,0 +1,174 @@
+"""snailctl experiment: run a protocol of trials, record what was measured, import tracked trajectories."""
+import json
+import sys
+
+import click
+
+from snailctl.cli import notebook_render
+from snailctl.cli.options import calibration_option, json_option, port_option
+from snailctl.errors import EXIT_INTERRUPTED, UsageError
+from snailctl.experiment import notebook, protocols, runner, tracking
+from snailctl.gait import calibration
+
+notebook_option = click.option(
+    "--notebook", "notebook_path", metavar="FILE", envvar=notebook.ENV_VAR, show_envvar=True, default=None,
+    help="The lab notebook (SQLite); default: $XDG_DATA_HOME/snailctl/notebook.sqlite.")
+
+
+def _minutes(seconds):
+    seconds = max(0, int(round(seconds)))
+    return f"{seconds // 60} min {seconds % 60:02d} s" if seconds >= 60 else f"{seconds} s"
+
+
+class ProgressLine:
+    """One line on stderr: the trial, its gait, how far it is, the board time left (redrawn on a terminal)."""
+
+    def __init__(self):
+        self.tty, self.last, self.width = sys.stderr.isatty(), None, 0
+
+    def __call__(self, p):
+        g = p.trial.gait
+        text = (f"trial {p.number}/{p.trials}: {g.waveform}, T = {g.period_s:g} s, phi = {p.trial.phase_label}, "
+                f"{p.trial.plan.cycles} cycles: {p.fraction:4.0%}, {_minutes(p.time_left_s)} left (board time)")
+        if self.tty:
+            click.echo("\r" + text.ljust(self.width), nl=False, err=True)
+            self.width = len(text)
+        elif p.number != self.last:
+            click.echo(text, err=True)
+        self.last = p.number
+
+    def end(self):
+        if self.tty and self.last is not None:
+            click.echo(err=True)
+
+
+def _asker(mode):
+    """ask_measured for the runner: prompt after each trial (always, or when the board reports no motion)."""
+    if mode == "never" or (mode == "auto" and not sys.stdin.isatty()):
+        return None
+
+    def ask(trial, result):
+        if mode == "auto" and trial.device_mm is not None:
+            return None
+        while True:
+            text = click.prompt(f"\nmeasured displacement of trial {trial.id} in mm (Enter to skip)",
+                                default="", show_default=False, err=True).strip()
+            if not text:
+                return None
+            try:
+                return float(text)
+            except ValueError:
+                click.echo(f"{text!r} is not a number of mm", err=True)
+    return ask
+
+
+@click.group()
+def experiment():
+    """Run the paper's experiments (protocols of trials) and record them in the lab notebook.
+
+    \b
+    Example:
+      snailctl experiment run fig9-cosine-line --port snailsim://
+    """
+
+
+@experiment.command("run")
+@click.argument("protocol", required=False)
+@click.option("--resume", "resume_id", metavar="ID", default=None,
+              help="Go on with an interrupted experiment: play the trials it still misses.")
+@port_option
+@notebook_option
+@calibration_option
+@click.option("--measure", "measure_mode", type=click.Choice(["auto", "always", "never"]), default="auto",
+              show_default=True, help="Ask for the displacement you measured after each trial (auto: when the "
+              "board reports none, i.e. a real robot, on a terminal).")
+@json_option
+def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, measure_mode, as_json):
+    """Run a protocol: fig7, fig8, fig9-cosine, fig9-cosine-line or a TOML file.
+
+    Every trial is planned and checked before the first starts; each finished trial is recorded
+    in the notebook at once (gait, prediction, what the board reports, calibration, firmware).
+    Ctrl-C stops the robot and keeps the trials done; --resume ID goes on.
+
+    \b
+    Example:
+      snailctl experiment run fig9-cosine-line --port snailsim://
+      snailctl experiment run my-sweep.toml --port /dev/ttyACM0
+      snailctl experiment run --resume 3 --port /dev/ttyACM0
+    """
+    if (protocol is None) == (resume_id is None):
+        raise UsageError("give a PROTOCOL (fig7, fig8, fig9-cosine, fig9-cosine-line or a .toml file), "
+                         "or --resume ID, not both.")
+    if resume_id is None:
+        proto = protocols.load(protocol)
+        cal = calibration.load(calibration_path)
+        protocols.plan(proto, cal)          # bad input: one sentence before the notebook or a port is opened
+    progress = ProgressLine()
+    with notebook.open_notebook(notebook_path) as book:
+        try:
+            if resume_id is None:
+                outcome = runner.run(book, proto, cal, port_url, progress, _asker(measure_mode))
+            else:
+                outcome = runner.resume(book, resume_id, port_url, progress, _asker(measure_mode))
+        finally:
+            progress.end()
+        if as_json:
+            click.echo(json.dumps(outcome.as_dict()))
+        else:
+            rows = [dict(t.row, trial_id=t.id) for t in outcome.trials]
+            click.echo(notebook_render.experiment(book.experiment(outcome.experiment_id), rows))
+            click.echo(f"notebook: {book.path}")
+    if outcome.interrupted:
+        click.echo(f"stopped by Ctrl-C after {len(outcome.trials)} of {outcome.trials_planned} trials: "
+                   f"`snailctl experiment run --resume {outcome.experiment_id}` goes on.", err=True)
+        sys.exit(EXIT_INTERRUPTED)
+
+
+@experiment.command("measure")
+@click.argument("trial_id", metavar="TRIAL")
+@click.option("--mm", "measured_mm", type=float, required=True, help="The robot's displacement you measured, in mm.")
+@notebook_option
+def measure_cmd(trial_id, measured_mm, notebook_path):
+    """Record the displacement you measured for a trial (forward positive, in mm).
+
+    \b
+    Example:
+      snailctl experiment measure 12 --mm 57.2
+    """
+    if measured_mm != measured_mm or measured_mm in (float("inf"), float("-inf")):
+        raise UsageError(f"the measured displacement must be a finite number of mm, not {measured_mm}.")
+    with notebook.open_notebook(notebook_path) as book:
+        book.set_measured(trial_id, measured_mm, "manual")
+        click.echo(f"trial {book.trial(trial_id).id}: measured {measured_mm:+.2f} mm")
+
+
+@experiment.command("track")
+@click.argument("trial_id", metavar="TRIAL")
+@click.argument("csv_path", metavar="FILE")
+@click.option("--time", "time_column", default="t", show_default=True, help="The time column's name.")
+@click.option("--foot1", default=None, metavar="COLUMN", help="The column of foot 1's (tail's) position.")
+@click.option("--foot2", default=None, metavar="COLUMN", help="The column of foot 2's (middle's) position.")
+@click.option("--foot3", default=None, metavar="COLUMN", help="The column of foot 3's (head's) position.")
+@click.option("--unit", type=click.Choice(list(tracking.LENGTH_UNITS_MM)), default="mm", show_default=True,
+              help="The positions' unit.")
+@click.option("--time-unit", type=click.Choice(list(tracking.TIME_UNITS_S)), default="s", show_default=True,
+              help="The time column's unit.")
+@click.option("--reverse", is_flag=True, help="Positions grow from head to tail in the video: flip them.")
+@notebook_option
+def track_cmd(trial_id, csv_path, time_column, foot1, foot2, foot3, unit, time_unit, reverse, notebook_path):
+    """Import a trial's foot trajectories from a video-tracking CSV (Tracker, Kinovea).
+
+    The whole trajectory is stored; the trial's measured displacement becomes the tracked feet's
+    mean displacement from the first to the last frame.
+
+    \b
+    Example:
+      snailctl experiment track 12 trial12.csv --time t --foot1 x1 --foot2 x2 --foot3 x3 --unit cm
+    """
+    traj = tracking.load(csv_path, time_column=time_column, foot_columns={1: foot1, 2: foot2, 3: foot3},
+                         unit=unit, time_unit=time_unit, reverse=reverse)
+    measured_mm = traj.displacement_mm()
+    with notebook.open_notebook(notebook_path) as book:
+        book.add_trajectory(trial_id, traj, measured_mm)
+        click.echo(f"trial {book.trial(trial_id).id}: {len(traj.t_s)} frames of feet "
+                   f"{', '.join(str(f) for f in sorted(traj.x_mm))} imported, measured {measured_mm:+.2f} mm")

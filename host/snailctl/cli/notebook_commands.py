@@ -1,0 +1,87 @@
+"""snailctl notebook: list, show and export what the lab notebook holds."""
+import csv
+import io
+import json
+
+import click
+
+from snailctl.cli import notebook_render
+from snailctl.cli.experiment_commands import notebook_option
+from snailctl.experiment import notebook
+
+
+@click.group("notebook")
+def notebook_group():
+    """Read the lab notebook: its experiments and their trials.
+
+    \b
+    Example:
+      snailctl notebook list
+    """
+
+
+@notebook_group.command("list")
+@notebook_option
+@click.option("--json", "as_json", is_flag=True, help="Print JSON instead of text.")
+def list_cmd(notebook_path, as_json):
+    """List the experiments: id, state, trials done of planned, when, where.
+
+    \b
+    Example:
+      snailctl notebook list --json
+    """
+    with notebook.open_notebook(notebook_path) as book:
+        rows = book.experiments()
+    if as_json:
+        keys = ("id", "name", "state", "trials_done", "trials_planned", "port", "started_at", "finished_at")
+        click.echo(json.dumps([{k: r[k] for k in keys} for r in rows]))
+    else:
+        click.echo(notebook_render.experiments(rows))
+
+
+@notebook_group.command("show")
+@click.argument("experiment_id", metavar="ID")
+@notebook_option
+def show_cmd(experiment_id, notebook_path):
+    """Show one experiment and its trials.
+
+    \b
+    Example:
+      snailctl notebook show 1
+    """
+    with notebook.open_notebook(notebook_path) as book:
+        row = book.experiment(experiment_id)
+        trials = [dict(t.row, trial_id=t.id) for t in book.trials(experiment_id)]
+    click.echo(notebook_render.experiment(row, trials))
+
+
+def _experiment_json(book, experiment_id):
+    return {"experiment_id": experiment_id, "trials": [t.as_dict() for t in book.trials(experiment_id)]}
+
+
+@notebook_group.command("export")
+@click.argument("experiment_id", metavar="[ID]", required=False)
+@click.option("--format", "fmt", type=click.Choice(["csv", "json"]), default="csv", show_default=True,
+              help="CSV (one row a trial, the --json keys as its header) or JSON.")
+@notebook_option
+def export_cmd(experiment_id, fmt, notebook_path):
+    """Print the trials of one experiment (or of all) as CSV or JSON, for pandas or a spreadsheet.
+
+    \b
+    Example:
+      snailctl notebook export 1 --format csv > trials.csv
+      snailctl notebook export --format json
+    """
+    with notebook.open_notebook(notebook_path) as book:
+        ids = [book.experiment(experiment_id)["id"]] if experiment_id else [e["id"] for e in book.experiments()]
+        experiments = [_experiment_json(book, i) for i in ids]
+    if fmt == "json":
+        click.echo(json.dumps(experiments[0] if experiment_id else experiments))
+        return
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(("experiment_id", *notebook.TRIAL_KEYS))
+    for e in experiments:
+        for t in e["trials"]:
+            writer.writerow((e["experiment_id"], *("" if t[k] is None else t[k] for k in notebook.TRIAL_KEYS)))
+    click.echo(out.getvalue(), nl=False)

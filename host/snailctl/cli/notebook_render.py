@@ -1,0 +1,32 @@
+"""Readable text for experiments and trials (the notebook's tables, a run's outcome)."""
+
+
+def _mm(x):
+    return "-" if x is None else f"{round(x, 2) + 0.0:+.2f}"
+
+
+def trials(rows):
+    lines = [f"{'trial':>6} {'waveform':<12}{'T_s':>6} {'phi':<7}{'cycles':>7}{'predicted_mm':>14}"
+             f"{'device_mm':>11}{'measured_mm':>13}"]
+    for t in rows:
+        lines.append(f"{t['trial_id']:>6} {t['waveform']:<12}{t['period_s']:>6g} {t['phase_label']:<7}"
+                     f"{t['cycles']:>7}{_mm(t['predicted_mm']):>14}{_mm(t['device_mm']):>11}"
+                     f"{_mm(t['measured_mm']):>13}")
+    return "\n".join(lines)
+
+
+def experiments(rows):
+    if not rows:
+        return "the notebook holds no experiments yet"
+    lines = [f"{'id':>4}  {'state':<12}{'trials':>8}  {'started (UTC)':<26}{'port':<24}name"]
+    for e in rows:
+        done = f"{e['trials_done']}/{e['trials_planned']}"
+        lines.append(f"{e['id']:>4}  {e['state']:<12}{done:>8}  {e['started_at']:<26}{e['port']:<24}{e['name']}")
+    return "\n".join(lines)
+
+
+def experiment(e, trial_rows):
+    head = [f"experiment {e['id']}: {e['name']} ({e['state']}, {len(trial_rows)} of {e['trials_planned']} trials)",
+            f"port {e['port']}, firmware build {e['firmware_build'] or 'unknown'}, protocol v{e['protocol_version']}, "
+            f"snailctl {e['host_version']}, started {e['started_at']}"]
+    return "\n".join(head + [trials(trial_rows)])

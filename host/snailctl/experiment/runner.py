@@ -1,0 +1,151 @@
+"""Run a protocol's trials on a board and record each in the notebook as it finishes.
+
+Every trial is planned and checked first (protocols.plan): bad input raises before a port is opened.
+The board is identified once (firmware build, protocol version), then each trial is one
+snailctl.board.session.run; its RunResult gives what the board itself reports: snailsim://'s simulated
+feet, or the emulated firmware's measured pulses turned into motion. A trial is written in one
+transaction when it ends. Ctrl-C stops the robot (session.run sends STOP) and ends the experiment as
+'interrupted' with the trials done so far; resume() plays the ones still missing.
+"""
+import json
+from dataclasses import asdict, dataclass
+
+from snailctl import __version__
+from snailctl.board import session
+from snailctl.errors import BoardError, UsageError
+from snailctl.experiment import protocols
+from snailctl.experiment.notebook import now
+from snailctl.gait import calibration as calib
+from snailctl.wire.defs import FRAME_S
+
+
+@dataclass
+class Progress:
+    """Where an experiment is: trial `number` of `trials` (1-based), that trial's fraction done, and the
+    board time left for the whole experiment in seconds."""
+
+    number: int
+    trials: int
+    trial: protocols.TrialPlan
+    fraction: float
+    time_left_s: float
+
+
+@dataclass
+class Outcome:
+    """What run() or resume() left in the notebook."""
+
+    experiment_id: int
+    trials: list          # the experiment's recorded trials (notebook.Trial), in order
+    trials_planned: int
+    interrupted: bool
+
+    def as_dict(self):
+        return {"experiment_id": self.experiment_id, "trials": [t.as_dict() for t in self.trials]}
+
+
+def _device(result):
+    """(kind, mm, feet) that the board itself reported, or (None, None, None) for a real robot."""
+    if result.simulated_mm is not None:
+        return "simulated", result.simulated_mm, list(result.simulated_feet_mm)
+    if result.measured_mm is not None:
+        return "emulated", result.measured_mm, list(result.measured_feet_mm)
+    return None, None, None
+
+
+def _record(trial, result, calibration, board, started_at):
+    plan, pred = trial.plan, trial.plan.prediction
+    kind, device_mm, device_feet = _device(result)
+    return {
+        "idx": trial.index, "waveform": plan.gait.waveform, "period_s": plan.gait.period_s,
+        "phase_s": trial.phase_s, "phase_label": trial.phase_label, "cycles": plan.cycles,
+        "gait_json": json.dumps(asdict(plan.gait)),
+        "predicted_mm": pred.net_mm_per_cycle * plan.cycles, "predicted_va_mm_s": pred.va_mm_s,
+        "predicted_pa_mw": pred.pa_mw,
+        "predicted_feet_json": json.dumps([x * plan.cycles for x in pred.feet_mm_per_cycle]),
+        "device_mm": device_mm, "device_kind": kind,
+        "device_feet_json": None if device_feet is None else json.dumps(device_feet),
+        "run_json": json.dumps(result.as_dict()), "calibration_json": json.dumps(calibration.as_dict()),
+        "port": result.port, "firmware_build": board["firmware_build"],
+        "protocol_version": board["protocol_version"], "host_version": __version__,
+        "started_at": started_at, "finished_at": now(),
+    }
+
+
+def calibration_of(stored_json):
+    """The Calibration an experiment was planned with, from its notebook record."""
+    channels = json.loads(stored_json)["channels"]
+    return calib.from_dict({c["name"]: {k: v for k, v in c.items() if k not in ("name", "pin")} for c in channels},
+                           where="the notebook's calibration")
+
+
+def _board(url):
+    info = session.identify(url)
+    return {"firmware_build": f"{info['build_id']:08x}", "protocol_version": info["proto_version"]}
+
+
+def _play(book, experiment_id, trials, todo, calibration, url, board, progress, ask_measured):
+    """Play the trials in `todo`; True if Ctrl-C ended it early."""
+    left_s = sum(t.plan.frames_total for t in todo) * FRAME_S
+    for trial in todo:
+        frames_total, trial_s = trial.plan.frames_total, trial.plan.frames_total * FRAME_S
+
+        def report(frames, trial=trial, frames_total=frames_total, left_s=left_s):
+            if progress:
+                fraction = min(1.0, frames / frames_total)
+                progress(Progress(trial.index + 1, len(trials), trial, fraction, left_s - fraction * frames_total
+                                  * FRAME_S))
+
+        report(0)
+        started_at = now()
+        result = session.run(trial.plan, url, progress=report)
+        if result.interrupted:
+            return True
+        trial_id = book.add_trial(experiment_id, _record(trial, result, calibration, board, started_at))
+        left_s -= trial_s
+        if ask_measured is not None:
+            measured_mm = ask_measured(book.trial(trial_id), result)
+            if measured_mm is not None:
+                book.set_measured(trial_id, measured_mm, "prompt")
+    return False
+
+
+def _go(book, experiment_id, trials, done, calibration, url, board, progress, ask_measured):
+    todo = [t for t in trials if t.index not in done]
+    book.set_state(experiment_id, "running")
+    try:
+        interrupted = _play(book, experiment_id, trials, todo, calibration, url, board, progress, ask_measured)
+    except KeyboardInterrupt:
+        interrupted = True
+    except BaseException:
+        book.set_state(experiment_id, "interrupted")
+        raise
+    book.set_state(experiment_id, "interrupted" if interrupted else "done")
+    return Outcome(experiment_id, book.trials(experiment_id), len(trials), interrupted)
+
+
+def run(book, protocol, calibration, url, progress=None, ask_measured=None):
+    """Plan, check, then play every trial of `protocol` on the board at `url`, recording each in `book`.
+
+    ask_measured(trial, result), if given, is called after each trial and returns the displacement
+    the user measured in mm, or None to skip."""
+    trials = protocols.plan(protocol, calibration)
+    board = _board(url)
+    experiment_id = book.add_experiment(protocol, calibration, len(trials), url, board, __version__)
+    return _go(book, experiment_id, trials, set(), calibration, url, board, progress, ask_measured)
+
+
+def resume(book, experiment_id, url, progress=None, ask_measured=None):
+    """Play the trials an interrupted experiment still misses, with its own protocol and calibration."""
+    row = book.experiment(experiment_id)
+    if row["state"] == "done":
+        raise UsageError(f"experiment {row['id']} is complete: there is nothing to resume.")
+    protocol = protocols.from_dict(json.loads(row["protocol_json"]), where=f"experiment {row['id']}")
+    calibration = calibration_of(row["calibration_json"])
+    trials = protocols.plan(protocol, calibration)
+    done = {t.idx for t in book.trials(row["id"])}
+    board = _board(url)
+    if row["firmware_build"] not in (None, board["firmware_build"]):
+        raise BoardError(f"experiment {row['id']} ran on firmware build {row['firmware_build']}, but the board "
+                         f"on {url} has build {board['firmware_build']}: start a new experiment.")
+    return _go(book, row["id"], trials, done, calibration, url, board, progress, ask_measured)

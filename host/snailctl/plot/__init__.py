@@ -1,0 +1,1 @@
+"""The paper's figures drawn with matplotlib (the optional extra snailctl[plot]), from the model and the notebook."""

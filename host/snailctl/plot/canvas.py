@@ -1,0 +1,54 @@
+"""matplotlib, imported only here and only when a figure is drawn: the optional extra snailctl[plot].
+
+Figures are plain matplotlib.figure.Figure objects (no pyplot, no GUI) until --show asks for a window.
+"""
+import pathlib
+
+from snailctl.errors import UsageError
+
+FORMATS = (".png", ".svg", ".pdf")
+FEET_COLOURS = ("red", "green", "blue")      # foot 1 (tail), foot 2 (middle), foot 3 (head), as the paper
+INSTALL = "matplotlib is not installed: install the plot extra (pip install 'snailctl[plot]')."
+
+
+def figure(**kwargs):
+    """A new Figure; UsageError with the install hint when matplotlib is missing."""
+    try:
+        from matplotlib.figure import Figure
+    except ImportError:
+        raise UsageError(INSTALL) from None
+    return Figure(**kwargs)
+
+
+def check_output(path, show):
+    """The output path (PNG, SVG or PDF by its extension), or None with --show; UsageError otherwise."""
+    if path is None:
+        if not show:
+            raise UsageError("say where the figure goes with -o FILE (.png, .svg or .pdf), or add --show.")
+        return None
+    path = pathlib.Path(path)
+    if path.suffix.lower() not in FORMATS:
+        raise UsageError(f"the figure file {path} must end in .png, .svg or .pdf.")
+    if path.parent and not path.parent.is_dir():
+        raise UsageError(f"the folder {path.parent} of the figure file does not exist.")
+    return path
+
+
+def check_matplotlib():
+    """UsageError with the install hint when matplotlib is missing (before any work is done)."""
+    figure()
+
+
+def save(fig, path, show=False):
+    """Write the figure to `path` (its format by the extension) and, with `show`, open it in a window."""
+    if path is not None:
+        try:
+            fig.savefig(path, dpi=120)
+        except OSError as e:
+            raise UsageError(f"cannot write the figure {path}: {e.strerror or e}.") from None
+    if show:
+        import matplotlib.pyplot as plt
+        manager = plt.figure().canvas.manager
+        manager.canvas.figure = fig
+        fig.set_canvas(manager.canvas)
+        plt.show()

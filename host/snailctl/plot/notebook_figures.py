@@ -1,0 +1,119 @@
+"""Figures of recorded trials beside the model: a trial's feet over time (Fig. 7, 8), a phase sweep (Fig. 9).
+
+They take the notebook's records (trial rows as dicts, trajectory points), never the file itself.
+Measured feet are drawn from where the model's feet start (each foot's own offset removed), so the
+solid and the dashed line of a foot compare displacements, as the paper's figures do.
+"""
+import json
+
+import numpy as np
+
+from snailctl.gait import model
+from snailctl.gait.schedule import Gait
+from snailctl.plot.canvas import FEET_COLOURS, figure
+from snailctl.plot.model_figures import schedule_data
+
+SWEEP_POINTS = 240
+LINE_COLOURS = ("red", "blue", "purple", "brown")       # analytic and measured, T = 10 s then 5 s (Fig. 9)
+POINT_COLOURS = ("green", "gold", "cyan", "magenta")    # simulated or emulated points
+DEVICE_WORDS = {"simulated": "simulated (snailsim://)", "emulated": "emulated firmware (avrsim://)"}
+
+
+def measured_feet(points, start_mm):
+    """{foot: (t, x)} from trajectory rows (t_s, x1, x2, x3): time from the first row, each foot moved to
+    start at start_mm[foot - 1]; feet that were not tracked are left out."""
+    out = {}
+    if not points:
+        return out
+    t0 = points[0][0]
+    for foot in (1, 2, 3):
+        rows = [(t - t0, xs[foot - 1]) for t, *xs in points if xs[foot - 1] is not None]
+        if rows:
+            t, x = (np.array(v, dtype=float) for v in zip(*rows))
+            out[foot] = (t, x - x[0] + start_mm[foot - 1])
+    return out
+
+
+def trajectory(trial, points):
+    """The model's feet over the trial's cycles (solid) and the tracked feet (dashed), foot 1 red, 2 green,
+    3 blue; where the board reported the feet's displacement, its end points as markers."""
+    gait = Gait(**json.loads(trial["gait_json"]))
+    t, _, _, feet = schedule_data(gait, trial["cycles"])
+    fig = figure(figsize=(8, 5), layout="constrained")
+    ax = fig.subplots()
+    starts = [float(x[0]) for x in feet]
+    for i, x in enumerate(feet):
+        ax.plot(t, x, color=FEET_COLOURS[i], gid=f"predicted{i + 1}", label=f"foot {i + 1}, model")
+    for foot, (tm, xm) in measured_feet(points, starts).items():
+        ax.plot(tm, xm, color=FEET_COLOURS[foot - 1], linestyle="--", gid=f"measured{foot}",
+                label=f"foot {foot}, measured")
+    if trial["device_feet_json"]:
+        moved = json.loads(trial["device_feet_json"])
+        ax.plot([t[-1]] * 3, [s + m for s, m in zip(starts, moved)], linestyle="none", marker="o",
+                color="black", gid="device", label=DEVICE_WORDS.get(trial["device_kind"], "board") + ", at the end")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("foot displacement (mm)")
+    ax.set_title(f"trial {trial['id']}: {gait.waveform}, T = {gait.period_s:g} s, phi = {trial['phase_label']}, "
+                 f"{trial['cycles']} cycles")
+    ax.legend(loc="best", fontsize="small")
+    return fig
+
+
+def analytic_va(gait, points=SWEEP_POINTS):
+    """(phi / T, Va in mm/s) of the model over the whole cycle, both ends included."""
+    preds = model.sweep(gait, points)
+    phase = np.array([p.phase_s for p in preds] + [gait.cycle_s])
+    va = np.array([p.va_mm_s for p in preds] + [preds[0].va_mm_s])
+    return phase / gait.period_s, va
+
+
+def trial_va(trial, key):
+    """Va in mm/s from a trial's displacement `key` (device_mm or measured_mm) over its cycles, or None."""
+    mm = trial[key]
+    if mm is None:
+        return None
+    cycle_s = Gait(**json.loads(trial["gait_json"])).cycle_s
+    return mm / (trial["cycles"] * cycle_s)
+
+
+def sweep_data(trials):
+    """{period_s: {"gait", "phase_t", "device_va", "device_kind", "measured_phase_t", "measured_va"}}."""
+    out = {}
+    for trial in trials:
+        period = trial["period_s"]
+        group = out.setdefault(period, {"gait": Gait(**json.loads(trial["gait_json"])), "phase_t": [],
+                                        "device_va": [], "device_kind": None, "measured_phase_t": [],
+                                        "measured_va": []})
+        device_va = trial_va(trial, "device_mm")
+        if device_va is not None:
+            group["phase_t"].append(trial["phase_s"] / period)
+            group["device_va"].append(device_va)
+            group["device_kind"] = trial["device_kind"]
+        measured_va = trial_va(trial, "measured_mm")
+        if measured_va is not None:
+            group["measured_phase_t"].append(trial["phase_s"] / period)
+            group["measured_va"].append(measured_va)
+    return out
+
+
+def sweep(trials, title):
+    """Va against phi / T: the model's line per period, the board's points and the measured points (Fig. 9)."""
+    fig = figure(figsize=(8, 5), layout="constrained")
+    ax = fig.subplots()
+    for k, (period, group) in enumerate(sorted(sweep_data(trials).items(), reverse=True)):
+        line, point = LINE_COLOURS[k % len(LINE_COLOURS)], POINT_COLOURS[k % len(POINT_COLOURS)]
+        x, va = analytic_va(group["gait"])
+        ax.plot(x, va, color=line, gid=f"analytic T={period:g}", label=f"analytic solution, T = {period:g} s")
+        if group["device_va"]:
+            ax.plot(group["phase_t"], group["device_va"], linestyle="none", marker="o", color=point,
+                    gid=f"device T={period:g}",
+                    label=f"{DEVICE_WORDS.get(group['device_kind'], 'board')}, T = {period:g} s")
+        if group["measured_va"]:
+            ax.plot(group["measured_phase_t"], group["measured_va"], linestyle="--", marker="x", color=line,
+                    gid=f"measured T={period:g}", label=f"measured, T = {period:g} s")
+    ax.axhline(0.0, color="0.8", linewidth=0.8, zorder=0)
+    ax.set_xlabel("phase difference phi / T")
+    ax.set_ylabel("mean velocity Va (mm/s)")
+    ax.set_title(title)
+    ax.legend(loc="best", fontsize="small")
+    return fig
