@@ -51,8 +51,11 @@ def _asker(mode):
         if mode == "auto" and trial.device_mm is not None:
             return None
         while True:
-            text = click.prompt(f"\nmeasured displacement of trial {trial.id} in mm (Enter to skip)",
-                                default="", show_default=False, err=True).strip()
+            try:
+                text = click.prompt(f"\nmeasured displacement of trial {trial.id} in mm (Enter to skip)",
+                                    default="", show_default=False, err=True).strip()
+            except click.Abort:         # Ctrl-C at the prompt: end the experiment as Ctrl-C during a trial does
+                raise KeyboardInterrupt from None
             if not text:
                 return None
             try:

@@ -261,14 +261,13 @@ class Notebook:
 
 
 def _id(value, what="experiment"):
-    if isinstance(value, bool):
-        raise UsageError(f"a {what} id is a whole number, not {value!r}.")
+    article = "an" if what[0] in "aeiou" else "a"
     try:
-        number = int(str(value))
+        number = None if isinstance(value, bool) else int(str(value))
     except ValueError:
-        raise UsageError(f"a {what} id is a whole number, not {value!r}.") from None
-    if number < 1:
-        raise UsageError(f"a {what} id is a whole number from 1 up, not {value!r}.")
+        number = None
+    if number is None or number < 1:
+        raise UsageError(f"{article} {what} id is a whole number from 1 up, not {value!r}.")
     return number
 
 

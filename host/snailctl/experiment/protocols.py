@@ -106,6 +106,12 @@ def from_dict(data, where="protocol"):
     elif isinstance(phases, list) and phases and all(
             isinstance(p, (str, int, float)) and not isinstance(p, bool) for p in phases):
         phases = tuple(phases)
+        for p in phases:
+            if isinstance(p, str):
+                try:
+                    parse_phase(p, 1.0)
+                except UsageError as e:
+                    raise _bad(where, str(e).rstrip(".")) from None
     else:
         raise _bad(where, 'phases must be a count or a non-empty list such as ["T/4", "3T/4", "2.5s"]')
     cycles = data.get("cycles", 2)

@@ -88,13 +88,13 @@ def _play(book, experiment_id, trials, todo, calibration, url, board, progress, 
     """Play the trials in `todo`; True if Ctrl-C ended it early."""
     left_s = sum(t.plan.frames_total for t in todo) * FRAME_S
     for trial in todo:
-        frames_total, trial_s = trial.plan.frames_total, trial.plan.frames_total * FRAME_S
+        trial_s = trial.plan.frames_total * FRAME_S
+        playing = trial.plan.cycles * trial.plan.table.cycle_frames   # what session.run's progress counts
 
-        def report(frames, trial=trial, frames_total=frames_total, left_s=left_s):
+        def report(frames, trial=trial, playing=playing, trial_s=trial_s, left_s=left_s):
             if progress:
-                fraction = min(1.0, frames / frames_total)
-                progress(Progress(trial.index + 1, len(trials), trial, fraction, left_s - fraction * frames_total
-                                  * FRAME_S))
+                fraction = min(1.0, max(0.0, frames / playing))
+                progress(Progress(trial.index + 1, len(trials), trial, fraction, left_s - fraction * trial_s))
 
         report(0)
         started_at = now()
@@ -102,6 +102,7 @@ def _play(book, experiment_id, trials, todo, calibration, url, board, progress, 
         if result.interrupted:
             return True
         trial_id = book.add_trial(experiment_id, _record(trial, result, calibration, board, started_at))
+        report(playing)
         left_s -= trial_s
         if ask_measured is not None:
             measured_mm = ask_measured(book.trial(trial_id), result)

@@ -1,0 +1,106 @@
+"""The runner on snailsim://: every trial checked first, each recorded as session.run reported it, Ctrl-C
+keeping the trials done, and resume() playing the rest."""
+import json
+
+import pytest
+
+from snailctl import __version__
+from snailctl.board import session
+from snailctl.errors import UsageError
+from snailctl.experiment import notebook, protocols, runner
+from snailctl.gait import build, calibration, model
+from snailctl.gait.schedule import Gait
+from snailctl.wire.defs import State
+
+CAL = calibration.DEFAULT
+SIM = "snailsim://"
+
+
+@pytest.fixture
+def book(tmp_path):
+    with notebook.Notebook(tmp_path / "nb.sqlite") as b:
+        yield b
+
+
+def test_fig8_records_gait_prediction_and_what_the_simulated_board_reports(book, sims):
+    outcome = runner.run(book, protocols.BUILT_IN["fig8"], CAL, SIM)
+    assert not outcome.interrupted and outcome.trials_planned == 3
+    assert book.experiment(outcome.experiment_id)["state"] == "done"
+    for trial, phase_s in zip(outcome.trials, (5.0, 7.5, 10.0)):
+        gait = Gait(**json.loads(trial.gait_json))
+        assert gait == Gait("cosine-line", 10.0, phase_s=phase_s)
+        pred = model.predict(gait)
+        assert trial.predicted_mm == pred.net_mm_per_cycle * 2 and trial.predicted_va_mm_s == pred.va_mm_s
+        assert json.loads(trial.predicted_feet_json) == [2 * x for x in pred.feet_mm_per_cycle]
+        # what the board reports is session.run's RunResult, as a run of the same plan gives it
+        again = session.run(build.make_plan(gait, CAL, 2), SIM)
+        assert trial.device_kind == "simulated" and trial.device_mm == again.simulated_mm
+        assert json.loads(trial.device_feet_json) == list(again.simulated_feet_mm)
+        assert json.loads(trial.run_json)["simulated_mm"] == again.simulated_mm
+        assert trial.device_mm == pytest.approx(trial.predicted_mm, abs=0.5)
+        assert runner.calibration_of(trial.calibration_json) == CAL
+        assert (trial.port, trial.firmware_build, trial.protocol_version, trial.host_version) == (
+            SIM, "00000000", 1, __version__)
+        assert trial.measured_mm is None
+    assert [t.as_dict()["phase_s"] for t in outcome.trials] == [5.0, 7.5, 10.0]
+    assert len(sims()) == 1 + 3 + 3      # identify, the three trials, the three runs of this test
+
+
+def test_a_bad_trial_is_refused_before_any_board_is_opened(book, sims):
+    proto = protocols.from_dict({"waveform": "cosine-line", "periods_s": [10, 5], "phases": 3, "amplitude_mm": 40})
+    with pytest.raises(UsageError, match=r"^trial 1 \(cosine-line, T = 10 s, phi = 0\): the tail servo would"):
+        runner.run(book, proto, CAL, SIM)
+    assert sims() == [] and book.experiments() == []
+
+
+def test_progress_counts_the_trials_and_the_board_time_left(book):
+    seen = []
+    runner.run(book, protocols.BUILT_IN["fig7"], CAL, SIM, progress=seen.append)
+    assert [p.number for p in seen][0] == 1 and [p.number for p in seen][-1] == 2
+    plans = protocols.plan(protocols.BUILT_IN["fig7"], CAL)
+    assert seen[0].time_left_s == pytest.approx(sum(t.plan.frames_total for t in plans) * 0.02)
+    left = [p.time_left_s for p in seen]
+    assert left == sorted(left, reverse=True) and left[-1] == pytest.approx(0.0, abs=0.6)
+    assert {p.trials for p in seen} == {2} and seen[-1].fraction == 1.0
+
+
+def test_the_measured_displacement_asked_after_each_trial(book):
+    answers = iter([57.2, None])
+    asked = []
+
+    def ask(trial, result):
+        asked.append((trial.idx, result.simulated_mm == trial.device_mm))
+        return next(answers)
+    outcome = runner.run(book, protocols.BUILT_IN["fig7"], CAL, SIM, ask_measured=ask)
+    assert asked == [(0, True), (1, True)]
+    assert [(t.measured_mm, t.measured_source) for t in outcome.trials] == [(57.2, "prompt"), (None, None)]
+
+
+def interrupt_in_trial(number):
+    def progress(p):
+        if p.number == number and p.fraction > 0.3:
+            raise KeyboardInterrupt
+    return progress
+
+
+def test_ctrl_c_stops_the_robot_keeps_the_trials_done_and_resume_goes_on(book, sims):
+    proto = protocols.BUILT_IN["fig8"]
+    outcome = runner.run(book, proto, CAL, SIM, progress=interrupt_in_trial(2))
+    assert outcome.interrupted and [t.idx for t in outcome.trials] == [0]
+    assert book.experiment(outcome.experiment_id)["state"] == "interrupted"
+    assert sims()[-1].board.player.state == State.HOLD          # session.run sent STOP: the servos hold
+    resumed = runner.resume(book, outcome.experiment_id, SIM)
+    assert not resumed.interrupted and [t.idx for t in resumed.trials] == [0, 1, 2]
+    assert book.experiment(outcome.experiment_id)["state"] == "done"
+    fresh = runner.run(book, proto, CAL, SIM)
+    assert [t.device_mm for t in resumed.trials] == [t.device_mm for t in fresh.trials]
+    with pytest.raises(UsageError, match=f"^experiment {outcome.experiment_id} is complete: there is nothing"):
+        runner.resume(book, outcome.experiment_id, SIM)
+
+
+def test_resume_uses_the_experiments_own_calibration(book, tmp_path):
+    cal = calibration.from_dict({"tail": {"mm0": 113, "us0": 1520, "us_per_mm": 19, "min_us": 700, "max_us": 2300},
+                                 "head": {"mm0": 113, "us0": 1480, "us_per_mm": -21, "min_us": 700, "max_us": 2300}})
+    outcome = runner.run(book, protocols.BUILT_IN["fig8"], cal, SIM, progress=interrupt_in_trial(1))
+    resumed = runner.resume(book, outcome.experiment_id, SIM)
+    assert {runner.calibration_of(t.calibration_json) for t in resumed.trials} == {cal}
