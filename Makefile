@@ -20,6 +20,7 @@ help:
 	@echo "make flash PORT=/dev/ttyACM0   upload the firmware to an UNO with avrdude"
 	@echo "make hil-demo             run 'snailctl run --phase T/2' on the firmware in simavr"
 	@echo "make bench                print the firmware and emulator figures"
+	@echo "make figures              draw the paper's figures from a snailsim:// run into docs/figures/"
 	@echo "make fuzz [FUZZ_SECONDS=60]   fuzz the firmware's link, dispatcher and player (libFuzzer)"
 	@echo "make generate             regenerate protocol.h, wire/defs.py, PROTOCOL.md and the golden vectors"
 	@echo "make generate-check       fail if any generated file or golden vector is stale"
@@ -27,6 +28,7 @@ help:
 include firmware/firmware.mk
 include emulator/emulator.mk
 include tests/fuzz/fuzz.mk
+include docs/figures/figures.mk
 
 deps: $(BUILD)/.deps-ok
 $(BUILD)/.deps-ok: Makefile

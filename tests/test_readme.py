@@ -28,11 +28,18 @@ def test_the_readme_shows_commands():
     assert len(readme_commands("snailctl")) >= 10 and {"make demo", "make test"} <= set(readme_commands("make"))
 
 
+@pytest.fixture(scope="module")
+def work(tmp_path_factory):
+    """Where the commands run, in README order: their files and one notebook land here, not in the checkout."""
+    return tmp_path_factory.mktemp("readme")
+
+
 @pytest.mark.parametrize("line", readme_commands("snailctl"))
-def test_snailctl_command(line):
+def test_snailctl_command(line, work):
     args = [("snailsim://" if a in HARDWARE_PORTS else a) for a in shlex.split(line)[1:]]
-    env = dict(os.environ, SNAILCTL_PORT="snailsim://")
-    done = subprocess.run([str(SNAILCTL), *args], env=env, capture_output=True, text=True, timeout=120)
+    args = [str(ROOT / a) if "/" in a and (ROOT / a).is_file() else a for a in args]   # a file of the checkout
+    env = dict(os.environ, SNAILCTL_PORT="snailsim://", SNAILCTL_NOTEBOOK=str(work / "notebook.sqlite"))
+    done = subprocess.run([str(SNAILCTL), *args], env=env, capture_output=True, text=True, timeout=120, cwd=work)
     assert done.returncode == 0, done.stderr
     assert "Traceback" not in done.stderr
 

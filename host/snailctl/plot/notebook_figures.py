@@ -39,7 +39,7 @@ def trajectory(trial, points):
     3 blue; where the board reported the feet's displacement, its end points as markers."""
     gait = Gait(**json.loads(trial["gait_json"]))
     t, _, _, feet = schedule_data(gait, trial["cycles"])
-    fig = figure(figsize=(8, 5), layout="constrained")
+    fig = figure(figsize=(10, 5), layout="constrained")
     ax = fig.subplots()
     starts = [float(x[0]) for x in feet]
     for i, x in enumerate(feet):
@@ -55,7 +55,7 @@ def trajectory(trial, points):
     ax.set_ylabel("foot displacement (mm)")
     ax.set_title(f"trial {trial['id']}: {gait.waveform}, T = {gait.period_s:g} s, phi = {trial['phase_label']}, "
                  f"{trial['cycles']} cycles")
-    ax.legend(loc="best", fontsize="small")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     return fig
 
 
@@ -98,9 +98,10 @@ def sweep_data(trials):
 
 def sweep(trials, title):
     """Va against phi / T: the model's line per period, the board's points and the measured points (Fig. 9)."""
-    fig = figure(figsize=(8, 5), layout="constrained")
+    fig = figure(figsize=(10, 5), layout="constrained")
     ax = fig.subplots()
-    for k, (period, group) in enumerate(sorted(sweep_data(trials).items(), reverse=True)):
+    groups = sweep_data(trials)
+    for k, (period, group) in enumerate(sorted(groups.items(), reverse=True)):
         line, point = LINE_COLOURS[k % len(LINE_COLOURS)], POINT_COLOURS[k % len(POINT_COLOURS)]
         x, va = analytic_va(group["gait"])
         ax.plot(x, va, color=line, gid=f"analytic T={period:g}", label=f"analytic solution, T = {period:g} s")
@@ -112,8 +113,11 @@ def sweep(trials, title):
             ax.plot(group["measured_phase_t"], group["measured_va"], linestyle="--", marker="x", color=line,
                     gid=f"measured T={period:g}", label=f"measured, T = {period:g} s")
     ax.axhline(0.0, color="0.8", linewidth=0.8, zorder=0)
+    scale = max(4 * g["gait"].amplitude_mm / (3 * g["gait"].period_s) for g in groups.values())
+    low, high = ax.get_ylim()          # at least the cosine-line's top speed: pure cosine's zero stays flat
+    ax.set_ylim(min(low, -1.1 * scale), max(high, 1.1 * scale))
     ax.set_xlabel("phase difference phi / T")
     ax.set_ylabel("mean velocity Va (mm/s)")
     ax.set_title(title)
-    ax.legend(loc="best", fontsize="small")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     return fig
