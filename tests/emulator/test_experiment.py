@@ -19,7 +19,8 @@ from snailctl.gait.schedule import Gait  # noqa: E402
 from snailctl.plot import notebook_figures  # noqa: E402
 from tests.support.paths import ELF, require  # noqa: E402
 
-SHORT = 'name = "short sweep"\nwaveform = "cosine-line"\nperiods_s = [5, 4]\nphases = ["T/2", "3T/4", "T"]\ncycles = 1\n'
+SHORT = ('name = "short sweep"\nwaveform = "cosine-line"\nperiods_s = [5, 4]\nphases = ["T/2", "3T/4", "T"]\n'
+         'cycles = 1\n')
 TWO_A = 58.0
 
 

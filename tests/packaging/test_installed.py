@@ -54,7 +54,7 @@ def clean_env(bin_dir):
 
 def test_the_wheel_holds_every_subpackage_and_nothing_of_the_tests(wheel):
     names = zipfile.ZipFile(wheel).namelist()
-    for package in ("wire", "gait", "board", "cli", "urlhandler", "simboard"):
+    for package in ("wire", "gait", "board", "cli", "urlhandler", "simboard", "experiment", "plot"):
         assert f"snailctl/{package}/__init__.py" in names, package
     assert "snailctl/__main__.py" in names and "snailctl/urlhandler/protocol_snailsim.py" in names
     assert not [n for n in names if n.startswith(("tests/", "golden/")) or "vectors" in n]
@@ -71,6 +71,17 @@ def test_commands_work_from_another_directory(installed, args, expect):
     done = run([bin_dir / "snailctl", *args], cwd=work, env=clean_env(bin_dir))
     assert done.returncode == 0, done.stderr
     assert expect in done.stdout
+
+
+def test_an_experiment_fills_the_users_own_notebook_and_plot_says_how_to_get_matplotlib(installed):
+    bin_dir, work = installed
+    env = dict(clean_env(bin_dir), HOME=str(work), XDG_DATA_HOME="")   # a user with no settings at all
+    done = run([bin_dir / "snailctl", "experiment", "run", "fig7", "--port", "snailsim://"], cwd=work, env=env)
+    assert done.returncode == 0, done.stderr
+    assert (work / ".local/share/snailctl/notebook.sqlite").is_file()
+    done = run([bin_dir / "snailctl", "plot", "sweep", "1", "-o", "fig.png"], cwd=work, env=env)   # no plot extra
+    assert done.returncode == 2 and not (work / "fig.png").exists()
+    assert done.stderr == "Error: matplotlib is not installed: install the plot extra (pip install 'snailctl[plot]').\n"
 
 
 def test_python_dash_m_snailctl(installed):

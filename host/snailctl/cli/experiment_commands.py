@@ -83,7 +83,7 @@ def experiment():
 @notebook_option
 @calibration_option
 @click.option("--measure", "measure_mode", type=click.Choice(["auto", "always", "never"]), default="auto",
-              show_default=True, help="Ask for the displacement you measured after each trial (auto: when the "
+              envvar="SNAILCTL_MEASURE", show_envvar=True, show_default=True, help="Ask for the displacement you measured after each trial (auto: when the "
               "board reports none, i.e. a real robot, on a terminal).")
 @json_option
 def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, measure_mode, as_json):

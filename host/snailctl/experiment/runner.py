@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass
 
 from snailctl import __version__
 from snailctl.board import session
-from snailctl.errors import BoardError, UsageError
+from snailctl.errors import BoardError, SnailError, UsageError
 from snailctl.experiment import protocols
 from snailctl.experiment.notebook import now
 from snailctl.gait import calibration as calib
@@ -118,6 +118,12 @@ def _go(book, experiment_id, trials, done, calibration, url, board, progress, as
         interrupted = _play(book, experiment_id, trials, todo, calibration, url, board, progress, ask_measured)
     except KeyboardInterrupt:
         interrupted = True
+    except SnailError as e:
+        book.set_state(experiment_id, "interrupted")
+        kept = len(book.trials(experiment_id))
+        trials_done = f"{kept} trial{'' if kept == 1 else 's'} done"
+        raise type(e)(f"{str(e).rstrip('.')}: experiment {experiment_id} keeps its {trials_done}, and "
+                      f"`snailctl experiment run --resume {experiment_id}` goes on.") from None
     except BaseException:
         book.set_state(experiment_id, "interrupted")
         raise

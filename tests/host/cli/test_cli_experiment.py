@@ -72,7 +72,8 @@ def write(tmp_path, text, name="p.toml"):
      "trial 1 (cosine-line, T = 10 s, phi = 0): the tail servo would need 2820 us at L1 = 179 mm (t = 0.00 s), "
      "620 us above its 2200 us limit."),
     (["fig8", "--calibration", "/nonexistent.toml"], "cannot read the calibration file /nonexistent.toml"),
-    (["fig8", "--measure", "maybe"], "Invalid value for '--measure': 'maybe' is not one of 'auto', 'always', 'never'."),
+    (["fig8", "--measure", "maybe"], "Invalid value for '--measure' (env var: 'SNAILCTL_MEASURE'): 'maybe' is not "
+                                     "one of 'auto', 'always', 'never'."),
 ])
 def test_bad_input_is_one_sentence_exit_2_and_nothing_sent(tmp_path, nb, sims, args, sentence):
     toml = tmp_path / "p.toml"
@@ -89,7 +90,8 @@ def test_a_file_that_is_not_a_notebook_is_refused_before_any_board_is_opened(tmp
     for args in (["experiment", "run", "fig7", "--port", SIM], ["notebook", "list"], ["plot", "sweep", "1", "-o",
                                                                                       tmp_path / "f.png"]):
         result = invoke(*args, "--notebook", text)
-        assert result.exit_code == 2 and result.stderr == f"Error: {text} is not a snailctl notebook (file is not a database).\n"
+        assert result.exit_code == 2
+        assert result.stderr == f"Error: {text} is not a snailctl notebook (file is not a database).\n"
     assert sims() == [] and text.read_text().startswith("not a notebook")
 
 
@@ -135,7 +137,8 @@ def test_measure_and_track_record_the_displacement_and_the_whole_trajectory(nb):
         points = book.trajectory_points(1)
         rows = list(csv.reader(io.StringIO(EXAMPLE_CSV.read_text())))[2:]
         assert points == [(float(r[0]), *(10 * float(x) for x in r[1:])) for r in rows]
-        assert t1.measured_mm == pytest.approx(sum(10 * (float(rows[-1][f]) - float(rows[0][f])) for f in (1, 2, 3)) / 3)
+        moved = [10 * (float(rows[-1][f]) - float(rows[0][f])) for f in (1, 2, 3)]
+        assert t1.measured_mm == pytest.approx(sum(moved) / 3)
 
 
 @pytest.mark.parametrize("args, sentence", [

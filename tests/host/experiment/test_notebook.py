@@ -30,8 +30,10 @@ def new_experiment(book):
 
 def test_the_default_path_follows_xdg_and_the_environment_variable(tmp_path):
     assert notebook.default_path({"XDG_DATA_HOME": "/data"}) == notebook.pathlib.Path("/data/snailctl/notebook.sqlite")
-    assert notebook.default_path({"HOME": str(tmp_path)}).parts[-4:] == (".local", "share", "snailctl", "notebook.sqlite")
-    assert notebook.default_path({"XDG_DATA_HOME": "/data", "SNAILCTL_NOTEBOOK": "/x.db"}) == notebook.pathlib.Path("/x.db")
+    home = notebook.default_path({"HOME": str(tmp_path)})
+    assert home.parts[-4:] == (".local", "share", "snailctl", "notebook.sqlite")
+    chosen = notebook.default_path({"XDG_DATA_HOME": "/data", "SNAILCTL_NOTEBOOK": "/x.db"})
+    assert chosen == notebook.pathlib.Path("/x.db")
 
 
 def test_a_new_notebook_is_marked_and_at_the_current_version(tmp_path):
@@ -64,7 +66,8 @@ def test_every_earlier_version_migrates_and_keeps_its_data(tmp_path, version):
                    " host_version, state, started_at) VALUES ('old', ?, '{}', 3, 'snailsim://', '0.0.9', 'done', 't')",
                    (json.dumps(PROTOCOL.as_dict()),))
         record = trial_record(0, measured_mm=57.2)
-        db.execute(f"INSERT INTO trials (experiment_id, {', '.join(record)}) VALUES (1, {', '.join('?' * len(record))})",
+        marks = ", ".join("?" * len(record))
+        db.execute(f"INSERT INTO trials (experiment_id, {', '.join(record)}) VALUES (1, {marks})",
                    tuple(record.values()))
         db.commit()
     db.close()

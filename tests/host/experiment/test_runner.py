@@ -104,3 +104,25 @@ def test_resume_uses_the_experiments_own_calibration(book, tmp_path):
     outcome = runner.run(book, protocols.BUILT_IN["fig8"], cal, SIM, progress=interrupt_in_trial(1))
     resumed = runner.resume(book, outcome.experiment_id, SIM)
     assert {runner.calibration_of(t.calibration_json) for t in resumed.trials} == {cal}
+
+
+def test_a_board_lost_mid_experiment_keeps_the_trials_done_and_says_how_to_go_on(book, monkeypatch):
+    from snailctl.errors import BoardError
+    from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
+    sleep, opened = SnailsimSerial.sleep, []
+
+    def reset_in_the_third_board(self, seconds):   # the second board to play (trial 2's) resets: a power dip
+        if self.board.player.state == State.RUN and self not in opened:
+            opened.append(self)
+            if len(opened) == 2:
+                self.board._watchdog_reset(self.board.now_ns)
+        sleep(self, seconds)
+    monkeypatch.setattr(SnailsimSerial, "sleep", reset_in_the_third_board)
+    with pytest.raises(BoardError) as e:
+        runner.run(book, protocols.BUILT_IN["fig8"], CAL, SIM)
+    assert str(e.value).startswith("the board on snailsim:// reset during the run (servo power dip?): ")
+    assert str(e.value).endswith(": experiment 1 keeps its 1 trial done, and `snailctl experiment run --resume 1` "
+                                 "goes on.")
+    assert book.experiment(1)["state"] == "interrupted" and [t.idx for t in book.trials(1)] == [0]
+    monkeypatch.setattr(SnailsimSerial, "sleep", sleep)
+    assert [t.idx for t in runner.resume(book, 1, SIM).trials] == [0, 1, 2]

@@ -119,7 +119,8 @@ def test_the_sweep_figure_is_the_model_the_boards_and_the_measured_points(book):
     assert list(mx) == [book.trial(5).phase_s / 10] and list(mva) == [3.25 / 20]
     mx, mva = got["measured T=5"].get_data()
     assert list(mx) == [book.trial(20).phase_s / 5] and list(mva) == [-0.5 / 10]
-    assert fig.axes[0].get_ylabel() == "mean velocity Va (mm/s)" and fig.axes[0].get_xlabel() == "phase difference phi / T"
+    assert fig.axes[0].get_ylabel() == "mean velocity Va (mm/s)"
+    assert fig.axes[0].get_xlabel() == "phase difference phi / T"
 
 
 def opens_as_image(path):
