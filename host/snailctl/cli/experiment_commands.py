@@ -102,12 +102,15 @@ def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, meas
     if (protocol is None) == (resume_id is None):
         raise UsageError("give a PROTOCOL (fig7, fig8, fig9-cosine, fig9-cosine-line or a .toml file), "
                          "or --resume ID, not both.")
+    if resume_id is not None and click.get_current_context().get_parameter_source("calibration_path") \
+            == click.core.ParameterSource.COMMANDLINE:
+        raise UsageError("--resume goes on with the experiment's own calibration: leave --calibration out.")
     if resume_id is None:
         proto = protocols.load(protocol)
         cal = calibration.load(calibration_path)
         protocols.plan(proto, cal)          # bad input: one sentence before the notebook or a port is opened
     progress = ProgressLine()
-    with notebook.open_notebook(notebook_path) as book:
+    with notebook.open_notebook(notebook_path, create=resume_id is None) as book:
         try:
             if resume_id is None:
                 outcome = runner.run(book, proto, cal, port_url, progress, _asker(measure_mode))
@@ -140,7 +143,7 @@ def measure_cmd(trial_id, measured_mm, notebook_path):
     """
     if measured_mm != measured_mm or measured_mm in (float("inf"), float("-inf")):
         raise UsageError(f"the measured displacement must be a finite number of mm, not {measured_mm}.")
-    with notebook.open_notebook(notebook_path) as book:
+    with notebook.open_notebook(notebook_path, create=False) as book:
         book.set_measured(trial_id, measured_mm, "manual")
         click.echo(f"trial {book.trial(trial_id).id}: measured {measured_mm:+.2f} mm")
 
@@ -171,7 +174,7 @@ def track_cmd(trial_id, csv_path, time_column, foot1, foot2, foot3, unit, time_u
     traj = tracking.load(csv_path, time_column=time_column, foot_columns={1: foot1, 2: foot2, 3: foot3},
                          unit=unit, time_unit=time_unit, reverse=reverse)
     measured_mm = traj.displacement_mm()
-    with notebook.open_notebook(notebook_path) as book:
+    with notebook.open_notebook(notebook_path, create=False) as book:
         book.add_trajectory(trial_id, traj, measured_mm)
         click.echo(f"trial {book.trial(trial_id).id}: {len(traj.t_s)} frames of feet "
                    f"{', '.join(str(f) for f in sorted(traj.x_mm))} imported, measured {measured_mm:+.2f} mm")

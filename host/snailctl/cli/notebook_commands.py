@@ -30,7 +30,7 @@ def list_cmd(notebook_path, as_json):
     Example:
       snailctl notebook list --json
     """
-    with notebook.open_notebook(notebook_path) as book:
+    with notebook.open_notebook(notebook_path, create=False) as book:
         rows = book.experiments()
     if as_json:
         keys = ("id", "name", "state", "trials_done", "trials_planned", "port", "started_at", "finished_at")
@@ -49,7 +49,7 @@ def show_cmd(experiment_id, notebook_path):
     Example:
       snailctl notebook show 1
     """
-    with notebook.open_notebook(notebook_path) as book:
+    with notebook.open_notebook(notebook_path, create=False) as book:
         row = book.experiment(experiment_id)
         trials = [dict(t.row, trial_id=t.id) for t in book.trials(experiment_id)]
     click.echo(notebook_render.experiment(row, trials))
@@ -72,7 +72,7 @@ def export_cmd(experiment_id, fmt, notebook_path):
       snailctl notebook export 1 --format csv > trials.csv
       snailctl notebook export --format json
     """
-    with notebook.open_notebook(notebook_path) as book:
+    with notebook.open_notebook(notebook_path, create=False) as book:
         ids = [book.experiment(experiment_id)["id"]] if experiment_id else [e["id"] for e in book.experiments()]
         experiments = [_experiment_json(book, i) for i in ids]
     if fmt == "json":

@@ -87,7 +87,7 @@ def trajectory(trial_id, notebook_path, output_path, show):
       snailctl plot trajectory 1 -o trial1.pdf
     """
     canvas, path = _prepare(output_path, show)
-    with notebook.open_notebook(notebook_path) as book:
+    with notebook.open_notebook(notebook_path, create=False) as book:
         trial = book.trial(trial_id)
         points = book.trajectory_points(trial.id)
     from snailctl.plot import notebook_figures
@@ -106,7 +106,7 @@ def sweep(experiment_id, notebook_path, output_path, show):
       snailctl plot sweep 1 -o fig9.png
     """
     canvas, path = _prepare(output_path, show)
-    with notebook.open_notebook(notebook_path) as book:
+    with notebook.open_notebook(notebook_path, create=False) as book:
         row = book.experiment(experiment_id)
         trials = [t.row for t in book.trials(experiment_id)]
     if not trials:

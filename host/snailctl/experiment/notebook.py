@@ -271,6 +271,9 @@ def _id(value, what="experiment"):
     return number
 
 
-def open_notebook(path=None):
-    """The Notebook at `path`, else at default_path()."""
-    return Notebook(default_path() if path is None else path)
+def open_notebook(path=None, create=True):
+    """The Notebook at `path`, else at default_path(); without `create`, UsageError if there is none yet."""
+    path = default_path() if path is None else pathlib.Path(path)
+    if not create and not path.exists():
+        raise UsageError(f"there is no notebook {path} yet: `snailctl experiment run` starts one.")
+    return Notebook(path)

@@ -150,6 +150,8 @@ def test_measure_and_track_record_the_displacement_and_the_whole_trajectory(nb):
     (["track", "1", str(EXAMPLE_CSV)], "name at least one tracked foot's column (--foot1, --foot2, --foot3)."),
     (["run", "--resume", "1", "--port", SIM], "experiment 1 is complete: there is nothing to resume."),
     (["run", "--resume", "5", "--port", SIM], "the notebook {nb} has no experiment 5."),
+    (["run", "--resume", "1", "--calibration", "c.toml"], "--resume goes on with the experiment's own calibration: "
+                                                          "leave --calibration out."),
 ])
 def test_measure_track_and_resume_bad_input(nb, args, sentence):
     run_json(nb, "fig7")
@@ -176,8 +178,21 @@ def test_notebook_list_show_and_export(nb):
     for row, want in zip(rows, flat):
         for key, value in want.items():
             assert (row[key] == "" if value is None else type(value)(row[key]) == value), key
+    notebook.Notebook(nb.with_name("empty.sqlite")).close()
     empty = invoke("notebook", "list", "--notebook", nb.with_name("empty.sqlite"))
     assert empty.stdout == "the notebook holds no experiments yet\n"
+
+
+@pytest.mark.parametrize("args", [["notebook", "list"], ["notebook", "show", "1"], ["notebook", "export"],
+                                  ["experiment", "measure", "1", "--mm", "2"], ["experiment", "run", "--resume", "1"],
+                                  ["plot", "sweep", "1", "-o", "f.png"], ["plot", "trajectory", "1", "-o", "f.png"],
+                                  ["experiment", "track", "1", str(EXAMPLE_CSV), "--foot1", "x1"]])
+def test_reading_a_notebook_that_does_not_exist_creates_none(tmp_path, args):
+    missing = tmp_path / "typo.sqlite"
+    result = invoke(*args, "--notebook", missing)
+    assert result.exit_code == 2
+    assert result.stderr == f"Error: there is no notebook {missing} yet: `snailctl experiment run` starts one.\n"
+    assert not missing.exists()
 
 
 def test_every_new_subcommand_has_help_with_an_example():
