@@ -1,6 +1,6 @@
-# The paper's figures drawn from a snailsim:// run of the built-in protocols (`make figures`), into docs/figures/.
-# Included by the top-level Makefile. A fresh notebook each time, so its ids are known: experiments 1-4 are
-# fig7, fig8, fig9-cosine, fig9-cosine-line; trials 1-2 are Fig. 7's, 3-5 Fig. 8's.
+# The paper's figures drawn from a snailsim:// run of the built-in protocols (`make figures`), into docs/figures/,
+# and the experiment bench. Included by the top-level Makefile. A fresh notebook each time, so its ids are known:
+# experiments 1-4 are fig7, fig8, fig9-cosine, fig9-cosine-line; trials 1-2 are Fig. 7's, 3-5 Fig. 8's.
 FIGURES := $(ROOT)/docs/figures
 FIGURES_BUILD := $(BUILD)/figures
 FIGURES_ENV := SNAILCTL_NOTEBOOK=$(FIGURES_BUILD)/notebook.sqlite MPLBACKEND=Agg
@@ -22,3 +22,8 @@ figures: venv
 	@$(FIGURES_ENV) $(SNAILCTL) plot sweep 3 -o $(FIGURES)/fig9a-cosine.png
 	@$(FIGURES_ENV) $(SNAILCTL) plot sweep 4 -o $(FIGURES)/fig9b-cosine-line.png
 	@echo "wrote $$(ls $(FIGURES)/*.png | wc -l) figures into docs/figures/ (notebook: $(FIGURES_BUILD)/notebook.sqlite)"
+
+# What an experiment costs on each virtual board, and how close the boards come to the model (part of `make bench`).
+.PHONY: bench-experiment
+bench-experiment: firmware harness venv
+	$(PY) $(ROOT)/bench/experiment_runs.py $(EMU_FIRMWARE_ELF)
