@@ -112,6 +112,9 @@ class Notebook:
         self.db.row_factory = sqlite3.Row
         try:
             self._check_and_migrate()
+        except sqlite3.OperationalError as e:      # locked, read-only, out of space: a notebook, but not usable
+            self.db.close()
+            raise UsageError(f"cannot use the notebook {self.path}: {e}.") from None
         except sqlite3.DatabaseError as e:
             self.db.close()
             raise UsageError(f"{self.path} is not a snailctl notebook ({e}).") from None
@@ -200,8 +203,14 @@ class Notebook:
         record = dict(record, experiment_id=experiment_id)
         columns = ", ".join(record)
         marks = ", ".join("?" for _ in record)
-        return self._write([(f"INSERT INTO trials ({columns}) VALUES ({marks})",
-                             tuple(_json_number(v) for v in record.values()))])
+        try:
+            return self._write([(f"INSERT INTO trials ({columns}) VALUES ({marks})",
+                                 tuple(_json_number(v) for v in record.values()))])
+        except sqlite3.IntegrityError as e:
+            if "UNIQUE" not in str(e):
+                raise
+            raise UsageError(f"trial {record['idx'] + 1} of experiment {experiment_id} is already in the notebook "
+                             "(is another snailctl running it?).") from None
 
     def trials(self, experiment_id=None):
         """The trials of one experiment (or all), in order."""

@@ -126,8 +126,8 @@ def test_a_trial_is_written_whole_or_not_at_all(tmp_path):
     with notebook.Notebook(tmp_path / "nb.sqlite") as book:
         eid = new_experiment(book)
         book.add_trial(eid, trial_record(0))
-        with pytest.raises(sqlite3.IntegrityError):            # the same trial twice: refused, nothing half-written
-            book.add_trial(eid, trial_record(0, device_mm=1.0))
+        with pytest.raises(UsageError, match=r"^trial 1 of experiment 1 is already in the notebook \(is another"):
+            book.add_trial(eid, trial_record(0, device_mm=1.0))  # the same trial twice: refused, nothing half-written
         with pytest.raises(sqlite3.IntegrityError):            # a NOT NULL column missing
             book.add_trial(eid, trial_record(1, predicted_mm=None))
         assert [(t.idx, t.device_mm) for t in book.trials(eid)] == [(0, 115.8)]
@@ -142,3 +142,4 @@ def test_ids_and_missing_records_are_one_sentence(tmp_path):
             book.trial("x")
         with pytest.raises(UsageError, match=r"^an experiment id is a whole number from 1 up, not '0'\.$"):
             book.experiment("0")
+
