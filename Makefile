@@ -20,6 +20,7 @@ help:
 	@echo "make flash PORT=/dev/ttyACM0   upload the firmware to an UNO with avrdude"
 	@echo "make hil-demo             run 'snailctl run --phase T/2' on the firmware in simavr"
 	@echo "make bench                print the firmware and emulator figures"
+	@echo "make figures              draw the paper's figures from a snailsim:// run into docs/figures/"
 	@echo "make fuzz [FUZZ_SECONDS=60]   fuzz the firmware's link, dispatcher and player (libFuzzer)"
 	@echo "make generate             regenerate protocol.h, wire/defs.py, PROTOCOL.md and the golden vectors"
 	@echo "make generate-check       fail if any generated file or golden vector is stale"
@@ -27,6 +28,7 @@ help:
 include firmware/firmware.mk
 include emulator/emulator.mk
 include tests/fuzz/fuzz.mk
+include docs/figures/figures.mk
 
 deps: $(BUILD)/.deps-ok
 $(BUILD)/.deps-ok: Makefile
@@ -46,7 +48,7 @@ $(VENV)/.installed: host/pyproject.toml
 	@mkdir -p $(BUILD)
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --upgrade pip >/dev/null
-	$(VENV)/bin/pip install --quiet -e 'host[test]'
+	$(VENV)/bin/pip install --quiet -e 'host[test,plot]'
 	@touch $@
 
 # The generator builds the golden vectors with the checkout's snailctl: it runs in the .venv.
@@ -62,7 +64,7 @@ test: deps venv generate-check firmware-test harness-selftest fuzz-smoke
 # The toolchain comes first, also under `make -j`.
 firmware-test harness-selftest fuzz-smoke firmware harness: | deps
 
-bench: bench-firmware bench-emulator bench-hil
+bench: bench-firmware bench-emulator bench-hil bench-experiment
 
 demo: venv
 	$(SNAILCTL) run --phase T/2 --dry-run

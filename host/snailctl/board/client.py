@@ -72,7 +72,7 @@ class BoardClient:
     def sleep(self, seconds):
         """Wait on the board's clock (virtual on simulated and emulated boards)."""
         if self.observer is not None:
-            self.observer.sleep(seconds)
+            self._io(self.observer.sleep, seconds)   # a virtual board that has gone is a lost link too
         else:
             time.sleep(seconds)
 

@@ -243,3 +243,13 @@ def test_start_from_pulses_held_outside_the_tables_limits_is_refused_with_the_wa
     port.observer.sleep(1.0)
     st = dev.status()
     assert st["state"] == State.RUN and 2000 <= st["ch0_ticks"] <= 2600 and st["faults"] == 0
+
+
+def test_a_board_that_loses_power_while_the_host_waits_is_a_lost_link():
+    port = ports.open_port("snailsim://").serial
+    dev = BoardClient(port, observer=port.observer)
+    dev.connect()
+    port.power_cut()
+    with pytest.raises(BoardError) as e:
+        dev.sleep(0.5)
+    assert str(e.value).startswith("lost the link to the board on snailsim://")

@@ -121,9 +121,18 @@ def test_the_eeprom_file_is_written_whole(tmp_path):
 
 
 # Environment variables: the option's own name, every command, named in the error.
+def _leaves(group, path=()):
+    for name, command in group.commands.items():
+        if hasattr(command, "commands"):
+            yield from _leaves(command, path + (name,))
+        else:
+            yield path + (name,), command
+
+
 def test_every_option_has_its_own_variable_shown_in_help():
-    for name, command in cli.commands.items():
-        text = invoke(name, "--help").stdout
+    for path, command in _leaves(cli):
+        name = " ".join(path)
+        text = invoke(*path, "--help").stdout
         for param in command.params:
             if param.param_type_name == "option" and param.name != "help" and not param.hidden:
                 assert param.envvar and param.envvar.startswith("SNAILCTL_"), (name, param.name)

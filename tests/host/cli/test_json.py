@@ -43,6 +43,8 @@ COMMANDS = [
     ("info", ["info", "--port", "snailsim://"]),
     ("calibration", ["calibration"]),
     ("ports", ["ports"]),
+    ("experiment", ["experiment", "run", "fig7", "--port", "snailsim://"]),
+    ("notebook", ["notebook", "list"]),
 ]
 
 
@@ -51,17 +53,35 @@ def invoke(args, env=None):
 
 
 @pytest.mark.parametrize("schema, args", COMMANDS, ids=lambda v: " ".join(v) if isinstance(v, list) else v)
-def test_the_output_follows_its_schema(schema, args, monkeypatch):
+def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
     monkeypatch.chdir(ROOT)
-    result = invoke(args)
+    notebook = tmp_path / "notebook.sqlite"
+    if args[0] == "notebook":   # a notebook with an experiment in it
+        assert invoke(["experiment", "run", "fig7", "--port", "snailsim://"], {"SNAILCTL_NOTEBOOK": str(notebook)}).exit_code == 0
+    result = invoke(args, {"SNAILCTL_NOTEBOOK": str(notebook)})
     assert result.exit_code == 0, result.output
     jsonschema.validate(json.loads(result.stdout), SCHEMAS[schema])
 
 
+def _leaves(group, path=()):
+    for name, command in group.commands.items():
+        if hasattr(command, "commands"):
+            yield from _leaves(command, path + (name,))
+        else:
+            yield path + (name,), command
+
+
+def _command_path(args):
+    path, group = [], cli
+    while hasattr(group, "commands") and args[len(path)] in group.commands:
+        group = group.commands[args[len(path)]]
+        path.append(group.name)
+    return " ".join(args[:len(path)])
+
+
 def test_every_command_with_json_is_checked():
-    commands = {name for name, command in cli.commands.items()
-                if any(p.name == "as_json" for p in command.params)}
-    assert commands == {args[0] for _, args in COMMANDS}
+    commands = {" ".join(path) for path, command in _leaves(cli) if any(p.name == "as_json" for p in command.params)}
+    assert commands == {_command_path(args) for _, args in COMMANDS}
 
 
 def test_a_run_on_the_simulated_board_fills_simulated_and_nulls_measured():
