@@ -22,12 +22,15 @@ def _gait_options(fn, with_phase):
         click.option("--offset", "offset_mm", default="113", show_default=True, metavar="MM",
                      help="Offset B (mean foot distance) in mm."),
     ]
-    if not with_phase:  # accepted only to say why it does not belong here
+    if with_phase is None:  # optional: the command decides what no phase means
+        options[2] = click.option("--phase", "phase_text", default=None, metavar="PHI",
+                                  help="Phase of L2 behind L1 (T/2, 3T/4, 2.5s), where the command takes one.")
+    elif not with_phase:  # accepted only to say why it does not belong here
         options[2] = click.option("--phase", "phase_text", default=None, hidden=True)
 
     @functools.wraps(fn)
     def wrapper(waveform, period_s, amplitude_mm, offset_mm, phase_text, **kwargs):
-        if not with_phase and phase_text is not None:
+        if with_phase is False and phase_text is not None:
             raise UsageError("this command goes through every phase: leave --phase out.")
         gait_args = dict(waveform=waveform, period_s=period_s, phase_text=phase_text,
                          amplitude_mm=amplitude_mm, offset_mm=offset_mm)
@@ -46,6 +49,11 @@ def gait_options(fn):
 def gait_options_without_phase(fn):
     """The gait options but --phase, for commands that go through every phase (gait_args phase_text None)."""
     return _gait_options(fn, with_phase=False)
+
+
+def gait_options_optional_phase(fn):
+    """The gait options with --phase optional (gait_args phase_text None when left out)."""
+    return _gait_options(fn, with_phase=None)
 
 
 def make_gait(gait_args):

@@ -153,3 +153,35 @@ def ports(infos):
         usb = f" [{p.usb_id}]" if p.usb_id else ""
         lines.append(f"{p.device}: {p.description}{usb}{mark}")
     return "\n".join(lines)
+
+
+def model_line(model_name, robot, servos=None):
+    """Which model and robot a prediction used (printed when either is not the paper's default)."""
+    where = "the paper's robot" if robot is None else f"robot {robot.source}"
+    line = f"model: {model_name}, {where}"
+    if servos is not None:
+        line += (f", servos {_g(servos.speed_mm_s)} mm/s, jitter +-{_g(servos.jitter_mm)} mm, "
+                 f"backlash {_g(servos.backlash_mm)} mm")
+    return line
+
+
+def model_prediction(gait, pred, robot, friction_n=None, servos=None):
+    """A prediction of the dynamic model or for a robot file: which model, prediction()'s lines, the slip."""
+    lines = prediction(gait, pred, friction_n or 1.0).split("\n")
+    if robot is not None:
+        lines[3] = f"mean power Pa:    {pred.pa_mw:.2f} mW (friction from {robot.source})"
+    if pred.slip_mm_per_cycle is not None:
+        slip = ", ".join(f"{_f(x, 2):.2f}" for x in pred.slip_mm_per_cycle)
+        lines.append(f"slid backward:    {slip} mm per cycle (tail, middle, head)")
+    return "\n".join([model_line(pred.model, robot, servos)] + lines)
+
+
+def period_sweep(gait, phase_text, preds):
+    """Va against the period T for one phase (sweep --over period); `gait` the first of them."""
+    lines = [f"{gait.waveform}, A = {_g(gait.amplitude_mm)} mm, B = {_g(gait.offset_mm)} mm, phi = {phase_text}",
+             f"{'period_s':>9} {'phase_s':>8} {'net_mm':>9} {'va_mm_s':>9} {'pa_mw':>8} {'slip_mm':>8}"]
+    for p in preds:
+        slip = "-" if p.slip_mm_per_cycle is None else f"{sum(p.slip_mm_per_cycle):.2f}"
+        lines.append(f"{p.period_s:9.3f} {p.phase_s:8.3f} {_f(p.net_mm_per_cycle, 2):9.2f} "
+                     f"{_f(p.va_mm_s, 3):9.3f} {p.pa_mw:8.2f} {slip:>8}")
+    return "\n".join(lines)

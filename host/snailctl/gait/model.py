@@ -1,15 +1,15 @@
-"""The quasi-static friction model of the paper (section II.B): feet motion, Va and Pa, computed exactly.
+"""The quasi-static friction model (section II.B of the paper), for the paper's robot or a described one.
 
-No inertia, equal loads and friction on the three feet, at least one foot static. With
-dL1 = v2 - v1 and dL2 = v3 - v2, the static foot is chosen by Eq. 3's classification:
-sign(dL1) * sign(dL2) >= 0 (zeros included): v2 = 0; else |dL1| < |dL2|: v1 = 0; else v3 = 0.
-The velocities are then linear in (dL1, dL2), and the model is continuous across the class
-boundaries. predict() integrates it analytically: between consecutive breakpoints (segment
-boundaries, zeros of dL1, dL2 and dL1 +- dL2, which include the solutions of |dL1| = |dL2|) the class
-and the sign of every foot velocity are constant, so each foot's displacement and its absolute
-value are linear combinations of the length increments L(b) - L(a).
-Va = Dnet / cycle (Dnet = the robot's, i.e. the feet's mean, net displacement over a cycle) and
-Pa = fk * (sum of |x_i| travelled) / cycle, in N * mm/s = mW.
+No inertia: at every instant the body takes the velocity at which the feet's friction forces balance
+(snailctl.gait.friction): the friction forces' weighted median, which for equal isotropic feet is
+Eq. 3's classification (classify below: sign(dL1) * sign(dL2) >= 0: v2 = 0; else |dL1| < |dL2|:
+v1 = 0; else v3 = 0). predict() and sweep() integrate it exactly (snailctl.gait.chain: between
+breakpoints the resting foot and every foot's direction are constant, so displacements are sums of
+length increments), vectorised over phases; predict_chain() does the same for N feet in a chain.
+Va = Dnet / cycle (Dnet the feet's mean net displacement over a cycle) and Pa = the power dissipated
+by friction, sum over feet of F_i * (distance slid) / cycle (F_i = fk for the paper's robot, the
+foot's kinetic force in the direction of sliding for a robot file), in N * mm/s = mW.
+feet_steps() and feet_from_lengths() are Eq. 3 on sampled lengths (the simulated board's feet).
 """
 import math
 from dataclasses import dataclass
@@ -17,7 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import UsageError
-from snailctl.gait.schedule import cycle_of, shape_at
+from snailctl.gait import chain
+from snailctl.gait.robot import Robot
+from snailctl.gait.schedule import cycle_of
 
 # Foot velocities (v1, v2, v3) as coefficients of (dL1, dL2) for each static foot.
 _V2_STATIC = np.array([[-1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
@@ -36,11 +38,15 @@ class Prediction:
     va_mm_s: float
     pa_mw: float
     feet_mm_per_cycle: tuple
+    model: str = "quasi-static"
+    slip_mm_per_cycle: tuple = None
 
     def as_dict(self):
-        """JSON-ready: floats and a list of the three feet's displacement per cycle."""
+        """JSON-ready: floats, the model, the feet's displacement (and, dynamic, backward slip) per cycle."""
+        extra = {} if self.slip_mm_per_cycle is None else {
+            "slip_mm_per_cycle": [float(x) for x in self.slip_mm_per_cycle]}
         return {
-            "phase_s": float(self.phase_s), "period_s": float(self.period_s),
+            "model": self.model, **extra, "phase_s": float(self.phase_s), "period_s": float(self.period_s),
             "cycle_s": float(self.cycle_s), "net_mm_per_cycle": float(self.net_mm_per_cycle),
             "va_mm_s": float(self.va_mm_s), "pa_mw": float(self.pa_mw),
             "feet_mm_per_cycle": [float(x) for x in self.feet_mm_per_cycle],
@@ -76,37 +82,6 @@ def feet_from_lengths(L1, L2):
     return x[:, 0], x[:, 1], x[:, 2]
 
 
-def _breakpoints(period_s, cycle_s, phase_s):
-    """(P, W) sorted times in [0, cycle] splitting each phase's cycle into constant-class pieces."""
-    phase = np.asarray(phase_s, dtype=float)[:, None]
-    quarter, half = period_s / 4, period_s / 2
-    k_quarter = np.arange(8)[None, :]
-    k_half = np.arange(4)[None, :]
-    fixed = np.array([0.0, period_s, cycle_s])[None, :] + 0 * phase
-    families = [
-        fixed,
-        half * k_half + 0 * phase,                      # zeros of dL1 (and L1's kinks)
-        np.mod(phase, half) + half * k_half,            # zeros of dL2 and L2's kinks
-        np.mod(phase / 2, quarter) + quarter * k_quarter,  # zeros of dL1 +- dL2
-    ]
-    points = np.clip(np.concatenate(families, axis=1), 0.0, cycle_s)
-    return np.sort(points, axis=1)
-
-
-def _integrate(waveform, period_s, amplitude_mm, offset_mm, phase_s):
-    """(feet displacement (P, 3), total distance travelled by all feet (P,)) over one cycle."""
-    shape = lambda t: shape_at(waveform, period_s, amplitude_mm, offset_mm, t)  # noqa: E731
-    phase = np.asarray(phase_s, dtype=float)
-    cycle_s = cycle_of(waveform, period_s)
-    t = _breakpoints(period_s, cycle_s, phase)
-    L1, L2 = shape(t)[0], shape(t - phase[:, None])[0]
-    mid = (t[:, :-1] + t[:, 1:]) / 2
-    r1, r2 = shape(mid)[1], shape(mid - phase[:, None])[1]
-    c = _coefficients(classify(r1, r2))
-    steps = c[..., 0] * np.diff(L1, axis=1)[..., None] + c[..., 1] * np.diff(L2, axis=1)[..., None]
-    return steps.sum(axis=1), np.abs(steps).sum(axis=(1, 2))
-
-
 SWEEP_POINTS_MAX = 100_000
 
 
@@ -126,27 +101,65 @@ def check_points(points):
     return int(points)
 
 
-def _predictions(gait, phases_s, friction_n):
-    friction_n = check_friction(friction_n)
-    feet, travel = _integrate(gait.waveform, gait.period_s, gait.amplitude_mm, gait.offset_mm, phases_s)
+def robot_for(robot, friction_n):
+    """The Robot to model: `robot`, else the paper's with friction_n (N, default 1) on each foot."""
+    if robot is None:
+        return Robot.paper(check_friction(1.0 if friction_n is None else friction_n))
+    if friction_n is not None:
+        raise UsageError("the robot file gives each foot's friction: leave --friction-n out.")
+    if len(robot.feet) != 3:
+        raise UsageError(f"a gait drives 3 feet, not the {len(robot.feet)} of {robot.source}.")
+    return robot
+
+
+def _predictions(gait, phases_s, friction_n, robot):
+    robot = robot_for(robot, friction_n)
+    phases = np.asarray(phases_s, dtype=float)
+    feet, work, _ = chain.integrate(gait.waveform, gait.period_s, gait.amplitude_mm, gait.offset_mm,
+                                    np.stack([0 * phases, phases], axis=1), *robot.kinetic_n())
     cycle_s = gait.cycle_s
-    out = []
-    for phase, f, d in zip(np.asarray(phases_s, dtype=float), feet, travel):
-        net = float(f.mean())
-        out.append(Prediction(
-            phase_s=float(phase), period_s=gait.period_s, cycle_s=cycle_s, net_mm_per_cycle=net,
-            va_mm_s=net / cycle_s, pa_mw=float(friction_n * d / cycle_s),
-            feet_mm_per_cycle=tuple(float(x) for x in f)))
-    return out
+    return [Prediction(phase_s=float(phase), period_s=gait.period_s, cycle_s=cycle_s,
+                       net_mm_per_cycle=float(f.mean()), va_mm_s=float(f.mean()) / cycle_s,
+                       pa_mw=float(w / cycle_s), feet_mm_per_cycle=tuple(float(x) for x in f))
+            for phase, f, w in zip(phases, feet, work)]
 
 
-def predict(gait, friction_n=1.0):
-    """The exact Prediction for `gait` with kinetic friction friction_n (N) on each moving foot."""
-    return _predictions(gait, [gait.phase_s], friction_n)[0]
+def predict(gait, friction_n=None, robot=None):
+    """The exact Prediction for `gait`: the paper's robot with kinetic friction friction_n (N, default 1)
+    on each foot, or `robot` (a snailctl.gait.robot.Robot of 3 feet; then no friction_n)."""
+    return _predictions(gait, [gait.phase_s], friction_n, robot)[0]
 
 
-def sweep(gait, points, friction_n=1.0):
+def sweep(gait, points, friction_n=None, robot=None):
     """Predictions at `points` equidistant phases k * cycle / points, computed in one numpy pass."""
     points = check_points(points)
     phases_s = np.arange(points) * (gait.cycle_s / points)
-    return _predictions(gait, phases_s, friction_n)
+    return _predictions(gait, phases_s, friction_n, robot)
+
+
+def predict_chain(robot, waveform, period_s, amplitude_mm, offset_mm, phases_s):
+    """N feet in a chain: length j plays the shape from phases_s[..., j] (N-1 of them, any leading shape);
+    returns (feet displacement per cycle (..., N), Va (...), Pa (...), backward travel (..., N))."""
+    phases = np.asarray(phases_s, dtype=float)
+    if phases.shape[-1] != len(robot.feet) - 1:
+        raise UsageError(f"{len(robot.feet)} feet need {len(robot.feet) - 1} phases, not {phases.shape[-1]}.")
+    flat = phases.reshape(-1, phases.shape[-1])
+    feet, work, back = chain.integrate(waveform, period_s, amplitude_mm, offset_mm, flat, *robot.kinetic_n())
+    cycle_s = cycle_of(waveform, period_s)
+    shape = phases.shape[:-1]
+    return (feet.reshape(shape + (-1,)), feet.mean(axis=1).reshape(shape) / cycle_s,
+            work.reshape(shape) / cycle_s, back.reshape(shape + (-1,)))
+
+
+PERIODS_MAX = 1000
+
+
+def periods_from_text(text):
+    """The periods of `sweep --over period` from text such as '0.5,1,2,5,10' (s, each above 0)."""
+    try:
+        periods = tuple(float(p) for p in str(text).split(","))
+    except ValueError:
+        raise UsageError(f"the periods must be numbers of seconds separated by commas, not {text!r}.") from None
+    if not 1 <= len(periods) <= PERIODS_MAX or not all(0 < p < math.inf for p in periods):
+        raise UsageError(f"the periods must be 1 to {PERIODS_MAX} finite numbers of seconds above 0, not {text!r}.")
+    return periods

@@ -117,9 +117,10 @@ def test_zero_amplitude_is_still():
 
 def test_as_dict_is_json_ready():
     d = predict(Gait("cosine-line")).as_dict()
-    assert set(d) == {"phase_s", "period_s", "cycle_s", "net_mm_per_cycle", "va_mm_s", "pa_mw", "feet_mm_per_cycle"}
+    assert set(d) == {"model", "phase_s", "period_s", "cycle_s", "net_mm_per_cycle", "va_mm_s", "pa_mw", "feet_mm_per_cycle"}
     assert json.loads(json.dumps(d)) == d
     assert d["va_mm_s"] == pytest.approx(4 * 29 / 30) and len(d["feet_mm_per_cycle"]) == 3
+    assert d["model"] == "quasi-static"
 
 
 @pytest.mark.parametrize("friction_n", [-1.0, float("nan"), float("inf"), "1", True])

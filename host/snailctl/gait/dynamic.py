@@ -1,0 +1,192 @@
+"""The dynamic model: feet with mass, static and kinetic friction, servos as speed-limited position sources
+with optional jitter and backlash, integrated by Moreau's implicit time stepping.
+
+The servos fix the lengths, so the chain has one degree of freedom, foot 1's velocity u; foot i moves
+at v_i = u + c_i (snailctl.gait.friction). Momentum p = sum m_i v_i changes only by friction. Each
+step h solves  p(end) - p(start) = h * (friction at the end-of-step velocities)  exactly for the
+set-valued Coulomb law (friction.balance: a foot either rests, its force anywhere within its limits,
+or slides with its kinetic force): no smoothing, no stiff spring, stable for any h, and with zero
+mass it is the quasi-static balance of every step. A foot that rests at the start of a step resists
+with its static limits through that step, one that slides with its kinetic forces; so a foot holds
+until its static limit is exceeded, and once loose slides against the lower kinetic force.
+
+Each servo follows its command (the gait's length, plus a fresh uniform offset within +-jitter_mm every
+20 ms frame, seeded) at no more than speed_mm_s; a backlash of backlash_mm lets the servo turn that far
+before it drags the length the other way (a play operator: the length holds within the gap).
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from snailctl.errors import UsageError
+from snailctl.gait import model
+from snailctl.gait.friction import balance, relative_velocities
+from snailctl.gait.schedule import cycle_of, shape_at
+from snailctl.wire.defs import FRAME_S
+
+DEFAULT_SPEED_MM_S = 300.0   # 0.1 s per 60 degrees (6000 us/s) at 20 us/mm
+DEFAULT_STEP_S = 0.002
+STEPS_MAX = 2_000_000
+
+
+@dataclass(frozen=True)
+class Servos:
+    """Every servo's speed limit (mm/s of length), command jitter (+- mm per frame) and backlash (mm)."""
+
+    speed_mm_s: float = DEFAULT_SPEED_MM_S
+    jitter_mm: float = 0.0
+    backlash_mm: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self):
+        for name, value, top in (("servo speed", self.speed_mm_s, math.inf), ("jitter", self.jitter_mm, 1e3),
+                                 ("backlash", self.backlash_mm, 1e3)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= top \
+                    or (name == "servo speed" and value == 0):
+                raise UsageError(f"the {name} must be a number {'above 0' if top == math.inf else 'from 0 to 1000'}"
+                                 f", not {value!r}.")
+
+    @classmethod
+    def from_pulses(cls, calibration, speed_mm_s=DEFAULT_SPEED_MM_S, jitter_us=0.0, backlash_mm=0.0, seed=0):
+        """Servos whose jitter is given in us of pulse, turned into mm by the calibration's mean |us_per_mm|."""
+        if isinstance(jitter_us, bool) or not isinstance(jitter_us, (int, float)) or not 0 <= jitter_us <= 1e3:
+            raise UsageError(f"the jitter must be from 0 to 1000 us, not {jitter_us!r}.")
+        us_per_mm = np.mean([abs(c.us_per_mm) for c in calibration.channels])
+        return cls(speed_mm_s, float(jitter_us) / us_per_mm, backlash_mm, seed)
+
+
+class Chain:
+    """Moreau stepping of a batch (B) of N-foot chains driven by lengths (B, N-1)."""
+
+    def __init__(self, robot, lengths_mm, step_s):
+        self.h = float(step_s)
+        self.masses = robot.masses_kg
+        self.mass = float(self.masses.sum())
+        self.kinetic, self.static = robot.kinetic_n(), robot.static_n()
+        self.lengths = np.array(lengths_mm, dtype=float)
+        batch = self.lengths.shape[:-1]
+        self.x1 = -self.lengths[..., 0].copy()     # foot 2 starts at 0 (x1 = -L1, x3 = L2, ...)
+        self.c = np.zeros(batch + (len(self.masses),))
+        self.u = np.zeros(batch)
+        self.resting = np.ones(self.c.shape, dtype=bool)
+        self.work_nmm = np.zeros(batch)            # friction work, N * mm
+        self.backward_mm = np.zeros(self.c.shape)  # distance slid backward per foot
+
+    def positions_mm(self):
+        """(B, N) every foot's position."""
+        return self.x1[..., None] + relative_velocities(self.lengths)
+
+    def step(self, lengths_mm):
+        """Advance one step h to the new lengths."""
+        lengths_mm = np.asarray(lengths_mm, dtype=float)
+        c = relative_velocities((lengths_mm - self.lengths) / self.h)
+        if self.mass > 0:
+            u_free = self.u + ((self.c - c) @ self.masses) / self.mass
+        else:
+            u_free = 0.0
+        forward = np.where(self.resting, self.static[0], self.kinetic[0])
+        backward = np.where(self.resting, self.static[1], self.kinetic[1])
+        self.u, _ = balance(c, forward, backward, self.mass, u_free, self.h)
+        v = self.u[..., None] + c
+        self.work_nmm += self.h * np.where(v > 0, forward * v, -backward * v).sum(axis=-1)
+        self.backward_mm += self.h * np.maximum(-v, 0.0)
+        self.resting = v == 0
+        self.c, self.lengths = c, lengths_mm
+        self.x1 = self.x1 + self.h * self.u
+
+
+class ServoChain:
+    """The servos of a batch: commanded lengths in, speed-limited, jittered, backlashed lengths out."""
+
+    def __init__(self, servos, lengths_mm, step_s):
+        self.servos, self.h = servos, float(step_s)
+        self.shaft = np.array(lengths_mm, dtype=float)
+        self.length = self.shaft.copy()
+        self.rng = np.random.default_rng(servos.seed)
+        self.offset = np.zeros(self.shaft.shape)
+        self.frame = -1
+
+    def follow(self, command_mm, t_s):
+        """The lengths at time t_s for the commanded lengths (same shape as the batch's lengths)."""
+        s = self.servos
+        frame = int(math.floor(t_s / FRAME_S + 1e-9))
+        if s.jitter_mm and frame != self.frame:
+            self.offset = self.rng.uniform(-s.jitter_mm, s.jitter_mm, self.shaft.shape)
+        self.frame = frame
+        reach = s.speed_mm_s * self.h
+        self.shaft = self.shaft + np.clip(command_mm + self.offset - self.shaft, -reach, reach)
+        half = s.backlash_mm / 2
+        self.length = np.clip(self.length, self.shaft - half, self.shaft + half)
+        return self.length
+
+
+def simulate(robot, waveform, period_s, amplitude_mm, offset_mm, phases_s, servos=Servos(),
+             step_s=DEFAULT_STEP_S, warmup_cycles=1):
+    """Over the cycle after `warmup_cycles`, for phases (B, N-1): (feet displacement (B, N), friction
+    work (B,) in N mm, backward slip (B, N) in mm); the run starts at rest on the gait's first lengths."""
+    phases = np.asarray(phases_s, dtype=float)
+    cycle_s = cycle_of(waveform, period_s)
+    if isinstance(step_s, bool) or not isinstance(step_s, (int, float)) or not 0 < step_s <= cycle_s:
+        raise UsageError(f"the time step must be above 0 s and at most the cycle ({cycle_s:g} s), not {step_s!r}.")
+    n = max(1, round(cycle_s / step_s))
+    if n * (warmup_cycles + 1) > STEPS_MAX:
+        raise UsageError(f"{n} steps per cycle is too many (at most {STEPS_MAX // (warmup_cycles + 1)}): "
+                         "use a longer time step or a shorter period.")
+    h = cycle_s / n
+    command = lambda t: shape_at(waveform, period_s, amplitude_mm, offset_mm, t - phases)[0]  # noqa: E731
+    servo = ServoChain(servos, command(0.0), h)
+    chain = Chain(robot, command(0.0), h)
+    for k in range(1, n * warmup_cycles + 1):
+        chain.step(servo.follow(command(k * h), k * h))
+    start = chain.positions_mm()
+    chain.work_nmm[...] = 0
+    chain.backward_mm[...] = 0
+    for k in range(n * warmup_cycles + 1, n * (warmup_cycles + 1) + 1):
+        chain.step(servo.follow(command(k * h), k * h))
+    return chain.positions_mm() - start, chain.work_nmm.copy(), chain.backward_mm.copy()
+
+
+def _predictions(gait, phases_s, robot, friction_n, servos, step_s):
+    robot = model.robot_for(robot, friction_n)
+    if len(robot.feet) != 3:
+        raise UsageError(f"a gait drives 3 feet, not the {len(robot.feet)} of {robot.source}.")
+    phases = np.asarray(phases_s, dtype=float)
+    feet, work, back = simulate(robot, gait.waveform, gait.period_s, gait.amplitude_mm, gait.offset_mm,
+                                np.stack([0 * phases, phases], axis=1), servos, step_s)
+    cycle_s = gait.cycle_s
+    return [model.Prediction(
+        phase_s=float(phase), period_s=gait.period_s, cycle_s=cycle_s, net_mm_per_cycle=float(f.mean()),
+        va_mm_s=float(f.mean()) / cycle_s, pa_mw=float(w / cycle_s), feet_mm_per_cycle=tuple(float(x) for x in f),
+        model="dynamic", slip_mm_per_cycle=tuple(float(x) for x in b))
+        for phase, f, w, b in zip(phases, feet, work, back)]
+
+
+def predict(gait, robot=None, friction_n=None, servos=Servos(), step_s=DEFAULT_STEP_S):
+    """The dynamic model's Prediction for `gait` (the cycle after one warm-up cycle from rest), with
+    slip_mm_per_cycle: the distance each foot slid backward. Without a robot: the paper's (massless)."""
+    return _predictions(gait, [gait.phase_s], robot, friction_n, servos, step_s)[0]
+
+
+def sweep(gait, points, robot=None, friction_n=None, servos=Servos(), step_s=DEFAULT_STEP_S):
+    """Dynamic Predictions at `points` equidistant phases k * cycle / points, simulated side by side."""
+    points = model.check_points(points)
+    return _predictions(gait, np.arange(points) * (gait.cycle_s / points), robot, friction_n, servos, step_s)
+
+
+MODELS = ("quasi-static", "dynamic")
+
+
+def servos_for(model_name, calibration, speed_mm_s=None, jitter_us=None, backlash_mm=None, seed=None):
+    """The Servos of the dynamic model from the CLI's values (None: default), or None for the quasi-static
+    model, which refuses them (UsageError)."""
+    given = [name for name, value in (("--servo-speed", speed_mm_s), ("--jitter-us", jitter_us),
+                                      ("--backlash-mm", backlash_mm), ("--seed", seed)) if value is not None]
+    if model_name not in MODELS:
+        raise UsageError(f"unknown model {model_name!r}: use one of {', '.join(MODELS)}.")
+    if model_name == "quasi-static":
+        if given:
+            raise UsageError(f"{given[0]} belongs to the dynamic model: add --model dynamic.")
+        return None
+    return Servos.from_pulses(calibration, DEFAULT_SPEED_MM_S if speed_mm_s is None else speed_mm_s,
+                              jitter_us or 0.0, backlash_mm or 0.0, seed or 0)

@@ -1,0 +1,147 @@
+"""The physical robot: each foot's moving mass, normal load and friction coefficients, from a TOML file.
+
+    [[foot]]                      # foot 1 (tail), then foot 2 (middle), then foot 3 (head)
+    mass_kg = 0.10                # the mass that moves with this foot
+    load_n = 0.98                 # optional: the normal load, default mass_kg * 9.81
+    mu_forward = 0.30             # kinetic coefficient sliding toward the head
+    mu_backward = 0.30            # kinetic coefficient sliding toward the tail
+    mu_static_forward = 0.35      # optional, default the kinetic value; never below it
+    mu_static_backward = 0.35
+
+Without a file the robot is the paper's (Robot.paper): equal loads, isotropic friction, no mass, no
+static-kinetic difference. A foot's friction forces in N are load_n * mu (kinetic_n, static_n).
+load() reads the given path, else the file named by $SNAILCTL_ROBOT, else returns None (the paper's).
+"""
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from snailctl.errors import UsageError
+
+try:
+    import tomllib
+except ImportError:  # Python 3.10
+    import tomli as tomllib
+
+ENV_VAR = "SNAILCTL_ROBOT"
+GRAVITY_M_S2 = 9.81
+FILE_BYTES_MAX = 64 * 1024
+REQUIRED = ("mass_kg", "mu_forward", "mu_backward")
+OPTIONAL = ("load_n", "mu_static_forward", "mu_static_backward")
+
+
+@dataclass(frozen=True)
+class Foot:
+    """One foot: moving mass (kg), normal load (N), kinetic and static coefficients toward head / tail."""
+
+    mass_kg: float
+    load_n: float
+    mu_forward: float
+    mu_backward: float
+    mu_static_forward: float
+    mu_static_backward: float
+
+
+@dataclass(frozen=True)
+class Robot:
+    """N feet in a chain, tail first; foot i and i+1 are joined by the actuated length L_i."""
+
+    feet: tuple
+    source: str = "the paper's robot"
+
+    @classmethod
+    def paper(cls, friction_n=1.0, feet=3):
+        """The paper's robot: massless, equal isotropic kinetic friction friction_n (N) on every foot."""
+        foot = Foot(0.0, float(friction_n), 1.0, 1.0, 1.0, 1.0)
+        return cls((foot,) * feet)
+
+    def _array(self, name):
+        return np.array([getattr(f, name) for f in self.feet], dtype=float)
+
+    @property
+    def masses_kg(self):
+        return self._array("mass_kg")
+
+    def kinetic_n(self):
+        """(forward, backward) kinetic friction force in N of each foot, arrays of N."""
+        loads = self._array("load_n")
+        return loads * self._array("mu_forward"), loads * self._array("mu_backward")
+
+    def static_n(self):
+        """(forward, backward) static friction threshold in N of each foot."""
+        loads = self._array("load_n")
+        return loads * self._array("mu_static_forward"), loads * self._array("mu_static_backward")
+
+    def as_dict(self):
+        return {"source": self.source, "feet": [dict(vars(f)) for f in self.feet]}
+
+
+def _foot(where, number, table):
+    if not isinstance(table, dict):
+        raise UsageError(f"{where}: foot {number} must be a [[foot]] table of {', '.join(REQUIRED)}.")
+    unknown = sorted(set(table) - set(REQUIRED) - set(OPTIONAL))
+    if unknown:
+        raise UsageError(f"{where}: foot {number} has an unknown key {unknown[0]!r} "
+                         f"(keys: {', '.join(REQUIRED + OPTIONAL)}).")
+    values = {}
+    for key in REQUIRED + OPTIONAL:
+        if key not in table:
+            if key in REQUIRED:
+                raise UsageError(f"{where}: foot {number} is missing the key {key!r}.")
+            continue
+        value = table[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                or value < 0 or value > 1e6:
+            shown = f"{value:g}" if isinstance(value, float) else repr(value)[:40]
+            raise UsageError(f"{where}: foot {number} {key} must be a finite number from 0 to 1e6, not {shown}.")
+        values[key] = float(value)
+    values.setdefault("load_n", values["mass_kg"] * GRAVITY_M_S2)
+    for way in ("forward", "backward"):
+        kinetic, static = f"mu_{way}", f"mu_static_{way}"
+        values.setdefault(static, values[kinetic])
+        if values[static] < values[kinetic]:
+            raise UsageError(f"{where}: foot {number} {static} ({values[static]:g}) must not be below "
+                             f"{kinetic} ({values[kinetic]:g}).")
+    return Foot(**values)
+
+
+def from_dict(data, where="robot", feet=None):
+    """The Robot for parsed TOML ({'foot': [{...}, ...]}); `feet` the number required (None: 2 or more)."""
+    unknown = sorted(set(data) - {"foot"})
+    if unknown:
+        raise UsageError(f"{where}: unknown key {unknown[0]!r} (a robot file has only [[foot]] tables).")
+    tables = data.get("foot", [])
+    if not isinstance(tables, list):
+        raise UsageError(f"{where}: the feet must be [[foot]] tables, tail first.")
+    wanted = f"{feet}" if feet else "2 or more"
+    if (feet and len(tables) != feet) or len(tables) < 2:
+        raise UsageError(f"{where}: the robot needs {wanted} [[foot]] tables, tail first, not {len(tables)}.")
+    robot = Robot(tuple(_foot(where, i + 1, t) for i, t in enumerate(tables)), source=str(where))
+    forward, backward = robot.kinetic_n()
+    if forward.sum() <= 0 or backward.sum() <= 0:
+        raise UsageError(f"{where}: some foot needs a load and friction in each direction, "
+                         "or nothing holds the robot.")
+    return robot
+
+
+def load(path=None, feet=3):
+    """The Robot from `path`, else from $SNAILCTL_ROBOT, else None (the paper's robot); UsageError if bad."""
+    path = path if path is not None else os.environ.get(ENV_VAR) or None
+    if path is None:
+        return None
+    try:
+        with open(path, "rb") as f:
+            raw = f.read(FILE_BYTES_MAX + 1)
+    except OSError as e:
+        raise UsageError(f"cannot read the robot file {path}: {e.strerror or e}.") from None
+    if len(raw) > FILE_BYTES_MAX:
+        raise UsageError(f"the robot file {path} is larger than {FILE_BYTES_MAX // 1024} KiB.")
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise UsageError(f"the robot file {path} is not UTF-8 text.") from None
+    except tomllib.TOMLDecodeError as e:
+        raise UsageError(f"the robot file {path} is not valid TOML: {e}.") from None
+    return from_dict(data, where=str(path), feet=feet)
