@@ -21,7 +21,7 @@ from snailctl.gait.player import Player
 from snailctl.wire.defs import Fault, State
 from snailctl.simboard.eeprom import Eeprom
 from snailctl.simboard.link import Link
-from snailctl.simboard.servo import Feet, Servo
+from snailctl.simboard.servo import Servo, make_feet
 
 FRAME_NS = P.FRAME_US * 1000
 WATCHDOG_NS = 250_000_000
@@ -53,7 +53,7 @@ class SimBoard:
     """The whole simulated board; the snailsim:// port drives it with write(), read_ready() and advance()."""
 
     def __init__(self, calibration, boot_ms=300, s_per_60_degrees=0.1, deadband_us=2.0,
-                 faults=None, baud=P.BAUD, build_id=0, eeprom=None, test_hooks=False):
+                 faults=None, baud=P.BAUD, build_id=0, eeprom=None, test_hooks=False, robot=None):
         self.calibration = calibration
         self.now_ns = 0
         self.boot_ns = int(boot_ms * 1_000_000)
@@ -70,6 +70,7 @@ class SimBoard:
         self._device_line_free_ns = 0
         self._next_tick_ns = self.boot_ns
         self._servo_args = (s_per_60_degrees, deadband_us)
+        self.robot = robot  # None: the paper's quasi-static feet; else the dynamic model's
         self.set_calibration(calibration)
         self._power_up()
 
@@ -93,7 +94,7 @@ class SimBoard:
         """Use `calibration` for lengths; the servos rest at its us0 (done before any motion)."""
         self.calibration = calibration
         self.servos = [Servo(c.us0, *self._servo_args) for c in calibration.channels]
-        self.feet = Feet(*self._lengths_mm())
+        self.feet = make_feet(self.robot, *self._lengths_mm())
 
     def _lengths_mm(self):
         return tuple(float(self.calibration.us_to_mm(ch, s.position_us)) for ch, s in enumerate(self.servos))

@@ -4,15 +4,16 @@ A hobby servo is modelled as a position (in pulse-equivalent microseconds: 10 us
 degree) that follows the commanded pulse at a limited speed (default 0.1 s per 60 degrees, i.e.
 6000 us/s or 120 us per 20 ms frame) and ignores errors within its deadband (default 2 us).
 Lengths come from the calibration's inverse (us_to_mm); the feet from model.feet_from_lengths,
-applied incrementally so the state carries across frames.
+applied incrementally so the state carries across frames, or, given a robot file, from the dynamic
+model (DynamicFeet: mass, static and kinetic friction, the servo moving at constant speed within
+each frame), so a dry run shows the slip.
 """
 import numpy as np
 
-from snailctl.gait import model
+from snailctl.gait import dynamic, model
 from snailctl.wire.defs import FRAME_S
 
 US_PER_DEGREE = 10.0
-
 
 
 class Servo:
@@ -64,3 +65,33 @@ class Feet:
         """(x1, x2, x3) now, in mm."""
         self._flush()
         return tuple(float(v) for v in self._x_mm)
+
+
+class DynamicFeet:
+    """The feet of a robot (snailctl.gait.robot.Robot) through the dynamic model, SUBSTEPS steps a frame."""
+
+    SUBSTEPS = 4
+
+    def __init__(self, robot, l1_mm, l2_mm):
+        self._last = np.array([[float(l1_mm), float(l2_mm)]])
+        self._chain = dynamic.Chain(robot, self._last, FRAME_S / self.SUBSTEPS)
+
+    def add(self, l1_mm, l2_mm):
+        """Lengths after one more frame, reached at constant speed through the frame."""
+        new = np.array([[float(l1_mm), float(l2_mm)]])
+        for k in range(1, self.SUBSTEPS + 1):
+            self._chain.step(self._last + (new - self._last) * (k / self.SUBSTEPS))
+        self._last = new
+
+    def positions_mm(self):
+        """(x1, x2, x3) now, in mm."""
+        return tuple(float(v) for v in self._chain.positions_mm()[0])
+
+    def slip_mm(self):
+        """How far each foot has slid backward so far, in mm."""
+        return tuple(float(v) for v in self._chain.backward_mm[0])
+
+
+def make_feet(robot, l1_mm, l2_mm):
+    """The paper's quasi-static feet (robot None) or a robot's dynamic feet, at lengths l1, l2."""
+    return Feet(l1_mm, l2_mm) if robot is None else DynamicFeet(robot, l1_mm, l2_mm)

@@ -1,7 +1,7 @@
 """The pyserial port class of `snailsim://`: a SimBoard behind the ordinary Serial API, on virtual time.
 
 URL options (all optional):
-`snailsim://?boot_ms=300&speed=0.1&deadband_us=2&seed=1&drop=0.01&corrupt=0.01&realtime=1&eeprom=<file>&test_hooks=1`
+`snailsim://?boot_ms=300&speed=0.1&deadband_us=2&seed=1&drop=0.01&corrupt=0.01&realtime=1&eeprom=<file>&robot=<file>&test_hooks=1`
   boot_ms      virtual ms after opening during which the board boots and answers nothing (default 300)
   speed        servo speed in s per 60 degrees (default 0.1; 0 = instant)
   deadband_us  servo deadband in us of pulse (default 2)
@@ -9,6 +9,8 @@ URL options (all optional):
   realtime     1 = the virtual clock follows wall time (default 0: reads that would wait advance it instantly)
   eeprom       the EEPROM image file (1024 raw bytes, as avrsim:// eeprom=): loaded at open if it exists
                (else erased), saved at close; without it the EEPROM starts erased and is not kept
+  robot        a robot file (snailctl.gait.robot): the feet then follow the dynamic model (mass, static and
+               kinetic friction, slip) instead of the paper's quasi-static one
   test_hooks   1 = behave as a SNAILFW_TEST_HOOKS build: TEST_HANG hangs until the watchdog resets it
 The host's view beyond the serial line is `port.observer` (snailctl.observer.BoardObserver).
 Extras for tests and dry runs: sleep(s), clock_s, simulated_feet(), playback_start_feet(),
@@ -20,15 +22,17 @@ import urllib.parse
 
 from serial.serialutil import PortNotOpenError, SerialBase, SerialException
 
+from snailctl.errors import UsageError
 from snailctl.observer import PortObserver
 from snailctl.gait import calibration as calib
+from snailctl.gait import robot as robots
 from snailctl.simboard.board import Faults, SimBoard
 from snailctl.simboard.eeprom import Eeprom
 from snailctl.urlhandler import URLOptionError
 
 _FLOAT_OPTIONS = {"boot_ms": 300.0, "speed": 0.1, "deadband_us": 2.0, "drop": 0.0, "corrupt": 0.0}
 _INT_OPTIONS = {"seed": 0, "realtime": 0, "test_hooks": 0}
-_TEXT_OPTIONS = {"eeprom": None}
+_TEXT_OPTIONS = {"eeprom": None, "robot": None}
 
 
 def parse_options(url):
@@ -78,10 +82,14 @@ class Serial(SerialBase):
             eeprom = Eeprom.from_file(o["eeprom"])
         except (OSError, ValueError) as e:
             raise URLOptionError(f"cannot load the EEPROM image {o['eeprom']}: {e}") from None
+        try:
+            robot = None if o["robot"] is None else robots.load(o["robot"])
+        except UsageError as e:
+            raise URLOptionError(str(e)) from None
         self.board = SimBoard(
             calib.DEFAULT, boot_ms=o["boot_ms"], s_per_60_degrees=o["speed"], deadband_us=o["deadband_us"],
             faults=Faults(o["seed"], o["drop"], o["corrupt"]), baud=self._baudrate, eeprom=eeprom,
-            test_hooks=o["test_hooks"])
+            test_hooks=o["test_hooks"], robot=robot)
         self._wall_t0 = time.monotonic()
         self.is_open = True
 
