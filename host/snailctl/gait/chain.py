@@ -33,15 +33,19 @@ def breakpoints(waveform, period_s, phases_s):
     P, lengths = phases.shape
     ends = np.broadcast_to(np.array([0.0, cycle_s]), (P, 2))
     kinks = np.mod(np.concatenate([phases, phases + period_s], axis=1), cycle_s)
+    if waveform != "cosine-line":
+        kinks = kinks[:, :0]   # a pure cosine has none
     edges = np.sort(np.concatenate([ends, kinks], axis=1), axis=1)             # (P, K)
     lo, hi = edges[:, :-1], edges[:, 1:]
     rotor = _rotors(waveform, period_s, cycle_s, (lo + hi) / 2, phases)           # (P, K-1, N-1)
-    k = np.arange(int(math.ceil(2 * cycle_s / period_s)) + 2)
     zeros = []
     for a in range(lengths):
         for b in range(a + 1, lengths + 1):
             theta = np.angle(rotor[..., a:b].sum(axis=-1))                   # (P, K-1)
-            t = (k * math.pi - theta[..., None]) / omega                       # (P, K-1, k)
+            # zeros (k pi - theta) / w from the first one at or after lo: a piece is at most T long,
+            # so it holds at most 3 of them (half a period apart)
+            first = np.ceil((omega * lo + theta) / math.pi)
+            t = ((first[..., None] + np.arange(3)) * math.pi - theta[..., None]) / omega
             zeros.append(np.clip(t, lo[..., None], hi[..., None]).reshape(P, -1))
     return np.sort(np.concatenate([edges] + zeros, axis=1), axis=1)
 

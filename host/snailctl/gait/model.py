@@ -118,10 +118,9 @@ def _predictions(gait, phases_s, friction_n, robot):
     feet, work, _ = chain.integrate(gait.waveform, gait.period_s, gait.amplitude_mm, gait.offset_mm,
                                     np.stack([0 * phases, phases], axis=1), *robot.kinetic_n())
     cycle_s = gait.cycle_s
-    return [Prediction(phase_s=float(phase), period_s=gait.period_s, cycle_s=cycle_s,
-                       net_mm_per_cycle=float(f.mean()), va_mm_s=float(f.mean()) / cycle_s,
-                       pa_mw=float(w / cycle_s), feet_mm_per_cycle=tuple(float(x) for x in f))
-            for phase, f, w in zip(phases, feet, work)]
+    return [Prediction(phase_s=phase, period_s=gait.period_s, cycle_s=cycle_s, net_mm_per_cycle=net,
+                       va_mm_s=net / cycle_s, pa_mw=w / cycle_s, feet_mm_per_cycle=tuple(f))
+            for phase, f, w, net in zip(phases.tolist(), feet.tolist(), work.tolist(), feet.mean(axis=1).tolist())]
 
 
 def predict(gait, friction_n=None, robot=None):

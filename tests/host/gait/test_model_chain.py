@@ -157,3 +157,22 @@ def test_friction_n_with_a_robot_is_refused():
 def test_breakpoints_lie_in_the_cycle_and_are_sorted():
     t = chain.breakpoints("cosine-line", 10.0, np.array([[0.0, 3.0], [0.0, 14.9]]))
     assert np.all(np.diff(t, axis=1) >= 0) and t.min() == 0.0 and t.max() == 15.0
+
+
+@pytest.mark.parametrize("T,A", [(10.0, 29.0), (4.0, 12.0)])
+def test_ratchet_closed_forms_for_pure_cosine(T, A):
+    # No foot slides backward (mu_backward > 2 mu_forward on equal feet): foot 1 moves at
+    # max(0, -dL1, -(dL1 + dL2)). At phi = 0 that is 2 (A w sin)+: 4A a cycle; at phi = T/2, dL1 + dL2 = 0:
+    # (A w sin)+, 2A a cycle.
+    ratchet = robot(*[(0.98, 0.16, 0.4)] * 3)
+    assert predict(Gait("cosine", T, amplitude_mm=A, phase_s=0.0), robot=ratchet).va_mm_s == pytest.approx(
+        4 * A / T, rel=1e-12)
+    assert predict(Gait("cosine", T, amplitude_mm=A, phase_s=T / 2), robot=ratchet).va_mm_s == pytest.approx(
+        2 * A / T, rel=1e-12)
+
+
+def test_equal_feet_ignore_directional_friction_up_to_twice():
+    # Three equal feet: one foot against two decides, so mu_backward < 2 mu_forward changes only Pa.
+    g = Gait("cosine-line", 10.0)
+    for p, q in zip(sweep(g, 24, robot=robot(*[(1.0, 0.2, 0.39)] * 3)), sweep(g, 24)):
+        assert p.feet_mm_per_cycle == pytest.approx(q.feet_mm_per_cycle, abs=1e-12)
