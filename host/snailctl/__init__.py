@@ -2,7 +2,8 @@
 
 The public API a script or notebook imports (loaded on first use, so `import snailctl` is cheap):
 
-    Gait, predict, sweep          the schedules and the paper's quasi-static model (snailctl.gait)
+    Gait, predict, sweep          the schedules and the quasi-static model (snailctl.gait)
+    load_robot, predict_dynamic   robot files and the dynamic model (mass, stick-slip, servo limits)
     load_calibration, DEFAULT_CALIBRATION
     build_table, make_plan        gait + calibration -> the firmware's table, checked
     open_port, BoardClient        talk to a board: a real UNO, snailsim:// or avrsim://
@@ -19,6 +20,8 @@ _API = {
     "Gait": ("snailctl.gait.schedule", "Gait"),
     "predict": ("snailctl.gait.model", "predict"),
     "sweep": ("snailctl.gait.model", "sweep"),
+    "load_robot": ("snailctl.gait.robot", "load"),
+    "predict_dynamic": ("snailctl.gait.dynamic", "predict"),
     "load_calibration": ("snailctl.gait.calibration", "load"),
     "DEFAULT_CALIBRATION": ("snailctl.gait.calibration", "DEFAULT"),
     "build_table": ("snailctl.gait.build", "build_table"),
