@@ -35,10 +35,15 @@ def _table(waveform, points):
     lines = ["| " + " | ".join(head) + " |", "|" + "---:|" * len(head)]
     for k in range(points):
         fraction = results[0][k].phase_s / results[0][k].period_s
-        row = ([f"{fraction:.3f}"] + [f"{col[k].va_mm_s + 0.0:.3f}" for col in results]
+        row = ([f"{fraction:.3f}"] + [_f(col[k].va_mm_s) for col in results]
                + [f"{planned[k]:.2f}", f"{slips[k]:.2f}"])
         lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines)
+
+
+def _f(x, decimals=3):
+    """x to `decimals` places, without a minus sign on a rounded zero."""
+    return f"{round(x, decimals) + 0.0:.{decimals}f}"
 
 
 def _rows(head, rows):

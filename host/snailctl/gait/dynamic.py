@@ -28,6 +28,7 @@ from snailctl.wire.defs import FRAME_S
 DEFAULT_SPEED_MM_S = 300.0   # 0.1 s per 60 degrees (6000 us/s) at 20 us/mm
 DEFAULT_STEP_S = 0.002
 STEPS_MAX = 2_000_000
+COMMAND_BLOCK = 512
 
 
 @dataclass(frozen=True)
@@ -135,15 +136,21 @@ def simulate(robot, waveform, period_s, amplitude_mm, offset_mm, phases_s, servo
                          "use a longer time step or a shorter period.")
     h = cycle_s / n
     command = lambda t: shape_at(waveform, period_s, amplitude_mm, offset_mm, t - phases)[0]  # noqa: E731
-    servo = ServoChain(servos, command(0.0), h)
-    chain = Chain(robot, command(0.0), h)
-    for k in range(1, n * warmup_cycles + 1):
-        chain.step(servo.follow(command(k * h), k * h))
+    servo = ServoChain(servos, command(np.array(0.0)), h)
+    chain = Chain(robot, command(np.array(0.0)), h)
+
+    def run(first, last):
+        for block in range(first, last + 1, COMMAND_BLOCK):      # commands computed a block at a time
+            steps = np.arange(block, min(block + COMMAND_BLOCK, last + 1))
+            commands = command((steps * h).reshape((-1,) + (1,) * phases.ndim))
+            for k, target in zip(steps.tolist(), commands):
+                chain.step(servo.follow(target, k * h))
+
+    run(1, n * warmup_cycles)
     start = chain.positions_mm()
     chain.work_nmm[...] = 0
     chain.backward_mm[...] = 0
-    for k in range(n * warmup_cycles + 1, n * (warmup_cycles + 1) + 1):
-        chain.step(servo.follow(command(k * h), k * h))
+    run(n * warmup_cycles + 1, n * (warmup_cycles + 1))
     return chain.positions_mm() - start, chain.work_nmm.copy(), chain.backward_mm.copy()
 
 

@@ -16,35 +16,41 @@ velocity is the median rests). Forces are in N, masses in kg, velocities in mm/s
 import numpy as np
 
 
+def _shaped(x, shape):
+    x = np.asarray(x, dtype=float)
+    return x if x.shape == shape else np.broadcast_to(x, shape)
+
+
 def balance(c, forward_n, backward_n, mass_kg=0.0, u_free=0.0, step_s=1.0):
     """(u, resting) for relative velocities c (..., N): u (...) the velocity of foot 1, resting (...) the
     index of the foot held at rest (u = -c[resting]) or -1 if every foot slides (only with mass)."""
     c = np.asarray(c, dtype=float)
-    forward_n = np.broadcast_to(forward_n, c.shape)
-    backward_n = np.broadcast_to(backward_n, c.shape)
-    kinks = -c
+    batch, feet = c.shape[:-1], c.shape[-1]
+    kinks = -c.reshape(-1, feet)
+    rows = np.arange(kinks.shape[0])[:, None]
+    forward_n, backward_n = (_shaped(f, c.shape).reshape(kinks.shape) for f in (forward_n, backward_n))
     order = np.argsort(kinks, axis=-1, kind="stable")
-    sorted_kinks = np.take_along_axis(kinks, order, axis=-1)
-    jumps = np.take_along_axis(forward_n + backward_n, order, axis=-1)
+    sorted_kinks = kinks[rows, order]
     total_backward = backward_n.sum(axis=-1, keepdims=True)
     # slope[j]: the friction sum's derivative left of kink j (j < N), right of every kink (j = N).
-    slope = np.concatenate([-total_backward, jumps.cumsum(axis=-1) - total_backward], axis=-1)
+    slope = np.concatenate([-total_backward, (forward_n + backward_n)[rows, order].cumsum(axis=-1) - total_backward],
+                           axis=-1)
     impulse = step_s * 1000.0 * slope  # N s -> kg mm/s
-    mass_kg = np.asarray(mass_kg, dtype=float)[..., None]
-    u_free = np.asarray(u_free, dtype=float)[..., None]
+    mass_kg, u_free = (_shaped(x, batch).reshape(-1, 1) for x in (mass_kg, u_free))
     inertia = mass_kg * (sorted_kinks - u_free)
-    left, right = inertia + impulse[..., :-1], inertia + impulse[..., 1:]
+    left, right = inertia + impulse[:, :-1], inertia + impulse[:, 1:]
     reached = right >= 0
-    first = np.argmax(reached, axis=-1)[..., None]
+    first = np.argmax(reached, axis=-1)
     any_reached = reached.any(axis=-1)
-    at_kink = any_reached & (np.take_along_axis(left, first, axis=-1)[..., 0] <= 0)
+    flat = rows[:, 0]
+    at_kink = any_reached & (left[flat, first] <= 0)
     # Between kinks (only with mass): M (u - u_free) = -impulse on that interval.
-    interval = np.where(any_reached, first[..., 0], slope.shape[-1] - 1)
+    interval = np.where(any_reached, first, feet)
     with np.errstate(divide="ignore", invalid="ignore"):
-        free_u = u_free[..., 0] - np.take_along_axis(impulse, interval[..., None], axis=-1)[..., 0] / mass_kg[..., 0]
-    kink_u = np.take_along_axis(sorted_kinks, first, axis=-1)[..., 0]
-    resting = np.where(at_kink, np.take_along_axis(order, first, axis=-1)[..., 0], -1)
-    return np.where(at_kink, kink_u, free_u), resting
+        free_u = u_free[:, 0] - impulse[flat, interval] / mass_kg[:, 0]
+    u = np.where(at_kink, sorted_kinks[flat, first], free_u)
+    resting = np.where(at_kink, order[flat, first], -1)
+    return u.reshape(batch), resting.reshape(batch)
 
 
 def relative_velocities(rates):
