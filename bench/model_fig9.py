@@ -113,7 +113,7 @@ def main():
     print(f"quasi-static sweep of 1000 phases, paper's robot: {_best(lambda: model.sweep(g, 1000)) * 1e3:.1f} ms")
     print(f"quasi-static sweep of 1000 phases, anchored robot: "
           f"{_best(lambda: model.sweep(g, 1000, robot=ANCHORED)) * 1e3:.1f} ms")
-    steps = 2 * round(g.cycle_s / dynamic.DEFAULT_STEP_S)
+    steps = (dynamic.WARMUP_CYCLES + 1) * round(g.cycle_s / dynamic.DEFAULT_STEP_S)
     for points in (1, 13):
         s = _best(lambda: dynamic.sweep(g, points, robot=SLIPPERY), repeats=1)
         print(f"dynamic, T = 10 s, {points} phase(s) side by side: {s:.2f} s ({steps} steps, "

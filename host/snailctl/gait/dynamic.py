@@ -29,6 +29,7 @@ DEFAULT_SPEED_MM_S = 300.0   # 0.1 s per 60 degrees (6000 us/s) at 20 us/mm
 DEFAULT_STEP_S = 0.002
 STEPS_MAX = 2_000_000
 COMMAND_BLOCK = 512
+WARMUP_CYCLES = 2          # from rest, stick-slip can take more than one cycle to settle
 
 
 @dataclass(frozen=True)
@@ -123,7 +124,7 @@ class ServoChain:
 
 
 def simulate(robot, waveform, period_s, amplitude_mm, offset_mm, phases_s, servos=Servos(),
-             step_s=DEFAULT_STEP_S, warmup_cycles=1):
+             step_s=DEFAULT_STEP_S, warmup_cycles=WARMUP_CYCLES):
     """Over the cycle after `warmup_cycles`, for phases (B, N-1): (feet displacement (B, N), friction
     work (B,) in N mm, backward slip (B, N) in mm); the run starts at rest on the gait's first lengths."""
     phases = np.asarray(phases_s, dtype=float)
@@ -170,7 +171,7 @@ def _predictions(gait, phases_s, robot, friction_n, servos, step_s):
 
 
 def predict(gait, robot=None, friction_n=None, servos=Servos(), step_s=DEFAULT_STEP_S):
-    """The dynamic model's Prediction for `gait` (the cycle after one warm-up cycle from rest), with
+    """The dynamic model's Prediction for `gait` (the cycle after WARMUP_CYCLES from rest), with
     slip_mm_per_cycle: the distance each foot slid backward. Without a robot: the paper's (massless)."""
     return _predictions(gait, [gait.phase_s], robot, friction_n, servos, step_s)[0]
 
