@@ -28,6 +28,7 @@ from snailctl.wire.defs import FRAME_S
 DEFAULT_SPEED_MM_S = 300.0   # 0.1 s per 60 degrees (6000 us/s) at 20 us/mm
 DEFAULT_STEP_S = 0.002
 STEPS_MAX = 2_000_000
+STEPS_PER_CYCLE_MIN = 200   # short periods: never fewer steps a cycle
 COMMAND_BLOCK = 512
 WARMUP_CYCLES = 2          # from rest, stick-slip can take more than one cycle to settle
 
@@ -129,12 +130,12 @@ def simulate(robot, waveform, period_s, amplitude_mm, offset_mm, phases_s, servo
     work (B,) in N mm, backward slip (B, N) in mm); the run starts at rest on the gait's first lengths."""
     phases = np.asarray(phases_s, dtype=float)
     cycle_s = cycle_of(waveform, period_s)
-    if isinstance(step_s, bool) or not isinstance(step_s, (int, float)) or not 0 < step_s <= cycle_s:
-        raise UsageError(f"the time step must be above 0 s and at most the cycle ({cycle_s:g} s), not {step_s!r}.")
-    n = max(1, round(cycle_s / step_s))
+    if isinstance(step_s, bool) or not isinstance(step_s, (int, float)) or not 0 < step_s < math.inf:
+        raise UsageError(f"the time step must be a finite number of seconds above 0, not {step_s!r}.")
+    n = max(STEPS_PER_CYCLE_MIN, round(cycle_s / step_s))
     if n * (warmup_cycles + 1) > STEPS_MAX:
-        raise UsageError(f"{n} steps per cycle is too many (at most {STEPS_MAX // (warmup_cycles + 1)}): "
-                         "use a longer time step or a shorter period.")
+        raise UsageError(f"the dynamic model would take {n * (warmup_cycles + 1)} steps of {step_s:g} s for "
+                         f"a cycle of {cycle_s:g} s, more than {STEPS_MAX}: use a shorter period.")
     h = cycle_s / n
     command = lambda t: shape_at(waveform, period_s, amplitude_mm, offset_mm, t - phases)[0]  # noqa: E731
     servo = ServoChain(servos, command(np.array(0.0)), h)

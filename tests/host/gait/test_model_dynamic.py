@@ -149,7 +149,7 @@ def test_bad_servos(kwargs, sentence):
 
 
 def test_bad_step_and_model_options():
-    with pytest.raises(UsageError, match="the time step must be above 0 s"):
+    with pytest.raises(UsageError, match="the time step must be a finite number of seconds above 0, not 0.0."):
         dynamic.predict(Gait("cosine"), step_s=0.0)
     with pytest.raises(UsageError, match="--jitter-us belongs to the dynamic model: add --model dynamic."):
         dynamic.servos_for("quasi-static", CAL, jitter_us=2.0)
