@@ -83,7 +83,7 @@ def predict(gait_args, phys, as_json):
 @click.option("--points", type=int, default=12, show_default=True, metavar="N",
               help="Number of equidistant phases k * cycle / N (--over phase).")
 @click.option("--periods", "periods_text", default=None, metavar="LIST",
-              help=f"Periods T in s (--over period)  [default: {predictions.DEFAULT_PERIODS}].")
+              help=f"Periods T in s for --over period, in place of --period  [default: {predictions.DEFAULT_PERIODS}].")
 @gait_options_optional_phase
 @model_options
 @json_option
