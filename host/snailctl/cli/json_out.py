@@ -31,17 +31,32 @@ def gait(g):
 
 
 def _prediction(p):
+    slip = getattr(p, "slip_mm_per_cycle", None)
     return {"phase_s": p.phase_s, "phase_fraction": p.phase_s / p.cycle_s, "net_mm_per_cycle": p.net_mm_per_cycle,
-            "va_mm_s": p.va_mm_s, "pa_mw": p.pa_mw, "feet_mm_per_cycle": list(p.feet_mm_per_cycle)}
+            "va_mm_s": p.va_mm_s, "pa_mw": p.pa_mw, "feet_mm_per_cycle": list(p.feet_mm_per_cycle),
+            "slip_mm_per_cycle": None if slip is None else [float(x) for x in slip]}
+
+
+def _model(preds):
+    return getattr(preds[0], "model", "quasi-static") if preds else "quasi-static"
 
 
 def predict(g, pred, friction_n):
-    return {"gait": gait(g), "friction_n": friction_n, **_prediction(pred)}
+    return {"gait": gait(g), "model": _model([pred]), "friction_n": friction_n, **_prediction(pred)}
 
 
 def sweep(g, preds, friction_n):
-    return {"gait": {k: v for k, v in gait(g).items() if k != "phase_s"}, "friction_n": friction_n,
-            "points": [_prediction(p) for p in preds]}
+    """N phases of one gait: the gait without its phase, a point a phase."""
+    return {"over": "phase", "gait": {k: v for k, v in gait(g).items() if k != "phase_s"}, "model": _model(preds),
+            "friction_n": friction_n, "points": [dict(_prediction(p), period_s=p.period_s, cycle_s=p.cycle_s)
+                                                 for p in preds]}
+
+
+def period_sweep(gaits, preds, friction_n):
+    """One phase at several periods: the gait without its period (and cycle), a point a period."""
+    g = {k: v for k, v in gait(gaits[0]).items() if k not in ("period_s", "cycle_s", "phase_s")}
+    return {"over": "period", "gait": g, "model": _model(preds), "friction_n": friction_n,
+            "points": [dict(_prediction(p), period_s=p.period_s, cycle_s=p.cycle_s) for p in preds]}
 
 
 def run(g, result):

@@ -1,65 +1,131 @@
 """snailctl commands that need no board: predict, sweep, calibration."""
+import functools
 import json
 
 import click
 
 from snailctl.cli import json_out, render
-from snailctl.cli.options import (calibration_option, friction_option, gait_options, gait_options_without_phase,
-                                  json_option, make_gait, option, speed_limit_option)
+from snailctl.cli.options import (calibration_option, gait_options, gait_options_optional_phase, json_option,
+                                  make_gait, option, speed_limit_option)
+
+# snailctl.gait.dynamic.MODELS, DEFAULT_SPEED_MM_S and snailctl.gait.predictions.DEFAULT_PERIODS (a test holds
+# them equal): importing them here would load numpy for every --help.
+MODELS = ("quasi-static", "dynamic")
+DEFAULT_SERVO_SPEED_MM_S = 300.0
+DEFAULT_PERIODS = "0.5,1,2,5,10"
 
 
-def _check_speed(gait, calibration_path, ignore_speed_limit):
-    """Refuse a gait the servos cannot follow (as run and save do), unless told to ignore the limit."""
+def model_options(fn):
+    """--friction-n, --robot, --model, --calibration, the speed-limit override and the dynamic model's servo
+    options; the command gets `phys` (snailctl.gait.predictions.Physics, checked), `calibration_path` and
+    `ignore_speed_limit`."""
+    options = [
+        option("--friction-n", "friction_n", type=float, default=None, metavar="N",
+               help="The paper's robot: kinetic friction on each moving foot, in N (scales Pa)  [default: 1]."),
+        option("--robot", "robot_path", metavar="FILE", default=None,
+               help="Robot TOML file ([[foot]] tables: mass, load, friction each way); default: the paper's."),
+        option("--model", "model_name", type=click.Choice(MODELS), default="quasi-static", show_default=True,
+               help="quasi-static (no inertia, exact) or dynamic (mass, stick-slip, servos)."),
+        calibration_option,
+        speed_limit_option,
+        option("--servo-speed", "speed_mm_s", type=float, default=None, metavar="MM/S",
+               help=f"Dynamic: each servo's speed in mm/s of length  [default: {DEFAULT_SERVO_SPEED_MM_S:g}]."),
+        option("--jitter-us", "jitter_us", type=float, default=None, metavar="US",
+               help="Dynamic: a fresh random offset within +-US on each servo's pulse every 20 ms frame."),
+        option("--backlash-mm", "backlash_mm", type=float, default=None, metavar="MM",
+               help="Dynamic: the play of each servo's gears and rack, in mm."),
+        option("--seed", "seed", type=int, default=None, help="Dynamic: the jitter's random seed  [default: 0]."),
+    ]
+
+    @functools.wraps(fn)
+    def wrapper(friction_n, robot_path, model_name, calibration_path, ignore_speed_limit, speed_mm_s, jitter_us,
+                backlash_mm, seed, **kwargs):
+        from snailctl.gait import predictions
+        phys = predictions.physics(robot_path, friction_n, model_name, calibration_path, speed_mm_s, jitter_us,
+                                   backlash_mm, seed)
+        return fn(phys=phys, calibration_path=calibration_path, ignore_speed_limit=ignore_speed_limit, **kwargs)
+
+    for opt in reversed(options):
+        wrapper = opt(wrapper)
+    return wrapper
+
+
+def _check_speed(gaits, calibration_path, ignore_speed_limit, phys):
+    """Refuse a gait the servos cannot follow (as run and save do), unless told to ignore the limit or the
+    dynamic model, which moves the servos at their own speed (--servo-speed), is to show what happens."""
     from snailctl.gait import build, calibration
-    if not ignore_speed_limit:
-        build.check_speed(gait, calibration.load(calibration_path))
+    if not ignore_speed_limit and phys.servos is None:
+        cal = calibration.load(calibration_path)
+        for gait in gaits:
+            build.check_speed(gait, cal)
+
+
+def _header(phys):
+    return [] if phys.is_papers else [render.model_line(phys.model_name, phys.robot, phys.servos)]
 
 
 @click.command()
 @gait_options
-@friction_option
-@calibration_option
-@speed_limit_option
+@model_options
 @json_option
-def predict(gait_args, friction_n, calibration_path, ignore_speed_limit, as_json):
-    """Predict the motion of one gait with the quasi-static friction model.
+def predict(gait_args, phys, calibration_path, ignore_speed_limit, as_json):
+    """Predict the motion of one gait: the quasi-static friction model, or the dynamic one.
 
-    Prints the net displacement per cycle, the mean velocity Va, the mean power Pa and each
-    foot's displacement per cycle. A gait faster than the calibration's servos can follow is
-    refused, as `run` refuses it.
+    Prints the net displacement per cycle, the mean velocity Va, the mean power Pa (dissipated by
+    friction) and each foot's displacement per cycle; the dynamic model also how far each foot slid
+    backward. A gait faster than the calibration's servos can follow (max_mm_s) is refused, as `run`
+    refuses it, but for the dynamic model, whose servos move at their own speed.
 
     \b
     Example:
       snailctl predict --phase 3T/4 --period 10 --json
+      snailctl predict --waveform cosine --phase T/4 --robot my-robot.toml
+      snailctl predict --model dynamic --period 1 --jitter-us 4 --robot my-robot.toml
     """
+    from snailctl.gait import predictions
     gait = make_gait(gait_args)
-    _check_speed(gait, calibration_path, ignore_speed_limit)
-    from snailctl.gait import model
-    pred = model.predict(gait, friction_n)
-    click.echo(json.dumps(json_out.predict(gait, pred, friction_n)) if as_json
-               else render.prediction(gait, pred, friction_n))
+    _check_speed([gait], calibration_path, ignore_speed_limit, phys)
+    pred = predictions.predict(gait, phys)
+    if as_json:
+        click.echo(json.dumps(json_out.predict(gait, pred, phys.friction_n)))
+    elif phys.is_papers:
+        click.echo(render.prediction(gait, pred, phys.friction_n or 1.0))
+    else:
+        click.echo(render.model_prediction(gait, pred, phys.robot, phys.friction_n, phys.servos))
 
 
 @click.command()
+@option("--over", type=click.Choice(["phase", "period"]), default="phase", show_default=True,
+        help="phase: N phases across the cycle; period: the periods of --periods at one --phase.")
 @option("--points", type=int, default=12, show_default=True, metavar="N",
-        help="Number of equidistant phases k * cycle / N.")
-@gait_options_without_phase
-@friction_option
-@calibration_option
-@speed_limit_option
+        help="Number of equidistant phases k * cycle / N (--over phase).")
+@option("--periods", "periods_text", default=None, metavar="LIST",
+        help=f"Periods T in s for --over period, in place of --period  [default: {DEFAULT_PERIODS}].")
+@gait_options_optional_phase
+@model_options
 @json_option
-def sweep(points, gait_args, friction_n, calibration_path, ignore_speed_limit, as_json):
-    """Predict the motion at N equidistant phases over one cycle.
+def sweep(over, points, periods_text, gait_args, phys, calibration_path, ignore_speed_limit, as_json):
+    """Predict the motion at N equidistant phases over one cycle, or at several periods for one phase.
 
     \b
     Example:
       snailctl sweep --points 24 --waveform cosine
+      snailctl sweep --over period --phase T/2 --periods 0.5,1,2,5 --model dynamic --robot my-robot.toml
     """
-    gait = make_gait(gait_args)
-    _check_speed(gait, calibration_path, ignore_speed_limit)
-    from snailctl.gait import model
-    preds = model.sweep(gait, points, friction_n)
-    click.echo(json.dumps(json_out.sweep(gait, preds, friction_n)) if as_json else render.sweep(gait, preds))
+    from snailctl.gait import predictions
+    if over == "phase":
+        if gait_args.get("phase_text") is None:
+            _check_speed([make_gait(gait_args)], calibration_path, ignore_speed_limit, phys)
+        gait, preds = predictions.sweep_phases(gait_args, points, phys, periods_text)
+        doc = json_out.sweep(gait, preds, phys.friction_n)
+        text = "\n".join(_header(phys) + [render.sweep(gait, preds)])
+    else:
+        gaits, preds = predictions.sweep_periods(gait_args, periods_text, phys, check=lambda gs: _check_speed(
+            gs, calibration_path, ignore_speed_limit, phys))
+        doc = json_out.period_sweep(gaits, preds, phys.friction_n)
+        text = "\n".join([render.model_line(phys.model_name, phys.robot, phys.servos),
+                          render.period_sweep(gaits[0], gait_args["phase_text"] or "T/2", preds)])
+    click.echo(json.dumps(doc) if as_json else text)
 
 
 @click.command("calibration")

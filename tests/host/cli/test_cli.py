@@ -177,8 +177,8 @@ def test_predict_json_and_text():
     result = invoke("predict", "--phase", "T/2", "--json")
     assert result.exit_code == 0
     out = json.loads(result.stdout)
-    assert set(out) == {"gait", "friction_n", "phase_s", "phase_fraction", "net_mm_per_cycle", "va_mm_s", "pa_mw",
-                        "feet_mm_per_cycle"}
+    assert set(out) == {"gait", "model", "friction_n", "phase_s", "phase_fraction", "net_mm_per_cycle", "va_mm_s",
+                        "pa_mw", "feet_mm_per_cycle", "slip_mm_per_cycle"}
     assert out["net_mm_per_cycle"] == pytest.approx(58.0) and out["gait"]["cycle_s"] == 15.0
     assert out["gait"] == {"waveform": "cosine-line", "period_s": 10.0, "phase_s": 5.0, "amplitude_mm": 29.0,
                            "offset_mm": 113.0, "cycle_s": 15.0}
@@ -248,3 +248,11 @@ def test_the_cli_default_port_is_the_core_auto():
     from snailctl.board import ports
     from snailctl.cli import options
     assert options.AUTO_PORT == ports.AUTO
+
+
+def test_the_model_commands_constants_are_the_cores():
+    from snailctl.cli import model_commands
+    from snailctl.gait import dynamic, predictions
+    assert model_commands.MODELS == dynamic.MODELS
+    assert model_commands.DEFAULT_SERVO_SPEED_MM_S == dynamic.DEFAULT_SPEED_MM_S
+    assert model_commands.DEFAULT_PERIODS == predictions.DEFAULT_PERIODS

@@ -115,7 +115,7 @@ def one_line_error(result, code, fragment):
     assert result.stdout == ""
     lines = result.stderr.splitlines()
     assert len(lines) == 1, result.stderr
-    assert lines[0].startswith("Error: ") and lines[0].endswith((".", "?")), lines[0]
+    assert lines[0].startswith("Error: ") and lines[0].endswith((".", "?", "?)")), lines[0]
     assert fragment in lines[0], lines[0]
 
 

@@ -33,6 +33,8 @@ COMMANDS = [
     ("predict", ["predict", "--phase", "3T/4"]),
     ("predict", ["predict", "--waveform", "cosine", "--period", "4s"]),
     ("sweep", ["sweep", "--points", "5"]),
+    ("sweep", ["sweep", "--over", "period", "--periods", "2,5"]),
+    ("predict", ["predict", "--model", "dynamic", "--period", "2", "--robot", "docs/robots/slippery.toml"]),
     ("run", ["run", "--dry-run", "--period", "2"]),
     ("run", ["run", "--port", "avrsim://build/firmware/snailfw.elf", "--period", "1"]),
     ("save", ["save", "--port", "snailsim://", "--autorun", "--cycles", "3"]),
