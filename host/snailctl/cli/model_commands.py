@@ -8,10 +8,9 @@ from snailctl.cli import json_out, render
 from snailctl.cli.options import (calibration_option, gait_options, gait_options_optional_phase, json_option,
                                   make_gait, option, speed_limit_option)
 
-# snailctl.gait.dynamic.MODELS, DEFAULT_SPEED_MM_S and snailctl.gait.predictions.DEFAULT_PERIODS (a test holds
-# them equal): importing them here would load numpy for every --help.
+# snailctl.gait.dynamic.MODELS and snailctl.gait.predictions.DEFAULT_PERIODS (a test holds them equal):
+# importing them here would load numpy for every --help.
 MODELS = ("quasi-static", "dynamic")
-DEFAULT_SERVO_SPEED_MM_S = 300.0
 DEFAULT_PERIODS = "0.5,1,2,5,10"
 
 
@@ -29,11 +28,12 @@ def model_options(fn):
         calibration_option,
         speed_limit_option,
         option("--servo-speed", "speed_mm_s", type=float, default=None, metavar="MM/S",
-               help=f"Dynamic: each servo's speed in mm/s of length  [default: {DEFAULT_SERVO_SPEED_MM_S:g}]."),
+               help="Dynamic: each servo's speed in mm/s of length  [default: the calibration's max_mm_s]."),
         option("--jitter-us", "jitter_us", type=float, default=None, metavar="US",
-               help="Dynamic: a fresh random offset within +-US on each servo's pulse every 20 ms frame."),
+               help="Dynamic: a fresh random offset within +-US on each servo's pulse every 20 ms frame  "
+                    "[default: the calibration's jitter_us]."),
         option("--backlash-mm", "backlash_mm", type=float, default=None, metavar="MM",
-               help="Dynamic: the play of each servo's gears and rack, in mm."),
+               help="Dynamic: the play of each servo's gears and rack, in mm  [default: the calibration's]."),
         option("--seed", "seed", type=int, default=None, help="Dynamic: the jitter's random seed  [default: 0]."),
     ]
 

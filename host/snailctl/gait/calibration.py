@@ -12,6 +12,8 @@ if given:
     min_us = 800.0
     max_us = 2200.0
     max_mm_s = 200.0  # optional: the fastest the servo moves its foot, mm/s (default below)
+    jitter_us = 0.0   # optional: the servo's pulse-to-position jitter, +-us (the dynamic model's)
+    backlash_mm = 0.0 # optional: the play of its gears and rack, mm (the dynamic model's)
     [head]            # pin 10, L2
     ...
 
@@ -37,11 +39,13 @@ PULSE_MIN_US, PULSE_MAX_US = 500.0, 2500.0
 NAMES = ("tail", "head")
 PINS = (9, 10)
 KEYS = ("mm0", "us0", "us_per_mm", "min_us", "max_us")
-OPTIONAL_KEYS = ("max_mm_s",)
+OPTIONAL_KEYS = ("max_mm_s", "jitter_us", "backlash_mm")
 DEFAULT_MAX_MM_S = 200.0
 MM0_MAX = 10_000.0                 # |mm0|: a foot distance beyond 10 m is a typo
 US_PER_MM_RANGE = (0.1, 1000.0)    # |us_per_mm|: below, a 1000 us swing would take a 10 m rack
 MAX_MM_S_MAX = 100_000.0
+JITTER_US_MAX = 1000.0
+BACKLASH_MM_MAX = 100.0
 FILE_BYTES_MAX = 64 * 1024         # a calibration is a few hundred bytes: never read more than this
 
 
@@ -57,6 +61,8 @@ class Channel:
     min_us: float
     max_us: float
     max_mm_s: float = DEFAULT_MAX_MM_S
+    jitter_us: float = 0.0
+    backlash_mm: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -132,6 +138,8 @@ def _channel(where, index, table):
             raise CalibrationError(f"{where}: [{name}] is missing the key {key!r}.")
         values[key] = _number(where, name, key, table[key])
     values["max_mm_s"] = _number(where, name, "max_mm_s", table.get("max_mm_s", DEFAULT_MAX_MM_S))
+    values["jitter_us"] = _number(where, name, "jitter_us", table.get("jitter_us", 0.0))
+    values["backlash_mm"] = _number(where, name, "backlash_mm", table.get("backlash_mm", 0.0))
     if abs(values["mm0"]) > MM0_MAX:
         raise CalibrationError(f"{where}: {name}.mm0 must be within +-{MM0_MAX:g} mm, not {values['mm0']:g} mm.")
     lo, hi = US_PER_MM_RANGE
@@ -148,6 +156,9 @@ def _channel(where, index, table):
     if not 0 < values["max_mm_s"] <= MAX_MM_S_MAX:
         raise CalibrationError(f"{where}: {name}.max_mm_s must be above 0 and at most {MAX_MM_S_MAX:g} mm/s, "
                                f"not {values['max_mm_s']:g}.")
+    for key, top, unit in (("jitter_us", JITTER_US_MAX, "us"), ("backlash_mm", BACKLASH_MM_MAX, "mm")):
+        if not 0 <= values[key] <= top:
+            raise CalibrationError(f"{where}: {name}.{key} must be from 0 to {top:g} {unit}, not {values[key]:g}.")
     return Channel(pin=pin, name=name, **values)
 
 

@@ -20,12 +20,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import UsageError
+from snailctl.gait import calibration as calib
 from snailctl.gait import model
 from snailctl.gait.friction import balance, relative_velocities
 from snailctl.gait.schedule import cycle_of, shape_at
 from snailctl.wire.defs import FRAME_S
 
-DEFAULT_SPEED_MM_S = 300.0   # 0.1 s per 60 degrees (6000 us/s) at 20 us/mm
+DEFAULT_SPEED_MM_S = calib.DEFAULT_MAX_MM_S   # the calibration's default servo speed (its max_mm_s)
 DEFAULT_STEP_S = 0.002
 STEPS_MAX = 2_000_000
 STEPS_PER_CYCLE_MIN = 200   # short periods: never fewer steps a cycle
@@ -197,5 +198,9 @@ def servos_for(model_name, calibration, speed_mm_s=None, jitter_us=None, backlas
         if given:
             raise UsageError(f"{given[0]} belongs to the dynamic model: add --model dynamic.")
         return None
-    return Servos.from_pulses(calibration, DEFAULT_SPEED_MM_S if speed_mm_s is None else speed_mm_s,
-                              jitter_us or 0.0, backlash_mm or 0.0, seed or 0)
+    # The calibration's servos, the slower and the shakier of the two, unless the CLI gives its own values.
+    channels = calibration.channels
+    speed = min(c.max_mm_s for c in channels) if speed_mm_s is None else speed_mm_s
+    jitter = max(c.jitter_us for c in channels) if jitter_us is None else jitter_us
+    backlash = max(c.backlash_mm for c in channels) if backlash_mm is None else backlash_mm
+    return Servos.from_pulses(calibration, speed, jitter, backlash, seed or 0)

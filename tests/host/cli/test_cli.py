@@ -254,5 +254,4 @@ def test_the_model_commands_constants_are_the_cores():
     from snailctl.cli import model_commands
     from snailctl.gait import dynamic, predictions
     assert model_commands.MODELS == dynamic.MODELS
-    assert model_commands.DEFAULT_SERVO_SPEED_MM_S == dynamic.DEFAULT_SPEED_MM_S
     assert model_commands.DEFAULT_PERIODS == predictions.DEFAULT_PERIODS

@@ -60,17 +60,17 @@ def test_predict_dynamic_shows_slip(slippy_file):
     assert d["net_mm_per_cycle"] < 58.0 - 0.5 and max(d["slip_mm_per_cycle"]) > 0.5
     text = invoke("predict", "--model", "dynamic", "--period", "1", "--robot", slippy_file, "--jitter-us", "4").stdout
     lines = text.splitlines()
-    assert lines[0] == f"model: dynamic, robot {slippy_file}, servos 300 mm/s, jitter +-0.2 mm, backlash 0 mm"
+    assert lines[0] == f"model: dynamic, robot {slippy_file}, servos 200 mm/s, jitter +-0.2 mm, backlash 0 mm"
     assert lines[-1].startswith("slid backward:") and lines[-1].endswith("mm per cycle (tail, middle, head)")
 
 
 def test_sweep_over_period(slippy_file):
-    out = invoke("sweep", "--over", "period", "--periods", "0.7,1,3", "--model", "dynamic", "--robot", slippy_file,
-                 "--json")
+    out = invoke("sweep", "--over", "period", "--periods", "0.92,1,3", "--model", "dynamic", "--robot", slippy_file,
+                 "--json")   # within the servos' 200 mm/s (182/T mm/s): shorter periods are speed-limited too
     doc = json.loads(out.stdout)
     assert doc["over"] == "period" and doc["model"] == "dynamic"
     rows = doc["points"]
-    assert [r["period_s"] for r in rows] == [0.7, 1.0, 3.0] and [r["phase_s"] for r in rows] == [0.35, 0.5, 1.5]
+    assert [r["period_s"] for r in rows] == [0.92, 1.0, 3.0] and [r["phase_s"] for r in rows] == [0.46, 0.5, 1.5]
     ratio = [r["va_mm_s"] / (4 * 29 / (3 * r["period_s"])) for r in rows]
     assert ratio[0] < ratio[1] < ratio[2] and ratio[2] == pytest.approx(1.0, abs=1e-6)
     text = invoke("sweep", "--over", "period", "--periods", "2,4", "--phase", "3T/4").stdout.splitlines()

@@ -25,9 +25,9 @@ max_us = 2250.0
 def test_defaults_and_exact_json_shape():
     assert calibration.DEFAULT.as_dict() == {"channels": [
         {"pin": 9, "name": "tail", "mm0": 113.0, "us0": 1500.0, "us_per_mm": 20.0, "min_us": 800.0, "max_us": 2200.0,
-         "max_mm_s": 200.0},
+         "max_mm_s": 200.0, "jitter_us": 0.0, "backlash_mm": 0.0},
         {"pin": 10, "name": "head", "mm0": 113.0, "us0": 1500.0, "us_per_mm": -20.0, "min_us": 800.0, "max_us": 2200.0,
-         "max_mm_s": 200.0},
+         "max_mm_s": 200.0, "jitter_us": 0.0, "backlash_mm": 0.0},
     ]}
 
 
@@ -116,3 +116,21 @@ def test_an_endless_file_is_read_only_up_to_its_cap(tmp_path):
     with pytest.raises(CalibrationError) as e:
         calibration.load("/dev/zero")
     assert str(e.value) == "the calibration file /dev/zero is over 64 KiB: is it the right file?"
+
+
+def test_the_dynamic_models_servos_come_from_the_calibration(tmp_path):
+    from snailctl.gait import dynamic
+    text = GOOD.replace("max_us = 2300\n", "max_us = 2300\nmax_mm_s = 120\njitter_us = 3\nbacklash_mm = 0.4\n")
+    cal = calibration.load(_write(tmp_path, text))
+    servos = dynamic.servos_for("dynamic", cal)
+    assert (servos.speed_mm_s, servos.backlash_mm) == (120.0, 0.4)
+    assert servos.jitter_mm == pytest.approx(3 / ((18.5 + 21.0) / 2))
+    assert dynamic.servos_for("dynamic", cal, speed_mm_s=50.0).speed_mm_s == 50.0
+
+
+@pytest.mark.parametrize("line, words", [("jitter_us = -1", "tail.jitter_us must be from 0 to 1000 us"),
+                                         ("backlash_mm = 200", "tail.backlash_mm must be from 0 to 100 mm")])
+def test_bad_servo_imperfections(tmp_path, line, words):
+    with pytest.raises(CalibrationError) as e:
+        calibration.load(_write(tmp_path, GOOD.replace("max_us = 2300\n", f"max_us = 2300\n{line}\n")))
+    assert words in str(e.value)
