@@ -21,6 +21,7 @@ help:
 	@echo "make hil-demo             run 'snailctl run --phase T/2' on the firmware in simavr"
 	@echo "make bench                print the firmware and emulator figures"
 	@echo "make fuzz [FUZZ_SECONDS=60]   fuzz the firmware's link, dispatcher and player (libFuzzer)"
+	@echo "make fuzz-long            10^7 fuzz executions (about 30 min), for docs/reliability.md"
 	@echo "make generate             regenerate protocol.h, wire/defs.py, PROTOCOL.md and the golden vectors"
 	@echo "make generate-check       fail if any generated file or golden vector is stale"
 

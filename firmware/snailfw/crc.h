@@ -1,4 +1,4 @@
-// CRC-16/CCITT-FALSE for frames and CRC-32 (zlib) for tables, bitwise to keep flash small.
+// CRC-16/CCITT-FALSE for frames and CRC-32 (zlib) for tables, table-driven (tables in flash).
 #ifndef SNAILFW_CRC_H
 #define SNAILFW_CRC_H
 

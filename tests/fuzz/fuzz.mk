@@ -3,6 +3,8 @@
 #   make fuzz                  fuzz for FUZZ_SECONDS (60) from the committed corpus; new inputs go
 #                              to build/fuzz/corpus, merged into tests/fuzz/corpus only with FUZZ_MERGE=1
 #   make fuzz-smoke            replay every corpus file, then fuzz FUZZ_SMOKE_SECONDS (12); part of make test
+#   make fuzz-long             FUZZ_LONG_RUNS (10^7) executions from the committed corpus, seed 1
+#                              (about 30 min on one core); log in build/fuzz/long.log
 #   make fuzz-seeds            regenerate the seed-* files of the corpus from protocol/vectors
 #   make fuzz-repro INPUT=f    run one input (a crash file) and say which check failed
 # corpus/seed-* come from make_seeds.py; corpus/regress-* are the minimal inputs of bugs found.
@@ -13,6 +15,7 @@ FUZZ_CORPUS := $(FUZZ_DIR)/corpus
 FUZZ_SECONDS ?= 60
 FUZZ_SMOKE_SECONDS ?= 12
 FUZZ_MERGE ?= 0
+FUZZ_LONG_RUNS ?= 10000000
 # Extra -D flags for the target build (e.g. -DSNAILFW_TEST_HOOKS).
 FUZZ_DEFS ?=
 FUZZ_FW_SRC := $(or $(FW_SKETCH),$(ROOT)/firmware/snailfw)
@@ -23,10 +26,17 @@ FUZZ_SRCS := $(FUZZ_DIR)/fuzz_device.cpp $(FUZZ_DIR)/ref_model.cpp $(FUZZ_DIR)/r
 FUZZ_CXX := clang++
 FUZZ_CXXFLAGS := -std=gnu++14 -g -O1 -Wall -Wextra -Werror \
                  -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+# Comparison tracing (trace-cmp) only where it guides the fuzzer to inputs: the firmware's
+# receiver, dispatcher, tables and store. The per-frame player loop, the CRC loops, the reference
+# model and the harness keep their edge counters but not trace-cmp: those hooks were 60-75% of the
+# time and compare nothing an input controls there (the harness's tick loop has no coverage at
+# all, see fuzz_device.cpp).
+FUZZ_NO_CMP := $(FUZZ_FW_SRC)/player.cpp $(FUZZ_FW_SRC)/crc.cpp $(FUZZ_DIR)/fuzz_device.cpp \
+               $(FUZZ_DIR)/ref_model.cpp $(FUZZ_DIR)/ref_wire.cpp $(FUZZ_DIR)/ref_store.cpp
 FUZZ_RUN_FLAGS := -max_len=4096 -timeout=10 -dict=$(FUZZ_DIR)/fuzz_device.dict \
                   -artifact_prefix=$(FUZZ_BUILD)/ -print_final_stats=1
 
-.PHONY: fuzz fuzz-smoke fuzz-seeds fuzz-repro FUZZ_ALWAYS
+.PHONY: fuzz fuzz-smoke fuzz-long fuzz-seeds fuzz-repro FUZZ_ALWAYS
 
 # Rebuild when FUZZ_DEFS changes.
 $(FUZZ_BUILD)/defs: FUZZ_ALWAYS
@@ -34,9 +44,20 @@ $(FUZZ_BUILD)/defs: FUZZ_ALWAYS
 	@echo '$(FUZZ_DEFS)' | cmp -s - $@ || echo '$(FUZZ_DEFS)' > $@
 FUZZ_ALWAYS:
 
-$(FUZZ_BIN): $(FUZZ_SRCS) $(FUZZ_DIR)/ref_model.h $(wildcard $(FUZZ_FW_SRC)/*.h) $(FUZZ_DIR)/fuzz.mk $(FUZZ_BUILD)/defs
+FUZZ_OBJS := $(patsubst %.cpp,$(FUZZ_BUILD)/obj/%.o,$(notdir $(FUZZ_SRCS)))
+FUZZ_DEPS := $(FUZZ_DIR)/ref_model.h $(wildcard $(FUZZ_FW_SRC)/*.h) $(FUZZ_DIR)/fuzz.mk $(FUZZ_BUILD)/defs
+
+$(FUZZ_BUILD)/obj/%.o: $(FUZZ_DIR)/%.cpp $(FUZZ_DEPS)
 	@mkdir -p $(@D)
-	$(FUZZ_CXX) $(FUZZ_CXXFLAGS) $(FUZZ_DEFS) -I$(FUZZ_FW_SRC) -I$(FUZZ_DIR) $(FUZZ_SRCS) -o $@
+	$(FUZZ_CXX) $(FUZZ_CXXFLAGS) $(if $(filter $<,$(FUZZ_NO_CMP)),-fno-sanitize-coverage=trace-cmp) $(FUZZ_DEFS) -I$(FUZZ_FW_SRC) -I$(FUZZ_DIR) -c $< -o $@
+
+$(FUZZ_BUILD)/obj/%.o: $(FUZZ_FW_SRC)/%.cpp $(FUZZ_DEPS)
+	@mkdir -p $(@D)
+	$(FUZZ_CXX) $(FUZZ_CXXFLAGS) $(if $(filter $<,$(FUZZ_NO_CMP)),-fno-sanitize-coverage=trace-cmp) $(FUZZ_DEFS) -I$(FUZZ_FW_SRC) -I$(FUZZ_DIR) -c $< -o $@
+
+$(FUZZ_BIN): $(FUZZ_OBJS)
+	@mkdir -p $(@D)
+	$(FUZZ_CXX) $(FUZZ_CXXFLAGS) $(FUZZ_OBJS) -o $@
 
 fuzz: $(FUZZ_BIN)
 	@mkdir -p $(FUZZ_BUILD)/corpus
@@ -57,6 +78,16 @@ fuzz-smoke: $(FUZZ_BIN)
 	  || { grep -E "check failed|runtime error|ERROR|SUMMARY|Test unit written" $(FUZZ_BUILD)/smoke.log; \
 	       echo "fuzz-smoke: found a failing input (make fuzz-repro INPUT=...; log: $(FUZZ_BUILD)/smoke.log)"; exit 1; }
 	@grep -E "^stat::(number_of_executed_units|average_exec_per_sec)" $(FUZZ_BUILD)/smoke.log | sed 's/^/fuzz-smoke: /'
+
+fuzz-long: $(FUZZ_BIN)
+	@rm -rf $(FUZZ_BUILD)/long && mkdir -p $(FUZZ_BUILD)/long
+	@echo "fuzz-long: $(FUZZ_LONG_RUNS) executions, log in $(FUZZ_BUILD)/long.log"
+	@$(FUZZ_BIN) $(FUZZ_RUN_FLAGS) -seed=1 -runs=$(FUZZ_LONG_RUNS) $(FUZZ_BUILD)/long $(FUZZ_CORPUS) \
+	  >$(FUZZ_BUILD)/long.log 2>&1 \
+	  || { grep -E "check failed|runtime error|ERROR|SUMMARY|Test unit written" $(FUZZ_BUILD)/long.log; \
+	       echo "fuzz-long: found a failing input (make fuzz-repro INPUT=...)"; exit 1; }
+	@grep -E "^#[0-9]+ +DONE" $(FUZZ_BUILD)/long.log | sed 's/^/fuzz-long: /'
+	@grep -E "^stat::" $(FUZZ_BUILD)/long.log | sed 's/^/fuzz-long: /'
 
 fuzz-seeds: venv
 	$(PY) $(FUZZ_DIR)/make_seeds.py $(FUZZ_CORPUS)

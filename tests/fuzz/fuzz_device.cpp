@@ -5,7 +5,9 @@
 //   0x00-0x1F RAW     n, then n bytes fed to the UART as they are
 //   0x20-0x3F FRAME   seq, msg, len (mod 58), payload: a frame with a correct CRC-16;
 //                     op bit 0: no leading delimiter, bit 1: CRC-16 made wrong
-//   0x40-0x5F TICK    k: (k + 1) * {1, 16, 256, 1024}[op & 3] player frames (Timer1 interrupts)
+//   0x40-0x5F TICK    k: (k + 1) * {1, 4, 16, 64}[op & 3] player frames (Timer1 interrupts; at most
+//                     16,384 an op, so that an input costs milliseconds: four ops cover the longest
+//                     cycle, 65,535 frames)
 //   0x60-0x7F UPLOAD  20 header bytes, then 4 * N body bytes: BEGIN, every CHUNK, COMMIT with
 //                     fresh seqs; op bit 0: wrong declared CRC-32, bit 1: no COMMIT, bit 2: send
 //                     each CHUNK twice, bit 3: make the header valid, bit 4: cap samples at 40000
@@ -217,7 +219,11 @@ static void send_frame(uint8_t msg, const uint8_t* payload, size_t len) {
   feed_all(H.last_gen, H.last_gen_len);
 }
 
-static void tick(uint32_t frames) {
+// The per-frame loop: no coverage instrumentation (its branches are the checks, which never guide).
+__attribute__((no_sanitize("coverage"))) static void tick(uint32_t frames) {
+  const uint8_t* t = H.ref.player.table;  // the table started last: it cannot change while ticking
+  const uint32_t ramp = ref_u16(t + 6);
+  const uint32_t lo[2] = {ref_u16(t + 8), ref_u16(t + 14)}, hi[2] = {ref_u16(t + 10), ref_u16(t + 16)};
   for (uint32_t k = 0; k < frames; k++) {
     const Player* p = &H.dev.player;
     uint8_t state = p->state;
@@ -231,13 +237,10 @@ static void tick(uint32_t frames) {
     CHECK(p->cycles_done == H.ref.player.cycles_done);
     CHECK(H.ref.player.frame_in_cycle <= 0xFFFF && p->frame_in_cycle == H.ref.player.frame_in_cycle);
     if (!got) break;  // IDLE stays IDLE: the remaining frames change nothing
-    const uint8_t* t = H.ref.player.table;
-    uint32_t ramp = ref_u16(t + 6);
     for (int ch = 0; ch < 2; ch++) {
       CHECK(out[ch] == want[ch]);
       CHECK(out[ch] >= SNAIL_TABLE_PULSE_MIN_TICKS && out[ch] <= SNAIL_TABLE_PULSE_MAX_TICKS);
-      uint32_t lo = ref_u16(t + (ch ? 14 : 8)), hi = ref_u16(t + (ch ? 16 : 10));
-      CHECK(out[ch] >= lo && out[ch] <= hi);  // from START on, RAMP and HOLD included
+      CHECK(out[ch] >= lo[ch] && out[ch] <= hi[ch]);  // from START on, RAMP and HOLD included
       if (state == SNAIL_STATE_RAMP) CHECK(abs((int)out[ch] - (int)prev[ch]) <= (int)ramp);
       if (state == SNAIL_STATE_HOLD) CHECK(out[ch] == prev[ch]);
     }
@@ -363,7 +366,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     } else if (op < 0x40) {
       op_frame(op, &in);
     } else if (op < 0x60) {
-      static const uint32_t scale[4] = {1, 16, 256, 1024};
+      static const uint32_t scale[4] = {1, 4, 16, 64};
       tick((in.byte() + 1u) * scale[op & 3]);
     } else if (op < 0x80) {
       op_upload(op, &in);

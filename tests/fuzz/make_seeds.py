@@ -44,7 +44,7 @@ def raw(data):
 def ticks(frames):
     """TICK ops for exactly `frames` player frames."""
     out = bytearray()
-    for index, scale in ((3, 1024), (2, 256), (1, 16), (0, 1)):
+    for index, scale in ((3, 64), (2, 16), (1, 4), (0, 1)):
         while frames >= scale:
             k = min(frames // scale, 256)
             out += bytes([TICK | index, k - 1])

@@ -36,12 +36,10 @@ static uint32_t lim(const uint8_t* t, int ch, int which) {  // which: 0 min, 1 m
 }
 
 static uint32_t pulse(RefPlayer* p, int ch) {
-  uint64_t n = p->table[1];
-  uint64_t i = p->pos >> 24, f = (p->pos >> 8) & 0xFFFF, j = (i + 1) % n;
-  const uint8_t* s = p->table + 20 + (ch ? 2 * n : 0);
-  uint64_t v = ref_u16(s + 2 * i) * (65536 - f) + ref_u16(s + 2 * j) * f;
+  uint64_t i = p->pos >> 24, f = (p->pos >> 8) & 0xFFFF, j = (i + 1) % p->n;
+  uint64_t v = (uint64_t)p->s[ch][i] * (65536 - f) + (uint64_t)p->s[ch][j] * f;
   uint64_t q = (v + (1u << 18)) >> 19;
-  uint64_t lo = lim(p->table, ch, 0), hi = lim(p->table, ch, 1);
+  uint64_t lo = p->lo[ch], hi = p->hi[ch];
   uint64_t c = q < lo ? lo : q > hi ? hi : q;
   if (c != q) p->clamped = 1;
   return (uint32_t)c;
@@ -58,6 +56,15 @@ int ref_held_within(const RefPlayer* p, const uint8_t* table) {
 void ref_start(RefPlayer* p, const uint8_t* table, size_t len, uint32_t crc, uint32_t cycles) {
   memcpy(p->table, table, len);
   p->table_crc = crc;
+  p->n = table[1];
+  p->step = ref_u32(table + 2);
+  p->ramp = ref_u16(table + 6);
+  p->wrap = p->n << 24;
+  for (int ch = 0; ch < 2; ch++) {
+    p->lo[ch] = lim(table, ch, 0);
+    p->hi[ch] = lim(table, ch, 1);
+    for (uint64_t k = 0; k < p->n; k++) p->s[ch][k] = ref_u16(table + 20 + 2 * (ch * p->n + k));
+  }
   p->clamped = 0;
   p->pos = 0;
   for (int ch = 0; ch < 2; ch++) {
@@ -73,7 +80,7 @@ void ref_start(RefPlayer* p, const uint8_t* table, size_t len, uint32_t crc, uin
 int ref_tick(RefPlayer* p, uint32_t out[2]) {
   if (p->state == SNAIL_STATE_IDLE) return 0;
   if (p->state == SNAIL_STATE_RAMP) {
-    uint32_t ramp = ref_u16(p->table + 6);
+    uint32_t ramp = (uint32_t)p->ramp;
     for (int ch = 0; ch < 2; ch++) {
       uint32_t c = p->cur[ch], t = p->target[ch];
       p->cur[ch] = t > c ? (t - c < ramp ? t : c + ramp) : (c - t < ramp ? t : c - ramp);
@@ -87,11 +94,10 @@ int ref_tick(RefPlayer* p, uint32_t out[2]) {
   } else if (p->state == SNAIL_STATE_RUN) {
     p->cur[0] = pulse(p, 0);
     p->cur[1] = pulse(p, 1);
-    p->pos += ref_u32(p->table + 2);
+    p->pos += p->step;
     p->frame_in_cycle++;
-    uint64_t wrap = (uint64_t)p->table[1] << 24;
-    if (p->pos >= wrap) {
-      p->pos -= wrap;
+    if (p->pos >= p->wrap) {
+      p->pos -= p->wrap;
       p->cycles_done++;
       p->frame_in_cycle = 0;
       if (p->cycles_goal != 0 && p->cycles_done >= p->cycles_goal) p->state = SNAIL_STATE_HOLD;

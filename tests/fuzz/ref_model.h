@@ -41,6 +41,9 @@ struct RefPlayer {
   uint32_t cycles_done, cycles_goal, frame_in_cycle;
   uint8_t table[REF_TABLE_MAX];  // copy of the table STARTed last
   uint32_t table_crc;
+  // Its header fields and samples, read once at START (the table does not change while it plays).
+  uint64_t n, step, ramp, wrap, lo[2], hi[2];
+  uint32_t s[2][144];
 };
 
 struct RefDevice {

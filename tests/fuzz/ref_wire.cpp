@@ -24,16 +24,22 @@ uint32_t ref_crc32(const uint8_t* data, size_t len) {
   return c ^ 0xFFFFFFFFu;
 }
 
+// MSB first: each byte is XORed into the register's top, then 8 shifts; the 8 shifts of every
+// 16-bit register are memoised in a 64K-entry table built on first use (the firmware uses a
+// 256-entry byte table: the two share no code or table).
 uint16_t ref_crc16(const uint8_t* data, size_t len) {
-  uint32_t c = 0xFFFF;
-  for (size_t i = 0; i < len; i++) {
-    for (int bit = 7; bit >= 0; bit--) {
-      uint32_t in = (data[i] >> bit) & 1;
-      uint32_t top = (c >> 15) & 1;
-      c = (c << 1) & 0xFFFF;
-      if (in ^ top) c ^= 0x1021;
+  static uint16_t next[65536];
+  static int ready = 0;
+  if (!ready) {
+    for (uint32_t r = 0; r < 65536; r++) {
+      uint32_t c = r;
+      for (int bit = 0; bit < 8; bit++) c = ((c << 1) ^ ((c & 0x8000) ? 0x1021 : 0)) & 0xFFFF;
+      next[r] = (uint16_t)c;
     }
+    ready = 1;
   }
+  uint32_t c = 0xFFFF;
+  for (size_t i = 0; i < len; i++) c = next[(c ^ ((uint32_t)data[i] << 8)) & 0xFFFF];
   return (uint16_t)c;
 }
 
