@@ -80,9 +80,10 @@ fuzz-smoke: $(FUZZ_BIN)
 	@grep -E "^stat::(number_of_executed_units|average_exec_per_sec)" $(FUZZ_BUILD)/smoke.log | sed 's/^/fuzz-smoke: /'
 
 fuzz-long: $(FUZZ_BIN)
-	@rm -rf $(FUZZ_BUILD)/long && mkdir -p $(FUZZ_BUILD)/long
+	@rm -rf $(FUZZ_BUILD)/long && mkdir -p $(FUZZ_BUILD)/long/corpus
+	@cp $(FUZZ_BIN) $(FUZZ_BUILD)/long/fuzz_device  # its own copy: builds may go on meanwhile
 	@echo "fuzz-long: $(FUZZ_LONG_RUNS) executions, log in $(FUZZ_BUILD)/long.log"
-	@$(FUZZ_BIN) $(FUZZ_RUN_FLAGS) -seed=1 -runs=$(FUZZ_LONG_RUNS) $(FUZZ_BUILD)/long $(FUZZ_CORPUS) \
+	@$(FUZZ_BUILD)/long/fuzz_device $(FUZZ_RUN_FLAGS) -seed=1 -runs=$(FUZZ_LONG_RUNS) $(FUZZ_BUILD)/long/corpus $(FUZZ_CORPUS) \
 	  >$(FUZZ_BUILD)/long.log 2>&1 \
 	  || { grep -E "check failed|runtime error|ERROR|SUMMARY|Test unit written" $(FUZZ_BUILD)/long.log; \
 	       echo "fuzz-long: found a failing input (make fuzz-repro INPUT=...)"; exit 1; }
