@@ -1,4 +1,5 @@
-/* Counts the cycles of every TIMER1_OVF interrupt of an ELF in simavr; prints the worst per scenario.
+/* Counts the cycles of every TIMER1_OVF interrupt of an ELF in simavr, and of every stretch with
+ * GPIOR1 = 1 (the main loop's frame refill) or 2 (a COMMIT); prints the worst of each.
  * Usage: firmware_isr_cycles FILE.elf  (the ELF writes its scenario number to GPIOR0). */
 #include <stdio.h>
 #include <stdlib.h>
@@ -9,6 +10,7 @@
 
 #define TIMER1_OVF_VECTOR 13
 #define GPIOR0_ADDR 0x3E
+#define GPIOR1_ADDR 0x4A
 #define RESPONSE_CYCLES 4 /* datasheet: 4 cycles from the interrupt to the vector, not counted below */
 #define SCENARIOS 8
 
@@ -40,13 +42,27 @@ int main(int argc, char** argv) {
   const avr_flashaddr_t vector = (avr_flashaddr_t)(TIMER1_OVF_VECTOR * avr->vector_size);
   unsigned long worst[SCENARIOS] = {0};
   unsigned long calls[SCENARIOS] = {0};
-  int inside = 0;
+  unsigned long refill_worst[SCENARIOS] = {0};
+  int inside = 0, refilling = 0;
+  avr_cycle_count_t refill_from = 0;
+  unsigned long commit_worst = 0;
   avr_cycle_count_t entered = 0;
   uint16_t sp_before = 0;
   uint8_t scenario = 0;
   for (;;) {
     int state = avr_run(avr);
     if (state == cpu_Done || state == cpu_Crashed) break;
+    uint8_t mark = avr->data[GPIOR1_ADDR];
+    if (!inside && !refilling && (mark == 1 || mark == 2)) {
+      refilling = mark;
+      refill_from = avr->cycle;
+    } else if (refilling && mark == 0) {
+      unsigned long cycles = (unsigned long)(avr->cycle - refill_from);
+      uint8_t s = avr->data[GPIOR0_ADDR] % SCENARIOS;
+      if (refilling == 1 && cycles > refill_worst[s]) refill_worst[s] = cycles;
+      if (refilling == 2 && cycles > commit_worst) commit_worst = cycles;
+      refilling = 0;
+    }
     if (!inside && avr->pc == vector) {
       inside = 1;
       entered = avr->cycle;
@@ -60,12 +76,16 @@ int main(int argc, char** argv) {
     }
   }
   const char* names[SCENARIOS] = {"-", "idle", "ramp", "run_clamp_wrap", "cycle_end", "run_odd_step", "-", "-"};
-  unsigned long all = 0;
+  unsigned long all = 0, refill_all = 0;
   for (int s = 1; s < SCENARIOS; s++) {
     if (!calls[s]) continue;
-    printf("isr %-15s frames %5lu  worst %4lu cycles\n", names[s], calls[s], worst[s]);
+    printf("isr %-15s frames %5lu  worst %4lu cycles  refill (main loop) worst %5lu cycles\n", names[s],
+           calls[s], worst[s], refill_worst[s]);
     if (worst[s] > all) all = worst[s];
+    if (refill_worst[s] > refill_all) refill_all = refill_worst[s];
   }
   printf("isr_worst_cycles %lu\n", all);
+  printf("isr refill_worst_cycles %lu (main loop, once a frame; a frame is 320000 cycles)\n", refill_all);
+  printf("isr commit_worst_cycles %lu (COMMIT of a 596-byte table: CRC-32 and sample check)\n", commit_worst);
   return all ? 0 : 1;
 }

@@ -1,5 +1,6 @@
-// Bench ELF: the real Timer1 frame interrupt driven through its worst cases, for firmware_isr_cycles.
-// GPIOR0 tells the cycle counter which scenario runs; the run ends with cli + sleep.
+// Bench ELF: the real Timer1 frame interrupt and the main loop's frame work (next_frame_refill, the
+// player) driven through their worst cases, for firmware_isr_cycles. GPIOR0 tells the cycle counter
+// which scenario runs, GPIOR1 is 1 while the refill runs, 2 while a COMMIT runs; the run ends with cli + sleep.
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/sleep.h>
@@ -11,6 +12,7 @@
 
 static Device device;
 static LinkCounters counters;
+static NextFrame next;
 
 static uint8_t header[SNAIL_TABLE_HEADER_SIZE];
 static uint8_t chunk[SNAIL_CHUNK_DATA_MAX];
@@ -47,17 +49,27 @@ static uint8_t load(uint8_t n, uint32_t step, uint16_t ramp, uint16_t lo, uint16
     table_chunk(&device.tables, c, chunk, len);
   }
   uint32_t got;
-  return table_commit(&device.tables, player_busy(&device.player), &got);
+  GPIOR1 = 2;  // COMMIT: the CRC-32 over the table and the sample check
+  uint8_t st = table_commit(&device.tables, player_busy(&device.player), &got);
+  GPIOR1 = 0;
+  return st;
 }
 
+// The main loop: refill the next frame, sleep until the frame interrupt has taken it.
 static void frames(uint16_t count) {
-  for (uint16_t i = 0; i < count; i++) sleep_mode();  // only the frame interrupt wakes us
+  for (uint16_t i = 0; i < count; i++) {
+    GPIOR1 = 1;
+    next_frame_refill(&next, &device.player);
+    GPIOR1 = 0;
+    sleep_mode();  // only the frame interrupt wakes us
+  }
 }
 
 int main(void) {
   device_init(&device, &counters);
   set_sleep_mode(SLEEP_MODE_IDLE);
-  pwm_init(&device.player);
+  next_frame_init(&next);
+  pwm_init(&next);
   sei();
   GPIOR0 = 1;  // IDLE
   frames(5);

@@ -11,7 +11,7 @@ FW_TEST_ELF := $(FW_BUILD)/snailfw-test.elf
 
 # The logic (plain C++, also built and unit-tested with the host's g++) and the registers-only layer
 # (hw_*: the only files that include avr-libc's register headers; firmware-layer-check holds to it).
-FW_CORE := crc cobs link table player store device
+FW_CORE := crc cobs link table player next_frame store device
 FW_HW := hw_uart hw_pwm hw_board hw_watchdog hw_eeprom
 FW_HEADERS := $(wildcard $(FW_SKETCH)/*.h)
 FW_FLASH_MAX := 16384
@@ -107,7 +107,7 @@ flash: $(FW_HEX)
 	avrdude -p atmega328p -c arduino -b 115200 -P $(PORT) -U flash:w:$(FW_HEX):i
 
 # ---- tests: native (g++ with sanitizers) and on the AVR (simavr) ----
-FW_TEST_COMMON := check fixture fake_eeprom store_fixture test_crc test_cobs test_link test_table test_device test_player test_store test_store_writes
+FW_TEST_COMMON := check fixture fake_eeprom store_fixture test_crc test_cobs test_link test_table test_device test_player test_next_frame test_store test_store_writes
 FW_NATIVE := $(FW_TEST_BUILD)/native/snailfw_tests
 
 $(FW_TEST_BUILD)/native/fw_%.o: $(FW_SKETCH)/%.cpp $(FW_HEADERS)
@@ -143,13 +143,14 @@ $(FW_TEST_BUILD)/avr/t_avr_main_store.o: $(FW_TESTS)/avr_main.cpp $(wildcard $(F
 FW_AVR_CORE_OBJS := $(patsubst %,$(FW_TEST_BUILD)/avr/fw_%.o,$(FW_CORE))
 
 # The suites do not fit 32 KB of flash (nor their stacks the RAM) together: one ELF for the player,
-# one for the tables and the store (whose fake EEPROM is the real one, through avr-libc), one for the rest.
+# one for the tables and the store (whose fake EEPROM is the real one, through avr-libc), one for the rest;
+# the player's also holds the look-ahead suite (playback during a SAVE, on the fake EEPROM).
 $(FW_TEST_BUILD)/avr/core_tests.elf: $(FW_AVR_CORE_OBJS) \
     $(patsubst %,$(FW_TEST_BUILD)/avr/t_%.o,check fixture test_crc test_cobs test_link test_device avr_main)
 	$(AVR_CXX) $(AVR_LDFLAGS) $^ -lm -o $@
 
 $(FW_TEST_BUILD)/avr/player_tests.elf: $(FW_AVR_CORE_OBJS) \
-    $(patsubst %,$(FW_TEST_BUILD)/avr/t_%.o,check fixture test_player avr_main_player)
+    $(patsubst %,$(FW_TEST_BUILD)/avr/t_%.o,check fixture fake_eeprom store_fixture test_player test_next_frame avr_main_player)
 	$(AVR_CXX) $(AVR_LDFLAGS) $^ -lm -o $@
 
 $(FW_TEST_BUILD)/avr/store_tests.elf: $(FW_AVR_CORE_OBJS) \

@@ -7,40 +7,28 @@
 
 namespace {
 
-struct Crc16Table {
-  uint16_t v[256];
-};
-struct Crc32Table {
-  uint32_t v[256];
-};
-
-constexpr Crc16Table make_crc16_table() {
-  Crc16Table t{};
-  for (uint16_t i = 0; i < 256; i++) {
-    uint16_t c = (uint16_t)(i << 8);
-    for (uint8_t bit = 0; bit < 8; bit++) c = (uint16_t)((c & 0x8000u) ? (c << 1) ^ 0x1021u : c << 1);
-    t.v[i] = c;
-  }
-  return t;
+// Entry i of each table: 8 steps of the bitwise CRC, one C++11 constexpr recursion a step (the
+// Arduino build compiles with -std=gnu++11), expanded 256 times by the TABLE macros.
+constexpr uint16_t crc16_steps(uint16_t c, uint8_t k) {
+  return k == 0 ? c : crc16_steps((uint16_t)((c & 0x8000u) ? (uint16_t)(c << 1) ^ 0x1021u : (uint16_t)(c << 1)), (uint8_t)(k - 1));
 }
-
-constexpr Crc32Table make_crc32_table() {
-  Crc32Table t{};
-  for (uint16_t i = 0; i < 256; i++) {
-    uint32_t c = i;
-    for (uint8_t bit = 0; bit < 8; bit++) c = (c & 1u) ? (c >> 1) ^ 0xEDB88320UL : c >> 1;
-    t.v[i] = c;
-  }
-  return t;
+constexpr uint32_t crc32_steps(uint32_t c, uint8_t k) {
+  return k == 0 ? c : crc32_steps((c & 1u) ? (c >> 1) ^ 0xEDB88320UL : c >> 1, (uint8_t)(k - 1));
 }
+#define CRC16_AT(i) crc16_steps((uint16_t)((i) << 8), 8)
+#define CRC32_AT(i) crc32_steps((uint32_t)(i), 8)
+#define TABLE4(f, i) f(i), f(i + 1), f(i + 2), f(i + 3)
+#define TABLE16(f, i) TABLE4(f, i), TABLE4(f, i + 4), TABLE4(f, i + 8), TABLE4(f, i + 12)
+#define TABLE64(f, i) TABLE16(f, i), TABLE16(f, i + 16), TABLE16(f, i + 32), TABLE16(f, i + 48)
+#define TABLE256(f) TABLE64(f, 0), TABLE64(f, 64), TABLE64(f, 128), TABLE64(f, 192)
 
-constexpr Crc16Table crc16_table SNAIL_FLASH = make_crc16_table();
-constexpr Crc32Table crc32_table SNAIL_FLASH = make_crc32_table();
+const uint16_t crc16_table[256] SNAIL_FLASH = {TABLE256(CRC16_AT)};
+const uint32_t crc32_table[256] SNAIL_FLASH = {TABLE256(CRC32_AT)};
 
 }  // namespace
 
 uint16_t crc16_update(uint16_t crc, uint8_t byte) {
-  return (uint16_t)((uint16_t)(crc << 8) ^ snail_flash_u16(&crc16_table.v[(uint8_t)((crc >> 8) ^ byte)]));
+  return (uint16_t)((uint16_t)(crc << 8) ^ snail_flash_u16(&crc16_table[(uint8_t)((crc >> 8) ^ byte)]));
 }
 
 uint16_t crc16(const uint8_t* data, uint16_t len) {
@@ -55,7 +43,7 @@ uint16_t crc16_append(uint8_t* data, uint16_t len) {
 }
 
 uint32_t crc32_update(uint32_t crc, uint8_t byte) {
-  return (crc >> 8) ^ snail_flash_u32(&crc32_table.v[(uint8_t)(crc ^ byte)]);
+  return (crc >> 8) ^ snail_flash_u32(&crc32_table[(uint8_t)(crc ^ byte)]);
 }
 
 uint32_t crc32_final(uint32_t crc) { return ~crc; }

@@ -15,9 +15,9 @@ void board_init(void) {
 
 void board_enable_interrupts(void) { sei(); }
 
-void board_sleep_until_rx(void) {
+void board_sleep_until_rx(const volatile uint8_t* frame_ready) {
   cli();
-  if (uart_rx_pending()) {
+  if (uart_rx_pending() || !*frame_ready) {
     sei();
     return;
   }

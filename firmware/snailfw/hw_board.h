@@ -2,12 +2,15 @@
 #ifndef SNAILFW_HW_BOARD_H
 #define SNAILFW_HW_BOARD_H
 
+#include <stdint.h>
+
 // Stops what the Arduino core's init() started that snailfw does not use (the Timer0 interrupt),
 // so that the bare and the Arduino builds behave alike.
 void board_init(void);
 // Enables interrupts once every driver is set up.
 void board_enable_interrupts(void);
-// Idle-sleeps until the next interrupt unless a received byte is already waiting.
-void board_sleep_until_rx(void);
+// Idle-sleeps until the next interrupt unless a received byte is already waiting or the next frame
+// is not ready (*frame_ready == 0: the main loop must compute it first).
+void board_sleep_until_rx(const volatile uint8_t* frame_ready);
 
 #endif  // SNAILFW_HW_BOARD_H

@@ -10,10 +10,10 @@
 #define WGM_MODE14_B ((1 << WGM13) | (1 << WGM12))
 #define OUTPUTS_ON ((1 << COM1A1) | (1 << COM1B1))  // non-inverting: high for OCR1x + 1 ticks
 
-static Player* frame_player;
+static NextFrame* frame_next;
 
-void pwm_init(Player* player) {
-  frame_player = player;
+void pwm_init(NextFrame* next) {
+  frame_next = next;
   PORTB &= (uint8_t)~((1 << PORTB1) | (1 << PORTB2));
   DDRB |= (1 << DDB1) | (1 << DDB2);
   TCCR1B = 0;
@@ -27,17 +27,23 @@ void pwm_init(Player* player) {
   TCCR1B = WGM_MODE14_B | (1 << CS11);  // prescaler 8: 0.5 us ticks
 }
 
-// The frame interrupt, at TOP: the player's pulses go into the double-buffered OCR1x (they apply
-// from the next frame on). Measured with bench/firmware_isr.sh in simavr (entry to reti, worst
-// case over RAMP, RUN with clamping and a wrap every other frame, cycle end): 1,134 cycles
-// including the 4-cycle interrupt response (cycle end; RUN 1,131; RAMP 1,115; IDLE 158), budget 3,200.
+// The frame interrupt, at TOP: copies the frame the main loop computed (next_frame_refill) into the
+// double-buffered OCR1x (they apply from the next frame on). Measured with `make bench-firmware`
+// in simavr (entry to reti, the 4-cycle interrupt response included): 78 cycles worst case, 61 when
+// IDLE (1,134 when the interrupt ran the player itself). The player's frame runs in the main loop
+// (next_frame_refill): 1,029 cycles worst case there, 0.3% of a 320,000-cycle frame.
 ISR(TIMER1_OVF_vect) {
-  uint16_t ticks[2];
-  if (player_tick(frame_player, ticks)) {
-    OCR1A = ticks[0] - 1;
-    OCR1B = ticks[1] - 1;
+  NextFrame* next = frame_next;
+  if (!next->ready) {
+    next->underruns++;  // the main loop was late: OCR1x keep the last frame's pulses
+    return;
+  }
+  if (next->outputs) {
+    OCR1A = next->ocr[0];
+    OCR1B = next->ocr[1];
     TCCR1A = WGM_MODE14_A | OUTPUTS_ON;
   } else {
     TCCR1A = WGM_MODE14_A;  // disconnected: the pins follow PORTB, low
   }
+  next->ready = 0;
 }

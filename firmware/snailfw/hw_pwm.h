@@ -1,11 +1,12 @@
-// Timer1 servo pulses on D9 (OC1A, tail) and D10 (OC1B, head); the frame interrupt runs the player.
+// Timer1 servo pulses on D9 (OC1A, tail) and D10 (OC1B, head); the frame interrupt copies the next frame.
 #ifndef SNAILFW_HW_PWM_H
 #define SNAILFW_HW_PWM_H
 
-#include "player.h"
+#include "next_frame.h"
 
 // Starts Timer1 in fast PWM mode 14 (ICR1 = 39999, prescaler 8: 20 ms frames), outputs
-// disconnected and pins low; from then on every overflow calls player_tick(player).
-void pwm_init(Player* player);
+// disconnected and pins low; from then on every overflow takes next's frame when it is ready
+// (and repeats the last one, counting an underrun, when it is not).
+void pwm_init(NextFrame* next);
 
 #endif  // SNAILFW_HW_PWM_H

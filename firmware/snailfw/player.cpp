@@ -1,7 +1,6 @@
 // Fixed-point table playback: u32 phase, linear interpolation in 1/8 tick, clamping, ramp, cycles.
 #include "player.h"
 
-#include "hw_critical.h"
 #include "table.h"
 
 void player_init(Player* p) {
@@ -32,7 +31,9 @@ uint16_t player_pulse(const uint8_t* samples, uint8_t n, uint32_t pos) {
   uint8_t j = (uint8_t)(i + 1 == n ? 0 : i + 1);
   uint32_t si = le_u16(samples + 2 * (uint16_t)i);
   uint32_t sj = le_u16(samples + 2 * (uint16_t)j);
-  uint32_t v = si * (65536UL - f) + sj * f;  // <= 40000 * 65536: no overflow
+  // si * (65536 - f) + sj * f with one multiply: the same integer, in [0, 40000 * 65536] < 2^32, so
+  // the u32 wrap-around of (sj - si) * f when sj < si cancels exactly.
+  uint32_t v = (si << 16) + (sj - si) * f;
   return (uint16_t)((v + (1UL << 18)) >> 19);
 }
 
@@ -53,9 +54,7 @@ static uint16_t pulse_now(Player* p, uint8_t ch) {
 }
 
 uint8_t player_busy(const Player* p) {
-  uint8_t state;
-  SNAIL_CRITICAL { state = p->state; }
-  return state == SNAIL_STATE_RAMP || state == SNAIL_STATE_RUN;
+  return p->state == SNAIL_STATE_RAMP || p->state == SNAIL_STATE_RUN;
 }
 
 static void load(Player* p, const uint8_t* table) {
@@ -83,42 +82,30 @@ static uint8_t held_within(const Player* p, const uint8_t* table) {
 }
 
 uint8_t player_start(Player* p, const uint8_t* table, uint32_t cycles) {
-  uint8_t status = SNAIL_ST_OK;
-  SNAIL_CRITICAL {
-    if (p->state == SNAIL_STATE_RAMP || p->state == SNAIL_STATE_RUN) {
-      status = SNAIL_ST_BUSY;
-    } else if (!table) {
-      status = SNAIL_ST_NO_TABLE;
-    } else if (p->known && !held_within(p, table)) {
-      status = SNAIL_ST_HELD_OUTSIDE;
-    } else {
-      load(p, table);
-      p->faults &= (uint8_t)~SNAIL_FAULT_CLAMPED;
-      p->pos = 0;
-      for (uint8_t ch = 0; ch < 2; ch++) {
-        if (!p->known) p->cur[ch] = p->home_ticks[ch];
-        p->target[ch] = pulse_now(p, ch);
-      }
-      p->state = SNAIL_STATE_RAMP;
-      p->cycles_done = 0;
-      p->cycles_goal = cycles;
-      p->frame_in_cycle = 0;
-    }
+  if (p->state == SNAIL_STATE_RAMP || p->state == SNAIL_STATE_RUN) return SNAIL_ST_BUSY;
+  if (!table) return SNAIL_ST_NO_TABLE;
+  if (p->known && !held_within(p, table)) return SNAIL_ST_HELD_OUTSIDE;
+  load(p, table);
+  p->faults &= (uint8_t)~SNAIL_FAULT_CLAMPED;
+  p->pos = 0;
+  for (uint8_t ch = 0; ch < 2; ch++) {
+    if (!p->known) p->cur[ch] = p->home_ticks[ch];
+    p->target[ch] = pulse_now(p, ch);
   }
-  return status;
+  p->state = SNAIL_STATE_RAMP;
+  p->cycles_done = 0;
+  p->cycles_goal = cycles;
+  p->frame_in_cycle = 0;
+  return SNAIL_ST_OK;
 }
 
 void player_stop(Player* p) {
-  SNAIL_CRITICAL {
-    if (p->state == SNAIL_STATE_RAMP || p->state == SNAIL_STATE_RUN) p->state = SNAIL_STATE_HOLD;
-  }
+  if (p->state == SNAIL_STATE_RAMP || p->state == SNAIL_STATE_RUN) p->state = SNAIL_STATE_HOLD;
 }
 
 void player_release(Player* p) {
-  SNAIL_CRITICAL {
-    p->state = SNAIL_STATE_IDLE;
-    p->known = 0;
-  }
+  p->state = SNAIL_STATE_IDLE;
+  p->known = 0;
 }
 
 static uint16_t toward(uint16_t cur, uint16_t target, uint16_t ramp) {
@@ -161,13 +148,11 @@ uint8_t player_tick(Player* p, uint16_t out[2]) {
 }
 
 void player_snapshot(const Player* p, PlayerSnapshot* snap) {
-  SNAIL_CRITICAL {
-    snap->state = p->state;
-    snap->faults = p->faults;
-    snap->cycles_done = p->cycles_done;
-    snap->frame_in_cycle = p->frame_in_cycle;
-    uint8_t pulses = p->state != SNAIL_STATE_IDLE;
-    snap->ticks[0] = pulses ? p->cur[0] : 0;
-    snap->ticks[1] = pulses ? p->cur[1] : 0;
-  }
+  snap->state = p->state;
+  snap->faults = p->faults;
+  snap->cycles_done = p->cycles_done;
+  snap->frame_in_cycle = p->frame_in_cycle;
+  uint8_t pulses = p->state != SNAIL_STATE_IDLE;
+  snap->ticks[0] = pulses ? p->cur[0] : 0;
+  snap->ticks[1] = pulses ? p->cur[1] : 0;
 }

@@ -16,7 +16,7 @@ struct Player {
   uint16_t min_ticks[2];
   uint16_t max_ticks[2];
   uint16_t home_ticks[2];
-  // The playback state (written by the frame interrupt, read under a critical section).
+  // The playback state (main loop only: next_frame_refill runs player_tick one frame ahead).
   uint8_t state;           // SNAIL_STATE_*
   uint8_t faults;          // SNAIL_FAULT_CLAMPED
   uint8_t known;           // 1 when cur holds a real position
@@ -28,7 +28,7 @@ struct Player {
   uint16_t frame_in_cycle;
 };
 
-// What STATUS reports of the player, read atomically.
+// What STATUS reports of the player.
 struct PlayerSnapshot {
   uint8_t state;
   uint8_t faults;
@@ -50,10 +50,10 @@ uint8_t player_start(Player* p, const uint8_t* table, uint32_t cycles);
 void player_stop(Player* p);
 // RELEASE: from any state to IDLE with the position unknown (no pulses, as after power-up).
 void player_release(Player* p);
-// One 20 ms frame (from the Timer1 overflow interrupt): writes the two pulses in ticks to out
-// and returns 1, or returns 0 when there are no pulses (IDLE).
+// One 20 ms frame (from the main loop, one frame before the interrupt outputs it): writes the two
+// pulses in ticks to out and returns 1, or returns 0 when there are no pulses (IDLE).
 uint8_t player_tick(Player* p, uint16_t out[2]);
-// Copies what STATUS reports, consistent with respect to player_tick.
+// Copies what STATUS reports (the frame computed last: one frame ahead of the pins).
 void player_snapshot(const Player* p, PlayerSnapshot* snap);
 
 #endif  // SNAILFW_PLAYER_H

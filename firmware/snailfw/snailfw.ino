@@ -6,9 +6,14 @@
 #include "hw_uart.h"
 #include "hw_watchdog.h"
 #include "link.h"
+#include "next_frame.h"
 
 static Link serial_link;
 static Device device;
+static NextFrame next_frame;
+
+// The main loop's frame work: the player's next frame, one frame ahead of the interrupt.
+static void refill(void*) { next_frame_refill(&next_frame, &device.player); }
 
 void setup() {
   board_init();
@@ -16,7 +21,10 @@ void setup() {
   device_init(&device, &serial_link.counters);
   device_boot(&device, &eeprom_hw, watchdog_caused_reset() ? SNAIL_FAULT_WATCHDOG : 0);
   uart_init();
-  pwm_init(&device.player);
+  next_frame_init(&next_frame);
+  refill(0);
+  eeprom_set_busy_hook(refill, 0);
+  pwm_init(&next_frame);
   watchdog_start();
   board_enable_interrupts();
 }
@@ -24,6 +32,7 @@ void setup() {
 void loop() {
   uint8_t byte;
   watchdog_feed();
+  refill(0);
   while (uart_read(&byte)) {
     uint8_t wire[LINK_WIRE_MAX];
     watchdog_feed();
@@ -33,6 +42,7 @@ void loop() {
     if (device.hang) watchdog_hang();  // TEST_HANG: no reply, the watchdog resets the board
 #endif
     if (n) uart_write(wire, n);
+    refill(0);
   }
-  board_sleep_until_rx();
+  board_sleep_until_rx(&next_frame.ready);
 }

@@ -80,8 +80,11 @@ def test_stop_holds_the_current_pulses(board):
     board.mark_pulses()
     board.sleep(0.5)
     later = board.status()
-    assert (later["ch0_ticks"], later["ch1_ticks"]) == (s["ch0_ticks"], s["ch1_ticks"])
-    assert set(board.pulses()) == {(s["ch0_ticks"], s["ch1_ticks"])}
+    held = (s["ch0_ticks"], s["ch1_ticks"])
+    assert (later["ch0_ticks"], later["ch1_ticks"]) == held
+    # The player runs one frame ahead of the pins: the frame in flight may still show, then the held one.
+    pulses = board.pulses()
+    assert set(pulses[1:]) == {held} and len(pulses) >= 20
 
 
 def test_cycles_are_counted_and_a_cycle_need_not_be_whole_frames(board):

@@ -66,6 +66,7 @@ int main(void) {
   check_out("\n");
 #if defined(SNAILFW_TEST_PART_PLAYER)
   run(suite_player);
+  run(suite_next_frame);
 #elif defined(SNAILFW_TEST_PART_STORE)
   run(suite_table);
   run(suite_store);

@@ -21,6 +21,7 @@ void fake_eeprom_rearm(void) {
   fake_ee.writes = 0;
   fake_ee.power_writes = -1;
   fake_ee.drop_write = -1;
+  fake_ee.on_write = 0;
 }
 
 void fake_eeprom_erase(void) {
@@ -39,6 +40,7 @@ static void fake_update(void*, uint16_t addr, uint8_t value) {
   if (fake_ee.power_writes > 0) fake_ee.power_writes--;
   if ((int32_t)fake_ee.writes != fake_ee.drop_write) fake_eeprom_poke(addr, value);
   fake_ee.writes++;
+  if (fake_ee.on_write) fake_ee.on_write();
 }
 
 const Eeprom fake_eeprom = {fake_read, fake_update, 0};

@@ -11,6 +11,7 @@ struct FakeEeprom {
   uint32_t writes;       // bytes actually written (the cell held another value)
   int32_t power_writes;  // writes left before the power fails, then every update is lost (-1: never)
   int32_t drop_write;    // the index (0-based, among writes) of one write that is silently lost (-1: none)
+  void (*on_write)(void);  // run after each byte written (0: none): what the time of a write lets happen
 };
 
 // Its state, and the Eeprom that reaches it. The cells are RAM on the host and the real EEPROM on

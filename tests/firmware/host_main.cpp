@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   suite_player();
   suite_store();
   suite_store_writes();
+  suite_next_frame();
   suite_vectors(argv[1]);
   if (check_failures()) {
     printf("FAIL: %lu of %lu checks failed\n", (unsigned long)check_failures(), (unsigned long)check_count());

@@ -18,6 +18,8 @@ void suite_store(void);
 void suite_store_writes(void);
 // Playback arithmetic: interpolation against the analytic gait, clamping, ramp, cycles, drift.
 void suite_player(void);
+// The one-frame look-ahead of the frame interrupt, and playback during a SAVE.
+void suite_next_frame(void);
 // The golden vectors of protocol/vectors in directory dir (native runner only).
 void suite_vectors(const char* dir);
 

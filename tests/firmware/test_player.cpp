@@ -111,6 +111,20 @@ static void interpolation(void) {
   CHECK_EQ(player_pulse(t, 2, 0), 1);                      // 0.5 tick rounds up
   CHECK_EQ(player_pulse(t, 2, 1UL << 24), 1);              // 1.375 rounds down
   CHECK_EQ(player_pulse(t, 2, (1UL << 24) + 0xFF), 1);     // the low 8 bits of pos are dropped
+  // The one-multiply form against PROTOCOL.md's two products (in 64 bits), both directions, the
+  // extremes and every 97th f (the wrap-around of (sj - si) * f when sj < si must cancel).
+  const uint16_t values[] = {0, 1, 7, 12345, 39999, 40000};
+  bool same = true;
+  for (uint8_t a = 0; a < 6; a++) {
+    for (uint8_t b = 0; b < 6; b++) {
+      uint8_t u[4] = {(uint8_t)values[a], (uint8_t)(values[a] >> 8), (uint8_t)values[b], (uint8_t)(values[b] >> 8)};
+      for (uint32_t f = 0; f < 65536; f += (f < 65535 - 97 ? 97 : 65535 - f > 0 ? 65535 - f : 1)) {
+        uint64_t v = (uint64_t)values[a] * (65536 - f) + (uint64_t)values[b] * f;
+        same = same && player_pulse(u, 2, f << 8) == (uint16_t)((v + (1UL << 18)) >> 19);
+      }
+    }
+  }
+  CHECK(same);
 }
 
 struct ClampCtx {

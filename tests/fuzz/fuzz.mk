@@ -19,7 +19,7 @@ FUZZ_LONG_RUNS ?= 10000000
 # Extra -D flags for the target build (e.g. -DSNAILFW_TEST_HOOKS).
 FUZZ_DEFS ?=
 FUZZ_FW_SRC := $(or $(FW_SKETCH),$(ROOT)/firmware/snailfw)
-FUZZ_FW_CORE := $(or $(FW_CORE),crc cobs link table player store device)
+FUZZ_FW_CORE := $(or $(FW_CORE),crc cobs link table player next_frame store device)
 FUZZ_SRCS := $(FUZZ_DIR)/fuzz_device.cpp $(FUZZ_DIR)/ref_model.cpp $(FUZZ_DIR)/ref_wire.cpp \
              $(FUZZ_DIR)/ref_store.cpp \
              $(patsubst %,$(FUZZ_FW_SRC)/%.cpp,$(FUZZ_FW_CORE))

@@ -1,5 +1,6 @@
 """The simulated board on a virtual clock (the firmware's hw_ files: board, UART, Timer1 interrupt,
-watchdog): UART bytes at the baud rate, a 20 ms player frame, faults.
+watchdog): UART bytes at the baud rate, a 20 ms player frame computed one frame ahead of the pins (as the
+firmware's main loop does for its frame interrupt), faults.
 
 Time is integer nanoseconds since power-up. Host bytes reach the device one byte time (10 bits)
 apart; the device answers a frame the moment its closing delimiter arrives, its reply bytes
@@ -8,7 +9,8 @@ UNO's reset on port open); bytes arriving while it boots are lost. Seeded faults
 bytes in both directions. Power-up reads the EEPROM record (LOADED, AUTORUN, CORRUPT or NONE). A
 SAVE keeps the main loop busy while its EEPROM bytes are written (3.3 ms each; the player keeps
 playing): bytes arriving meanwhile wait in the receive buffer, and the reply follows the last
-write. A hang (TEST_HANG with test hooks) loses the bytes that follow; 250 ms later the watchdog
+write. A hang (TEST_HANG with test hooks) loses the bytes that follow and stops the frame work (the pins
+repeat the last frame); 250 ms later the watchdog
 resets the device: RAM state is lost, it boots from the EEPROM and shows fault WATCHDOG.
 """
 import random
@@ -80,6 +82,8 @@ class SimBoard:
         self.booted = self.link.dispatcher.power_up()
         self._pulses = []
         self._run_start_feet = None
+        self._out = None            # what the pins show: the pulses of the last frame, None for none
+        self._refill()              # setup() computes the first frame before Timer1 starts
 
     def _watchdog_reset(self, t_ns):
         self._reset_ns = None
@@ -163,16 +167,29 @@ class SimBoard:
             if out is not None:
                 self._to_host.append((self._device_line_free_ns, out))
 
-    def _tick(self):
+    def _refill(self):
+        """The main loop's frame work (next_frame_refill): the player's next frame, one frame ahead."""
         was = self.player.state
-        pulses = self.player.tick()
+        self._next = (self.player.tick(),)
+        self._next_starts_run = was == State.RAMP and self.player.state == State.RUN
+
+    def _tick(self):
+        """The frame interrupt takes the frame computed one frame ago (a hung main loop computed none:
+        the pins repeat the last frame), then the main loop computes the next one."""
+        starts_run = False
+        if self._next is not None:
+            (self._out,), self._next = self._next, None
+            starts_run = self._next_starts_run
+        pulses = self._out
         if pulses is not None:
             self._pulses.append(pulses)
         for servo, ticks in zip(self.servos, pulses or (None, None)):
             servo.follow(None if ticks is None else ticks / 2)
         self.feet.add(*self._lengths_mm())
-        if was == State.RAMP and self.player.state == State.RUN:
+        if starts_run:
             self._run_start_feet = self.feet.positions_mm()
+        if not self.link.hung:
+            self._refill()
 
     def pulses(self):
         """The (ch0, ch1) pulses in ticks of every frame since power-up or clear_pulses(), as a (frames, 2) array."""

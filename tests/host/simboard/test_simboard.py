@@ -88,13 +88,15 @@ def test_pulses_are_bit_exact_with_the_player_also_from_held(board, gait):
     first = board.port.pulses()
     assert np.array_equal(first, build.predicted_pulses(t, len(first)))
     board.ask(51, Msg.STOP)
-    held = tuple(int(v) for v in first[-1])
+    _, st = board.ask(52, Msg.STATUS)   # the player's frame: one ahead of the last one at the pins
+    held = (st["ch0_ticks"], st["ch1_ticks"])
     board.port.sleep(0.1)
     board.port.clear_pulses()
-    board.ask(52, Msg.START, cycles=2)
+    board.ask(53, Msg.START, cycles=2)
     board.port.sleep(3 * gait.cycle_s + 2)
     again = board.port.pulses()
-    assert np.array_equal(again, build.predicted_pulses(t, len(again), cycles=2, held=held))
+    assert tuple(again[0]) == held   # the frame computed before START, then START's frames
+    assert np.array_equal(again[1:], build.predicted_pulses(t, len(again) - 1, cycles=2, held=held))
 
 
 def test_begin_chunk_commit_validation(board):
