@@ -57,13 +57,15 @@ def static_ram(elf):
     return data, bss
 
 
-def upload(port, dev, table):
+def upload(port, dev, table, window_bytes=P.WINDOW_BYTES, key="upload"):
+    """One upload (BEGIN, the CHUNKs with `window_bytes` in flight beyond the oldest, COMMIT), timed in
+    emulated seconds, and the bytes each way."""
     e0, (out0, in0) = port.emulated_seconds(), port.wire_bytes()
-    crc = dev.upload(table)
+    crc = dev.upload(table, window_bytes=window_bytes)
     e1, (out1, in1) = port.emulated_seconds(), port.wire_bytes()
     if crc != table.crc32:
         raise BenchError(f"the firmware committed CRC-32 0x{crc:08x}, not 0x{table.crc32:08x}")
-    return {"upload_s": e1 - e0, "upload_host_bytes": out1 - out0, "upload_device_bytes": in1 - in0,
+    return {f"{key}_s": e1 - e0, f"{key}_host_bytes": out1 - out0, f"{key}_device_bytes": in1 - in0,
             "table_bytes": len(table.to_bytes()), "chunks": len(table.chunks())}
 
 
@@ -101,7 +103,8 @@ def measure(elf):
     try:
         dev = BoardClient(port, observer=port.observer)
         dev.connect()
-        r = upload(port, dev, table)
+        r = upload(port, dev, table, window_bytes=0, key="upload_stop_and_wait")
+        r.update(upload(port, dev, table))
         r.update(play_one_cycle(port, dev, table))
         r.update(port.stats())
     finally:
@@ -116,6 +119,8 @@ def measure(elf):
         table_wire_hw_s=wire_s(r["table_bytes"], HW_BITS_PER_BYTE),
         frames_wire_hw_s=wire_s(frame_bytes, HW_BITS_PER_BYTE),
         frames_wire_simavr_s=wire_s(frame_bytes, SIMAVR_BITS_PER_BYTE),
+        host_wire_hw_s=wire_s(r["upload_host_bytes"], HW_BITS_PER_BYTE),
+        host_wire_simavr_s=wire_s(r["upload_host_bytes"], SIMAVR_BITS_PER_BYTE),
         session_speed=r["emulated_s"] / r["session_wall_s"],
         cycle_speed=r["cycle_emulated_s"] / r["cycle_wall_s"])
     return r
@@ -128,11 +133,16 @@ def rows(r):
         ("Timer1 ISR min", f"{r['isr_min_cycles']} cycles", f"over {r['isr_count']} interrupts ({r['emulated_s']:.2f} s emulated)"),
         ("stack high-water", f"{r['stack_used_bytes']} B", f"{r['stack_free_bytes']} B never touched"),
         ("RAM used", f"{r['ram_used_bytes']} B", f"of {RAM_BYTES}: data {r['data_bytes']} + bss {r['bss_bytes']} + stack {r['stack_used_bytes']}"),
-        ("table upload", f"{r['upload_s']:.3f} s", f"{r['chunks']} chunks, {r['upload_host_bytes']} B out + {r['upload_device_bytes']} B in"),
+        ("table upload, stop-and-wait", f"{r['upload_stop_and_wait_s']:.4f} s",
+         f"{r['chunks']} chunks, {r['upload_stop_and_wait_host_bytes']} B out + {r['upload_stop_and_wait_device_bytes']} B in"),
+        ("table upload, windowed", f"{r['upload_s']:.4f} s",
+         f"window {P.WINDOW_BYTES} B beyond the oldest chunk, {r['upload_host_bytes']} B out + {r['upload_device_bytes']} B in"),
+        ("upload / host bytes' wire time", f"{r['upload_s'] / r['host_wire_simavr_s']:.3f} x",
+         f"{r['host_wire_simavr_s']:.4f} s: simavr paces 11 bits a byte (10 on hardware: {r['host_wire_hw_s']:.4f} s, "
+         f"stop-and-wait {r['upload_stop_and_wait_s'] / r['host_wire_simavr_s']:.3f} x)"),
         ("wire limit (table)", f"{r['table_wire_hw_s']:.3f} s", f"{r['table_bytes']} table bytes x 10 bits at {P.BAUD}"),
         ("wire limit (frames)", f"{r['frames_wire_hw_s']:.3f} s", f"hardware, 10 bits; simavr's 11 bits: {r['frames_wire_simavr_s']:.3f} s"),
-        ("upload / frame limit", f"{r['upload_s'] / r['frames_wire_simavr_s']:.2f} x",
-         f"of simavr's 11-bit wire time ({r['upload_s'] / r['frames_wire_hw_s']:.2f} x the 10-bit one): stop-and-wait turnarounds"),
+
         ("emulator, session", f"{r['session_speed']:.1f} x", f"emulated s per wall s ({r['emulated_s']:.2f} s in {r['session_wall_s']:.2f} s)"),
         ("emulator, cycle", f"{r['cycle_speed']:.1f} x",
          f"{r['cycle_emulated_s']:.2f} s emulated ({r['ramp_frames']} ramp + {r['cycle_frames']:.0f} frames), "

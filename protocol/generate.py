@@ -70,7 +70,7 @@ def c_header(d):
     define("SNAIL_MAGIC", f"0x{p['magic']:08X}UL")
     for key in ("baud", "tick_ns", "frame_us", "frame_ticks"):
         define(f"SNAIL_{key.upper()}", f"{p[key]}UL" if p[key] > 32767 else p[key])
-    for key in ("frame_wire_max", "raw_max", "payload_max", "chunk_data_max"):
+    for key in ("frame_wire_max", "raw_max", "payload_max", "chunk_data_max", "window_bytes"):
         define(f"SNAIL_{key.upper()}", p[key])
     define("SNAIL_REPLY_FLAG", f"0x{p['reply_flag']:02X}")
     define("SNAIL_MSG_NAK", f"0x{p['nak_msg']:02X}")

@@ -29,6 +29,9 @@
 #if SNAILFW_UART_RX_SIZE < SNAIL_FRAME_WIRE_MAX
 #error "the receive ring must hold a whole frame (stop-and-wait relies on it)"
 #endif
+#if SNAILFW_UART_RX_SIZE < SNAIL_WINDOW_BYTES
+#error "the receive ring must hold the upload window of PROTOCOL.md (protocol.window_bytes)"
+#endif
 #if SNAILFW_UART_TX_SIZE < SNAIL_FRAME_WIRE_MAX
 #error "the transmit ring must hold a whole reply frame"
 #endif

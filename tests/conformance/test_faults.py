@@ -1,7 +1,8 @@
 """Conformance, link faults: garbage, bit flips, dropped bytes, duplicated and truncated frames, damaged
 replies, a host that vanishes mid-frame. The device keeps answering, counts what happened, never lets
 a damaged upload replace the table in use, and its pulses stay inside the limits; the host recovers by
-retransmission or stops with a sentence."""
+retransmission or stops with a sentence. These uploads are stop-and-wait, so each count is exact; the
+windowed upload under the same faults is test_window.py."""
 import pytest
 
 from snailctl.gait import build
@@ -31,10 +32,11 @@ def faulty_device(board, **faults):
     return link, dev
 
 
-def play_through(board, dev, link, table):
-    """Upload over the damaged link, play one cycle, then read the device's counters undamaged."""
+def play_through(board, dev, link, table, window_bytes=0):
+    """Upload over the damaged link (stop-and-wait unless window_bytes), play one cycle, then read the
+    device's counters undamaged."""
     before = board.status()
-    assert dev.upload(table) == table.crc32
+    assert dev.upload(table, window_bytes=window_bytes) == table.crc32
     board.mark_pulses()
     dev.start(1)
     board.sleep((build.ramp_frames(table) + table.cycle_frames + 5) * FRAME_S)
@@ -89,7 +91,7 @@ def test_a_damaged_upload_never_replaces_the_table_in_use(board):
     board.dev.upload(TABLE_A)
     link, dev = faulty_device(board, kind="flip", p=1.0)
     with pytest.raises(BoardError, match="lost the link to the board on .* after 4 tries"):
-        BoardClient(link, name=board.kind, observer=board.observer, tries=4).upload(gait_table())
+        BoardClient(link, name=board.kind, observer=board.observer, tries=4).upload(gait_table(), window_bytes=0)
     link.enabled = False
     s = board.status()
     assert s["table_crc32"] == TABLE_A.crc32 and s["crc_errors"] + s["resyncs"] >= 4

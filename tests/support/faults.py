@@ -1,5 +1,6 @@
-"""A seeded fault injector between the host and a device: it damages frames on their way to the device
-and bytes on their way back, and counts what it did, so tests can hold the device's counters to it."""
+"""A seeded fault injector between the host and a device: it damages, loses or reorders frames on their
+way to the device and flips bytes on their way back, and counts what it did, so tests can hold the
+device's counters to it."""
 import random
 
 
@@ -37,7 +38,15 @@ def truncate(frame, rng):
     return frame[:rng.randrange(2, len(frame) - 1)]
 
 
-KINDS = {"garbage": garbage, "flip": flip, "drop": drop, "duplicate": duplicate, "truncate": truncate}
+def lose(frame, rng):
+    """The whole frame lost."""
+    return b""
+
+
+REORDER = object()   # the frame is held back and sent after the next one (FaultyLink does it)
+
+KINDS = {"garbage": garbage, "flip": flip, "drop": drop, "duplicate": duplicate, "truncate": truncate,
+         "lose": lose, "reorder": REORDER}
 
 
 class FaultyLink:
@@ -45,7 +54,7 @@ class FaultyLink:
     each byte the device sends is flipped with probability `p_back`. `damaged` counts damaged
     frames, `damaged_back` damaged reply bytes."""
 
-    _OWN = {"port", "rng", "kind", "p", "p_back", "damaged", "damaged_back", "enabled"}
+    _OWN = {"port", "rng", "kind", "p", "p_back", "damaged", "damaged_back", "enabled", "held"}
 
     def __init__(self, port, seed, kind=None, p=0.0, p_back=0.0):
         self.port = port
@@ -56,13 +65,21 @@ class FaultyLink:
         self.damaged = 0
         self.damaged_back = 0
         self.enabled = True
+        self.held = None      # a frame held back by "reorder"
 
     def write(self, data):
-        if self.enabled and self.kind and self.rng.random() < self.p:
+        n = len(data)
+        if self.enabled and self.kind and self.held is None and self.rng.random() < self.p:
             self.damaged += 1
+            if self.kind is REORDER:
+                self.held = bytes(data)
+                return n
             data = self.kind(bytes(data), self.rng)
         self.port.write(data)
-        return len(data)
+        if self.held is not None:
+            self.port.write(self.held)
+            self.held = None
+        return n
 
     def read(self, size=1):
         data = bytearray(self.port.read(size))

@@ -1,9 +1,13 @@
-"""The host end of the link: stop-and-wait requests with retransmission, and the board's operations.
+"""The host end of the link: stop-and-wait requests with retransmission, a windowed upload, and the
+board's operations.
 
 Each request gets a new seq; a NAK, a reply with a bad CRC or a reply timeout (counted in device
 time: a read that returns nothing after the port's timeout) sends the same frame again with the
-same seq, up to `tries` times. Waits go through the board's observer when it has one (the virtual
-clocks of snailsim:// and avrsim://), else time.sleep.
+same seq, up to `tries` times. An upload's CHUNKs go out go-back-N: as many unanswered as
+PROTOCOL.md's window allows (the oldest, plus at most window_bytes more wire bytes); an OK for
+chunk j acknowledges every chunk up to j; a NAK, BAD_CHUNK or timeout sends the window again from
+the oldest unanswered chunk, each with its own seq. Waits go through the board's observer when it
+has one (the virtual clocks of snailsim:// and avrsim://), else time.sleep.
 """
 import time
 from dataclasses import asdict, dataclass
@@ -36,6 +40,7 @@ class LinkStats:
     naks: int = 0
     timeouts: int = 0
     resyncs: int = 0
+    go_backs: int = 0   # times an upload sent its window again from the oldest unanswered chunk
 
     def as_dict(self):
         return asdict(self)
@@ -161,16 +166,14 @@ class BoardClient:
         """The IDENTIFY reply fields (magic, proto_version, build_id, table_capacity, ...)."""
         return self._check_identity(self.exchange(Msg.IDENTIFY))
 
-    def upload(self, table, progress=None):
-        """BEGIN, every CHUNK, COMMIT; the board's CRC-32 of the table, checked against the table's."""
+    def upload(self, table, progress=None, window_bytes=P.WINDOW_BYTES):
+        """BEGIN, every CHUNK (windowed: `window_bytes` in flight beyond the oldest unanswered chunk,
+        0 = stop-and-wait), COMMIT; the board's CRC-32 of the table, checked against the table's."""
         _, begun = self.request(Msg.BEGIN, table_crc32=table.crc32, header=table.header_bytes())
         chunks = table.chunks()
         if begun["chunks"] != len(chunks):
             raise ProtocolError(f"the board on {self.name} expects {begun['chunks']} chunks, not {len(chunks)}")
-        for index, data in enumerate(chunks):
-            self.request(Msg.CHUNK, index=index, data=data)
-            if progress:
-                progress(index + 1, len(chunks))
+        self._send_chunks(chunks, window_bytes, progress)
         status, committed = self.request(Msg.COMMIT, allowed=tuple(Status))
         if status == Status.BUSY:
             raise BoardError(f"the board on {self.name} is playing a table: stop it first (`snailctl stop`)")
@@ -180,6 +183,68 @@ class BoardClient:
             raise ProtocolError(f"the board on {self.name} received a table with CRC-32 "
                                 f"0x{committed['table_crc32']:08x}, not 0x{table.crc32:08x}")
         return committed["table_crc32"]
+
+    def _send_chunks(self, chunks, window_bytes, progress):
+        """Go-back-N over the CHUNK frames (module docstring); returns once every chunk is acknowledged."""
+        wires = []
+        for index, data in enumerate(chunks):
+            seq, self._seq = self._seq, (self._seq + 1) & 0xFF
+            wires.append((seq, encode_frame(seq, Msg.CHUNK, messages.pack_request(Msg.CHUNK, index=index, data=data))))
+        by_seq = {seq: index for index, (seq, _) in enumerate(wires)}   # 13 chunks at most: seqs are unique
+        base = sent = tries = first_time = 0    # first_time: chunks sent at least once
+        while base < len(wires):
+            while sent < len(wires) and (sent == base or sum(len(w) for _, w in wires[base + 1:sent + 1]) <= window_bytes):
+                if sent < first_time:
+                    self.link.retransmits += 1
+                else:
+                    self.link.frames += 1
+                self._io(self.port.write, wires[sent][1])
+                sent += 1
+                first_time = max(first_time, sent)
+            frames = self._read_frames(self.reply_timeout_s)
+            if frames is None:                      # timeout: the oldest's request or reply was lost
+                tries += 1
+                if tries >= self.tries:
+                    raise BoardError(f"lost the link to the board on {self.name} after {tries} tries")
+                sent, self.link.go_backs = base, self.link.go_backs + 1
+                continue
+            refused = None                          # the oldest chunk a NAK or BAD_CHUNK came back for
+            for frame in frames:
+                index = by_seq.get(frame.seq)
+                if index is None or index < base:
+                    continue                        # a late reply to a chunk already acknowledged
+                status = frame.payload[0] if frame.payload else None
+                if frame.msg == messages.reply_msg(Msg.CHUNK) and status == Status.OK:
+                    base, tries = index + 1, 0      # cumulative: the device takes chunks in order only
+                elif frame.msg == messages.NAK or (frame.msg == messages.reply_msg(Msg.CHUNK)
+                                                   and status == Status.BAD_CHUNK):
+                    self.link.naks += frame.msg == messages.NAK
+                    refused = index if refused is None else min(refused, index)
+                elif frame.msg == messages.reply_msg(Msg.CHUNK):
+                    raise ProtocolError(f"the board on {self.name} refused CHUNK: {P.STATUS_TEXT.get(status, status)}")
+            if refused is not None and refused >= base:   # not acknowledged by a later OK: send again
+                tries += 1
+                if tries >= self.tries:
+                    raise BoardError(f"lost the link to the board on {self.name} after {tries} tries")
+                sent, self.link.go_backs = base, self.link.go_backs + 1
+            if progress and frames:
+                progress(base, len(wires))
+
+    def _read_frames(self, timeout_s):
+        """The frames that arrive within timeout_s (those with a good CRC), or None on a timeout."""
+        if self.port.timeout != timeout_s:
+            self.port.timeout = timeout_s
+        waiting = self._io(lambda: self.port.in_waiting)
+        data = self._io(self.port.read, max(1, waiting))
+        if not data:
+            self.link.timeouts += 1
+            return None
+        resyncs = self._decoder.resyncs
+        frames = self._decoder.feed(data)
+        self.link.resyncs += self._decoder.resyncs - resyncs
+        good = [f for f in frames if f.crc_ok]
+        self.link.crc_errors += len(frames) - len(good)
+        return good
 
     def start(self, cycles):
         """Ramp to the first setpoint, then play `cycles` cycles (0 = until STOP).

@@ -59,8 +59,9 @@ def test_fault_injected_upload_completes_with_retransmits_counted():
         assert dev.upload(t) == t.crc32
     st = dev.status()
     assert st["table_crc32"] == t.crc32
-    assert dev.link.retransmits > 0
-    assert dev.link.crc_errors + dev.link.naks + dev.link.timeouts >= dev.link.retransmits
+    assert dev.link.retransmits > 0 and dev.link.go_backs > 0
+    # stop-and-wait requests resend one frame a fault, a go-back at most the window (2 chunk frames)
+    assert dev.link.crc_errors + dev.link.naks + dev.link.timeouts + 2 * dev.link.go_backs >= dev.link.retransmits
     assert st["duplicates"] > 0                       # lost replies were answered from the cache
     assert st["crc_errors"] + st["resyncs"] > 0
 
