@@ -17,7 +17,13 @@
 //   0xA0-0xA1 POWER   power-cycle: reset, then power-up from the EEPROM (op bit 0: after a watchdog reset)
 //   0xA2      CUT     k (u16): the power fails at the (k + 1)-th EEPROM byte write from now on
 //   0xA3      POKE    addr (u16, mod 1024), x: EEPROM byte addr ^= x (x = 0 counts as 0x01)
-//   0xA4-0xFF         the op byte itself, fed to the UART (garbage between frames)
+//   0xA4      WINDOW  20 header bytes (made valid), 4 * N body bytes (capped at 40000), then a
+//                     go-back-N upload with two CHUNKs in flight (PROTOCOL.md's window): each
+//                     transmission takes one input byte, & 3: 0 delivered, 1 lost, 2 duplicated,
+//                     3 held back and delivered after the next; after each window the host goes
+//                     back to the first chunk not yet taken; COMMIT once all are taken (or the
+//                     input runs out)
+//   0xA5-0xFF         the op byte itself, fed to the UART (garbage between frames)
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -316,6 +322,61 @@ static void op_upload(uint8_t op, Input* in) {
   if (!(op & 2)) send_frame(SNAIL_MSG_COMMIT, 0, 0);
 }
 
+// The windowed upload of PROTOCOL.md with lost, duplicated and reordered frames inside the window.
+// The host learns what the device took from the replies; here from the model's next chunk, which
+// feed() holds to the firmware's replies byte for byte.
+static void op_window(Input* in) {
+  uint8_t table[20 + 4 * 255];
+  for (int k = 0; k < 20; k++) table[k] = in->byte();
+  sanitize_header(table);
+  size_t body = 4 * (size_t)table[1];
+  for (size_t k = 0; k < body; k += 2) {
+    uint32_t v = in->byte() | (uint32_t)in->byte() << 8;
+    if (v > 40000) v = 40000;
+    table[20 + k] = (uint8_t)v;
+    table[21 + k] = (uint8_t)(v >> 8);
+  }
+  uint32_t crc = ref_crc32(table, 20 + body);
+  uint8_t begin[24];
+  for (int k = 0; k < 4; k++) begin[k] = (uint8_t)(crc >> (8 * k));
+  memcpy(begin + 4, table, 20);
+  send_frame(SNAIL_MSG_BEGIN, begin, sizeof begin);
+  if (!H.ref.uploading) return;
+  uint32_t chunks = H.ref.chunks;
+  uint8_t seqs[16];
+  for (uint32_t c = 0; c < chunks; c++) seqs[c] = H.seq++;  // one seq a chunk, kept for its resends
+  static uint8_t wire[16][REF_WIRE_MAX];
+  size_t len[16];
+  for (uint32_t c = 0; c < chunks; c++) {
+    uint8_t chunk[50];
+    size_t at = (size_t)c * 48, n = body - at < 48 ? body - at : 48;
+    chunk[0] = (uint8_t)c;
+    chunk[1] = (uint8_t)(c >> 8);
+    memcpy(chunk + 2, table + 20 + at, n);
+    len[c] = ref_frame(seqs[c], SNAIL_MSG_CHUNK, chunk, 2 + n, wire[c]);
+  }
+  int held = -1;
+  while (H.ref.uploading && H.ref.next_chunk < chunks && in->more()) {
+    uint32_t base = H.ref.next_chunk;
+    for (uint32_t c = base; c < chunks && c < base + 2; c++) {  // the window: two chunk frames
+      uint8_t fate = in->byte() & 3;
+      if (fate == 1) continue;
+      if (fate == 3 && held < 0) {
+        held = (int)c;
+        continue;
+      }
+      feed_all(wire[c], len[c]);
+      if (fate == 2) feed_all(wire[c], len[c]);
+      if (held >= 0 && held != (int)c) {
+        feed_all(wire[held], len[held]);
+        held = -1;
+      }
+    }
+  }
+  if (held >= 0) feed_all(wire[held], len[held]);  // a late frame after the window
+  send_frame(SNAIL_MSG_COMMIT, 0, 0);
+}
+
 static void op_cmd(uint8_t op, Input* in) {
   uint8_t cycles[4] = {0, 0, 0, 0};
   if ((op & 8) && ((op & 7) == 1 || (op & 7) == 4)) {
@@ -374,6 +435,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       op_cmd(op, &in);
     } else if (op < 0xA4) {
       op_eeprom(op, &in);
+    } else if (op == 0xA4) {
+      op_window(&in);
     } else {
       feed(op);
     }

@@ -17,6 +17,7 @@ from snailctl.wire.table import Table
 ROOT = Path(__file__).resolve().parents[2]
 VECTORS = ROOT / "protocol" / "vectors"
 RAW, FRAME, TICK, UPLOAD, CMD = 0x00, 0x20, 0x40, 0x60, 0x80
+WINDOW = 0xA4
 POWER, POWER_WATCHDOG, CUT, POKE = 0xA0, 0xA1, 0xA2, 0xA3
 IDENTIFY, COMMIT, START_K, STOP, STATUS, START_ENDLESS, RESEND, START_U32 = range(8)
 VALID_HEADER, CAP_SAMPLES = 8, 16
@@ -119,6 +120,10 @@ def seeds():
                                         + s.frame(Msg.STOP) + s.upload(narrow) + s.frame(Msg.START, bytes(4))
                                         + ticks(500) + s.frame(Msg.STATUS) + s.frame(Msg.RELEASE) + ticks(3)
                                         + s.frame(Msg.START, bytes(4)) + ticks(500) + s.frame(Msg.STATUS))
+    # The windowed upload with every fate in the window: delivered, lost, duplicated, held back.
+    w = tables["cosine_line_t10_half"].to_bytes()
+    out["window-faults"] = (bytes([WINDOW]) + w + bytes([0, 1, 2, 3, 0, 0, 3, 1] * 8) + cmd(START_ENDLESS)
+                            + ticks(300) + cmd(STATUS))
     s = Session()
     save = s.upload(a) + s.frame(Msg.SAVE, struct.pack("<BI", 1, 1)) + s.frame(Msg.STATUS)
     out["save-autorun-reboot"] = save + bytes([POWER]) + ticks(900) + s.frame(Msg.STATUS)
