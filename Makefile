@@ -63,7 +63,7 @@ test: deps venv generate-check firmware-test harness-selftest fuzz-smoke
 # The toolchain comes first, also under `make -j`.
 firmware-test harness-selftest fuzz-smoke firmware harness: | deps
 
-bench: bench-firmware bench-emulator bench-hil
+bench: bench-firmware bench-emulator bench-hil bench-fuzz
 
 demo: venv
 	$(SNAILCTL) run --phase T/2 --dry-run

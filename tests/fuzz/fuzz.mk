@@ -3,6 +3,7 @@
 #   make fuzz                  fuzz for FUZZ_SECONDS (60) from the committed corpus; new inputs go
 #                              to build/fuzz/corpus, merged into tests/fuzz/corpus only with FUZZ_MERGE=1
 #   make fuzz-smoke            replay every corpus file, then fuzz FUZZ_SMOKE_SECONDS (12); part of make test
+#   make bench-fuzz            the fuzzer's speed (exec/s wall and per CPU second, 50,000 runs)
 #   make fuzz-long             FUZZ_LONG_RUNS (10^7) executions from the committed corpus, seed 1
 #                              (about 30 min on one core); log in build/fuzz/long.log
 #   make fuzz-seeds            regenerate the seed-* files of the corpus from protocol/vectors
@@ -36,7 +37,7 @@ FUZZ_NO_CMP := $(FUZZ_FW_SRC)/player.cpp $(FUZZ_FW_SRC)/crc.cpp $(FUZZ_DIR)/fuzz
 FUZZ_RUN_FLAGS := -max_len=4096 -timeout=10 -dict=$(FUZZ_DIR)/fuzz_device.dict \
                   -artifact_prefix=$(FUZZ_BUILD)/ -print_final_stats=1
 
-.PHONY: fuzz fuzz-smoke fuzz-long fuzz-seeds fuzz-repro FUZZ_ALWAYS
+.PHONY: fuzz fuzz-smoke fuzz-long fuzz-seeds fuzz-repro bench-fuzz FUZZ_ALWAYS
 
 # Rebuild when FUZZ_DEFS changes.
 $(FUZZ_BUILD)/defs: FUZZ_ALWAYS
@@ -89,6 +90,10 @@ fuzz-long: $(FUZZ_BIN)
 	       echo "fuzz-long: found a failing input (make fuzz-repro INPUT=...)"; exit 1; }
 	@grep -E "^#[0-9]+ +DONE" $(FUZZ_BUILD)/long.log | sed 's/^/fuzz-long: /'
 	@grep -E "^stat::" $(FUZZ_BUILD)/long.log | sed 's/^/fuzz-long: /'
+
+# The fuzzer's executions per wall and per CPU second over 50,000 runs from the committed corpus.
+bench-fuzz: $(FUZZ_BIN) venv
+	@$(PY) $(ROOT)/bench/firmware_fuzz_speed.py --bin $(FUZZ_BIN)
 
 fuzz-seeds: venv
 	$(PY) $(FUZZ_DIR)/make_seeds.py $(FUZZ_CORPUS)
