@@ -22,6 +22,7 @@ help:
 	@echo "make bench                print the firmware and emulator figures"
 	@echo "make figures              draw the paper's figures from a snailsim:// run into docs/figures/"
 	@echo "make fuzz [FUZZ_SECONDS=60]   fuzz the firmware's link, dispatcher and player (libFuzzer)"
+	@echo "make fuzz-long            10^7 fuzz executions (about 30 min), for docs/reliability.md"
 	@echo "make generate             regenerate protocol.h, wire/defs.py, PROTOCOL.md and the golden vectors"
 	@echo "make generate-check       fail if any generated file or golden vector is stale"
 
@@ -64,7 +65,7 @@ test: deps venv generate-check firmware-test harness-selftest fuzz-smoke
 # The toolchain comes first, also under `make -j`.
 firmware-test harness-selftest fuzz-smoke firmware harness: | deps
 
-bench: bench-firmware bench-emulator bench-hil bench-experiment
+bench: bench-firmware bench-emulator bench-hil bench-experiment bench-fuzz
 
 demo: venv
 	$(SNAILCTL) run --phase T/2 --dry-run
