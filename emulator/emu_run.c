@@ -7,6 +7,7 @@
 
 #include "sim_elf.h"
 #include "timer_fix.h"
+#include "watchdog_fix.h"
 
 static int log_level = LOG_ERROR;
 
@@ -38,7 +39,7 @@ avr_t *emu_load(const char *elf_path, int fix_timer1, int verbose)
 	log_level = verbose ? LOG_TRACE : LOG_ERROR;
 	avr_global_logger_set(log_to_stderr);
 	memset(&fw, 0, sizeof(fw));
-	if (elf_read_firmware(elf_path, &fw) != 0) {
+	if (elf_path && elf_read_firmware(elf_path, &fw) != 0) {
 		fprintf(stderr, "snail-emu: cannot read firmware ELF %s\n", elf_path);
 		return NULL;
 	}
@@ -51,11 +52,16 @@ avr_t *emu_load(const char *elf_path, int fix_timer1, int verbose)
 	avr->log = (uint8_t)log_level;
 	strncpy(fw.mmcu, "atmega328p", sizeof(fw.mmcu) - 1);
 	fw.frequency = EMU_CPU_HZ;
-	avr_load_firmware(avr, &fw);
+	if (elf_path)
+		avr_load_firmware(avr, &fw);
 	avr->frequency = EMU_CPU_HZ;
 	avr->sleep = sleep_not;
 	if (fix_timer1 && timer_fix_mode14(avr) != 0) {
 		fprintf(stderr, "snail-emu: no Timer1 found to patch\n");
+		return NULL;
+	}
+	if (watchdog_fix_prescaler(avr) != 0) {
+		fprintf(stderr, "snail-emu: no watchdog found to patch\n");
 		return NULL;
 	}
 	return avr;

@@ -10,7 +10,8 @@
 #define EMU_CYCLES_PER_US (EMU_CPU_HZ / 1000000u)
 
 // Loads an ELF as an ATmega328P at 16 MHz with a no-op sleep (time is the harness's business),
-// patching the Timer1 mode-14 entry unless fix_timer1 is 0; NULL (message on stderr) on failure.
+// patching the Timer1 mode-14 entry unless fix_timer1 is 0 and the watchdog's prescaler change always; NULL (message on stderr) on failure.
+// elf_path NULL: an empty chip (every flash byte 0xFF), as it leaves the factory.
 avr_t *emu_load(const char *elf_path, int fix_timer1, int verbose);
 
 // Runs until avr->cycle >= end_cycle (a wake-up timer stops a sleeping CPU there);

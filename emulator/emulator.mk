@@ -2,7 +2,7 @@
 EMU_DIR := $(ROOT)/emulator
 EMU_BUILD := $(BUILD)/emulator
 EMU_SRCS := $(addprefix $(EMU_DIR)/,snail_emu.c emu_run.c timer_fix.c pty_bridge.c pin_timing.c \
-              eeprom_image.c selftest_check.c isr_stats.c stack_paint.c)
+              eeprom_image.c selftest_check.c isr_stats.c stack_paint.c uno_board.c watchdog_fix.c)
 EMU_HDRS := $(wildcard $(EMU_DIR)/*.h) $(EMU_DIR)/selftest/sequence.h
 # The $$(pkg-config ...) runs in the recipe's shell, after `make deps` has installed simavr:
 # nothing here reads the toolchain while the Makefile is parsed.
@@ -11,10 +11,30 @@ EMU_LIBS = $$(pkg-config --libs simavr) -lelf -lutil
 EMU_HARNESS := $(EMU_BUILD)/snail-emu
 EMU_SELFTEST_ELF := $(EMU_BUILD)/selftest.elf
 EMU_FIRMWARE_ELF ?= $(BUILD)/firmware/snailfw.elf
+# optiboot 4.4 (the UNO's bootloader) from the source Debian's arduino-core-avr ships, built to fit the
+# 512-byte boot section: the optiboot_atmega328.hex Debian ships beside it is 532 bytes (its avr-gcc 5.4
+# with the upstream flags), runs past the end of the 32 KB flash and cannot work on a chip. snail-emu
+# --uno loads the one beside it.
+OPTIBOOT_SRC := /usr/share/arduino/hardware/arduino/avr/bootloaders/optiboot
+EMU_OPTIBOOT := $(EMU_BUILD)/optiboot_atmega328.hex
+OPTIBOOT_CFLAGS := -mmcu=atmega328p -DF_CPU=16000000L -DLED_START_FLASHES=3 -DBAUD_RATE=115200 -Wall \
+  -Os -fno-inline-small-functions -fno-split-wide-types -mrelax -fno-tree-scev-cprop -fno-move-loop-invariants \
+  -ffunction-sections
+OPTIBOOT_LDFLAGS := -Wl,--section-start=.text=0x7e00 -Wl,--section-start=.version=0x7ffe -Wl,--relax \
+  -Wl,--gc-sections -nostartfiles -nostdlib
 
 .PHONY: harness harness-selftest hil-demo bench-emulator bench-hil
 
-harness: $(EMU_HARNESS) $(EMU_SELFTEST_ELF)
+harness: $(EMU_HARNESS) $(EMU_SELFTEST_ELF) $(EMU_OPTIBOOT)
+
+$(EMU_OPTIBOOT): $(EMU_DIR)/emulator.mk
+	@mkdir -p $(EMU_BUILD)
+	avr-gcc $(OPTIBOOT_CFLAGS) -I$(OPTIBOOT_SRC) $(OPTIBOOT_LDFLAGS) -o $(EMU_BUILD)/optiboot_atmega328.elf $(OPTIBOOT_SRC)/optiboot.c
+	@size=$$(avr-size -A $(EMU_BUILD)/optiboot_atmega328.elf | awk '/^.text/ { print $$2 }'); \
+	  echo "optiboot: $$size bytes of the 510 the boot section leaves beside its version word"; \
+	  if [ "$$size" -gt 510 ]; then echo "optiboot does not fit the UNO's boot section"; exit 1; fi
+	avr-objcopy -j .text -j .data -j .version --set-section-flags .version=alloc,load -O ihex \
+	  $(EMU_BUILD)/optiboot_atmega328.elf $@
 
 $(EMU_HARNESS): $(EMU_SRCS) $(EMU_HDRS) $(EMU_DIR)/emulator.mk
 	@mkdir -p $(EMU_BUILD)

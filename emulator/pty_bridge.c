@@ -64,7 +64,7 @@ static void on_uart_xoff(struct avr_irq_t *irq, uint32_t value, void *param)
 		b->xon = 0;
 }
 
-int pty_bridge_open(pty_bridge_t *b, avr_t *avr)
+int pty_bridge_open(pty_bridge_t *b, avr_t *avr, int watch_peer)
 {
 	struct termios tio;
 	uint32_t flags = 0;
@@ -78,6 +78,11 @@ int pty_bridge_open(pty_bridge_t *b, avr_t *avr)
 		tcsetattr(b->slave_fd, TCSANOW, &tio);
 	}
 	fcntl(b->master_fd, F_SETFL, fcntl(b->master_fd, F_GETFL) | O_NONBLOCK);
+	if (watch_peer) {
+		close(b->slave_fd);
+		b->slave_fd = -1;
+		b->watch_peer = 1;
+	}
 
 	avr_ioctl(avr, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
 	b->uart_in = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
@@ -129,6 +134,35 @@ void pty_bridge_service(pty_bridge_t *b)
 	read_master(b);
 	feed_uart(b);
 	write_master(b);
+}
+
+int pty_bridge_watch_peer(pty_bridge_t *b)
+{
+	if (!b->watch_peer)
+		return 0;
+	struct pollfd p = { .fd = b->master_fd, .events = 0 };
+	if (poll(&p, 1, 0) < 0)
+		return 0;
+	int open_now = !(p.revents & POLLHUP);
+	if (open_now == b->peer_open)
+		return 0;
+	b->peer_open = open_now;
+	if (!open_now)
+		return -1;
+	b->to_uart.tail = b->to_uart.head;
+	b->to_pty.tail = b->to_pty.head;
+	return 1;
+}
+
+int pty_bridge_poll_fd(const pty_bridge_t *b)
+{
+	return b->watch_peer && !b->peer_open ? -1 : b->master_fd;
+}
+
+void pty_bridge_on_reset(void *bridge)
+{
+	pty_bridge_t *b = bridge;
+	b->xon = 1;
 }
 
 int pty_bridge_wait_read_total(pty_bridge_t *b, uint64_t total, int timeout_ms)

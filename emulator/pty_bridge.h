@@ -17,7 +17,9 @@ typedef struct byte_queue_t {
 typedef struct pty_bridge_t {
 	avr_t *avr;
 	int master_fd;
-	int slave_fd;              /* kept open so the master never sees a hang-up */
+	int slave_fd;              /* kept open so the master never sees a hang-up, unless watch_peer */
+	int watch_peer;            /* the slave is not kept open: its opens and closes are seen */
+	int peer_open;             /* watch_peer: a program has the slave open */
 	int xon;                   /* the UART model has room in its receive fifo */
 	struct avr_irq_t *uart_in; /* UART_IRQ_INPUT of UART0 */
 	byte_queue_t to_uart;      /* read from the pty, not yet fed to the UART */
@@ -29,7 +31,19 @@ typedef struct pty_bridge_t {
 } pty_bridge_t;
 
 // Opens a raw pty, hooks UART0 (stdio dump and poll-sleep off); returns 0, or -1 with errno.
-int pty_bridge_open(pty_bridge_t *b, avr_t *avr);
+// watch_peer: close our slave fd, so that pty_bridge_watch_peer() sees programs open and close it.
+int pty_bridge_open(pty_bridge_t *b, avr_t *avr, int watch_peer);
+
+// watch_peer: 1 when a program has opened the slave since the last call (queued bytes both ways are
+// dropped: they belonged to the previous session), -1 when it closed it, else 0.
+int pty_bridge_watch_peer(pty_bridge_t *b);
+
+// The fd to poll for the host's bytes, or -1 while no program has the slave open (the master then
+// reports a hang-up at once, which would turn a wait into a busy loop).
+int pty_bridge_poll_fd(const pty_bridge_t *b);
+
+// The MCU reset: its UART's receive fifo is empty again.
+void pty_bridge_on_reset(void *bridge);
 
 // Moves bytes both ways without blocking: pty -> queue -> UART (while XON), firmware -> pty.
 void pty_bridge_service(pty_bridge_t *b);

@@ -1,17 +1,29 @@
 // snail-emu: runs a firmware ELF on an emulated Arduino UNO (ATmega328P, 16 MHz) with UART0 on a pty,
 // servo pulse widths on D9/D10 reported per frame, and emulated time granted by the host.
 //
+// --uno: the whole board: optiboot in the boot section with the UNO's fuses (reset starts it), and a
+// reset each time a program opens the pty, as the DTR pulse resets an UNO (--no-reset-on-open: an UNO
+// with its auto-reset cut); FIRMWARE.elf is then optional: without it the flash is empty (0xFF) until
+// a program (avrdude) writes it through the bootloader.
+//
 // stdout (line protocol; simavr's own chatter goes to stderr):
 //   PTY <slave path>                 first line: open it like a serial port
 //   P <frame_start_cycle> <ch0_high_cycles> <ch1_high_cycles>   one line per servo frame
 //   AT <cycle> <pty_bytes_written>   after RUN (once the granted time has run) or NOW
 //   SAVED | BYE | ERR <text> | END <done|crashed> <cycle>
 //   ISR <count> <min> <mean> <max>   --isr-stats: TIMER1_OVF_vect cycles, on STATS and at exit
+//   FLASH <crc32> <used bytes>       on FLASH: CRC-32 (hex) of the flash below the boot section, and
+//                                    the length up to its last programmed (non-0xFF) byte
+//   --uno, at any time:
+//   RESET <cycle> power-on|external|watchdog   external: a program opened the pty (the DTR pulse)
+//   BOOT <cycle> <lost> <read> <byte>...       the CPU left the boot section after an external reset:
+//                                    bytes that reached the UART while it was held in reset or off,
+//                                    bytes the bootloader read from UDR0, and the first 64 of those
 //   STACK <max used> <free>          --stack-paint: stack high-water mark in bytes, same times
 // stdin (control):
 //   RUN <us> [<pty_bytes_read>]      stepped mode: emulate <us> more microseconds, first waiting
 //                                    until the host's bytes (counted since start) have been read
-//   NOW | SAVE_EEPROM | QUIT (save EEPROM, exit) | CUT (exit at once: a power cut, no save)
+//   NOW | SAVE_EEPROM | FLASH | QUIT (save EEPROM, exit) | CUT (exit at once: a power cut, no save)
 //   STATS                            the ISR and STACK lines of the measurements on, then AT
 #include <errno.h>
 #include <getopt.h>
@@ -31,9 +43,11 @@
 #include "pty_bridge.h"
 #include "selftest_check.h"
 #include "stack_paint.h"
+#include "uno_board.h"
 
 #define SLICE_US 1000u
 #define HOST_BYTES_TIMEOUT_MS 10000
+#define PEER_LOOK_MS 5
 
 enum time_mode { MODE_STEPPED, MODE_FREE, MODE_REALTIME };
 
@@ -48,6 +62,8 @@ typedef struct harness_t {
 	int isr_on, stack_on;  /* --isr-stats, --stack-paint */
 	isr_stats_t isr;
 	stack_paint_t stack;
+	int uno_on, reset_on_open;  /* --uno, and its reset when a program opens the pty */
+	uno_board_t uno;
 	uint64_t granted; /* stepped mode: run until this cycle */
 	char line[256];
 	size_t line_len;
@@ -61,8 +77,22 @@ static void usage(void)
 	fprintf(stderr,
 		"usage: snail-emu [--stepped|--free|--realtime] [--eeprom FILE] [--pulses FILE] [--verbose]\n"
 		"                 [--no-fix] [--isr-stats] [--stack-paint] FIRMWARE.elf\n"
+		"       snail-emu --uno [--bootloader OPTIBOOT.hex] [--no-reset-on-open] [--reset-hold-us US]\n"
+		"                 [the options above] [FIRMWARE.elf]\n"
 		"       snail-emu --self-test [--no-fix] SELFTEST.elf\n");
 	exit(2);
+}
+
+// The default bootloader: optiboot_atmega328.hex in the folder of this program (where make builds it).
+static const char *bootloader_beside_me(char *buf, size_t size)
+{
+	ssize_t n = readlink("/proc/self/exe", buf, size - sizeof(UNO_BOOTLOADER_HEX) - 1);
+	if (n <= 0)
+		return UNO_BOOTLOADER_HEX;
+	buf[n] = '\0';
+	char *slash = strrchr(buf, '/');
+	strcpy(slash ? slash + 1 : buf, UNO_BOOTLOADER_HEX);
+	return buf;
 }
 
 static void emit_frame(void *ctx, uint64_t start_cycle, const uint32_t high_cycles[2])
@@ -99,6 +129,13 @@ static void finish(int code, int save, const char *farewell)
 	exit(code);
 }
 
+// A program opened (reset, with --uno) or closed the pty since the last look.
+static void watch_peer(void)
+{
+	if (pty_bridge_watch_peer(&h.pty) == 1 && h.uno_on)
+		uno_board_external_reset(&h.uno);
+}
+
 static void report_time(void)
 {
 	pty_bridge_service(&h.pty);
@@ -119,6 +156,7 @@ static void run_command(char *line)
 			fflush(h.ctl);
 			return;
 		}
+		watch_peer();
 		if (fields == 2 && pty_bridge_wait_read_total(&h.pty, host_bytes, HOST_BYTES_TIMEOUT_MS) != 0)
 			fprintf(stderr, "snail-emu: host bytes did not arrive on the pty\n");
 		if (h.granted < h.avr->cycle)
@@ -128,6 +166,11 @@ static void run_command(char *line)
 			report_time();
 	} else if (strcmp(line, "NOW") == 0) {
 		report_time();
+	} else if (strcmp(line, "FLASH") == 0) {
+		uint32_t crc, used;
+		uno_board_app_flash(h.avr, &crc, &used);
+		fprintf(h.ctl, "FLASH %08x %u\n", crc, used);
+		fflush(h.ctl);
 	} else if (strcmp(line, "STATS") == 0) {
 		report_stats();
 		report_time();
@@ -172,9 +215,13 @@ static void wait_host(int timeout_ms)
 {
 	struct pollfd fds[2] = {
 		{ .fd = STDIN_FILENO, .events = POLLIN },
-		{ .fd = h.pty.master_fd, .events = POLLIN },
+		{ .fd = pty_bridge_poll_fd(&h.pty), .events = POLLIN },
 	};
-	if (poll(fds, 2, timeout_ms) <= 0)
+	if (fds[1].fd < 0 && (timeout_ms < 0 || timeout_ms > PEER_LOOK_MS))
+		timeout_ms = PEER_LOOK_MS;  /* look again soon for a program opening the pty */
+	int ready = poll(fds, 2, timeout_ms);
+	watch_peer();
+	if (ready <= 0)
 		return;
 	if (fds[1].revents & POLLIN)
 		pty_bridge_service(&h.pty);
@@ -193,9 +240,20 @@ static int64_t realtime_lead_us(void)
 
 static void run_slice(uint64_t end_cycle)
 {
+	watch_peer();
+	if (h.uno_on && h.avr->cycle < uno_board_held_until(&h.uno)) {
+		/* held in reset: time passes, the CPU does not run, bytes reaching the UART are lost */
+		uint64_t held = uno_board_held_until(&h.uno);
+		h.avr->cycle = end_cycle < held ? end_cycle : held;
+		pty_bridge_service(&h.pty);
+		pin_timing_poll(&h.timing);
+		return;
+	}
 	int state = emu_run_until(h.avr, end_cycle);
 	pin_timing_poll(&h.timing);
 	pty_bridge_service(&h.pty);
+	if (h.uno_on)
+		uno_board_poll(&h.uno);
 	if (emu_state_is_final(state)) {
 		char end[64];
 		snprintf(end, sizeof(end), "END %s %llu\n", state == cpu_Done ? "done" : "crashed",
@@ -242,10 +300,17 @@ int main(int argc, char **argv)
 		{ "verbose", no_argument, NULL, 'v' },
 		{ "isr-stats", no_argument, NULL, 'i' },
 		{ "stack-paint", no_argument, NULL, 'k' },
+		{ "uno", no_argument, NULL, 'u' },
+		{ "bootloader", required_argument, NULL, 'b' },
+		{ "no-reset-on-open", no_argument, NULL, 'o' },
+		{ "reset-hold-us", required_argument, NULL, 'h' },
 		{ NULL, 0, NULL, 0 },
 	};
-	const char *pulses_path = NULL;
-	int fix = 1, self_test = 0, verbose = 0, opt;
+	static char beside[4096];
+	const char *pulses_path = NULL, *bootloader = NULL, *elf = NULL;
+	int fix = 1, self_test = 0, verbose = 0, no_reset_on_open = 0, opt;
+	unsigned long hold_us = UNO_RESET_HOLD_US;
+	char *end;
 
 	prctl(PR_SET_PDEATHSIG, SIGKILL);
 	if (getppid() == 1)
@@ -264,11 +329,22 @@ int main(int argc, char **argv)
 		case 'v': verbose = 1; break;
 		case 'i': h.isr_on = 1; break;
 		case 'k': h.stack_on = 1; break;
+		case 'u': h.uno_on = 1; break;
+		case 'b': bootloader = optarg; break;
+		case 'o': no_reset_on_open = 1; break;
+		case 'h':
+			hold_us = strtoul(optarg, &end, 10);
+			if (*optarg == '\0' || *end != '\0' || hold_us > 10000000ul)
+				usage();
+			break;
 		default: usage();
 		}
 	}
-	if (optind != argc - 1)
+	if (optind == argc - 1)
+		elf = argv[optind];
+	else if (!(h.uno_on && optind == argc && !self_test && !h.stack_on))
 		usage();
+	h.reset_on_open = h.uno_on && !no_reset_on_open;
 
 	/* keep the original stdout for the line protocol; anything else printing goes to stderr */
 	h.ctl = fdopen(dup(STDOUT_FILENO), "w");
@@ -279,12 +355,16 @@ int main(int argc, char **argv)
 		return 2;
 	}
 
-	h.avr = emu_load(argv[optind], fix, verbose);
+	h.avr = emu_load(elf, fix, verbose);
 	if (!h.avr)
 		return 2;
 	if (self_test)
 		return selftest_run(h.avr, h.ctl) == 0 ? 0 : 1;
-	if (h.stack_on && stack_paint_apply(&h.stack, h.avr, argv[optind]) != 0)
+	if (h.uno_on && !bootloader)
+		bootloader = bootloader_beside_me(beside, sizeof(beside));
+	if (h.uno_on && uno_board_attach(&h.uno, h.avr, bootloader, (uint32_t)hold_us, h.ctl) != 0)
+		return 2;
+	if (h.stack_on && stack_paint_apply(&h.stack, h.avr, elf) != 0)
 		return 2;
 	if (h.isr_on && isr_stats_attach(&h.isr, h.avr, ISR_TIMER1_OVF_VECTOR) != 0) {
 		fprintf(stderr, "snail-emu: the MCU has no interrupt vector %u to time\n", ISR_TIMER1_OVF_VECTOR);
@@ -295,13 +375,17 @@ int main(int argc, char **argv)
 		fprintf(stderr, "snail-emu: cannot read EEPROM image %s: %s\n", h.eeprom_path, strerror(errno));
 		return 2;
 	}
-	if (pty_bridge_open(&h.pty, h.avr) != 0) {
+	if (pty_bridge_open(&h.pty, h.avr, h.reset_on_open) != 0) {
 		fprintf(stderr, "snail-emu: cannot open a pty: %s\n", strerror(errno));
 		return 2;
 	}
+	h.uno.on_reset = pty_bridge_on_reset;
+	h.uno.on_reset_ctx = &h.pty;
 	pin_timing_attach(&h.timing, h.avr, emit_frame, &h);
 	fprintf(h.ctl, "PTY %s\n", h.pty.slave_path);
 	fflush(h.ctl);
+	if (h.uno_on)
+		uno_board_report_power_on(&h.uno);
 	clock_gettime(CLOCK_MONOTONIC, &h.wall_start);
 	main_loop();
 	return 0;
