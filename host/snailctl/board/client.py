@@ -10,6 +10,7 @@ from dataclasses import asdict, dataclass
 
 import serial
 
+from snailctl.board.bootloader import safe_for_optiboot
 from snailctl.wire import messages
 from snailctl.wire import defs as P
 from snailctl.wire.codec import FrameDecoder, encode_frame
@@ -23,7 +24,10 @@ SAVE_TIMEOUT_S = round((P.EEPROM_TABLE_OFFSET + P.TABLE_HEADER_SIZE + 4 * P.TABL
 TRIES = 30  # a 1% drop + 1% corrupt link (snailsim faults) loses ~70% of CHUNK round trips
 BOOT_TIMEOUT_S = 3.0
 IDENTIFY_POLL_S = 0.2
+POLL_SLACK_S = 0.001          # a poll ends when less than this is left of it
 _READ_BUDGET = 4 * P.FRAME_WIRE_MAX  # bytes read for one reply before giving up on it
+# The seq of connect()'s IDENTIFY polls: the first whose frame an UNO's bootloader leaves alone.
+CONNECT_SEQ = next(seq for seq in range(256) if safe_for_optiboot(encode_frame(seq, Msg.IDENTIFY)))
 
 
 @dataclass
@@ -129,17 +133,35 @@ class BoardClient:
 
     # The board's operations.
     def connect(self, boot_timeout_s=BOOT_TIMEOUT_S, poll_s=IDENTIFY_POLL_S):
-        """Poll IDENTIFY until the board answers (an UNO resets when its port opens); check who it is."""
-        tries = max(1, round(boot_timeout_s / poll_s))
-        try:
-            payload = self.exchange(Msg.IDENTIFY, tries=tries, timeout_s=poll_s)
-        except BoardError:
-            raise BoardError(
-                f"no answer from a board on {self.name} within {boot_timeout_s:g} s: "
-                "is it an UNO running snailfw (`make flash`)?") from None
-        info = self._check_identity(payload)
-        self.link = LinkStats(frames=1)  # the polls while the board booted are not link faults
-        return info
+        """Poll IDENTIFY until the board answers or boot_timeout_s have passed on its clock; check who it is.
+
+        An UNO resets when its port opens and its bootloader listens first: the polls are a frame that
+        optiboot takes for no command (board/bootloader.py), so it leaves at once and snailfw answers
+        a later poll. A board that does not reset answers the first one."""
+        wire, want = encode_frame(CONNECT_SEQ, Msg.IDENTIFY), messages.reply_msg(Msg.IDENTIFY)
+        self._seq = (CONNECT_SEQ + 1) & 0xFF
+        decoder, start, got = FrameDecoder(), self._clock(), 0
+        while True:
+            self._io(self.port.write, wire)
+            poll_start = self._clock()
+            while (left_s := poll_s - (self._clock() - poll_start)) > POLL_SLACK_S:
+                self.port.timeout = left_s
+                data = self._io(self.port.read, max(1, self._io(lambda: self.port.in_waiting)))
+                got += len(data)
+                for frame in decoder.feed(data):
+                    if frame.crc_ok and frame.seq == CONNECT_SEQ and frame.msg == want:
+                        info = self._check_identity(frame.payload)
+                        self.link = LinkStats(frames=1)  # the polls while the board booted are not link faults
+                        return info
+            if self._clock() - start >= boot_timeout_s - poll_s / 2:
+                break
+        heard = (f"got {got} bytes but no snailfw frames: another sketch, or another baud rate?" if got else
+                 "is it an UNO running snailfw (`snailctl flash`)?")
+        raise BoardError(f"no answer from a board on {self.name} within {boot_timeout_s:g} s: {heard}")
+
+    def _clock(self):
+        """Seconds on the board's clock (the virtual boards' own, else the host's)."""
+        return self.observer.clock_s() if self.observer is not None else time.monotonic()
 
     def _check_identity(self, payload):
         magic = int.from_bytes(payload[1:5], "little") if len(payload) >= 5 else None
@@ -147,10 +169,14 @@ class BoardClient:
             raise BoardError(f"the device on {self.name} is not a snail board running snailfw "
                               f"(it did not identify itself with the magic number 0x{P.MAGIC:08x})")
         version = payload[5] if len(payload) > 5 else None
-        if version != P.VERSION:
+        if version is None or version < P.VERSION:
             raise ProtocolError(
-                f"the device speaks protocol v{version} but snailctl speaks v{P.VERSION}: "
-                "flash the firmware of this snailctl with `make flash`")
+                f"the board on {self.name} runs snailfw protocol v{version or 0}, older than this snailctl's "
+                f"v{P.VERSION}: update its firmware with `snailctl flash`")
+        if version > P.VERSION:
+            raise ProtocolError(
+                f"the board on {self.name} runs snailfw protocol v{version}, newer than this snailctl's "
+                f"v{P.VERSION}: update snailctl, or put this snailctl's firmware on it with `snailctl flash`")
         try:
             status, self.info = messages.unpack_reply(Msg.IDENTIFY, payload)
         except ValueError:

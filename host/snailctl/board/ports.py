@@ -1,7 +1,7 @@
 """Serial ports as pyserial URLs: open one (snailsim:// and avrsim:// included), find an UNO, explain failures.
 
-The only code that knows URLs. `auto` picks the one attached board whose USB VID:PID is an UNO's (or
-a CH340 clone's). OS errors become one-sentence BoardErrors: no such port, permission denied
+The only code that knows URLs. `auto` picks the one attached board whose USB VID:PID is an UNO's or
+an UNO R3 clone's USB-serial chip (CH340, FTDI FT232R, CP210x), and says which it took. OS errors become one-sentence BoardErrors: no such port, permission denied
 (dialout group), busy; a malformed URL or a bad URL option is a UsageError on every scheme. A
 virtual board's port comes with its observer (snailctl.observer), a real one with None.
 """
@@ -21,12 +21,14 @@ urlhandler.register()
 AUTO = "auto"
 SIM_URL = "snailsim://"
 VIRTUAL_SCHEMES = ("snailsim", "avrsim")   # URL handlers whose port carries a BoardObserver
-UNO_USB_IDS = {
-    (0x2341, 0x0043): "Arduino UNO",
+UNO_USB_IDS = {   # VID:PID: what a board with it is (its ATmega16U2 for an Arduino, else the clone's chip)
+    (0x2341, 0x0043): "Arduino UNO R3",
     (0x2341, 0x0001): "Arduino UNO",
-    (0x2A03, 0x0043): "Arduino UNO (arduino.org)",
+    (0x2A03, 0x0043): "Arduino UNO R3 (arduino.org)",
     (0x2341, 0x0243): "Arduino UNO R3",
-    (0x1A86, 0x7523): "CH340 (UNO clone)",
+    (0x1A86, 0x7523): "UNO R3 clone (CH340)",
+    (0x0403, 0x6001): "UNO R3 clone or USB-serial adapter (FTDI FT232R)",
+    (0x10C4, 0xEA60): "UNO R3 clone or USB-serial adapter (CP210x)",
 }
 _BUSY = {errno.EBUSY, errno.EAGAIN, errno.EWOULDBLOCK}
 
@@ -39,10 +41,11 @@ class PortInfo:
     description: str
     usb_id: str
     likely_uno: bool
+    board: str = ""        # what its USB id says it is ("" when it says nothing of an UNO)
 
     def as_dict(self):
         return {"device": self.device, "description": self.description, "usb_id": self.usb_id,
-                "likely_uno": self.likely_uno}
+                "likely_uno": self.likely_uno, "board": self.board}
 
 
 def list_ports():
@@ -50,18 +53,20 @@ def list_ports():
     out = []
     for p in sorted(serial.tools.list_ports.comports(), key=lambda p: p.device):
         usb_id = f"{p.vid:04X}:{p.pid:04X}" if p.vid is not None and p.pid is not None else ""
-        out.append(PortInfo(p.device, p.description or "", usb_id, (p.vid, p.pid) in UNO_USB_IDS))
+        board = UNO_USB_IDS.get((p.vid, p.pid), "")
+        out.append(PortInfo(p.device, p.description or "", usb_id, bool(board), board))
     return out
 
 
 def find_uno(ports=None):
     """The device path of the one attached UNO; BoardError if there is none or several."""
     ports = list_ports() if ports is None else ports
-    unos = [p.device for p in ports if p.likely_uno]
+    unos = [p for p in ports if p.likely_uno]
     if len(unos) == 1:
-        return unos[0]
+        return unos[0].device
     if unos:
-        raise BoardError(f"several boards look like an UNO ({', '.join(unos)}): choose one with --port")
+        which = ", ".join(f"{p.device} ({p.board})" for p in unos)
+        raise BoardError(f"several boards look like an UNO ({which}): choose one with --port")
     seen = ", ".join(f"{p.device} ({p.usb_id or 'no USB id'})" for p in ports) or "no serial ports at all"
     raise BoardError(f"no Arduino UNO found on USB (seen: {seen}): plug it in or choose a port with --port")
 

@@ -149,7 +149,7 @@ def ports(infos):
         return "no serial ports found"
     lines = []
     for p in infos:
-        mark = "  <- looks like an UNO" if p.likely_uno else ""
+        mark = f"  <- {p.board}" if p.likely_uno else ""
         usb = f" [{p.usb_id}]" if p.usb_id else ""
         lines.append(f"{p.device}: {p.description}{usb}{mark}")
     return "\n".join(lines)

@@ -16,6 +16,26 @@ HARNESS_REPLY_S = 30.0                    # wall-clock limit on any one answer f
 
 
 @dataclass(frozen=True)
+class Reset:
+    """A reset of the emulated UNO (board=uno): the CPU cycle and why (power-on, external: the port's open,
+    watchdog)."""
+
+    cycle: int
+    reason: str
+
+
+@dataclass(frozen=True)
+class Boot:
+    """The CPU left the bootloader after an external reset (board=uno): when, how many bytes reached the UART
+    while the chip was held in reset or its receiver was off (lost), and the bytes the bootloader read."""
+
+    cycle: int
+    lost: int
+    read: int
+    first_bytes: bytes   # the first 64 bytes read, at most
+
+
+@dataclass(frozen=True)
 class Frame:
     """One 20 ms servo frame measured on the pins: start cycle and high times in 0.5 us ticks."""
 
@@ -29,6 +49,12 @@ class Frame:
         return self.start_cycle / CPU_HZ
 
 
+def _event(word, values):
+    if word == "RESET":
+        return Reset(int(values[0]), values[1])
+    return Boot(int(values[0]), int(values[1]), int(values[2]), bytes(int(v, 16) for v in values[3:]))
+
+
 class HarnessProcess:
     """The snail-emu process: its control lines on stdin, its report lines read by two threads."""
 
@@ -37,6 +63,7 @@ class HarnessProcess:
         if eeprom is not None:
             args += ["--eeprom", str(eeprom)]
         self.frames = []
+        self.resets = []     # Reset and Boot events, in the order the harness reported them
         self.frames_lock = threading.Lock()
         self.replies = Queue()
         self.stderr_tail = deque(maxlen=20)
@@ -59,6 +86,9 @@ class HarnessProcess:
                 start, high0, high1 = (int(v) for v in rest.split())
                 with self.frames_lock:
                     self.frames.append(Frame(start, high0 / CYCLES_PER_TICK, high1 / CYCLES_PER_TICK))
+            elif word in ("RESET", "BOOT"):
+                with self.frames_lock:
+                    self.resets.append(_event(word, rest.split()))
             elif word == "PTY":
                 self.pty_path = rest
                 self._pty_ready.set()

@@ -1,7 +1,7 @@
 """pyserial URL handler `avrsim://`: the real firmware ELF, run in simavr, is the device.
 
     avrsim://[<elf>][?mode=stepped|free|realtime][&eeprom=<file>][&slice_us=<us>]
-             [&isr_stats=1][&stack_paint=1][&emu=<snail-emu>]
+             [&isr_stats=1][&stack_paint=1][&emu=<snail-emu>][&board=uno[&reset_on_open=0][&bootloader=<hex>]]
 
 `<elf>` is relative to the working directory or absolute (`avrsim:///abs/fw.elf`); `avrsim://`
 alone means `build/firmware/snailfw.elf`. The emulator is the harness program `snail-emu` (built
@@ -12,6 +12,11 @@ Opening starts a fresh emulated UNO (as a real UNO resets when its port opens); 
 `isr_stats=1` times every Timer1 overflow interrupt (CPU cycles, vector taken to end of RETI, plus
 the hardware's 4-cycle interrupt response); `stack_paint=1` fills the SRAM above .bss with 0xA5
 before the firmware starts, to find the stack's high-water mark. Both are read with `stats()`.
+`board=uno` runs the whole UNO: optiboot in the boot section with the UNO's fuses (the one `make
+harness` builds beside snail-emu, or `bootloader=<hex>`), the ELF as the application, and a reset when
+the port opens (the DTR pulse; the chip is then held in reset for its 65 ms start-up time, and the
+bootloader listens until its watchdog ends it); `reset_on_open=0` is an UNO with its auto-reset cut,
+which starts the application at once. `resets()` lists what the bootloader saw.
 
 Time. In `stepped` mode (the default) the emulator runs only when this object grants it time, so
 every timeout is in emulated seconds and a run is deterministic whatever the machine's load:
@@ -33,6 +38,8 @@ Beyond the pyserial API:
     power_cut()           end the emulator at once without saving the EEPROM, and close
     stats()               dict of the measurements the URL turned on, at the current emulated time
     wire_bytes()          (bytes written to the firmware, bytes it sent) since open (stepped mode)
+    resets()              board=uno: the resets and boots so far, as Reset and Boot (emu_process)
+    app_flash()           (CRC-32, bytes used) of the flash below the boot section
 
 A Frame holds `start_cycle` (the CPU cycle of the frame's first rising edge; 16 per us) and the
 high time of each channel in ticks of 0.5 us, as measured (`ch0_ticks`, tail, D9; `ch1_ticks`,
@@ -54,7 +61,7 @@ from serial.serialutil import PortNotOpenError, SerialBase, SerialException
 
 from snailctl.observer import PortObserver
 from snailctl.urlhandler import URLOptionError
-from snailctl.urlhandler.emu_process import CPU_HZ, Frame, HarnessProcess
+from snailctl.urlhandler.emu_process import CPU_HZ, Boot, Frame, HarnessProcess, Reset  # noqa: F401
 from snailctl.wire import defs as P
 
 EMU_NAME = "snail-emu"
@@ -65,8 +72,9 @@ BYTE_BITS_SIMAVR = 11                     # simavr paces a UART byte as 11 bits
 WIRE_US_PER_BYTE = 10 * 1e6 / P.BAUD      # fastest a byte can arrive: 10 bits at the protocol's baud rate
 PTY_BYTES_S = 5.0                         # wall-clock limit for reported bytes to reach the pty
 MEASURES = {"isr_stats": "--isr-stats", "stack_paint": "--stack-paint"}  # URL option: harness flag
+BOARDS = ("bare", "uno")                  # board=bare: the chip alone, the application from reset
 _OPTIONS_TEXT = (f"mode={'|'.join(MODES)}, eeprom=<file>, slice_us=<us>, isr_stats=0|1, stack_paint=0|1, "
-                 f"emu=<{EMU_NAME}>")
+                 f"emu=<{EMU_NAME}>, board=bare|uno, reset_on_open=0|1, bootloader=<hex>")
 
 
 @dataclass(frozen=True)
@@ -87,9 +95,16 @@ def parse_url(url):
     if parts.scheme.lower() != "avrsim":
         raise URLOptionError(f"expected a URL of the form avrsim://<firmware.elf>?mode=stepped, not {url!r}")
     mode, eeprom, slice_us, measures, emu = "stepped", None, 1000, {}, None
+    board, reset_on_open, bootloader = "bare", None, None
     for option, values in urllib.parse.parse_qs(parts.query, keep_blank_values=True).items():
         value = values[-1]
-        if option == "mode" and value in MODES:
+        if option == "board" and value in BOARDS:
+            board = value
+        elif option == "reset_on_open" and value in ("0", "1"):
+            reset_on_open = value == "1"
+        elif option == "bootloader" and value:
+            bootloader = str(Path(value).resolve())
+        elif option == "mode" and value in MODES:
             mode = value
         elif option == "eeprom" and value:
             eeprom = Path(value).resolve()
@@ -102,6 +117,12 @@ def parse_url(url):
         else:
             raise URLOptionError(f"avrsim:// does not understand the option {option}={value!r} ({_OPTIONS_TEXT})")
     flags = tuple(flag for option, flag in MEASURES.items() if measures.get(option))
+    if board == "bare" and (reset_on_open is not None or bootloader is not None):
+        raise URLOptionError("reset_on_open= and bootloader= need board=uno (the bare chip has no bootloader, "
+                             "and nothing resets it when the port opens)")
+    if board == "uno":
+        flags += ("--uno",) + (("--no-reset-on-open",) if reset_on_open is False else ()) + (
+            ("--bootloader", bootloader) if bootloader else ())
     return EmuURL(Path(parts.netloc + parts.path or DEFAULT_ELF), mode, eeprom, slice_us, flags, emu)
 
 
@@ -320,6 +341,18 @@ class Serial(SerialBase):
         counts the firmware's bytes as of the last grant of time."""
         self._check_open()
         return self._host_bytes, self._device_bytes
+
+    def resets(self):
+        """board=uno: the resets (Reset) and the boots out of the bootloader (Boot) so far, oldest first."""
+        self._check_open()
+        with self._harness.frames_lock:
+            return list(self._harness.resets)
+
+    def app_flash(self):
+        """(CRC-32, bytes up to the last programmed one) of the flash below the boot section, now."""
+        self._check_open()
+        crc, used = self._harness.ask("FLASH", "FLASH").split()
+        return int(crc, 16), int(used)
 
     def power_cut(self):
         """End the emulator at once, as if the board lost power: the EEPROM file is not saved."""

@@ -37,7 +37,7 @@ def test_no_answer_within_3_s():
     with pytest.raises(BoardError) as e:
         BoardClient(port, observer=port.observer).connect()
     assert str(e.value) == ("no answer from a board on snailsim://?boot_ms=5000 within 3 s: "
-                            "is it an UNO running snailfw (`make flash`)?")
+                            "is it an UNO running snailfw (`snailctl flash`)?")
     assert port.clock_s == pytest.approx(3.0, abs=0.05)
 
 
@@ -122,8 +122,8 @@ def test_version_and_magic_checks():
     _identify_as(port, proto_version=2)
     with pytest.raises(ProtocolError) as e:
         BoardClient(port, observer=port.observer).connect()
-    assert str(e.value) == ("the device speaks protocol v2 but snailctl speaks v1: "
-                            "flash the firmware of this snailctl with `make flash`")
+    assert str(e.value) == ("the board on snailsim:// runs snailfw protocol v2, newer than this snailctl's v1: "
+                            "update snailctl, or put this snailctl's firmware on it with `snailctl flash`")
     port = ports.open_port("snailsim://").serial
     _identify_as(port, magic=0x12345678)
     with pytest.raises(BoardError) as e:

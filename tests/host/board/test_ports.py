@@ -44,10 +44,16 @@ def test_open_port_sets_baud_and_calibration():
 
 def test_list_ports_marks_unos(comports):
     comports += [fake_port("/dev/ttyS0"), fake_port("/dev/ttyACM0", 0x2341, 0x0043, "Arduino Uno"),
-                 fake_port("/dev/ttyUSB0", 0x1A86, 0x7523, "USB Serial"), fake_port("/dev/ttyUSB1", 0x0403, 0x6001)]
+                 fake_port("/dev/ttyUSB0", 0x1A86, 0x7523, "USB Serial"), fake_port("/dev/ttyUSB1", 0x0403, 0x6001),
+                 fake_port("/dev/ttyUSB2", 0x10C4, 0xEA60), fake_port("/dev/ttyACM1", 0x2341, 0x0001),
+                 fake_port("/dev/ttyACM2", 0x2A03, 0x0043), fake_port("/dev/ttyUSB3", 0x067B, 0x2303)]
     infos = ports.list_ports()
-    assert [(p.device, p.likely_uno) for p in infos] == [
-        ("/dev/ttyACM0", True), ("/dev/ttyS0", False), ("/dev/ttyUSB0", True), ("/dev/ttyUSB1", False)]
+    assert [(p.device, p.likely_uno, p.board) for p in infos] == [
+        ("/dev/ttyACM0", True, "Arduino UNO R3"), ("/dev/ttyACM1", True, "Arduino UNO"),
+        ("/dev/ttyACM2", True, "Arduino UNO R3 (arduino.org)"), ("/dev/ttyS0", False, ""),
+        ("/dev/ttyUSB0", True, "UNO R3 clone (CH340)"),
+        ("/dev/ttyUSB1", True, "UNO R3 clone or USB-serial adapter (FTDI FT232R)"),
+        ("/dev/ttyUSB2", True, "UNO R3 clone or USB-serial adapter (CP210x)"), ("/dev/ttyUSB3", False, "")]
     assert infos[0].usb_id == "2341:0043"
 
 
@@ -62,15 +68,16 @@ def test_auto_with_none_or_several(comports):
         ports.resolve("auto")
     assert str(e.value) == ("no Arduino UNO found on USB (seen: no serial ports at all): "
                             "plug it in or choose a port with --port")
-    comports += [fake_port("/dev/ttyS0"), fake_port("/dev/ttyUSB1", 0x0403, 0x6001)]
+    comports += [fake_port("/dev/ttyS0"), fake_port("/dev/ttyUSB1", 0x067B, 0x2303)]
     with pytest.raises(BoardError) as e:
         ports.resolve("auto")
     assert str(e.value) == ("no Arduino UNO found on USB (seen: /dev/ttyS0 (no USB id), "
-                            "/dev/ttyUSB1 (0403:6001)): plug it in or choose a port with --port")
-    comports += [fake_port("/dev/ttyACM0", 0x2341, 0x0043), fake_port("/dev/ttyACM1", 0x2A03, 0x0043)]
+                            "/dev/ttyUSB1 (067B:2303)): plug it in or choose a port with --port")
+    comports += [fake_port("/dev/ttyACM0", 0x2341, 0x0043), fake_port("/dev/ttyUSB2", 0x1A86, 0x7523)]
     with pytest.raises(BoardError) as e:
         ports.open_port("auto")
-    assert str(e.value) == "several boards look like an UNO (/dev/ttyACM0, /dev/ttyACM1): choose one with --port"
+    assert str(e.value) == ("several boards look like an UNO (/dev/ttyACM0 (Arduino UNO R3), "
+                            "/dev/ttyUSB2 (UNO R3 clone (CH340))): choose one with --port")
 
 
 def test_no_such_port():

@@ -88,7 +88,7 @@ def test_lost_board_exits_1(sims):
     result = invoke("status", "--port", "snailsim://?boot_ms=9000")
     assert result.exit_code == 1
     assert result.stderr == ("Error: no answer from a board on snailsim://?boot_ms=9000 within 3 s: "
-                             "is it an UNO running snailfw (`make flash`)?\n")
+                             "is it an UNO running snailfw (`snailctl flash`)?\n")
 
 
 def _commands():

@@ -287,8 +287,8 @@ def _another_device(frame):
 
 
 @pytest.mark.parametrize("answer, fragment", [
-    (None, "within 3 s: is it an UNO running snailfw (`make flash`)?"),
-    (_garbage, "within 3 s: is it an UNO running snailfw (`make flash`)?"),
+    (None, "within 3 s: is it an UNO running snailfw (`snailctl flash`)?"),
+    (_garbage, "within 3 s: got 480 bytes but no snailfw frames: another sketch, or another baud rate?"),
     (_another_device, "is not a snail board running snailfw (it did not identify itself with the magic number"),
 ], ids=["silent", "garbage", "another_device"])
 def test_a_port_that_is_not_our_board(pty, answer, fragment):
