@@ -30,7 +30,7 @@ HOST_CXXFLAGS := -std=gnu++14 -O1 -g -Wall -Wextra -Werror -fsanitize=address,un
         firmware-layer-check bench-firmware
 
 # ---- the firmware, bare (no Arduino core) ----
-firmware: $(FW_ELF) $(FW_HEX)
+firmware: $(FW_ELF) $(FW_HEX) firmware-package
 	@avr-size -C --mcu=atmega328p $(FW_ELF)
 
 # Rebuild when the commit (hence SNAILFW_BUILD_ID) changes.
@@ -105,6 +105,22 @@ firmware-arduino-check:
 flash: $(FW_HEX)
 	@if [ -z "$(PORT)" ]; then echo "Say which serial port the UNO is on, e.g. make flash PORT=/dev/ttyACM0"; exit 2; fi
 	avrdude -p atmega328p -c arduino -b 115200 -P $(PORT) -U flash:w:$(FW_HEX):i
+
+# The hex inside the Python package (`snailctl flash` writes it), with its build id and protocol version.
+FW_PACKAGE := $(ROOT)/host/snailctl/firmware
+.PHONY: firmware-package
+firmware-package: $(FW_PACKAGE)/snailfw.hex $(FW_PACKAGE)/snailfw.json
+
+$(FW_PACKAGE)/snailfw.hex: $(FW_HEX)
+	@mkdir -p $(@D)
+	cp $< $@
+
+$(FW_PACKAGE)/snailfw.json: $(FW_HEX) $(FW_BUILD)/build-id
+	@mkdir -p $(@D)
+	@printf '{"build_id": %d, "protocol_version": %d, "flash_bytes": %d}\n' $(FW_BUILD_ID) \
+	  $$(awk '/^#define SNAIL_PROTO_VERSION / { print $$3 }' $(FW_SKETCH)/protocol.h) \
+	  $$(avr-size $(FW_ELF) | awk 'NR == 2 { print $$1 + $$2 }') > $@
+	@echo "host/snailctl/firmware: $$(cat $@)"
 
 # ---- tests: native (g++ with sanitizers) and on the AVR (simavr) ----
 FW_TEST_COMMON := check fixture fake_eeprom store_fixture test_crc test_cobs test_link test_table test_device test_player test_store test_store_writes

@@ -7,13 +7,13 @@ import pytest
 from snailctl.gait import build
 from snailctl.wire.defs import Boot, Msg, State, Status
 
-from tests.support.boards import Board, align, open_board
+from tests.support.boards import EMULATED, KINDS, Board, align, open_board
 from tests.support.tables import TABLE_A, gait_table
 
 FRAME_S = 0.02
 
 
-@pytest.fixture(params=["snailsim", "avrsim"])
+@pytest.fixture(params=KINDS)
 def kind(request):
     return request.param
 
@@ -47,7 +47,7 @@ def test_autorun_plays_the_saved_table_at_power_up(kind, tmp_path):
         frames = build.ramp_frames(table) + 2 * int(table.cycle_frames) + 10
         board.sleep(frames * FRAME_S)
         assert board.status()["state"] == State.HOLD and board.status()["cycles_done"] == 2
-        if kind == "avrsim":  # measured since power-up (snailsim keeps its pulses since the last START)
+        if kind in EMULATED:  # measured since power-up (snailsim keeps its pulses since the last START)
             align(board.pulses(), build.predicted_pulses(table, frames - 20, cycles=2))
         else:
             assert board.pulses()[:frames - 20] == [tuple(p) for p in build.predicted_pulses(table, frames - 20, cycles=2)]

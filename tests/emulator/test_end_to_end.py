@@ -23,9 +23,10 @@ TWO_A = 2 * 29.0
 CASES = [("cosine-line", 0.5), ("cosine-line", 0.75), ("cosine-line", 1.0), ("cosine", 0.25)]
 
 
-def run_on_firmware(table, frames):
-    """Upload and play one cycle on snailfw in simavr; the measured frames after START."""
-    port = serial.serial_for_url(f"avrsim://{ELF}", baudrate=P.BAUD, timeout=0.2)
+def run_on_firmware(table, frames, board="bare"):
+    """Upload and play one cycle on snailfw in simavr (board=uno: behind optiboot, reset by the open); the
+    measured frames after START."""
+    port = serial.serial_for_url(f"avrsim://{ELF}?board={board}", baudrate=P.BAUD, timeout=0.2)
     try:
         dev = BoardClient(port, observer=port.observer)
         dev.connect()
@@ -39,15 +40,16 @@ def run_on_firmware(table, frames):
         port.close()
 
 
+@pytest.mark.parametrize("board", ["bare", "uno"])
 @pytest.mark.parametrize("period_s", [10.0, 5.0])
 @pytest.mark.parametrize("waveform, phase_of_t", CASES)
-def test_a_cycle_on_the_emulated_firmware(waveform, phase_of_t, period_s):
+def test_a_cycle_on_the_emulated_firmware(waveform, phase_of_t, period_s, board):
     gait = Gait(waveform, period_s=period_s, phase_s=phase_of_t * period_s)
     table = build.build_table(gait, CAL)
     ramp = build.ramp_frames(table)
     cycle = int(round(table.cycle_frames))
     frames = ramp + cycle + 30
-    measured = run_on_firmware(table, frames)
+    measured = run_on_firmware(table, frames, board)
     ticks = [(round(f.ch0_ticks), round(f.ch1_ticks)) for f in measured]
 
     # 1. Every frame's pulse is the host's bit-exact prediction (simavr shows an OCR write a frame early).
@@ -75,8 +77,9 @@ def test_a_cycle_on_the_emulated_firmware(waveform, phase_of_t, period_s):
     assert np.all(np.abs(np.diff(starts) - 320000) <= 1)  # every frame lasts 20 ms
 
 
-def test_snailctl_run_on_the_emulated_firmware_measures_the_walk():
-    result = CliRunner().invoke(cli, ["run", "--phase", "T/2", "--port", f"avrsim://{ELF}", "--json"])
+@pytest.mark.parametrize("query", ["", "?board=uno", "?board=uno&reset_on_open=0"])
+def test_snailctl_run_on_the_emulated_firmware_measures_the_walk(query):
+    result = CliRunner().invoke(cli, ["run", "--phase", "T/2", "--port", f"avrsim://{ELF}{query}", "--json"])
     assert result.exit_code == 0, result.output
     out = json.loads(result.stdout)
     assert out["cycles"] == 1 and out["predicted_mm"] == pytest.approx(TWO_A)

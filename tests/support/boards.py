@@ -1,5 +1,6 @@
-"""The two boards the conformance suite holds to one behaviour, snailsim:// and snailfw in simavr,
-with raw-frame access and one way to read their pulses (the BoardObserver's)."""
+"""The boards the conformance suite holds to one behaviour: snailsim://, snailfw in simavr, and the whole
+emulated UNO (optiboot, reset when the port opens), with raw-frame access and one way to read their pulses
+(the BoardObserver's); and a free-running emulated UNO behind a plain pty, for avrdude and the CLI."""
 import contextlib
 
 import serial
@@ -11,8 +12,10 @@ from snailctl.wire.codec import FrameDecoder, encode_frame
 from snailctl.wire.messages import pack_request, unpack_reply
 from tests.support.paths import ELF, EMU, require
 
-URLS = {"snailsim": "snailsim://", "avrsim": f"avrsim://{ELF}?emu={EMU}"}
+URLS = {"snailsim": "snailsim://", "avrsim": f"avrsim://{ELF}?emu={EMU}",
+        "uno": f"avrsim://{ELF}?emu={EMU}&board=uno"}
 KINDS = tuple(URLS)
+EMULATED = ("avrsim", "uno")   # the kinds that run the real firmware (pulses measured on the pins)
 
 
 class Board:
@@ -94,7 +97,7 @@ def align(measured, predicted, held=None, max_lag=3):
 
 def open_board(kind, eeprom=None):
     """The open port of a fresh (just powered-up) board; `eeprom`: its EEPROM image file."""
-    if kind == "avrsim":
+    if kind in EMULATED:
         require(ELF, "firmware")
         require(EMU, "harness")
     sep = "&" if "?" in URLS[kind] else "?"

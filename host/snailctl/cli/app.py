@@ -5,6 +5,7 @@ import click
 
 from snailctl import __version__
 from snailctl.cli.board_commands import info, ports_cmd, run, status, stop
+from snailctl.cli.flash_commands import flash_cmd
 from snailctl.cli.model_commands import calibration_cmd, predict, sweep
 from snailctl.cli.store_commands import forget, save
 from snailctl.errors import EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, SnailError
@@ -56,7 +57,7 @@ def cli():
     """
 
 
-for command in (run, save, forget, predict, sweep, ports_cmd, info, status, stop, calibration_cmd):
+for command in (run, save, forget, predict, sweep, ports_cmd, info, status, stop, calibration_cmd, flash_cmd):
     cli.add_command(command)
 
 

@@ -1,4 +1,5 @@
 """Readable text for snailctl's results: predictions, sweeps, run summaries, board info and status."""
+from snailctl.board import flash
 from snailctl.wire import defs as P
 from snailctl.wire.defs import Boot, Fault, State
 
@@ -109,6 +110,7 @@ def faults(bits):
 
 
 def info(fields):
+    note = flash.build_note(fields)   # the board's build against the one this snailctl ships
     return "\n".join([
         f"snail board on {fields['port']}: snailfw protocol v{fields['proto_version']}, "
         f"build {fields['build_id']:08x}",
@@ -116,7 +118,7 @@ def info(fields):
         f"{fields['channels']} channels",
         f"timing: tick {fields['tick_ns']} ns, frame {fields['frame_us']} us, {fields['baud']} baud, "
         f"{fields['chunk_data_max']} bytes per chunk",
-    ])
+    ] + ([f"note: {note}"] if note else []))
 
 
 def status(fields):

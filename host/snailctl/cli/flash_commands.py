@@ -1,0 +1,61 @@
+"""snailctl flash: write the firmware this snailctl ships (or --hex FILE) to an UNO, verify, identify."""
+import json
+import sys
+
+import click
+
+from snailctl.board import flash
+from snailctl.cli.options import json_option, port_option
+
+
+class _Bars:
+    """One progress bar on stderr per avrdude phase (writing, verifying)."""
+
+    def __init__(self):
+        self.phase, self.bar, self.done = None, None, 0
+
+    def __call__(self, phase, fraction):
+        if phase != self.phase:
+            self.close()
+            self.phase, self.done = phase, 0
+            self.bar = click.progressbar(length=100, label=f"{phase:9}", file=sys.stderr, show_eta=False).__enter__()
+        step = int(fraction * 100) - self.done
+        if step > 0:
+            self.bar.update(step)
+            self.done += step
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.__exit__(None, None, None)
+            self.bar = None
+
+
+@click.command("flash")
+@port_option
+@click.option("--hex", "hex_path", metavar="FILE", default=None, envvar="SNAILCTL_HEX", show_envvar=True,
+              help="Intel hex file to write instead of the snailfw this snailctl ships.")
+@json_option
+def flash_cmd(port_url, hex_path, as_json):
+    """Write snailfw to the UNO through its bootloader (avrdude), verify it, then identify it.
+
+    Needs avrdude on PATH. The UNO keeps its bootloader: this is what `make flash` does, without a
+    toolchain, with the firmware built into this snailctl.
+
+    \b
+    Example:
+      snailctl flash
+      snailctl flash --port /dev/ttyACM0 --hex build/firmware/snailfw.hex
+    """
+    bars = _Bars()
+    try:
+        result = flash.flash(port_url, hex_path, progress=None if as_json else bars)
+    finally:
+        bars.close()
+    if as_json:
+        click.echo(json.dumps(result.as_dict()))
+        return
+    board = f" ({result.board})" if result.board else ""
+    click.echo(f"flashed {result.port}{board}: {result.bytes_written} bytes written and verified "
+               f"in {result.seconds:.1f} s")
+    click.echo(f"snail board on {result.port}: snailfw protocol v{result.info['proto_version']}, "
+               f"build {result.info['build_id']:08x}")
