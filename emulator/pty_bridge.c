@@ -6,6 +6,7 @@
 #include <poll.h>
 #include <pty.h>
 #include <string.h>
+#include <sys/inotify.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -64,7 +65,7 @@ static void on_uart_xoff(struct avr_irq_t *irq, uint32_t value, void *param)
 		b->xon = 0;
 }
 
-int pty_bridge_open(pty_bridge_t *b, avr_t *avr, int watch_peer)
+int pty_bridge_open(pty_bridge_t *b, avr_t *avr, int watch_opens)
 {
 	struct termios tio;
 	uint32_t flags = 0;
@@ -78,10 +79,11 @@ int pty_bridge_open(pty_bridge_t *b, avr_t *avr, int watch_peer)
 		tcsetattr(b->slave_fd, TCSANOW, &tio);
 	}
 	fcntl(b->master_fd, F_SETFL, fcntl(b->master_fd, F_GETFL) | O_NONBLOCK);
-	if (watch_peer) {
-		close(b->slave_fd);
-		b->slave_fd = -1;
-		b->watch_peer = 1;
+	b->opens_fd = -1;
+	if (watch_opens) {
+		b->opens_fd = inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+		if (b->opens_fd < 0 || inotify_add_watch(b->opens_fd, b->slave_path, IN_OPEN) < 0)
+			return -1;
 	}
 
 	avr_ioctl(avr, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
@@ -136,27 +138,20 @@ void pty_bridge_service(pty_bridge_t *b)
 	write_master(b);
 }
 
-int pty_bridge_watch_peer(pty_bridge_t *b)
+int pty_bridge_opened(pty_bridge_t *b)
 {
-	if (!b->watch_peer)
+	char events[4096] __attribute__((aligned(__alignof__(struct inotify_event))));
+	int opened = 0;
+	if (b->opens_fd < 0)
 		return 0;
-	struct pollfd p = { .fd = b->master_fd, .events = 0 };
-	if (poll(&p, 1, 0) < 0)
+	while (read(b->opens_fd, events, sizeof(events)) > 0)
+		opened = 1;
+	if (!opened)
 		return 0;
-	int open_now = !(p.revents & POLLHUP);
-	if (open_now == b->peer_open)
-		return 0;
-	b->peer_open = open_now;
-	if (!open_now)
-		return -1;
+	tcflush(b->slave_fd, TCIFLUSH);
 	b->to_uart.tail = b->to_uart.head;
 	b->to_pty.tail = b->to_pty.head;
 	return 1;
-}
-
-int pty_bridge_poll_fd(const pty_bridge_t *b)
-{
-	return b->watch_peer && !b->peer_open ? -1 : b->master_fd;
 }
 
 void pty_bridge_on_reset(void *bridge)

@@ -17,9 +17,8 @@ typedef struct byte_queue_t {
 typedef struct pty_bridge_t {
 	avr_t *avr;
 	int master_fd;
-	int slave_fd;              /* kept open so the master never sees a hang-up, unless watch_peer */
-	int watch_peer;            /* the slave is not kept open: its opens and closes are seen */
-	int peer_open;             /* watch_peer: a program has the slave open */
+	int slave_fd;              /* kept open so the master never sees a hang-up */
+	int opens_fd;              /* watch_opens: inotify on the slave's path (IN_OPEN), else -1 */
 	int xon;                   /* the UART model has room in its receive fifo */
 	struct avr_irq_t *uart_in; /* UART_IRQ_INPUT of UART0 */
 	byte_queue_t to_uart;      /* read from the pty, not yet fed to the UART */
@@ -31,16 +30,13 @@ typedef struct pty_bridge_t {
 } pty_bridge_t;
 
 // Opens a raw pty, hooks UART0 (stdio dump and poll-sleep off); returns 0, or -1 with errno.
-// watch_peer: close our slave fd, so that pty_bridge_watch_peer() sees programs open and close it.
-int pty_bridge_open(pty_bridge_t *b, avr_t *avr, int watch_peer);
+// watch_opens: also watch the slave's path for programs opening it (inotify sees every open, however
+// soon it follows a close; a pty has no DTR line to watch).
+int pty_bridge_open(pty_bridge_t *b, avr_t *avr, int watch_opens);
 
-// watch_peer: 1 when a program has opened the slave since the last call (queued bytes both ways are
-// dropped: they belonged to the previous session), -1 when it closed it, else 0.
-int pty_bridge_watch_peer(pty_bridge_t *b);
-
-// The fd to poll for the host's bytes, or -1 while no program has the slave open (the master then
-// reports a hang-up at once, which would turn a wait into a busy loop).
-int pty_bridge_poll_fd(const pty_bridge_t *b);
+// watch_opens: 1 when a program has opened the slave since the last call, else 0. Bytes of the session
+// before are dropped: queued both ways, and unread in the pty.
+int pty_bridge_opened(pty_bridge_t *b);
 
 // The MCU reset: its UART's receive fifo is empty again.
 void pty_bridge_on_reset(void *bridge);

@@ -16,6 +16,7 @@
 //                                    the length up to its last programmed (non-0xFF) byte
 //   --uno, at any time:
 //   RESET <cycle> power-on|external|watchdog   external: a program opened the pty (the DTR pulse)
+//   HALT <cycle> crashed             the CPU crashed; it stays halted until the next external reset
 //   BOOT <cycle> <lost> <read> <byte>...       the CPU left the boot section after an external reset:
 //                                    bytes that reached the UART while it was held in reset or off,
 //                                    bytes the bootloader read from UDR0, and the first 64 of those
@@ -47,7 +48,6 @@
 
 #define SLICE_US 1000u
 #define HOST_BYTES_TIMEOUT_MS 10000
-#define PEER_LOOK_MS 5
 
 enum time_mode { MODE_STEPPED, MODE_FREE, MODE_REALTIME };
 
@@ -129,10 +129,10 @@ static void finish(int code, int save, const char *farewell)
 	exit(code);
 }
 
-// A program opened (reset, with --uno) or closed the pty since the last look.
+// A program opened the pty since the last look: with --uno, the DTR pulse resets the chip.
 static void watch_peer(void)
 {
-	if (pty_bridge_watch_peer(&h.pty) == 1 && h.uno_on)
+	if (pty_bridge_opened(&h.pty) && h.uno_on)
 		uno_board_external_reset(&h.uno);
 }
 
@@ -213,13 +213,12 @@ static void read_control(void)
 // Waits up to timeout_ms for the host (control or pty bytes) and serves what arrived.
 static void wait_host(int timeout_ms)
 {
-	struct pollfd fds[2] = {
+	struct pollfd fds[3] = {
 		{ .fd = STDIN_FILENO, .events = POLLIN },
-		{ .fd = pty_bridge_poll_fd(&h.pty), .events = POLLIN },
+		{ .fd = h.pty.master_fd, .events = POLLIN },
+		{ .fd = h.pty.opens_fd, .events = POLLIN },  /* -1 (ignored) unless the pty's opens reset */
 	};
-	if (fds[1].fd < 0 && (timeout_ms < 0 || timeout_ms > PEER_LOOK_MS))
-		timeout_ms = PEER_LOOK_MS;  /* look again soon for a program opening the pty */
-	int ready = poll(fds, 2, timeout_ms);
+	int ready = poll(fds, 3, timeout_ms);
 	watch_peer();
 	if (ready <= 0)
 		return;
@@ -254,6 +253,10 @@ static void run_slice(uint64_t end_cycle)
 	pty_bridge_service(&h.pty);
 	if (h.uno_on)
 		uno_board_poll(&h.uno);
+	if (h.uno_on && emu_state_is_final(state)) {
+		uno_board_halt(&h.uno);
+		return;
+	}
 	if (emu_state_is_final(state)) {
 		char end[64];
 		snprintf(end, sizeof(end), "END %s %llu\n", state == cpu_Done ? "done" : "crashed",

@@ -162,13 +162,22 @@ void uno_board_report_power_on(uno_board_t *u)
 void uno_board_external_reset(uno_board_t *u)
 {
 	u->external = 1;
+	u->halted = 0;
 	avr_reset(u->avr);
 	u->hold_until = u->avr->cycle + u->hold_cycles;
 }
 
 uint64_t uno_board_held_until(const uno_board_t *u)
 {
-	return u->hold_until;
+	return u->halted ? UINT64_MAX : u->hold_until;
+}
+
+void uno_board_halt(uno_board_t *u)
+{
+	u->halted = 1;
+	u->in_boot = 0;
+	fprintf(u->log, "HALT %llu crashed\n", (unsigned long long)u->avr->cycle);
+	fflush(u->log);
 }
 
 void uno_board_poll(uno_board_t *u)

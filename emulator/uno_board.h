@@ -23,6 +23,7 @@ typedef struct uno_board_t {
 	uint64_t hold_until;           /* the CPU runs again at this cycle */
 	int external;                  /* the reset in progress is the DTR pulse */
 	int in_boot;                   /* since the last external reset, the CPU has not left the boot section */
+	int halted;                    /* the CPU crashed: it stays halted until the next external reset */
 	uint64_t boot_read;            /* bytes the bootloader read from UDR0 since then */
 	uint64_t boot_lost;            /* bytes that reached the UART while it was held in reset or off */
 	uint8_t boot_bytes[UNO_BOOT_LOG_BYTES];
@@ -43,8 +44,13 @@ void uno_board_report_power_on(uno_board_t *u);
 // The DTR pulse: resets the chip now with MCUSR = EXTRF and holds it in reset for hold_us.
 void uno_board_external_reset(uno_board_t *u);
 
-// The cycle up to which the chip is held in reset (<= avr->cycle when it runs).
+// The cycle up to which the chip is held in reset or halted (<= avr->cycle when it runs).
 uint64_t uno_board_held_until(const uno_board_t *u);
+
+// The CPU crashed (an empty flash slides into the bootloader, which jumps back to 0 each time with
+// its stack growing until simavr gives up): on a board that is no end, so it halts until the next
+// external reset, with a line "HALT <cycle> crashed".
+void uno_board_halt(uno_board_t *u);
 
 // Called between runs: reports the CPU leaving the boot section (one BOOT line).
 void uno_board_poll(uno_board_t *u);

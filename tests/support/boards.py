@@ -2,6 +2,9 @@
 emulated UNO (optiboot, reset when the port opens), with raw-frame access and one way to read their pulses
 (the BoardObserver's); and a free-running emulated UNO behind a plain pty, for avrdude and the CLI."""
 import contextlib
+import queue
+import subprocess
+import threading
 
 import serial
 
@@ -113,3 +116,61 @@ def opened_board(kind, eeprom=None):
         yield Board(kind, port)
     finally:
         port.close()
+
+
+class EmulatedUno:
+    """`snail-emu --uno --realtime` behind a plain pty, as a user's UNO on /dev/ttyACM0: its flash empty (0xFF)
+    unless `elf` is given; avrdude and the CLI open `pty` like any port, and each open resets it."""
+
+    def __init__(self, elf=None, *flags):
+        require(EMU, "harness")
+        args = [str(EMU), "--uno", "--realtime", *flags] + ([str(elf)] if elf else [])
+        self.proc = subprocess.Popen(args, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                     text=True, bufsize=1)
+        self.lines = queue.Queue()
+        word, self.pty = self.proc.stdout.readline().split()
+        assert word == "PTY", word
+        threading.Thread(target=self._read, daemon=True).start()
+        self.events = []   # (word, rest) of its RESET and BOOT lines, as they came
+
+    def _read(self):
+        for line in self.proc.stdout:
+            self.lines.put(line.split(maxsplit=1))
+
+    def _drain(self):
+        while not self.lines.empty():
+            word, *rest = self.lines.get()
+            self.events.append((word, rest[0].strip() if rest else ""))
+
+    def ask(self, command, expect, timeout_s=10.0):
+        """Send one control line; the rest of its reply line starting with `expect`."""
+        self.proc.stdin.write(command + "\n")
+        self.proc.stdin.flush()
+        while True:
+            word, *rest = self.lines.get(timeout=timeout_s)
+            rest = rest[0].strip() if rest else ""
+            if word == expect:
+                self._drain()
+                return rest
+            self.events.append((word, rest))
+
+    def app_flash(self):
+        """(CRC-32, bytes used) of the flash below the boot section."""
+        crc, used = self.ask("FLASH", "FLASH").split()
+        return int(crc, 16), int(used)
+
+    def resets(self):
+        """The reasons of the resets so far (power-on, external, watchdog), oldest first."""
+        self.ask("NOW", "AT")
+        return [rest.split()[1] for word, rest in self.events if word == "RESET"]
+
+    def close(self):
+        if self.proc.poll() is None:
+            self.proc.stdin.close()
+            self.proc.wait(timeout=30)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

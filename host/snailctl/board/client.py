@@ -140,7 +140,7 @@ class BoardClient:
         a later poll. A board that does not reset answers the first one."""
         wire, want = encode_frame(CONNECT_SEQ, Msg.IDENTIFY), messages.reply_msg(Msg.IDENTIFY)
         self._seq = (CONNECT_SEQ + 1) & 0xFF
-        decoder, start, got = FrameDecoder(), self._clock(), 0
+        decoder, start, got, replies = FrameDecoder(), self._clock(), 0, 0
         while True:
             self._io(self.port.write, wire)
             poll_start = self._clock()
@@ -149,14 +149,15 @@ class BoardClient:
                 data = self._io(self.port.read, max(1, self._io(lambda: self.port.in_waiting)))
                 got += len(data)
                 for frame in decoder.feed(data):
+                    replies += frame.crc_ok and bool(frame.msg & P.REPLY_FLAG)
                     if frame.crc_ok and frame.seq == CONNECT_SEQ and frame.msg == want:
                         info = self._check_identity(frame.payload)
                         self.link = LinkStats(frames=1)  # the polls while the board booted are not link faults
                         return info
             if self._clock() - start >= boot_timeout_s - poll_s / 2:
                 break
-        heard = (f"got {got} bytes but no snailfw frames: another sketch, or another baud rate?" if got else
-                 "is it an UNO running snailfw (`snailctl flash`)?")
+        heard = (f"got {got} byte{'s' * (got != 1)} but no snailfw frames: another sketch, or another baud rate?"
+                 if got and not replies else "is it an UNO running snailfw (`snailctl flash`)?")
         raise BoardError(f"no answer from a board on {self.name} within {boot_timeout_s:g} s: {heard}")
 
     def _clock(self):

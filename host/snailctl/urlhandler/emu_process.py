@@ -18,7 +18,7 @@ HARNESS_REPLY_S = 30.0                    # wall-clock limit on any one answer f
 @dataclass(frozen=True)
 class Reset:
     """A reset of the emulated UNO (board=uno): the CPU cycle and why (power-on, external: the port's open,
-    watchdog)."""
+    watchdog), or a halt (the CPU crashed, as an empty flash makes it: halted until the next open)."""
 
     cycle: int
     reason: str
@@ -52,6 +52,8 @@ class Frame:
 def _event(word, values):
     if word == "RESET":
         return Reset(int(values[0]), values[1])
+    if word == "HALT":
+        return Reset(int(values[0]), "halt")
     return Boot(int(values[0]), int(values[1]), int(values[2]), bytes(int(v, 16) for v in values[3:]))
 
 
@@ -86,7 +88,7 @@ class HarnessProcess:
                 start, high0, high1 = (int(v) for v in rest.split())
                 with self.frames_lock:
                     self.frames.append(Frame(start, high0 / CYCLES_PER_TICK, high1 / CYCLES_PER_TICK))
-            elif word in ("RESET", "BOOT"):
+            elif word in ("RESET", "BOOT", "HALT"):
                 with self.frames_lock:
                     self.resets.append(_event(word, rest.split()))
             elif word == "PTY":
