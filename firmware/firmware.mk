@@ -102,7 +102,7 @@ firmware-arduino-check:
 	@echo "snailfw builds with the Arduino core: $$(avr-size $(FW_BUILD)/arduino/snailfw_.elf | awk 'NR == 2 { print $$1 + $$2 " bytes flash, " $$2 + $$3 " bytes data+bss" }')"
 
 # ---- flashing an UNO ----
-flash: $(FW_HEX)
+flash: $(FW_HEX) firmware-package
 	@if [ -z "$(PORT)" ]; then echo "Say which serial port the UNO is on, e.g. make flash PORT=/dev/ttyACM0"; exit 2; fi
 	avrdude -p atmega328p -c arduino -b 115200 -P $(PORT) -U flash:w:$(FW_HEX):i
 

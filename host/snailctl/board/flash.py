@@ -132,7 +132,7 @@ def _failure(text):
     """avrdude's most telling line of a failed run."""
     lines = [line.strip() for line in text.splitlines() if line.strip()]
     telling = [line for line in lines if any(word in line.lower() for word in _FAILURES) and "TIOCM" not in line]
-    return (telling or lines or ["no output"])[0].removeprefix("avrdude: ").removeprefix("avrdude error: ")
+    return re.sub(r"^avrdude( OS)?( error)?: ", "", (telling or lines or ["no output"])[0])
 
 
 def _bytes(text, what):
