@@ -23,7 +23,7 @@ OPTIBOOT_CFLAGS := -mmcu=atmega328p -DF_CPU=16000000L -DLED_START_FLASHES=3 -DBA
 OPTIBOOT_LDFLAGS := -Wl,--section-start=.text=0x7e00 -Wl,--section-start=.version=0x7ffe -Wl,--relax \
   -Wl,--gc-sections -nostartfiles -nostdlib
 
-.PHONY: harness harness-selftest hil-demo bench-emulator bench-hil
+.PHONY: harness harness-selftest hil-demo bench-emulator bench-hil bench-uno
 
 harness: $(EMU_HARNESS) $(EMU_SELFTEST_ELF) $(EMU_OPTIBOOT)
 
@@ -60,3 +60,8 @@ bench-emulator: harness venv
 # The real firmware in the emulator: ISR cycles, stack high-water mark, upload time, emulator speed.
 bench-hil: firmware harness venv
 	$(PY) $(ROOT)/bench/hil_bench.py --elf $(EMU_FIRMWARE_ELF)
+	$(PY) $(ROOT)/bench/uno_connect.py
+
+# The emulated UNO: open -> IDENTIFY through optiboot and the reset on open, and without them.
+bench-uno: firmware harness venv
+	$(PY) $(ROOT)/bench/uno_connect.py

@@ -8,6 +8,8 @@ import sys
 
 import pytest
 
+from tests.support.boards import EmulatedUno
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SNAILCTL = pathlib.Path(sys.executable).with_name("snailctl")
 HARDWARE_PORTS = ("/dev/ttyACM0", "COM3")
@@ -31,6 +33,13 @@ def test_the_readme_shows_commands():
 @pytest.mark.parametrize("line", readme_commands("snailctl"))
 def test_snailctl_command(line):
     args = [("snailsim://" if a in HARDWARE_PORTS else a) for a in shlex.split(line)[1:]]
+    if args[0] == "flash":     # writes a real UNO's flash: the emulated UNO's, from empty
+        with EmulatedUno() as board:
+            env = dict(os.environ, SNAILCTL_PORT=board.pty)
+            done = subprocess.run([str(SNAILCTL), *args], env=env, capture_output=True, text=True, timeout=120)
+            assert done.returncode == 0, done.stderr
+            assert board.app_flash()[1] > 0
+        return
     env = dict(os.environ, SNAILCTL_PORT="snailsim://")
     done = subprocess.run([str(SNAILCTL), *args], env=env, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
@@ -40,10 +49,12 @@ def test_snailctl_command(line):
 @pytest.mark.parametrize("line", [c for c in readme_commands("make") if c not in RUN_BY_CI])
 def test_make_command(line):
     args = shlex.split(line)[1:]
-    if args[0] == "flash":     # no UNO here: check the command it would run
-        done = subprocess.run(["make", "-s", "-n", *args], cwd=ROOT, capture_output=True, text=True, timeout=60)
-        assert done.returncode == 0, done.stderr
-        assert re.search(r"avrdude .*-p atmega328p .*-c arduino .*-b 115200 .*-P /dev/ttyACM0", done.stdout)
+    if args[0] == "flash":     # the emulated UNO's pty stands for /dev/ttyACM0, its flash empty
+        with EmulatedUno() as board:
+            args = [a.replace("/dev/ttyACM0", board.pty) for a in args]
+            done = subprocess.run(["make", "-s", *args], cwd=ROOT, capture_output=True, text=True, timeout=120)
+            assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+            assert "bytes of flash verified" in done.stderr and board.app_flash()[1] > 0
         return
     if args[0] == "fuzz":      # the same run, shorter than its default minute
         args.append("FUZZ_SECONDS=3")

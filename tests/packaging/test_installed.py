@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from snailctl.wire import defs as P
+
 from tests.support.paths import ROOT
 
 HOST = ROOT / "host"
@@ -71,6 +73,24 @@ def test_commands_work_from_another_directory(installed, args, expect):
     done = run([bin_dir / "snailctl", *args], cwd=work, env=clean_env(bin_dir))
     assert done.returncode == 0, done.stderr
     assert expect in done.stdout
+
+
+def test_the_wheel_carries_the_firmware_snailctl_flash_writes(wheel, installed):
+    """snailfw.hex (as `make firmware` built it) and its build id and protocol version, installed as package data."""
+    names = zipfile.ZipFile(wheel).namelist()
+    assert {"snailctl/firmware/snailfw.hex", "snailctl/firmware/snailfw.json"} <= set(names)
+    bin_dir, work = installed
+    script = ("from snailctl.board import flash; f = flash.packaged(); "
+              "print(f.hex_path); print(f.build_id, f.protocol_version)")
+    done = run([bin_dir / "python", "-c", script], cwd=work, env=clean_env(bin_dir))
+    assert done.returncode == 0, done.stderr
+    hex_path, ids = done.stdout.splitlines()
+    assert Path(hex_path).read_bytes() == (ROOT / "build" / "firmware" / "snailfw.hex").read_bytes()
+    assert not hex_path.startswith(str(ROOT))                      # the installed copy, not the checkout's
+    build_id = int((ROOT / "build" / "firmware" / "build-id").read_text(), 16)
+    assert ids == f"{build_id} {P.VERSION}"
+    done = run([bin_dir / "snailctl", "flash", "--help"], cwd=work, env=clean_env(bin_dir))
+    assert done.returncode == 0 and "avrdude" in done.stdout
 
 
 def test_python_dash_m_snailctl(installed):
