@@ -1,6 +1,8 @@
 """The whole UNO in the emulator (snail-emu --uno): optiboot in the boot section, a reset each time the
 port opens, and what the host's connect frames do to the bootloader while it listens."""
+import json
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -134,3 +136,17 @@ def test_an_empty_uno_gets_the_whole_stated_time():
         assert board.resets()[:3] == ["power-on", "external", "watchdog"]
     assert str(e.value).startswith("no answer from a board on the UNO within 3 s: ")
     assert waited_s >= 3.0
+
+
+def test_snailctl_run_works_first_time_every_time_on_the_uno_behind_a_pty():
+    """`snailctl run` on the port as a user runs it (a plain serial port, wall-clock time), three times:
+    each open resets the UNO, optiboot listens and leaves, and the first upload goes through."""
+    snailctl = Path(sys.executable).with_name("snailctl")
+    with EmulatedUno(ELF) as board:
+        for _ in range(3):
+            done = subprocess.run([str(snailctl), "run", "--phase", "T/2", "--period", "1", "--port", board.pty,
+                                   "--json"], capture_output=True, text=True, timeout=60)
+            assert done.returncode == 0, done.stderr
+            out = json.loads(done.stdout)
+            assert out["cycles"] == 1 and out["link"]["retransmits"] == 0 and out["link"]["timeouts"] == 0
+        assert board.resets() == ["power-on"] + ["external", "watchdog"] * 3

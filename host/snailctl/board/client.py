@@ -145,7 +145,8 @@ class BoardClient:
             self._io(self.port.write, wire)
             poll_start = self._clock()
             while (left_s := poll_s - (self._clock() - poll_start)) > POLL_SLACK_S:
-                self.port.timeout = left_s
+                if self.port.timeout is None or abs(self.port.timeout - left_s) > POLL_SLACK_S:
+                    self.port.timeout = left_s    # (a real port's termios are set again on each change)
                 data = self._io(self.port.read, max(1, self._io(lambda: self.port.in_waiting)))
                 got += len(data)
                 for frame in decoder.feed(data):
