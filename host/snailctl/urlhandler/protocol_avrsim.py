@@ -7,7 +7,7 @@
 alone means `build/firmware/snailfw.elf`. The emulator is the harness program `snail-emu` (built
 by `make harness` in a snailctl checkout): the URL's `emu=`, else $SNAILCTL_EMU, else `snail-emu`
 on PATH, else the build tree's own (`<elf dir>/../emulator/snail-emu`, as `make` lays it out).
-Opening starts a fresh emulated UNO (as a real UNO resets when its port opens); closing ends it.
+Opening starts a fresh emulated chip (as a real UNO resets when its port opens); closing ends it.
 `eeprom=<file>` keeps the EEPROM in that file: loaded at open when it exists, saved at close.
 `isr_stats=1` times every Timer1 overflow interrupt (CPU cycles, vector taken to end of RETI, plus
 the hardware's 4-cycle interrupt response); `stack_paint=1` fills the SRAM above .bss with 0xA5
@@ -202,7 +202,7 @@ class Serial(SerialBase):
         """Serial settings mean nothing to the pty; accepted and ignored."""
 
     def _update_dtr_state(self):
-        """DTR would reset a real UNO; the emulator starts fresh at open instead."""
+        """DTR would reset a real UNO; the emulator starts fresh at open, and board=uno resets at the open."""
 
     def _update_rts_state(self):
         """RTS is not wired on an UNO."""
