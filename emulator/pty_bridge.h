@@ -18,6 +18,7 @@ typedef struct pty_bridge_t {
 	avr_t *avr;
 	int master_fd;
 	int slave_fd;              /* kept open so the master never sees a hang-up */
+	int opens_fd;              /* watch_opens: inotify on the slave's path (IN_OPEN), else -1 */
 	int xon;                   /* the UART model has room in its receive fifo */
 	struct avr_irq_t *uart_in; /* UART_IRQ_INPUT of UART0 */
 	byte_queue_t to_uart;      /* read from the pty, not yet fed to the UART */
@@ -29,7 +30,16 @@ typedef struct pty_bridge_t {
 } pty_bridge_t;
 
 // Opens a raw pty, hooks UART0 (stdio dump and poll-sleep off); returns 0, or -1 with errno.
-int pty_bridge_open(pty_bridge_t *b, avr_t *avr);
+// watch_opens: also watch the slave's path for programs opening it (inotify sees every open, however
+// soon it follows a close; a pty has no DTR line to watch).
+int pty_bridge_open(pty_bridge_t *b, avr_t *avr, int watch_opens);
+
+// watch_opens: 1 when a program has opened the slave since the last call, else 0. Bytes of the session
+// before are dropped: queued both ways, and unread in the pty.
+int pty_bridge_opened(pty_bridge_t *b);
+
+// The MCU reset: its UART's receive fifo is empty again.
+void pty_bridge_on_reset(void *bridge);
 
 // Moves bytes both ways without blocking: pty -> queue -> UART (while XON), firmware -> pty.
 void pty_bridge_service(pty_bridge_t *b);

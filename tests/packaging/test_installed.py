@@ -5,8 +5,11 @@ import subprocess
 import sys
 import venv
 import zipfile
+from pathlib import Path
 
 import pytest
+
+from snailctl.wire import defs as P
 
 from tests.support.paths import ROOT
 
@@ -81,6 +84,24 @@ def test_an_experiment_fills_the_users_own_notebook_and_plot_says_how_to_get_mat
     done = run([bin_dir / "snailctl", "plot", "sweep", "1", "-o", "fig.png"], cwd=work, env=env)   # no plot extra
     assert done.returncode == 2 and not (work / "fig.png").exists()
     assert done.stderr == "Error: matplotlib is not installed: install the plot extra (pip install 'snailctl[plot]').\n"
+
+
+def test_the_wheel_carries_the_firmware_snailctl_flash_writes(wheel, installed):
+    """snailfw.hex (as `make firmware` built it) and its build id and protocol version, installed as package data."""
+    names = zipfile.ZipFile(wheel).namelist()
+    assert {"snailctl/firmware/snailfw.hex", "snailctl/firmware/snailfw.json"} <= set(names)
+    bin_dir, work = installed
+    script = ("from snailctl.board import flash; f = flash.packaged(); "
+              "print(f.hex_path); print(f.build_id, f.protocol_version)")
+    done = run([bin_dir / "python", "-c", script], cwd=work, env=clean_env(bin_dir))
+    assert done.returncode == 0, done.stderr
+    hex_path, ids = done.stdout.splitlines()
+    assert Path(hex_path).read_bytes() == (ROOT / "build" / "firmware" / "snailfw.hex").read_bytes()
+    assert not hex_path.startswith(str(ROOT))                      # the installed copy, not the checkout's
+    build_id = int((ROOT / "build" / "firmware" / "build-id").read_text(), 16)
+    assert ids == f"{build_id} {P.VERSION}"
+    done = run([bin_dir / "snailctl", "flash", "--help"], cwd=work, env=clean_env(bin_dir))
+    assert done.returncode == 0 and "avrdude" in done.stdout
 
 
 def test_python_dash_m_snailctl(installed):

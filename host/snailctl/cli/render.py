@@ -109,6 +109,8 @@ def faults(bits):
 
 
 def info(fields):
+    from snailctl.board import flash   # loads pyserial: only when a board was asked
+    note = flash.build_note(fields)   # the board's build against the one this snailctl ships
     return "\n".join([
         f"snail board on {fields['port']}: snailfw protocol v{fields['proto_version']}, "
         f"build {fields['build_id']:08x}",
@@ -116,7 +118,7 @@ def info(fields):
         f"{fields['channels']} channels",
         f"timing: tick {fields['tick_ns']} ns, frame {fields['frame_us']} us, {fields['baud']} baud, "
         f"{fields['chunk_data_max']} bytes per chunk",
-    ])
+    ] + ([f"note: {note}"] if note else []))
 
 
 def status(fields):
@@ -154,7 +156,7 @@ def ports(infos):
         return "no serial ports found"
     lines = []
     for p in infos:
-        mark = "  <- looks like an UNO" if p.likely_uno else ""
+        mark = f"  <- {p.board}" if p.likely_uno else ""
         usb = f" [{p.usb_id}]" if p.usb_id else ""
         lines.append(f"{p.device}: {p.description}{usb}{mark}")
     return "\n".join(lines)

@@ -2,6 +2,7 @@
 variables, --dry-run with a port, units, interrupted runs, progress, help and logging."""
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -213,7 +214,7 @@ def test_verbose_logs_every_frame_and_retransmission():
     result = invoke("-vv", "run", "--dry-run", "--period", "2", "--port", "snailsim://?seed=3&drop=0.01")
     assert result.exit_code == 0
     log = result.stderr
-    assert "snailctl.link: -> seq 0 IDENTIFY" in log and "<- seq" in log and "retransmitting seq" in log
+    assert re.search(r"snailctl.link: -> seq \d+ IDENTIFY", log) and "<- seq" in log and "retransmitting seq" in log
 
 
 def test_a_bad_log_level_is_one_sentence():

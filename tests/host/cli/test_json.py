@@ -7,6 +7,7 @@ import pytest
 from click.testing import CliRunner
 
 from snailctl.cli import cli
+from tests.support.boards import EmulatedUno
 from tests.support.paths import ROOT
 
 DOC = ROOT / "docs" / "json.md"
@@ -47,6 +48,7 @@ COMMANDS = [
     ("ports", ["ports"]),
     ("experiment", ["experiment", "run", "fig7", "--port", "snailsim://"]),
     ("notebook", ["notebook", "list"]),
+    ("flash", ["flash", "--port", "<emulated UNO>"]),
 ]
 
 
@@ -60,7 +62,11 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
     notebook = tmp_path / "notebook.sqlite"
     if args[0] == "notebook":   # a notebook with an experiment in it
         assert invoke(["experiment", "run", "fig7", "--port", "snailsim://"], {"SNAILCTL_NOTEBOOK": str(notebook)}).exit_code == 0
-    result = invoke(args, {"SNAILCTL_NOTEBOOK": str(notebook)})
+    if args[0] == "flash":      # an UNO with its bootloader, emulated behind a pty, from an empty flash
+        with EmulatedUno() as uno:
+            result = invoke([a if a != "<emulated UNO>" else uno.pty for a in args])
+    else:
+        result = invoke(args, {"SNAILCTL_NOTEBOOK": str(notebook)})
     assert result.exit_code == 0, result.output
     jsonschema.validate(json.loads(result.stdout), SCHEMAS[schema])
 
@@ -96,7 +102,7 @@ def test_a_run_on_the_simulated_board_fills_simulated_and_nulls_measured():
     (["predict", "--period", "0"], 2, "the period must be above 0 s, not 0 s."),
     (["run", "--cycles", "two"], 2, "Invalid value for '--cycles': 'two' is not a valid integer."),
     (["info", "--port", "snailsim://?boot_ms=9000"], 1,
-     "no answer from a board on snailsim://?boot_ms=9000 within 3 s: is it an UNO running snailfw (`make flash`)?"),
+     "no answer from a board on snailsim://?boot_ms=9000 within 3 s: is it an UNO running snailfw (`snailctl flash`)?"),
 ])
 def test_errors_under_json_are_a_json_object_on_stdout(args, code, sentence):
     result = invoke(args)
