@@ -5,6 +5,7 @@ They need `make harness` (harness and self-test ELF) and, for the IDENTIFY test,
 import os
 import struct
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -23,6 +24,9 @@ BOOT_QUERY = 0xEE            # the self-test firmware answers it with EEPROM byt
 FRAME_CYCLES = 20_000 * 16   # one 20 ms servo frame
 
 urlhandler.register()
+
+
+AVR_ELF_HEADER = b"\x7fELF\x01\x01\x01" + bytes(11) + (83).to_bytes(2, "little") + bytes(32)   # EM_AVR
 
 
 def selftest_pulse_ticks(ch, k):
@@ -186,7 +190,7 @@ def test_without_any_emulator_it_says_what_it_needs(monkeypatch, tmp_path):
     monkeypatch.setenv("PATH", str(tmp_path))
     elf = tmp_path / "fw" / "snailfw.elf"
     elf.parent.mkdir()
-    elf.write_bytes(b"\x7fELF")
+    elf.write_bytes(AVR_ELF_HEADER)
     with pytest.raises(serial.SerialException) as e:
         serial.serial_for_url(f"avrsim://{elf}")
     assert str(e.value) == ("avrsim:// needs the emulator snail-emu (build it with `make harness` in a snailctl "
@@ -206,8 +210,7 @@ def test_the_emulator_is_found_on_path_or_beside_the_build(monkeypatch, tmp_path
 def test_a_file_that_is_no_elf_is_reported(tmp_path):
     bogus = tmp_path / "bogus.elf"
     bogus.write_bytes(b"not an ELF file")
-    require(HARNESS, "harness")
-    with pytest.raises(serial.SerialException, match="did not start: .*cannot read firmware ELF"):
+    with pytest.raises(serial.SerialException, match="bogus.elf is not an ELF file"):
         serial.serial_for_url(f"avrsim://{bogus}")
 
 
@@ -243,3 +246,28 @@ def test_real_firmware_answers_identify_with_the_magic():
     assert (reply.seq, reply.msg, reply.payload[0]) == (7, P.Msg.IDENTIFY | P.REPLY_FLAG, 0)
     magic, version = struct.unpack_from("<IB", reply.payload, 1)
     assert (magic, version) == (P.MAGIC, P.VERSION)
+
+
+@pytest.mark.parametrize("path, words", [("/etc/passwd", "is not an ELF file"),
+                                         (sys.executable, "is an ELF file for another processor")])
+def test_a_file_that_is_no_avr_firmware_is_named(path, words):
+    with pytest.raises(serial.SerialException, match=words):
+        find_elf(path)
+
+
+def test_an_eeprom_file_that_is_no_image_is_refused_and_kept(tmp_path):
+    precious = tmp_path / "notes.txt"
+    precious.write_text("not an EEPROM image")
+    with pytest.raises(urlhandler.URLOptionError, match="not the 1024 of an EEPROM image"):
+        parse_url(f"avrsim://{FIRMWARE_ELF}?eeprom={precious}")
+    assert precious.read_text() == "not an EEPROM image"
+
+
+def test_the_emulator_runs_in_its_own_session():
+    """A Ctrl-C at the terminal goes to the process group: the host's, not the emulator's (the host stops the board)."""
+    require(FIRMWARE_ELF, "firmware")
+    port = serial.serial_for_url(f"avrsim://{FIRMWARE_ELF}")
+    try:
+        assert os.getsid(port._harness.proc.pid) != os.getsid(0)
+    finally:
+        port.close()

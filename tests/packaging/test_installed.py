@@ -114,7 +114,7 @@ def test_python_dash_m_snailctl(installed):
 def test_avrsim_outside_a_checkout_says_what_it_needs(installed):
     bin_dir, work = installed
     elf = work / "snailfw.elf"
-    elf.write_bytes(b"\x7fELF")
+    elf.write_bytes(b"\x7fELF\x01\x01\x01" + bytes(11) + (83).to_bytes(2, "little") + bytes(32))   # an AVR ELF
     done = run([bin_dir / "snailctl", "info", "--port", f"avrsim://{elf}"], cwd=work, env=clean_env(bin_dir))
     assert done.returncode == 1
     assert done.stderr == (f"Error: cannot open avrsim://{elf}: avrsim:// needs the emulator snail-emu (build it with "

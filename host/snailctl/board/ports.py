@@ -5,6 +5,7 @@ an UNO R3 clone's USB-serial chip (CH340, FTDI FT232R, CP210x), and says which i
 (dialout group), busy; a malformed URL or a bad URL option is a UsageError on every scheme. A
 virtual board's port comes with its observer (snailctl.observer), a real one with None.
 """
+import dataclasses
 import errno
 import os
 from dataclasses import dataclass
@@ -42,10 +43,15 @@ class PortInfo:
     usb_id: str
     likely_uno: bool
     board: str = ""        # what its USB id says it is ("" when it says nothing of an UNO)
+    manufacturer: str = ""
+    serial_number: str = ""
+    location: str = ""     # the USB bus path (1-1.2:1.0), as pyserial's list_ports -v shows it
+    auto: bool = False     # the port `--port auto` takes
 
     def as_dict(self):
         return {"device": self.device, "description": self.description, "usb_id": self.usb_id,
-                "likely_uno": self.likely_uno, "board": self.board}
+                "likely_uno": self.likely_uno, "board": self.board, "manufacturer": self.manufacturer,
+                "serial_number": self.serial_number, "location": self.location, "auto": self.auto}
 
 
 def list_ports():
@@ -54,7 +60,12 @@ def list_ports():
     for p in sorted(serial.tools.list_ports.comports(), key=lambda p: p.device):
         usb_id = f"{p.vid:04X}:{p.pid:04X}" if p.vid is not None and p.pid is not None else ""
         board = UNO_USB_IDS.get((p.vid, p.pid), "")
-        out.append(PortInfo(p.device, p.description or "", usb_id, bool(board), board))
+        description = "" if (p.description or "n/a") == "n/a" else p.description
+        out.append(PortInfo(p.device, description, usb_id, bool(board), board, p.manufacturer or "",
+                            p.serial_number or "", p.location or ""))
+    unos = [i for i, p in enumerate(out) if p.likely_uno]
+    if len(unos) == 1:   # what find_uno() would take
+        out[unos[0]] = dataclasses.replace(out[unos[0]], auto=True)
     return out
 
 

@@ -152,13 +152,22 @@ def calibration(cal, source):
 
 
 def ports(infos):
+    """One block a port, as `python -m serial.tools.list_ports -v` shows them, UNO-like ones named."""
     if not infos:
         return "no serial ports found"
     lines = []
     for p in infos:
-        mark = f"  <- {p.board}" if p.likely_uno else ""
-        usb = f" [{p.usb_id}]" if p.usb_id else ""
-        lines.append(f"{p.device}: {p.description}{usb}{mark}")
+        head = f"{p.device}: {p.description or 'no USB device (a built-in or virtual serial port)'}"
+        if p.likely_uno:
+            head += f"  <- {p.board}" + (", the one --port auto takes" if p.auto else "")
+        lines.append(head)
+        details = [f"USB id {p.usb_id}" if p.usb_id else "", f"manufacturer {p.manufacturer}" if p.manufacturer else "",
+                   f"serial number {p.serial_number}" if p.serial_number else "",
+                   f"at {p.location}" if p.location else ""]
+        if any(details):
+            lines.append("    " + ", ".join(d for d in details if d))
+    if sum(p.likely_uno for p in infos) > 1:
+        lines.append("several ports look like an UNO: --port auto takes none, choose one with --port")
     return "\n".join(lines)
 
 

@@ -28,23 +28,10 @@ class Eeprom:
 
     @classmethod
     def from_file(cls, path):
-        """The EEPROM kept in `path`, erased if the file does not exist yet; ValueError (with the reason) for a
-        file that is not an EEPROM image or a folder where it could not be written."""
-        if not path:
-            return cls()
-        if os.path.isdir(path):
-            raise ValueError("it is a folder")
-        if os.path.exists(path):
-            size = os.path.getsize(path)
-            if size != record.SIZE:
-                raise ValueError(f"it has {size} bytes, not the {record.SIZE} of an EEPROM image")
+        """The EEPROM kept in `path` (1024 bytes), erased if the file does not exist yet."""
+        if path and os.path.exists(path):
             with open(path, "rb") as f:
                 return cls(f.read())
-        folder = os.path.dirname(os.path.abspath(path))
-        if not os.path.isdir(folder):
-            raise ValueError(f"the folder {folder} does not exist")
-        if not os.access(folder, os.W_OK):
-            raise ValueError(f"the folder {folder} is not writable")
         return cls()
 
     def save_file(self, path):

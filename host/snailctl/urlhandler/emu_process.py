@@ -71,8 +71,9 @@ class HarnessProcess:
         self.stderr_tail = deque(maxlen=20)
         self.pty_path = None
         self._pty_ready = threading.Event()
+        # Its own session: a Ctrl-C at the terminal reaches the host, which stops the board, not the emulator.
         self.proc = subprocess.Popen(args + [str(elf)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                     stderr=subprocess.PIPE, text=True, bufsize=1)
+                                     stderr=subprocess.PIPE, text=True, bufsize=1, start_new_session=True)
         threading.Thread(target=self._read_stdout, daemon=True).start()
         self._stderr_reader = threading.Thread(target=self._read_stderr, daemon=True)
         self._stderr_reader.start()

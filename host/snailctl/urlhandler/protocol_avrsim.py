@@ -60,7 +60,7 @@ import serial
 from serial.serialutil import PortNotOpenError, SerialBase, SerialException
 
 from snailctl.observer import PortObserver
-from snailctl.urlhandler import URLOptionError
+from snailctl.urlhandler import URLOptionError, check_eeprom_file
 from snailctl.urlhandler.emu_process import CPU_HZ, Boot, Frame, HarnessProcess, Reset  # noqa: F401
 from snailctl.wire import defs as P
 
@@ -107,6 +107,7 @@ def parse_url(url):
         elif option == "mode" and value in MODES:
             mode = value
         elif option == "eeprom" and value:
+            check_eeprom_file("eeprom", value)
             eeprom = Path(value).resolve()
         elif option == "slice_us" and value.isdigit() and int(value) > 0:
             slice_us = int(value)
@@ -126,13 +127,25 @@ def parse_url(url):
     return EmuURL(Path(parts.netloc + parts.path or DEFAULT_ELF), mode, eeprom, slice_us, flags, emu)
 
 
+ELF_MAGIC = b"\x7fELF"
+EM_AVR = 83     # the ELF e_machine of Atmel AVR 8-bit
+
+
 def find_elf(path):
-    """The firmware ELF's absolute path; SerialException saying how to get it if it is not there."""
+    """The firmware ELF's absolute path; SerialException saying how to get it if it is not there, or what
+    it is if it is no AVR firmware (a text file, a host program)."""
     path = Path(path)
-    if path.is_file():
-        return path.resolve()
-    hint = " (build it with `make firmware` in a snailctl checkout)" if path.name == "snailfw.elf" else ""
-    raise SerialException(f"the firmware ELF {path} does not exist{hint}")
+    if not path.is_file():
+        hint = " (build it with `make firmware` in a snailctl checkout)" if path.name == "snailfw.elf" else ""
+        raise SerialException(f"the firmware ELF {path} does not exist{hint}")
+    with open(path, "rb") as f:
+        head = f.read(20)
+    if head[:4] != ELF_MAGIC:
+        raise SerialException(f"{path} is not an ELF file: give the firmware ELF (build/firmware/snailfw.elf)")
+    if int.from_bytes(head[18:20], "little" if head[5:6] == b"\x01" else "big") != EM_AVR:
+        raise SerialException(f"{path} is an ELF file for another processor, not AVR firmware: give the "
+                              "firmware ELF (build/firmware/snailfw.elf)")
+    return path.resolve()
 
 
 def find_emulator(url):

@@ -28,7 +28,7 @@ from snailctl.gait import calibration as calib
 from snailctl.gait import robot as robots
 from snailctl.simboard.board import Faults, SimBoard
 from snailctl.simboard.eeprom import Eeprom
-from snailctl.urlhandler import URLOptionError
+from snailctl.urlhandler import URLOptionError, check_eeprom_file
 
 _FLOAT_OPTIONS = {"boot_ms": 300.0, "speed": 0.1, "deadband_us": 2.0, "drop": 0.0, "corrupt": 0.0}
 _INT_OPTIONS = {"seed": 0, "realtime": 0, "test_hooks": 0}
@@ -78,6 +78,8 @@ class Serial(SerialBase):
         if self._port is None:
             raise SerialException("Port must be configured before it can be used.")
         self.options = o = parse_options(self._port)
+        if o["eeprom"]:
+            check_eeprom_file("eeprom", o["eeprom"])
         try:
             eeprom = Eeprom.from_file(o["eeprom"])
         except (OSError, ValueError) as e:

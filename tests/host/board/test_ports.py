@@ -125,3 +125,20 @@ def test_bad_urls_are_usage_errors():
     with pytest.raises(UsageError) as e:    # the same mistake is a usage error on every scheme
         ports.open_port("avrsim://?bogus=1")
     assert str(e.value).startswith("cannot open avrsim://?bogus=1: avrsim:// does not understand the option bogus='1'")
+
+
+def test_ports_show_what_list_ports_v_shows_and_which_auto_takes(comports):
+    from snailctl.cli import render
+    uno = fake_port("/dev/ttyACM0", 0x2341, 0x0043, "Arduino Uno")
+    uno.manufacturer, uno.serial_number, uno.location = "Arduino (www.arduino.cc)", "85734323", "1-1.2:1.0"
+    comports.extend([fake_port("/dev/ttyS0", None, None, "n/a"), uno])
+    infos = ports.list_ports()
+    assert [(p.device, p.auto) for p in infos] == [("/dev/ttyACM0", True), ("/dev/ttyS0", False)]
+    assert render.ports(infos).splitlines() == [
+        "/dev/ttyACM0: Arduino Uno  <- Arduino UNO R3, the one --port auto takes",
+        "    USB id 2341:0043, manufacturer Arduino (www.arduino.cc), serial number 85734323, at 1-1.2:1.0",
+        "/dev/ttyS0: no USB device (a built-in or virtual serial port)"]
+    comports.append(fake_port("/dev/ttyUSB0", 0x1A86, 0x7523, "USB Serial"))
+    infos = ports.list_ports()
+    assert not any(p.auto for p in infos)
+    assert render.ports(infos).endswith("several ports look like an UNO: --port auto takes none, choose one with --port")
