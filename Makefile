@@ -12,7 +12,7 @@ SNAILCTL := $(VENV)/bin/snailctl
 APT_PACKAGES := gcc-avr avr-libc binutils-avr avrdude arduino-core-avr arduino-mk \
                 simavr libsimavr-dev libelf-dev clang libclang-rt-14-dev pkg-config python3-venv
 
-.PHONY: help deps venv generate generate-check test demo bench clean
+.PHONY: help deps venv generate generate-check test demo bench bench-host clean
 help:
 	@echo "make demo                 set up and run 'snailctl run --phase T/2 --dry-run'"
 	@echo "make test                 set up (Debian packages, .venv) and run every test"
@@ -65,7 +65,11 @@ test: deps venv generate-check firmware-test harness-selftest fuzz-smoke
 # The toolchain comes first, also under `make -j`.
 firmware-test harness-selftest fuzz-smoke firmware harness: | deps
 
-bench: bench-firmware bench-emulator bench-hil bench-experiment bench-fuzz
+bench: bench-firmware bench-emulator bench-hil bench-experiment bench-fuzz bench-host
+
+# The host: snailsim:// speed, a dry run as a whole process, start-up against click alone.
+bench-host: venv
+	$(PY) bench/snailsim_speed.py
 
 demo: venv
 	$(SNAILCTL) run --phase T/2 --dry-run

@@ -3,7 +3,9 @@
 The host predicts with it, bit for bit, the pulse the firmware emits at every frame; the simulated
 device plays tables with it. tests/host and the firmware's tests hold it to the shared golden vectors.
 """
-from snailctl.wire.defs import Fault, State, TABLE_PHASE_FRAC_BITS
+import numpy as np
+
+from snailctl.wire.defs import TABLE_PHASE_FRAC_BITS, Fault, State
 
 ROUND = 1 << 18
 SHIFT = 19
@@ -17,6 +19,15 @@ def pulse_at(samples, pos):
     j = i + 1 if i + 1 < n else 0
     v = samples[i] * (65536 - f) + samples[j] * f
     return (v + ROUND) >> SHIFT
+
+
+def pulses_at(samples, pos):
+    """pulse_at for an int64 array of phases (the same integers, numpy's)."""
+    s = np.asarray(samples, dtype=np.int64)
+    i = pos >> TABLE_PHASE_FRAC_BITS
+    f = (pos >> 8) & 0xFFFF
+    j = np.where(i + 1 < len(s), i + 1, 0)
+    return (s[i] * (65536 - f) + s[j] * f + ROUND) >> SHIFT
 
 
 class Player:
@@ -111,6 +122,43 @@ class Player:
                 if self.cycles_goal and self.cycles_done >= self.cycles_goal:
                     self.state = State.HOLD
         return tuple(self.cur)
+
+
+    def run(self, frames):
+        """tick() `frames` times at once: the (frames, 2) int64 array of the pulses, exactly as tick() gives
+        them; only from RUN or HOLD (the caller ticks through IDLE and RAMP one frame at a time)."""
+        if self.state == State.HOLD:
+            return np.tile(np.array(self.cur, dtype=np.int64), (frames, 1))
+        if self.state != State.RUN:
+            raise ValueError("Player.run() plays RUN and HOLD frames only")
+        t = self.table
+        ends = self.pos + (np.arange(frames, dtype=np.int64) + 1) * t.step   # after each tick, unwrapped
+        wraps = ends // t.wrap                                               # cycles completed by then
+        running = frames                                                     # ticks still in RUN
+        if self.cycles_goal:
+            reached = np.flatnonzero(wraps >= self.cycles_goal - self.cycles_done)
+            running = int(reached[0]) + 1 if reached.size else frames
+        phases = (ends[:running] - t.step) % t.wrap                          # each tick's phase (step < wrap)
+        out = np.empty((frames, 2), dtype=np.int64)
+        for ch, samples in enumerate((t.ch0, t.ch1)):
+            raw = pulses_at(samples, phases)
+            clamped = np.clip(raw, t.min_ticks[ch], t.max_ticks[ch])
+            if np.any(clamped != raw):
+                self.faults |= Fault.CLAMPED
+            out[:running, ch] = clamped
+        out[running:] = out[running - 1]                                     # HOLD from the goal on
+        done = int(wraps[running - 1])
+        if done:
+            last_wrap = int(np.flatnonzero(wraps[:running] == done)[0])     # the tick that wrapped last
+            self.frame_in_cycle = running - 1 - last_wrap
+        else:
+            self.frame_in_cycle += running
+        self.pos = int(ends[running - 1] % t.wrap)
+        self.cycles_done += done
+        self.cur = [int(out[running - 1, 0]), int(out[running - 1, 1])]
+        if self.cycles_goal and self.cycles_done >= self.cycles_goal:
+            self.state = State.HOLD
+        return out
 
 
 def run_pulses(table, frames, cycles=0, held=None):

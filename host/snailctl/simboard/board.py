@@ -144,8 +144,13 @@ class SimBoard:
             elif t_byte is not None and t_byte <= t_ns and t_byte <= self._next_tick_ns:
                 self._arrive(t_byte, self._to_device.popleft()[1])
             elif self._next_tick_ns <= t_ns:
-                self._tick()
-                self._next_tick_ns += FRAME_NS
+                frames = self._quiet_frames(t_ns, t_byte, t_reset)
+                if frames > 1:
+                    self._tick_all(frames)
+                    self._next_tick_ns += frames * FRAME_NS
+                else:
+                    self._tick()
+                    self._next_tick_ns += FRAME_NS
             else:
                 break
         self.eeprom.settle(t_ns)
@@ -192,9 +197,30 @@ class SimBoard:
         if not self.link.hung:
             self._refill()
 
+    def _quiet_frames(self, t_ns, t_byte, t_reset):
+        """How many frames from the next one on pass with nothing else happening (no byte, no reset, the
+        player in RUN or HOLD, the main loop not hung): they can be played in one vectorised step."""
+        if self.link.hung or self.player.state not in (State.RUN, State.HOLD) or self._next is None \
+                or self._next_starts_run:
+            return 1
+        until = min(x for x in (t_ns, t_byte, t_reset) if x is not None)
+        return max(1, (until - self._next_tick_ns) // FRAME_NS + 1)
+
+    def _tick_all(self, frames):
+        """_tick() `frames` times at once: the same pulses, servo positions and feet, in numpy."""
+        (first,), self._next = self._next, None
+        computed = self.player.run(frames)                 # the main loop's refills, one frame ahead
+        out = np.concatenate([np.array([first], dtype=np.int64), computed[:-1]])
+        self._out = tuple(int(v) for v in out[-1])
+        self._next, self._next_starts_run = (tuple(int(v) for v in computed[-1]),), False
+        self._pulses.append(out)
+        positions = [servo.follow_all((out[:, ch] / 2).tolist()) for ch, servo in enumerate(self.servos)]
+        self.feet.add_all(*(self.calibration.us_to_mm(ch, np.array(pos)) for ch, pos in enumerate(positions)))
+
     def pulses(self):
         """The (ch0, ch1) pulses in ticks of every frame since power-up or clear_pulses(), as a (frames, 2) array."""
-        return np.array(self._pulses, dtype=np.int64).reshape(-1, 2)
+        rows = [np.asarray(p, dtype=np.int64).reshape(-1, 2) for p in self._pulses]
+        return np.concatenate(rows) if rows else np.zeros((0, 2), dtype=np.int64)
 
     def clear_pulses(self):
         """Forget the pulses so far."""

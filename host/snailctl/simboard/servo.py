@@ -35,6 +35,18 @@ class Servo:
         if abs(error) > self.deadband_us:
             self.position_us += max(-self.max_step_us, min(self.max_step_us, error))
 
+    def follow_all(self, commands_us):
+        """follow() for each pulse of a sequence, in order; the positions after each frame (a list)."""
+        position, deadband, step = self.position_us, self.deadband_us, self.max_step_us
+        out = []
+        for command in commands_us:   # a recurrence: each frame starts where the last one ended
+            error = command - position
+            if error > deadband or error < -deadband:
+                position += step if error > step else -step if error < -step else error
+            out.append(position)
+        self.position_us = position
+        return out
+
 
 class Feet:
     """The three feet's positions (mm), advanced by model.feet_from_lengths one batch of frames at a time."""
@@ -51,6 +63,14 @@ class Feet:
         self._pending.append((float(l1_mm), float(l2_mm)))
         if len(self._pending) >= self.FLUSH_FRAMES:
             self._flush()
+
+    def add_all(self, l1_mm, l2_mm):
+        """Lengths after each of several more frames (arrays), as add() one frame at a time."""
+        self._flush()
+        series = np.concatenate([np.array([self._last]), np.column_stack([l1_mm, l2_mm])])
+        x1, x2, x3 = model.feet_from_lengths(series[:, 0], series[:, 1])
+        self._x_mm += np.array([x1[-1] - x1[0], x2[-1] - x2[0], x3[-1] - x3[0]])
+        self._last = (float(series[-1, 0]), float(series[-1, 1]))
 
     def _flush(self):
         if not self._pending:
@@ -82,6 +102,11 @@ class DynamicFeet:
         for k in range(1, self.SUBSTEPS + 1):
             self._chain.step(self._last + (new - self._last) * (k / self.SUBSTEPS))
         self._last = new
+
+    def add_all(self, l1_mm, l2_mm):
+        """add() for each frame of two arrays of lengths (the dynamic model steps through them in order)."""
+        for a, b in zip(l1_mm, l2_mm):
+            self.add(a, b)
 
     def positions_mm(self):
         """(x1, x2, x3) now, in mm."""

@@ -2,6 +2,8 @@
 import numpy as np
 import pytest
 
+from snailctl.urlhandler import URLOptionError
+
 from snailctl.gait import calibration, build
 from snailctl.wire import eeprom as wire_eeprom
 from snailctl.wire.codec import encode_frame
@@ -216,9 +218,10 @@ def test_forget_survives_a_power_cycle(eeprom_file):
 
 def test_a_bad_eeprom_file_is_refused(eeprom_file):
     eeprom_file.write_bytes(b"\xff" * 100)
-    with pytest.raises(Exception) as e:
+    with pytest.raises(URLOptionError) as e:
         open_sim(f"eeprom={eeprom_file}")
-    assert "cannot load the EEPROM image" in str(e.value)
+    assert "has 100 bytes, not the 1024 of an EEPROM image" in str(e.value)
+    assert eeprom_file.read_bytes() == b"\xff" * 100          # kept as it was
 
 
 @pytest.mark.parametrize("cut_ms", [0, 1, 3.3, 10, 100, 1000, 1900, 1990, 2010, 3000])
