@@ -22,8 +22,11 @@
 //                                    bytes the bootloader read from UDR0, and the first 64 of those
 //   STACK <max used> <free>          --stack-paint: stack high-water mark in bytes, same times
 // stdin (control):
-//   RUN <us> [<pty_bytes_read>]      stepped mode: emulate <us> more microseconds, first waiting
-//                                    until the host's bytes (counted since start) have been read
+//   RUN <us> [<pty_bytes_read> [<until_written>]]   stepped mode: emulate <us> more microseconds, first
+//                                    waiting until the host's bytes (counted since start) have been read;
+//                                    with <until_written>, stop early once the firmware has written that many
+//                                    bytes in all and then a slice (1 ms) passed with no more: one command for
+//                                    a whole reply, not one per 1 ms slice
 //   NOW | SAVE_EEPROM | FLASH | QUIT (save EEPROM, exit) | CUT (exit at once: a power cut, no save)
 //   STATS                            the ISR and STACK lines of the measurements on, then AT
 #include <errno.h>
@@ -65,6 +68,7 @@ typedef struct harness_t {
 	int uno_on, reset_on_open;  /* --uno, and its reset when a program opens the pty */
 	uno_board_t uno;
 	uint64_t granted; /* stepped mode: run until this cycle */
+	uint64_t until_written; /* stepped mode: or until the pty has this many bytes from the firmware (0: no) */
 	char line[256];
 	size_t line_len;
 	struct timespec wall_start;
@@ -145,25 +149,34 @@ static void report_time(void)
 	fflush(h.ctl);
 }
 
+// The grant ends (its time ran out, or the bytes the host waits for were written): report the time.
+static void grant_done(void)
+{
+	h.granted = h.avr->cycle;
+	h.until_written = 0;
+	report_time();
+}
+
 static void run_command(char *line)
 {
-	unsigned long long us = 0, host_bytes = 0;
+	unsigned long long us = 0, host_bytes = 0, until_written = 0;
 	int fields;
 
-	if ((fields = sscanf(line, "RUN %llu %llu", &us, &host_bytes)) >= 1) {
+	if ((fields = sscanf(line, "RUN %llu %llu %llu", &us, &host_bytes, &until_written)) >= 1) {
 		if (h.mode != MODE_STEPPED) {
 			fprintf(h.ctl, "ERR RUN needs --stepped\n");
 			fflush(h.ctl);
 			return;
 		}
 		watch_peer();
-		if (fields == 2 && pty_bridge_wait_read_total(&h.pty, host_bytes, HOST_BYTES_TIMEOUT_MS) != 0)
+		h.until_written = fields == 3 ? until_written : 0;
+		if (fields >= 2 && pty_bridge_wait_read_total(&h.pty, host_bytes, HOST_BYTES_TIMEOUT_MS) != 0)
 			fprintf(stderr, "snail-emu: host bytes did not arrive on the pty\n");
 		if (h.granted < h.avr->cycle)
 			h.granted = h.avr->cycle;
 		h.granted += us * EMU_CYCLES_PER_US;
 		if (h.granted <= h.avr->cycle)
-			report_time();
+			grant_done();
 	} else if (strcmp(line, "NOW") == 0) {
 		report_time();
 	} else if (strcmp(line, "FLASH") == 0) {
@@ -271,10 +284,12 @@ static void main_loop(void)
 	for (;;) {
 		if (h.mode == MODE_STEPPED) {
 			if (h.avr->cycle < h.granted) {
-				uint64_t end = h.avr->cycle + slice;
+				uint64_t end = h.avr->cycle + slice, before = h.pty.written_total;
 				run_slice(end < h.granted ? end : h.granted);
-				if (h.avr->cycle >= h.granted)
-					report_time();
+				int reply_done = h.until_written && h.pty.written_total >= h.until_written &&
+						h.pty.written_total == before;   /* the bytes came, then a quiet slice */
+				if (h.avr->cycle >= h.granted || reply_done)
+					grant_done();
 			} else {
 				wait_host(-1);
 			}

@@ -249,10 +249,12 @@ class Serial(SerialBase):
         deadline = None if self._timeout is None else self._cycle + round(self._timeout * CPU_HZ)
         while len(self._rx) < size and (deadline is None or self._cycle < deadline):
             missing = size - len(self._rx)
-            step_us = max(self._slice_us, int((missing - 1) * WIRE_US_PER_BYTE))
-            if deadline is not None:
-                step_us = min(step_us, math.ceil((deadline - self._cycle) / (CPU_HZ // 1_000_000)))
-            self._grant(step_us)
+            if deadline is None:
+                step_us, until = max(self._slice_us, int((missing - 1) * WIRE_US_PER_BYTE)), None
+            else:   # one grant up to the deadline that ends early once the reply has come (the harness waits)
+                step_us = math.ceil((deadline - self._cycle) / (CPU_HZ // 1_000_000))
+                until = self._device_bytes + missing
+            self._grant(step_us, until)
         data = bytes(self._rx[:size])
         del self._rx[:size]
         return data
@@ -298,7 +300,7 @@ class Serial(SerialBase):
             return
         remaining_us = round(seconds * 1e6)
         while remaining_us > 0:
-            step_us = min(remaining_us, 100_000)
+            step_us = min(remaining_us, 5_000_000)   # long grants: each is one round trip to the harness
             self._grant(step_us)
             remaining_us -= step_us
 
@@ -385,8 +387,13 @@ class Serial(SerialBase):
             self._pty = None
         self.is_open = False
 
-    def _grant(self, microseconds):
-        at = self._harness.ask(f"RUN {max(1, int(microseconds))} {self._host_bytes}", "AT").split()
+    def _grant(self, microseconds, until_written=None):
+        """Let the emulator run `microseconds` (or, with until_written, until the firmware has written that
+        many bytes in all and gone quiet, whichever is first)."""
+        command = f"RUN {max(1, int(microseconds))} {self._host_bytes}"
+        if until_written is not None:
+            command += f" {until_written}"
+        at = self._harness.ask(command, "AT").split()
         self._cycle, self._device_bytes = int(at[0]), int(at[1])
         self._unflushed = 0
         self._pull()
