@@ -68,9 +68,10 @@ def firmware_to_flash(hex_path=None):
 
 
 def build_note(info):
-    """One sentence when the board's snailfw build is not the one this snailctl ships, else None."""
+    """One sentence when the board's snailfw build is not the one this snailctl ships, else None. Build 0 is
+    no build at all (snailsim://, a firmware built outside git): nothing to compare."""
     shipped = packaged()
-    if shipped is None or info["build_id"] == shipped.build_id:
+    if shipped is None or info["build_id"] in (0, shipped.build_id):
         return None
     return (f"the board runs snailfw build {info['build_id']:08x}, this snailctl ships build "
             f"{shipped.build_id:08x}: `snailctl flash` puts it on the board")

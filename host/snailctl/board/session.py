@@ -59,6 +59,7 @@ class RunResult:
     interrupted: bool = False
     terminated: bool = False
     autorun: bool = False
+    build_id: int = None      # the board's snailfw build (IDENTIFY)
 
     def as_dict(self):
         out = {"port": self.port, "cycles": self.cycles_done, "cycles_requested": self.cycles,
@@ -193,6 +194,7 @@ def run(the_plan, url, progress=None, poll_s=POLL_S, autorun=False):
             st, interrupted, terminated = board.status(), True, isinstance(e, Terminated)
         result = _summary(the_plan, board, st, crc, interrupted)
         result.autorun, result.terminated = bool(autorun), terminated
+        result.build_id = board.info["build_id"] if board.info else None
         return result
 
 

@@ -68,7 +68,8 @@ def run(g, result):
             "measured_mm": r.measured_mm,
             "measured_feet_mm": None if r.measured_feet_mm is None else list(r.measured_feet_mm),
             "table_crc32": hex32(r.table_crc32), "faults": fault_names(r.faults), "interrupted": r.interrupted,
-            "terminated": r.terminated, "autorun": r.autorun, "link": r.link}
+            "terminated": r.terminated, "autorun": r.autorun,
+            "build_id": None if r.build_id is None else hex32(r.build_id), "link": r.link}
 
 
 def save(g, result):

@@ -255,3 +255,21 @@ def test_the_model_commands_constants_are_the_cores():
     from snailctl.gait import dynamic, predictions
     assert model_commands.MODELS == dynamic.MODELS
     assert model_commands.DEFAULT_PERIODS == predictions.DEFAULT_PERIODS
+
+
+def test_run_notes_a_board_build_other_than_the_shipped_one(monkeypatch):
+    from snailctl.board import flash
+    shipped = flash.packaged()
+    if shipped is None:   # the checkout's `make firmware` puts it there; `make test` builds it first
+        pytest.fail("no packaged snailfw.hex: run `make firmware`")
+    assert "note:" not in invoke("run", "--dry-run", "--period", "2").stdout   # snailsim://: build 0, no build
+    from snailctl.urlhandler import protocol_snailsim
+    original = protocol_snailsim.SimBoard
+
+    def board_of_another_build(*args, **kwargs):
+        return original(*args, **dict(kwargs, build_id=0x12345678))
+    monkeypatch.setattr(protocol_snailsim, "SimBoard", board_of_another_build)
+    result = invoke("run", "--dry-run", "--period", "2")
+    assert result.exit_code == 0
+    assert result.stdout.splitlines()[-1] == (f"note: the board runs snailfw build 12345678, this snailctl ships build "
+                                              f"{shipped.build_id:08x}: `snailctl flash` puts it on the board")
