@@ -10,6 +10,7 @@ import click
 from snailctl import __version__
 from snailctl.cli.board_commands import info, ports_cmd, release, run, status, stop
 from snailctl.cli.experiment_commands import experiment
+from snailctl.cli.fit_commands import fit
 from snailctl.cli.model_commands import calibration_cmd, predict, sweep
 from snailctl.cli.notebook_commands import notebook_group
 from snailctl.cli.options import FROM_ENV
@@ -144,6 +145,7 @@ def cli(verbose):
 for command in (run, save, forget, predict, sweep, ports_cmd, info, status, stop, release, calibration_cmd,
                 experiment, notebook_group, plot):
     cli.add_command(command)
+cli.add_command(fit)
 
 
 def main():

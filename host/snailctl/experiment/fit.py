@@ -28,7 +28,8 @@ from snailctl.gait.schedule import Gait, cycle_of, shape_at
 DIFF_STEP = 1e-3
 MAX_EVALUATIONS = 200
 UNDETERMINED_MM = 1e-6
-START_INSIDE = 1e-2
+START_INSIDE = 1.0
+TOLERANCE = 1e-6       # relative change of the cost and of the values that ends the fit
 
 
 @dataclass
@@ -189,24 +190,26 @@ def fit(book, experiment_id, params, start, model_name="dynamic"):
                          f" too few to fit {len(params)} parameter{'' if len(params) == 1 else 's'}: it takes at "
                          f"least {len(params) + 1} (`snailctl experiment measure` or `experiment track`).")
     least_squares = _least_squares()
-    x0 = np.array([start.value(p) for p in params])
     lower, upper = (np.array(b) for b in zip(*(p.bounds for p in params)))
-    # A value on a bound starts just inside it: the trust region scales each step by the distance to the bound.
-    x0 = np.clip(x0, lower + START_INSIDE * np.maximum(1.0, np.abs(lower)),
-                 upper - START_INSIDE * np.maximum(1.0, np.abs(upper)))
+    x_start = np.clip([start.value(p) for p in params], lower, upper)
+    # A value on a bound starts one scale inside it: the trust region's steps near a bound shrink with the
+    # distance to it, and its first step is about as large as the start over the scale.
+    scales = np.array([p.scale for p in params])
+    x0 = np.where(x_start <= lower, lower + START_INSIDE * scales, x_start)
+    x0 = np.where(x0 >= upper, upper - START_INSIDE * scales, x0)
     evaluations = [0]
 
     def f(x):
         evaluations[0] += 1
         return residuals(found, *start.physics(params, x))
 
-    before = f(x0)
-    result = least_squares(f, x0, bounds=(lower, upper), method="trf", diff_step=DIFF_STEP, x_scale="jac",
-                           max_nfev=MAX_EVALUATIONS)
+    before = f(x_start)
+    result = least_squares(f, x0, bounds=(lower, upper), method="trf", diff_step=DIFF_STEP, x_scale=scales,
+                           max_nfev=MAX_EVALUATIONS, ftol=TOLERANCE, xtol=TOLERANCE)
     sigmas = _uncertainties(result.jac, result.fun, result.x)
-    values = [float(v) if s is not None else float(v0) for v, v0, s in zip(result.x, x0, sigmas)]
+    values = [float(v) if s is not None else float(v0) for v, v0, s in zip(result.x, x_start, sigmas)]
     after = result.fun if np.array_equal(values, result.x) else f(np.array(values))
-    fitted = [Fitted(p, float(v0), v, s) for p, v0, v, s in zip(params, x0, values, sigmas)]
+    fitted = [Fitted(p, float(v0), v, s) for p, v0, v, s in zip(params, x_start, values, sigmas)]
     servo_values = dict(start.servo_values(), **{p.key: v for p, v in zip(params, values) if p.kind == "servo"})
     return Fit(book.experiment(experiment_id)["id"], fitted, count, [o.trial_id for o in found], left_out,
                _rms(before), _rms(after), evaluations[0], start.tables_for(params, values),

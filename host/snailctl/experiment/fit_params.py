@@ -26,6 +26,9 @@ DEFAULT_PARAMS = "mu_forward,mu_backward"
 BOUNDS = {"mass_kg": (0.0, 1e6), "load_n": (0.0, 1e6), "max_mm_s": (1e-3, calib.MAX_MM_S_MAX),
           "jitter_us": (0.0, calib.JITTER_US_MAX), "backlash_mm": (0.0, calib.BACKLASH_MM_MAX)}
 MU_BOUNDS = (1e-6, 1e6)
+# The size of a typical change of each value: the fit's scale (its first steps are about this large).
+SCALES = {"mass_kg": 0.1, "load_n": 1.0, "max_mm_s": 50.0, "jitter_us": 1.0, "backlash_mm": 0.5}
+MU_SCALE = 0.05
 # The paper's robot as a robot file (snailctl.gait.robot.Robot.paper): massless, 1 N of load, mu = 1.
 PAPERS_FOOT = {"mass_kg": 0.0, "load_n": 1.0, "mu_forward": 1.0, "mu_backward": 1.0}
 
@@ -46,6 +49,10 @@ class Param:
     @property
     def bounds(self):
         return BOUNDS.get(self.key, MU_BOUNDS)
+
+    @property
+    def scale(self):
+        return SCALES.get(self.key, MU_SCALE)
 
 
 def parse(text, feet=3):
@@ -96,7 +103,9 @@ class Start:
         if param.kind == "servo":
             return self.servo_values()[param.key]
         values = [getattr(f, param.key) for f in self.robot.feet]
-        return values[param.foot - 1] if param.foot else sum(values) / len(values)
+        if param.foot:
+            return values[param.foot - 1]
+        return values[0] if len(set(values)) == 1 else sum(values) / len(values)
 
     def tables_for(self, params, values):
         """The [[foot]] tables with the parameters set (what the fitted robot file holds)."""

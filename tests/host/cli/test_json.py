@@ -47,7 +47,18 @@ COMMANDS = [
     ("ports", ["ports"]),
     ("experiment", ["experiment", "run", "fig7", "--port", "snailsim://"]),
     ("notebook", ["notebook", "list"]),
+    ("fit", ["fit", "1", "--params", "backlash_mm,jitter_us"]),
 ]
+SHORT_PROTOCOL = 'name = "short"\nwaveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/4", "T/2", "3T/4"]\ncycles = 1\n'
+
+
+def measured_experiment(tmp_path, env):
+    """Experiment 1: three short trials on snailsim://, each measured by hand."""
+    (tmp_path / "short.toml").write_text(SHORT_PROTOCOL)
+    assert invoke(["experiment", "run", str(tmp_path / "short.toml"), "--port", "snailsim://"], env).exit_code == 0
+    for trial, mm in ((1, "16.5"), (2, "57.2"), (3, "0.4")):
+        done = CliRunner().invoke(cli, ["experiment", "measure", str(trial), "--mm", mm], env=env)
+        assert done.exit_code == 0, done.output
 
 
 def invoke(args, env=None):
@@ -60,6 +71,8 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
     notebook = tmp_path / "notebook.sqlite"
     if args[0] == "notebook":   # a notebook with an experiment in it
         assert invoke(["experiment", "run", "fig7", "--port", "snailsim://"], {"SNAILCTL_NOTEBOOK": str(notebook)}).exit_code == 0
+    if args[0] == "fit":
+        measured_experiment(tmp_path, {"SNAILCTL_NOTEBOOK": str(notebook)})
     result = invoke(args, {"SNAILCTL_NOTEBOOK": str(notebook)})
     assert result.exit_code == 0, result.output
     jsonschema.validate(json.loads(result.stdout), SCHEMAS[schema])

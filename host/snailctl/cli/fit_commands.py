@@ -1,0 +1,96 @@
+"""snailctl fit: robot and servo parameters from an experiment's measured trials (needs the fit extra: scipy)."""
+import json
+
+import click
+
+from snailctl.cli.experiment_commands import notebook_option
+from snailctl.cli.model_commands import MODELS
+from snailctl.cli.options import json_option, option
+
+# snailctl.experiment.fit_params.DEFAULT_PARAMS (a test holds them equal): importing it would load numpy.
+DEFAULT_PARAMS = "mu_forward,mu_backward"
+
+
+@click.command("fit")
+@click.argument("experiment_id", metavar="EXPERIMENT")
+@option("--params", "params_text", default=DEFAULT_PARAMS, show_default=True, metavar="LIST",
+        help="What to fit, comma-separated: robot keys for every foot (mu_forward, mu_backward, mu_static_forward, "
+             "mu_static_backward, mass_kg, load_n) or one foot's (foot2.mass_kg), servo keys (max_mm_s, jitter_us, "
+             "backlash_mm).")
+@notebook_option
+@option("--robot", "robot_path", metavar="FILE", default=None,
+        help="The robot file to start from (and to keep what is not fitted); default: the paper's robot.")
+@option("--model", "model_name", type=click.Choice(MODELS), default="dynamic", show_default=True,
+        help="The model fitted: dynamic (the quasi-static model's displacements do not vary smoothly).")
+@option("--seed", "seed", type=int, default=0, show_default=True, help="The dynamic model's jitter seed.")
+@option("--output", "-o", "output_path", metavar="FILE", default=None,
+        help="Write the fitted robot file here (else it is printed).")
+@option("--calibration-out", "calibration_out", metavar="FILE", default=None,
+        help="Write the experiment's calibration with the fitted servo keys here.")
+@json_option
+def fit(experiment_id, params_text, notebook_path, robot_path, model_name, seed, output_path, calibration_out,
+        as_json):
+    """Fit robot and servo parameters to the measured trials of an experiment, by least squares.
+
+    Uses each trial's tracked trajectory where there is one, else its measured displacement; a trial
+    without either is left out. Prints each parameter with its standard uncertainty and the residual
+    before and after, and writes the fitted robot file (-o) and calibration (--calibration-out).
+
+    \b
+    Example:
+      snailctl fit 3 --params mu_forward,mu_backward --robot my-robot.toml -o fitted.toml
+      snailctl fit 3 --params backlash_mm,jitter_us --calibration-out fitted-calibration.toml
+    """
+    from snailctl.experiment import fit as fitting
+    from snailctl.experiment import fit_params, notebook, runner
+    with notebook.open_notebook(notebook_path, create=False) as book:
+        row = book.experiment(experiment_id)
+        params = fit_params.parse(params_text)
+        start = fit_params.start(robot_path, runner.calibration_of(row["calibration_json"]), seed)
+        result = fitting.fit(book, experiment_id, params, start, model_name)
+    comment = (f"Fitted by `snailctl fit {result.experiment_id} --params {','.join(p.name for p in params)}` to "
+               f"{result.measurements} measurements,\nstarting from {start.source}; "
+               f"residual RMS {result.rms_before_mm:.4g} -> {result.rms_after_mm:.4g} mm.")
+    robot_text = fit_params.robot_toml(result.tables, comment)
+    if output_path is not None:
+        fit_params.write(output_path, robot_text, "robot file")
+    if calibration_out is not None:
+        fit_params.write(calibration_out, fit_params.calibration_toml(start.calibration, result.servo_values, comment),
+                         "calibration file")
+    if as_json:
+        click.echo(json.dumps(_json(result, output_path, calibration_out)))
+    else:
+        click.echo(_text(result, robot_text, output_path, calibration_out))
+
+
+def _json(result, output_path, calibration_out):
+    return {"experiment_id": result.experiment_id, "model": "dynamic", "measurements": result.measurements,
+            "trials_used": result.trials_used, "trials_left_out": result.trials_left_out,
+            "parameters": [f.as_dict() for f in result.fitted], "rms_before_mm": result.rms_before_mm,
+            "rms_after_mm": result.rms_after_mm, "evaluations": result.evaluations,
+            "robot": {"feet": result.tables}, "robot_file": output_path,
+            "calibration_keys": {f.param.key: f.value for f in result.servo_fitted},
+            "calibration_file": calibration_out}
+
+
+def _text(result, robot_text, output_path, calibration_out):
+    used, out = len(result.trials_used), len(result.trials_left_out)
+    lines = [f"experiment {result.experiment_id}: {used} measured trial{'' if used == 1 else 's'} "
+             f"({result.measurements} measurements), {out} left out without a measurement; the dynamic model, "
+             f"{result.evaluations} evaluations",
+             f"{'parameter':<22} {'start':>12} {'fitted':>12} {'uncertainty':>12}"]
+    for f in result.fitted:
+        sigma = "not determined" if f.uncertainty is None else f"+- {f.uncertainty:.3g}"
+        lines.append(f"{f.param.name:<22} {f.start:>12.6g} {f.value:>12.6g} {sigma:>12}")
+    lines.append(f"residual RMS: {result.rms_before_mm:.4g} mm before, {result.rms_after_mm:.4g} mm after")
+    servo = result.servo_fitted
+    if servo and calibration_out is None:
+        keys = ", ".join(f"{f.param.key} = {f.value:.6g}" for f in servo)
+        lines.append(f"set in [tail] and [head] of the calibration: {keys} (or --calibration-out FILE)")
+    elif servo:
+        lines.append(f"calibration written to {calibration_out}")
+    if output_path is None:
+        lines += ["", robot_text.rstrip()]
+    else:
+        lines.append(f"robot file written to {output_path}")
+    return "\n".join(lines)
