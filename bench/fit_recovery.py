@@ -1,0 +1,87 @@
+#!/usr/bin/env python3
+"""How well `snailctl fit` recovers known parameters, and whether its stated uncertainties hold: for each
+case, a lab (a protocol run on snailsim://, each trial measured as the dynamic model moves the true robot,
+plus Gaussian noise) is fitted again and again with fresh noise (and its servos' own jitter); printed: the mean fit and its scatter,
+the mean stated uncertainty, how often the truth lies within 1 and 2 stated uncertainties (a standard
+uncertainty that holds: about 68 % and 95 %), evaluations and wall time per fit.
+
+    .venv/bin/python bench/fit_recovery.py [RUNS]      # default 10 runs a case
+"""
+import os
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from snailctl.experiment import fit, fit_params, notebook, protocols, runner
+from snailctl.gait import calibration as calib
+from snailctl.gait import dynamic
+from snailctl.gait import robot as robots
+
+PHASES = ["0", "T/4", "T/2", "3T/4", "T", "5T/4", "3T/2"]
+DIRECTIONAL = robots.from_dict({"foot": [{"mass_kg": 0.1, "mu_forward": 0.09, "mu_backward": 0.11}] * 3})
+START_TABLES = [{"mass_kg": 0.1, "mu_forward": 0.1, "mu_backward": 0.1}] * 3
+CASES = [
+    # name, params, truth, true robot, true servos of run k, noise (mm), start tables (None: the paper's robot)
+    ("0.1 kg robot, directional kinetic friction, T = 1 s", "mu_forward,mu_backward",
+     {"mu_forward": 0.09, "mu_backward": 0.11}, DIRECTIONAL, lambda seed: dynamic.Servos(), 0.3, START_TABLES),
+    ("paper's robot, servo backlash and jitter (each lab's own jitter, the fit's seed 0), T = 1 s", "backlash_mm,jitter_us",
+     {"backlash_mm": 0.6, "jitter_us": 3.0}, robots.Robot.paper(),
+     lambda seed: dynamic.Servos.from_pulses(calib.DEFAULT, 200.0, 3.0, 0.6, seed=1 + seed), 0.1, None),
+]
+
+
+def lab(where):
+    book = notebook.Notebook(os.path.join(where, "nb.sqlite"))
+    protocol = protocols.from_dict({"name": "bench", "waveform": "cosine-line", "periods_s": [1], "phases": PHASES,
+                                    "cycles": 1}, where="bench")
+    outcome = runner.run(book, protocol, calib.DEFAULT, "snailsim://")
+    return book, outcome.experiment_id, outcome.trials
+
+
+def truth_mm(trials, robot, servos):
+    phases = np.array([[0.0, t.phase_s] for t in trials])
+    feet, _, _ = dynamic.simulate(robot, "cosine-line", 1.0, 29.0, 113.0, phases, servos, warmup_cycles=0)
+    return feet.mean(axis=1)
+
+
+def start_for(where, tables):
+    if tables is None:
+        return fit_params.start(None, calib.DEFAULT)
+    path = os.path.join(where, "start.toml")
+    with open(path, "w") as f:
+        f.write(fit_params.robot_toml(tables, "start"))
+    return fit_params.start(path, calib.DEFAULT)
+
+
+def main():
+    runs = int(sys.argv[1]) if len(sys.argv) > 1 else 10
+    for name, params_text, truth, robot, servos, noise_mm, tables in CASES:
+        with tempfile.TemporaryDirectory() as where:
+            book, eid, trials = lab(where)
+            params, start = fit_params.parse(params_text), start_for(where, tables)
+            rows, walls, evaluations = [], [], []
+            for seed in range(runs):
+                noise = np.random.default_rng(100 + seed).normal(0.0, noise_mm, len(trials))
+                for trial, mm in zip(trials, truth_mm(trials, robot, servos(seed)) + noise):
+                    book.set_measured(trial.id, float(mm), "manual")
+                t0 = time.perf_counter()
+                result = fit.fit(book, eid, params, start)
+                walls.append(time.perf_counter() - t0)
+                evaluations.append(result.evaluations)
+                rows.append([(f.value, f.uncertainty) for f in result.fitted])
+            print(f"{name}: {len(trials)} trials, noise {noise_mm:g} mm, {runs} runs, "
+                  f"{np.mean(evaluations):.0f} evaluations and {np.mean(walls):.1f} s a fit")
+            for i, p in enumerate(params):
+                values = np.array([r[i][0] for r in rows])
+                sigmas = np.array([np.nan if r[i][1] is None else r[i][1] for r in rows])
+                z = np.abs(values - truth[p.name]) / sigmas
+                print(f"  {p.name:<12} truth {truth[p.name]:<8g} fit {values.mean():.4g} (scatter {values.std():.2g})"
+                      f"  stated uncertainty {np.nanmean(sigmas):.2g}  within 1: {np.mean(z <= 1):4.0%}"
+                      f"  within 2: {np.mean(z <= 2):4.0%}")
+            book.close()
+
+
+if __name__ == "__main__":
+    main()
