@@ -67,7 +67,7 @@ def _json(result, output_path, calibration_out):
     return {"experiment_id": result.experiment_id, "model": "dynamic", "measurements": result.measurements,
             "trials_used": result.trials_used, "trials_left_out": result.trials_left_out,
             "parameters": [f.as_dict() for f in result.fitted], "rms_before_mm": result.rms_before_mm,
-            "rms_after_mm": result.rms_after_mm, "evaluations": result.evaluations,
+            "rms_after_mm": result.rms_after_mm, "evaluations": result.evaluations, "converged": result.converged,
             "robot": {"feet": result.tables}, "robot_file": output_path,
             "calibration_keys": {f.param.key: f.value for f in result.servo_fitted},
             "calibration_file": calibration_out}
@@ -82,7 +82,8 @@ def _text(result, robot_text, output_path, calibration_out):
     for f in result.fitted:
         sigma = "not determined" if f.uncertainty is None else f"+- {f.uncertainty:.3g}"
         lines.append(f"{f.param.name:<22} {f.start:>12.6g} {f.value:>12.6g} {sigma:>12}")
-    lines.append(f"residual RMS: {result.rms_before_mm:.4g} mm before, {result.rms_after_mm:.4g} mm after")
+    lines.append(f"residual RMS: {result.rms_before_mm:.4g} mm before, {result.rms_after_mm:.4g} mm after"
+                 + ("" if result.converged else f" (stopped after {result.evaluations} evaluations, not converged)"))
     servo = result.servo_fitted
     if servo and calibration_out is None:
         keys = ", ".join(f"{f.param.key} = {f.value:.6g}" for f in servo)

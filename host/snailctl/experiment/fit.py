@@ -8,11 +8,12 @@ gait's first lengths for the trial's cycles, as the robot ran it, the trials of 
 phase stepped side by side. The quasi-static model cannot be fitted: its displacements depend only on
 which foot rests, a step function of the coefficients, so no gradient leads anywhere.
 
-scipy.optimize.least_squares (trust region reflective, bounds from fit_params, forward differences of
-0.1 % of each value or 1e-3 near 0) minimises the sum of squared residuals (model - measured, in mm).
+scipy.optimize.least_squares (trust region reflective, bounds and scales from fit_params, forward
+differences of 1e-3 * max(1, |value|)) minimises the sum of squared residuals (model - measured, in mm).
 Each parameter's standard uncertainty is the square root of the diagonal of s^2 (J^T J)^-1 at the
 optimum, s^2 the residual variance (sum of squares / (measurements - parameters)); a parameter the
-data do not move (a zero column of J) is reported as not determined (None) and stays where it started.
+data do not move (changed by its own size, or by 1 near 0, it moves no residual by UNDETERMINED_MM) is
+reported as not determined (None) and keeps its start value.
 """
 import json
 import math
@@ -145,7 +146,7 @@ class Fit:
     evaluations: int
     tables: list           # the fitted robot file's [[foot]] tables
     servo_values: dict     # max_mm_s, jitter_us, backlash_mm after the fit (the calibration's keys)
-    start: fit_params.Start = field(repr=False)
+    converged: bool = True  # False: stopped at MAX_EVALUATIONS
 
     @property
     def servo_fitted(self):
@@ -213,7 +214,7 @@ def fit(book, experiment_id, params, start, model_name="dynamic"):
     servo_values = dict(start.servo_values(), **{p.key: v for p, v in zip(params, values) if p.kind == "servo"})
     return Fit(book.experiment(experiment_id)["id"], fitted, count, [o.trial_id for o in found], left_out,
                _rms(before), _rms(after), evaluations[0], start.tables_for(params, values),
-               servo_values, start)
+               servo_values, bool(result.status > 0))
 
 
 def _rms(residual):
