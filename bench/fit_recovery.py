@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """How well `snailctl fit` recovers known parameters, and whether its stated uncertainties hold: for each
 case, a lab (a protocol run on snailsim://, each trial measured as the dynamic model moves the true robot,
-plus Gaussian noise) is fitted again and again with fresh noise (and its servos' own jitter); printed: the mean fit and its scatter,
-the mean stated uncertainty, how often the truth lies within 1 and 2 stated uncertainties (a standard
+plus Gaussian noise) is fitted again and again with fresh noise (and its servos' own jitter); printed:
+the mean fit and its scatter, the mean stated uncertainty, how often the truth lies within 1 and 2 stated uncertainties (a standard
 uncertainty that holds: about 68 % and 95 %), evaluations and wall time per fit.
 
     .venv/bin/python bench/fit_recovery.py [RUNS]      # default 10 runs a case
@@ -23,10 +23,11 @@ PHASES = ["0", "T/4", "T/2", "3T/4", "T", "5T/4", "3T/2"]
 DIRECTIONAL = robots.from_dict({"foot": [{"mass_kg": 0.1, "mu_forward": 0.09, "mu_backward": 0.11}] * 3})
 START_TABLES = [{"mass_kg": 0.1, "mu_forward": 0.1, "mu_backward": 0.1}] * 3
 CASES = [
-    # name, params, truth, true robot, true servos of run k, noise (mm), start tables (None: the paper's robot)
+    # name, params, truth, true robot, true servos of run k, noise (mm), start tables (None: paper's robot)
     ("0.1 kg robot, directional kinetic friction, T = 1 s", "mu_forward,mu_backward",
      {"mu_forward": 0.09, "mu_backward": 0.11}, DIRECTIONAL, lambda seed: dynamic.Servos(), 0.3, START_TABLES),
-    ("paper's robot, servo backlash and jitter (each lab's own jitter, the fit's seed 0), T = 1 s", "backlash_mm,jitter_us",
+    ("paper's robot, servo backlash and jitter (each lab's own jitter, the fit's seed 0), T = 1 s",
+     "backlash_mm,jitter_us",
      {"backlash_mm": 0.6, "jitter_us": 3.0}, robots.Robot.paper(),
      lambda seed: dynamic.Servos.from_pulses(calib.DEFAULT, 200.0, 3.0, 0.6, seed=1 + seed), 0.1, None),
 ]

@@ -11,7 +11,8 @@ from snailctl.gait import robot as robots
 from tests.host.cli.test_cli_bad_input import one_line_error
 from tests.support.paths import ROOT
 
-PROTOCOL = 'name = "short"\nwaveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/4", "T/2", "3T/4", "T"]\ncycles = 1\n'
+PROTOCOL = ('name = "short"\nwaveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/4", "T/2", "3T/4", "T"]\n'
+            'cycles = 1\n')
 SLIPPERY = str(ROOT / "docs" / "robots" / "slippery.toml")
 
 
@@ -59,7 +60,8 @@ def test_without_files_it_prints_the_robot_file_and_the_calibration_keys(lab):
     done = invoke("fit", "1", "--params", "jitter_us", env=env)
     assert done.exit_code == 0, done.output
     text = done.stdout
-    assert "\nset in [tail] and [head] of the calibration: jitter_us = " in text and "(or --calibration-out FILE)" in text
+    assert "\nset in [tail] and [head] of the calibration: jitter_us = " in text
+    assert "(or --calibration-out FILE)" in text
     robot_text = text[text.index("# Fitted by `snailctl fit 1 --params jitter_us`"):]
     assert robots.from_dict(robots.tomllib.loads(robot_text)).feet == robots.Robot.paper().feet
 

@@ -49,7 +49,8 @@ COMMANDS = [
     ("notebook", ["notebook", "list"]),
     ("fit", ["fit", "1", "--params", "backlash_mm,jitter_us"]),
 ]
-SHORT_PROTOCOL = 'name = "short"\nwaveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/4", "T/2", "3T/4"]\ncycles = 1\n'
+SHORT_PROTOCOL = ('name = "short"\nwaveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/4", "T/2", "3T/4"]\n'
+                  'cycles = 1\n')
 
 
 def measured_experiment(tmp_path, env):
