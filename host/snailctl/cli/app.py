@@ -10,6 +10,7 @@ import click
 from snailctl import __version__
 from snailctl.cli.board_commands import info, ports_cmd, release, run, status, stop
 from snailctl.cli.experiment_commands import experiment
+from snailctl.cli.fit_commands import fit
 from snailctl.cli.flash_commands import flash_cmd
 from snailctl.cli.model_commands import calibration_cmd, predict, sweep
 from snailctl.cli.notebook_commands import notebook_group
@@ -143,7 +144,7 @@ def cli(verbose):
 
 
 for command in (run, save, forget, predict, sweep, ports_cmd, info, status, stop, release, calibration_cmd, flash_cmd,
-                experiment, notebook_group, plot):
+                experiment, notebook_group, plot, fit):
     cli.add_command(command)
 
 
