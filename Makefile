@@ -48,7 +48,7 @@ $(VENV)/.installed: host/pyproject.toml
 	@mkdir -p $(BUILD)
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --upgrade pip >/dev/null
-	$(VENV)/bin/pip install --quiet -e 'host[test,plot]'
+	$(VENV)/bin/pip install --quiet -e 'host[test,plot,optimize]'
 	@touch $@
 
 # The generator builds the golden vectors with the checkout's snailctl: it runs in the .venv.

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import LimitError, UsageError
-from snailctl.gait import model
+from snailctl.gait import knot_table, model
+from snailctl.gait.knots import is_knot_gait
 from snailctl.gait.player import pulse_at, run_pulses
 from snailctl.gait.schedule import Gait
 from snailctl.wire import defs as P
@@ -36,6 +37,8 @@ def exact_ticks(gait, calibration, t):
 
 def _extremes(gait):
     """Per channel, (L, t) at the schedule's largest and smallest distance."""
+    if is_knot_gait(gait):
+        return gait.extremes()
     a, b, phi, half = gait.amplitude_mm, gait.offset_mm, gait.phase_s, gait.period_s / 2
     return (((b + a, 0.0), (b - a, half)),
             ((b + a, phi), (b - a, math.fmod(phi + half, gait.cycle_s))))
@@ -60,6 +63,8 @@ def check_limits(gait, calibration):
 
 def fastest_rate_mm_s(gait):
     """(tail, head): the fastest |dL/dt| the schedule asks of each servo, mm/s (the cosine's 2 pi A / T)."""
+    if is_knot_gait(gait):
+        return gait.fastest_rates_mm_s()
     rate = gait.amplitude_mm * 2 * math.pi / gait.period_s
     return rate, rate
 
@@ -69,6 +74,11 @@ def check_speed(gait, calibration):
     for ch, rate in enumerate(fastest_rate_mm_s(gait)):
         c = calibration.channel(ch)
         if rate > c.max_mm_s * (1 + 1e-12):
+            if is_knot_gait(gait):
+                raise LimitError(
+                    f"the {c.name} servo would have to move L{ch + 1} at {_num(rate)} mm/s in {gait.source}, "
+                    f"faster than its {_num(c.max_mm_s)} mm/s limit (max_mm_s in the calibration): use a cycle of "
+                    f"at least {gait.cycle_s * rate / c.max_mm_s:.4g} s, or --ignore-speed-limit to try it anyway.")
             slowest_s = gait.amplitude_mm * 2 * math.pi / c.max_mm_s
             raise LimitError(
                 f"the {c.name} servo would have to move L{ch + 1} at {_num(rate)} mm/s, faster than its "
@@ -92,28 +102,35 @@ def table_step(cycle_s, samples):
     return step
 
 
-def knots(exact):
-    """Table samples (1/8 tick) for exact pulses in ticks at uniform phases: pre-corrected, rounded, in range."""
+def knots(exact, corrected=True):
+    """Table samples (1/8 tick) for exact pulses in ticks at uniform phases: pre-corrected (unless a polyline
+    with its knots where it is: `corrected` False), rounded, in range."""
     f = P.TABLE_SAMPLE_UNITS_PER_TICK * np.asarray(exact, dtype=float)
-    s = np.rint(f - (np.roll(f, 1) - 2 * f + np.roll(f, -1)) / 16)
+    s = np.rint(f - (np.roll(f, 1) - 2 * f + np.roll(f, -1)) / 16 if corrected else f)
     return tuple(int(v) for v in np.clip(s, 0, P.TABLE_SAMPLE_MAX))
 
 
 def build_table(gait, calibration, samples=144, ramp_ticks=20):
-    """The Table playing `gait` once per cycle; LimitError if it leaves the calibrated limits."""
+    """The Table playing `gait` once per cycle; LimitError if it leaves the calibrated limits. A KnotGait's
+    samples are its exact lengths (a cubic one's pre-corrected as a built-in gait's), and a table that would
+    miss the gait by more than knot_table.TOLERANCE_US is refused (UsageError) rather than smoothed."""
     samples = _int_in("number of samples", samples, P.TABLE_SAMPLES_MIN, P.TABLE_SAMPLES_MAX)
     ramp_ticks = _int_in("ramp (ticks per frame)", ramp_ticks, P.TABLE_RAMP_MIN, P.TABLE_RAMP_MAX)
     check_limits(gait, calibration)
     step = table_step(gait.cycle_s, samples)
     t = np.arange(samples) * (gait.cycle_s / samples)
     ticks0, ticks1 = exact_ticks(gait, calibration, t)
+    corrected = not is_knot_gait(gait) or gait.interpolation == "cubic"
     lo, hi, home = [], [], []
     for c in calibration.channels:
         lo.append(math.ceil(TICKS_PER_US * c.min_us - 1e-9))
         hi.append(math.floor(TICKS_PER_US * c.max_us + 1e-9))
         home.append(min(max(round(TICKS_PER_US * c.us0), lo[-1]), hi[-1]))
-    return Table(step=step, ramp_ticks=ramp_ticks, min_ticks=tuple(lo), max_ticks=tuple(hi),
-                 home_ticks=tuple(home), ch0=knots(ticks0), ch1=knots(ticks1))
+    table = Table(step=step, ramp_ticks=ramp_ticks, min_ticks=tuple(lo), max_ticks=tuple(hi),
+                 home_ticks=tuple(home), ch0=knots(ticks0, corrected), ch1=knots(ticks1, corrected))
+    if is_knot_gait(gait):
+        knot_table.check_fidelity(gait, calibration, table)
+    return table
 
 
 def first_setpoint(table):

@@ -64,3 +64,15 @@ def integrate(waveform, period_s, amplitude_mm, offset_mm, phases_s, forward_n, 
     steps = dx - np.take_along_axis(dx, resting[..., None], axis=-1)
     work = np.where(steps > 0, steps * forward_n, -steps * backward_n).sum(axis=(1, 2))
     return steps.sum(axis=1), work, np.maximum(-steps, 0.0).sum(axis=1)
+
+
+def integrate_polyline(lengths_mm, forward_n, backward_n):
+    """Over one cycle of lengths (P, W + 1, N-1) joined by straight lines (closed: the last row is the
+    first): (feet displacement (P, N), friction work (P,) in N mm, backward travel (P, N)). Each segment's
+    rates are constant, so its resting foot and every foot's direction are too: exact."""
+    lengths = np.asarray(lengths_mm, dtype=float)
+    dx = relative_velocities(np.diff(lengths, axis=1))                        # increments of X_i (P, W, N)
+    _, resting = balance(dx, forward_n, backward_n)
+    steps = dx - np.take_along_axis(dx, resting[..., None], axis=-1)
+    work = np.where(steps > 0, steps * forward_n, -steps * backward_n).sum(axis=(1, 2))
+    return steps.sum(axis=1), work, np.maximum(-steps, 0.0).sum(axis=1)

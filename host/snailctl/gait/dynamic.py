@@ -23,6 +23,7 @@ from snailctl.errors import UsageError
 from snailctl.gait import calibration as calib
 from snailctl.gait import model
 from snailctl.gait.friction import balance, relative_velocities
+from snailctl.gait.knots import is_knot_gait
 from snailctl.gait.schedule import cycle_of, shape_at
 from snailctl.wire.defs import FRAME_S
 
@@ -130,7 +131,15 @@ def simulate(robot, waveform, period_s, amplitude_mm, offset_mm, phases_s, servo
     """Over the cycle after `warmup_cycles`, for phases (B, N-1): (feet displacement (B, N), friction
     work (B,) in N mm, backward slip (B, N) in mm); the run starts at rest on the gait's first lengths."""
     phases = np.asarray(phases_s, dtype=float)
-    cycle_s = cycle_of(waveform, period_s)
+    command = lambda t: shape_at(waveform, period_s, amplitude_mm, offset_mm, t - phases)[0]  # noqa: E731
+    return simulate_commands(robot, command, cycle_of(waveform, period_s), phases.ndim, servos, step_s,
+                             warmup_cycles)
+
+
+def simulate_commands(robot, command, cycle_s, batch_ndim, servos=Servos(), step_s=DEFAULT_STEP_S,
+                      warmup_cycles=WARMUP_CYCLES):
+    """simulate() for any commanded lengths: command(t) gives (..., B, N-1) lengths in mm for times t of
+    shape (..., 1, ...) with batch_ndim trailing ones; cycle_s is the gait's cycle."""
     if isinstance(step_s, bool) or not isinstance(step_s, (int, float)) or not 0 < step_s < math.inf:
         raise UsageError(f"the time step must be a finite number of seconds above 0, not {step_s!r}.")
     n = max(STEPS_PER_CYCLE_MIN, round(cycle_s / step_s))
@@ -138,14 +147,13 @@ def simulate(robot, waveform, period_s, amplitude_mm, offset_mm, phases_s, servo
         raise UsageError(f"the dynamic model would take {n * (warmup_cycles + 1)} steps of {step_s:g} s for "
                          f"a cycle of {cycle_s:g} s, more than {STEPS_MAX}: use a shorter period.")
     h = cycle_s / n
-    command = lambda t: shape_at(waveform, period_s, amplitude_mm, offset_mm, t - phases)[0]  # noqa: E731
     servo = ServoChain(servos, command(np.array(0.0)), h)
     chain = Chain(robot, command(np.array(0.0)), h)
 
     def run(first, last):
         for block in range(first, last + 1, COMMAND_BLOCK):      # commands computed a block at a time
             steps = np.arange(block, min(block + COMMAND_BLOCK, last + 1))
-            commands = command((steps * h).reshape((-1,) + (1,) * phases.ndim))
+            commands = command((steps * h).reshape((-1,) + (1,) * batch_ndim))
             for k, target in zip(steps.tolist(), commands):
                 chain.step(servo.follow(target, k * h))
 
@@ -157,13 +165,25 @@ def simulate(robot, waveform, period_s, amplitude_mm, offset_mm, phases_s, servo
     return chain.positions_mm() - start, chain.work_nmm.copy(), chain.backward_mm.copy()
 
 
+def _knot_commands(gait, phases):
+    """command(t) for a KnotGait with L2 delayed by each phase: (..., B, 2) lengths."""
+    def command(t):
+        L1, _ = gait.lengths(t)
+        _, L2 = gait.lengths(t - phases)
+        return np.stack([np.broadcast_to(L1, L2.shape), L2], axis=-1)
+    return command
+
+
 def _predictions(gait, phases_s, robot, friction_n, servos, step_s):
     robot = model.robot_for(robot, friction_n)
     if len(robot.feet) != 3:
         raise UsageError(f"a gait drives 3 feet, not the {len(robot.feet)} of {robot.source}.")
     phases = np.asarray(phases_s, dtype=float)
-    feet, work, back = simulate(robot, gait.waveform, gait.period_s, gait.amplitude_mm, gait.offset_mm,
-                                np.stack([0 * phases, phases], axis=1), servos, step_s)
+    if is_knot_gait(gait):
+        feet, work, back = simulate_commands(robot, _knot_commands(gait, phases), gait.cycle_s, 1, servos, step_s)
+    else:
+        feet, work, back = simulate(robot, gait.waveform, gait.period_s, gait.amplitude_mm, gait.offset_mm,
+                                    np.stack([0 * phases, phases], axis=1), servos, step_s)
     cycle_s = gait.cycle_s
     return [model.Prediction(
         phase_s=float(phase), period_s=gait.period_s, cycle_s=cycle_s, net_mm_per_cycle=float(f.mean()),

@@ -18,6 +18,7 @@ import numpy as np
 
 from snailctl.errors import UsageError
 from snailctl.gait import chain
+from snailctl.gait.knots import is_knot_gait
 from snailctl.gait.robot import Robot
 from snailctl.gait.schedule import cycle_of
 
@@ -112,11 +113,25 @@ def robot_for(robot, friction_n):
     return robot
 
 
+def _knot_gait_steps(gait, phases, robot):
+    """A gait from knots: its polyline, L2 delayed by each phase, integrated exactly."""
+    feet, work = [], []
+    for phase in phases.tolist():
+        _, lengths = (gait.shifted(phase) if phase else gait).polyline()
+        f, w, _ = chain.integrate_polyline(lengths[None], *robot.kinetic_n())
+        feet.append(f[0])
+        work.append(w[0])
+    return np.array(feet).reshape(len(phases), -1), np.array(work)
+
+
 def _predictions(gait, phases_s, friction_n, robot):
     robot = robot_for(robot, friction_n)
     phases = np.asarray(phases_s, dtype=float)
-    feet, work, _ = chain.integrate(gait.waveform, gait.period_s, gait.amplitude_mm, gait.offset_mm,
-                                    np.stack([0 * phases, phases], axis=1), *robot.kinetic_n())
+    if is_knot_gait(gait):
+        feet, work = _knot_gait_steps(gait, phases, robot)
+    else:
+        feet, work, _ = chain.integrate(gait.waveform, gait.period_s, gait.amplitude_mm, gait.offset_mm,
+                                        np.stack([0 * phases, phases], axis=1), *robot.kinetic_n())
     cycle_s = gait.cycle_s
     return [Prediction(phase_s=phase, period_s=gait.period_s, cycle_s=cycle_s, net_mm_per_cycle=net,
                        va_mm_s=net / cycle_s, pa_mw=w / cycle_s, feet_mm_per_cycle=tuple(f))
@@ -124,8 +139,9 @@ def _predictions(gait, phases_s, friction_n, robot):
 
 
 def predict(gait, friction_n=None, robot=None):
-    """The exact Prediction for `gait`: the paper's robot with kinetic friction friction_n (N, default 1)
-    on each foot, or `robot` (a snailctl.gait.robot.Robot of 3 feet; then no friction_n)."""
+    """The exact Prediction for `gait` (a built-in Gait or a KnotGait): the paper's robot with kinetic friction
+    friction_n (N, default 1) on each foot, or `robot` (a snailctl.gait.robot.Robot of 3 feet; then no
+    friction_n). A KnotGait is integrated as its polyline (exact for linear knots)."""
     return _predictions(gait, [gait.phase_s], friction_n, robot)[0]
 
 

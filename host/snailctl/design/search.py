@@ -1,0 +1,100 @@
+"""The optimiser: the fastest forward gait, or the least friction energy per mm at a given speed, within
+the servos' limits, next to the best cosine-line under the same limits.
+
+The quasi-static problem is exact: a linear programme over the rate vertices (snailctl.design.programmes)
+gives the optimum of any gait; snailctl.design.construct turns it into a gait the firmware plays exactly,
+for every cycle length (frames dividing the table's 144 samples) and order of its phases, and the best of
+those by the exact model (snailctl.gait.model) is the answer. With the dynamic model (mass, stick-slip,
+the servos' own speed) the same candidates are scored by the dynamic model instead.
+"""
+from dataclasses import dataclass
+
+from snailctl.design import baseline, construct, programmes
+from snailctl.design.rates import velocity_and_power
+from snailctl.errors import UsageError
+from snailctl.gait import dynamic, model
+from snailctl.gait import predictions as model_predictions
+
+OBJECTIVES = ("speed", "efficiency")
+
+
+@dataclass(frozen=True)
+class Design:
+    """The optimised gait and its prediction, the LP optimum behind it (mix), the best cosine-line and its
+    prediction, and the lower bound on friction energy per mm (mJ/mm) of any forward gait."""
+
+    objective: str
+    gait: object
+    prediction: object
+    mix: object
+    baseline_gait: object
+    baseline_prediction: object
+    energy_bound_mj_per_mm: float
+
+
+def energy(pred):
+    """Friction energy per mm travelled, mJ/mm (mW / (mm/s)); None if the gait does not walk forward."""
+    return pred.pa_mw / pred.va_mm_s if pred.va_mm_s > 1e-9 else None
+
+
+def energy_bound(robot):
+    """The least friction energy per mm of any forward gait: every foot slides forward at least as far as
+    the robot walks, so the work is at least sum_i F_forward_i per mm (N = mJ/mm)."""
+    forward, _ = robot.kinetic_n()
+    return float(forward.sum())
+
+
+def _score(objective, pred, target):
+    """Larger is better, rounded so that equal gaits tie (and the longer cycle wins). Efficiency: first the
+    speed up to the target (in steps of 0.1 % of it), then the least energy per mm."""
+    if objective == "speed":
+        return (round(pred.va_mm_s, 9),)
+    e = energy(pred)
+    if e is None:
+        return (float("-inf"), 0.0)
+    return (round(min(pred.va_mm_s, target) / target * 1000), round(-e, 9))
+
+
+def optimize(objective, robot, limits, predict, sweep, speed_mm_s=None):
+    """The Design for `objective` ('speed' or 'efficiency' at speed_mm_s, default the best cosine-line's
+    speed) on `robot` (3 feet) within `limits`; predict(gait) and sweep(gait) are the model's."""
+    if objective not in OBJECTIVES:
+        raise UsageError(f"unknown objective {objective!r}: use {' or '.join(OBJECTIVES)}.")
+    if objective == "speed" and speed_mm_s is not None:
+        raise UsageError("--speed is the speed of --objective efficiency: leave it out for speed.")
+    base_gait, base_pred = baseline.best_cosine_line(limits, objective, sweep)
+    if objective == "speed":
+        mix = programmes.fastest(robot, limits.speed_mm_s)
+        scale_max, target = 1.0, None
+    else:
+        target = base_pred.va_mm_s if speed_mm_s is None else speed_mm_s
+        if isinstance(target, bool) or not isinstance(target, (int, float)):
+            raise UsageError(f"the speed must be a number of mm/s, not {target!r}.")
+        mix = programmes.most_efficient(robot, limits.speed_mm_s, float(target))
+    if mix is None or mix.va_mm_s <= 1e-9:
+        raise UsageError("no gait within these limits walks forward on this robot.")
+    vertices, weights = mix.moving()
+    moving_va = float(weights @ velocity_and_power(vertices, robot)[0])
+    if objective == "efficiency":
+        scale_max = min(1.0, mix.va_mm_s / moving_va)
+    best = None
+    for frames in construct.CYCLE_FRAMES:
+        for order in construct.orders(len(weights)):
+            gait = construct.build(vertices, weights, frames, order, limits, scale_max=scale_max)
+            if gait is None:
+                continue
+            pred = predict(gait)
+            key = (_score(objective, pred, target), frames)
+            if best is None or key > best[0]:
+                best = (key, gait, pred)
+    return Design(objective, best[1], best[2], mix, base_gait, base_pred, energy_bound(robot))
+
+
+def models(phys):
+    """(robot, predict(gait), sweep(gait)) for a snailctl.gait.predictions.Physics: the quasi-static model
+    (exact; the baseline over baseline.PHASES phases) or the dynamic one (baseline.DYNAMIC_PHASES)."""
+    robot = model.robot_for(phys.robot, phys.friction_n)
+    if phys.servos is None:
+        return robot, (lambda g: model.predict(g, robot=robot)), (lambda g: model.sweep(g, baseline.PHASES, robot=robot))
+    return robot, (lambda g: model_predictions.predict(g, phys)), (
+        lambda g: dynamic.sweep(g, baseline.DYNAMIC_PHASES, phys.robot, phys.friction_n, phys.servos))
