@@ -8,7 +8,7 @@ import pytest
 import snailctl
 
 PACKAGE = pathlib.Path(snailctl.__file__).parent
-ORDER = ["errors", "observer", "wire", "gait", "simboard", "urlhandler", "board", "experiment", "plot", "cli"]
+ORDER = ["errors", "observer", "wire", "gait", "design", "simboard", "urlhandler", "board", "experiment", "plot", "cli"]
 SOURCES = sorted(PACKAGE.rglob("*.py"))
 
 

@@ -9,6 +9,7 @@ import click
 
 from snailctl import __version__
 from snailctl.cli.board_commands import info, ports_cmd, release, run, status, stop
+from snailctl.cli.design_commands import gait_group, optimize
 from snailctl.cli.experiment_commands import experiment
 from snailctl.cli.model_commands import calibration_cmd, predict, sweep
 from snailctl.cli.notebook_commands import notebook_group
@@ -142,7 +143,7 @@ def cli(verbose):
 
 
 for command in (run, save, forget, predict, sweep, ports_cmd, info, status, stop, release, calibration_cmd,
-                experiment, notebook_group, plot):
+                experiment, notebook_group, plot, gait_group, optimize):
     cli.add_command(command)
 
 

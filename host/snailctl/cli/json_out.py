@@ -26,8 +26,10 @@ def fault_names(bits):
 
 
 def gait(g):
+    """A built-in gait, or one from a file (waveform "file", amplitude and offset null, gait_file its path)."""
+    from_file = g.waveform == "file"
     return {"waveform": g.waveform, "period_s": g.period_s, "phase_s": g.phase_s, "amplitude_mm": g.amplitude_mm,
-            "offset_mm": g.offset_mm, "cycle_s": g.cycle_s}
+            "offset_mm": g.offset_mm, "cycle_s": g.cycle_s, "gait_file": g.source if from_file else None}
 
 
 def _prediction(p):

@@ -54,6 +54,10 @@ def env_source(ctx, parameter):
     return ctx.meta.get(FROM_ENV, {}).get(parameter)
 
 
+_GAIT_PARAMETERS = (("waveform", "waveform"), ("period", "period_s"), ("phase", "phase_text"),
+                    ("amplitude", "amplitude_mm"), ("offset", "offset_mm"))
+
+
 def _gait_options(fn, with_phase):
     options = [
         option("--waveform", type=click.Choice(WAVEFORMS), default="cosine-line", show_default=True,
@@ -66,6 +70,9 @@ def _gait_options(fn, with_phase):
                help="Amplitude A in mm."),
         option("--offset", "offset_mm", default="113", show_default=True, metavar="MM",
                help="Offset B (mean foot distance) in mm."),
+        option("--gait", "gait_path", default=None, metavar="FILE",
+               help="A gait file (TOML or CSV: L1, L2 at knots over one cycle, docs/gaits.md) in place of "
+                    "the options above."),
     ]
     if with_phase is None:  # optional: the command decides what no phase means
         options[2] = option("--phase", "phase_text", default=None, metavar="PHI",
@@ -74,11 +81,16 @@ def _gait_options(fn, with_phase):
         options[2] = click.option("--phase", "phase_text", default=None, hidden=True)
 
     @functools.wraps(fn)
-    def wrapper(waveform, period_s, amplitude_mm, offset_mm, phase_text, **kwargs):
+    def wrapper(waveform, period_s, amplitude_mm, offset_mm, phase_text, gait_path, **kwargs):
         if with_phase is False and phase_text is not None:
             raise UsageError("this command goes through every phase: leave --phase out.")
         gait_args = dict(waveform=waveform, period_s=period_s, phase_text=phase_text,
                          amplitude_mm=amplitude_mm, offset_mm=offset_mm)
+        if gait_path is not None:
+            ctx = click.get_current_context()
+            given = tuple(f"--{name}" for name, param in _GAIT_PARAMETERS if ctx.get_parameter_source(param)
+                          in (ParameterSource.COMMANDLINE, ParameterSource.ENVIRONMENT))
+            gait_args.update(gait_path=gait_path, given=given)
         return fn(gait_args=gait_args, **kwargs)
 
     for opt in reversed(options):
@@ -87,7 +99,8 @@ def _gait_options(fn, with_phase):
 
 
 def gait_options(fn):
-    """--waveform, --period, --phase, --amplitude, --offset; the command gets `gait_args` (unvalidated)."""
+    """--waveform, --period, --phase, --amplitude, --offset, --gait; the command gets `gait_args`
+    (unvalidated; with --gait also gait_path and `given`, the other gait options set)."""
     return _gait_options(fn, with_phase=True)
 
 
@@ -102,9 +115,9 @@ def gait_options_optional_phase(fn):
 
 
 def make_gait(gait_args):
-    """The validated Gait for the gait options (UsageError for bad values)."""
-    from snailctl.gait.schedule import Gait
-    return Gait.from_text(**gait_args)
+    """The validated gait for the gait options: a Gait, or the KnotGait of --gait (UsageError if bad)."""
+    from snailctl.gait import gaitfile
+    return gaitfile.from_args(gait_args)
 
 
 calibration_option = option(

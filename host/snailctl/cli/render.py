@@ -12,7 +12,17 @@ def _g(x, digits=4):
     return f"{x:.{digits}g}"
 
 
+def _file_gait(gait):
+    """A gait from a file, in one line (None for a built-in gait)."""
+    if gait.waveform != "file":
+        return None
+    return (f"gait file {gait.source}: {len(gait.times_s)} knots, {gait.interpolation}, "
+            f"cycle {_g(gait.cycle_s)} s")
+
+
 def gait_line(gait):
+    if _file_gait(gait):
+        return _file_gait(gait)
     phase_t = gait.phase_s / gait.period_s
     return (f"{gait.waveform}, T = {_g(gait.period_s)} s, A = {_g(gait.amplitude_mm)} mm, "
             f"B = {_g(gait.offset_mm)} mm, phi = {_g(gait.phase_s)} s ({_g(phase_t, 3)} T), "
@@ -31,7 +41,8 @@ def prediction(gait, pred, friction_n):
 
 
 def sweep(gait, preds):
-    lines = [f"{gait.waveform}, T = {_g(gait.period_s)} s, A = {_g(gait.amplitude_mm)} mm, "
+    lines = [_file_gait(gait) + " (phase: L2's further delay)" if _file_gait(gait) else
+             f"{gait.waveform}, T = {_g(gait.period_s)} s, A = {_g(gait.amplitude_mm)} mm, "
              f"B = {_g(gait.offset_mm)} mm, cycle {_g(gait.cycle_s)} s",
              f"{'phase_s':>9} {'phase/T':>8} {'net_mm':>9} {'va_mm_s':>9} {'pa_mw':>8}"]
     for p in preds:
@@ -183,7 +194,8 @@ def model_prediction(gait, pred, robot, friction_n=None, servos=None):
 
 def period_sweep(gait, phase_text, preds):
     """Va against the period T for one phase (sweep --over period); `gait` the first of them."""
-    lines = [f"{gait.waveform}, A = {_g(gait.amplitude_mm)} mm, B = {_g(gait.offset_mm)} mm, phi = {phase_text}",
+    lines = [f"gait file {gait.source} (period: its cycle)" if _file_gait(gait) else
+             f"{gait.waveform}, A = {_g(gait.amplitude_mm)} mm, B = {_g(gait.offset_mm)} mm, phi = {phase_text}",
              f"{'period_s':>9} {'phase_s':>8} {'net_mm':>9} {'va_mm_s':>9} {'pa_mw':>8} {'slip_mm':>8}"]
     for p in preds:
         slip = "-" if p.slip_mm_per_cycle is None else f"{sum(p.slip_mm_per_cycle):.2f}"

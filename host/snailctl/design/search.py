@@ -98,3 +98,15 @@ def models(phys):
         return robot, (lambda g: model.predict(g, robot=robot)), (lambda g: model.sweep(g, baseline.PHASES, robot=robot))
     return robot, (lambda g: model_predictions.predict(g, phys)), (
         lambda g: dynamic.sweep(g, baseline.DYNAMIC_PHASES, phys.robot, phys.friction_n, phys.servos))
+
+
+def design(objective="speed", robot_path=None, model_name="quasi-static", calibration_path=None, friction_n=None,
+           accel_mm_s2=None, speed_mm_s=None):
+    """The Design for the command line's values: the robot file (or $SNAILCTL_ROBOT, else the paper's), the
+    model, the calibration's limits (and the acceleration limit, mm/s^2, if given), the efficiency's speed."""
+    from snailctl.design.limits import from_calibration
+    from snailctl.gait import calibration
+    phys = model_predictions.physics(robot_path, friction_n, model_name, calibration_path)
+    limits = from_calibration(calibration.load(calibration_path), accel_mm_s2)
+    robot, predict, sweep = models(phys)
+    return optimize(objective, robot, limits, predict, sweep, speed_mm_s), phys, limits

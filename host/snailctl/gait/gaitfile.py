@@ -23,6 +23,7 @@ import numpy as np
 
 from snailctl.errors import UsageError
 from snailctl.gait.knots import KnotGait
+from snailctl.gait.schedule import Gait
 
 try:
     import tomllib
@@ -35,6 +36,21 @@ FILE_BYTES_MAX = 8 * 1024 * 1024
 TOML_KEYS = ("cycle_s", "interpolation", "t_s", "L1_mm", "L2_mm")
 CSV_HEADER = ("t_s", "L1_mm", "L2_mm")
 _INTERPOLATION_COMMENT = re.compile(r"#\s*interpolation\s*[=:]\s*(\S+)\s*$")
+
+
+GAIT_ARGS = ("waveform", "period_s", "phase_text", "amplitude_mm", "offset_mm")
+
+
+def from_args(gait_args):
+    """The gait of the command line's gait options: the file of gait_args['gait_path'] (a KnotGait), or the
+    built-in Gait of the others; UsageError if both are given (gait_args['given']: the options set)."""
+    path = gait_args.get("gait_path")
+    if path is None:
+        return Gait.from_text(**{k: gait_args[k] for k in GAIT_ARGS if k in gait_args})
+    given = gait_args.get("given") or ()
+    if given:
+        raise UsageError(f"the gait file {path} gives the whole gait: leave {given[0]} out.")
+    return load(path)
 
 
 def format_of(path):
@@ -61,6 +77,18 @@ def load(path):
     except UnicodeDecodeError:
         raise UsageError(f"the gait file {path} is not UTF-8 text.") from None
     return parse(text, fmt, str(path))
+
+
+def save(gait, path):
+    """Write `gait` (a KnotGait) to `path` in the format of its extension; UsageError if it cannot. Returns
+    the gait as read back from there (its source the path)."""
+    text = to_text(gait, format_of(path))
+    try:
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(text)
+    except OSError as e:
+        raise UsageError(f"cannot write the gait file {path}: {e.strerror or e}.") from None
+    return parse(text, format_of(path), str(path))
 
 
 def parse(text, fmt, source):

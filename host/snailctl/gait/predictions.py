@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 from snailctl.errors import UsageError
 from snailctl.gait import calibration as calib
-from snailctl.gait import dynamic, model
+from snailctl.gait import dynamic, gaitfile, model
 from snailctl.gait import robot as robots
 from snailctl.gait.schedule import Gait
 
@@ -47,12 +47,13 @@ def predict(gait, phys=Physics()):
 
 
 def sweep_phases(gait_args, points, phys=Physics(), periods_text=None):
-    """(gait, predictions at `points` phases) for Gait.from_text arguments without a phase."""
+    """(gait, predictions at `points` phases) for the gait options without a phase (a gait file: L2 delayed
+    by k * cycle / points beyond the file's own timing)."""
     if gait_args.get("phase_text") is not None:
         raise UsageError("this command goes through every phase: leave --phase out.")
     if periods_text is not None:
         raise UsageError("--periods belongs to sweep --over period.")
-    gait = Gait.from_text(**gait_args)
+    gait = gaitfile.from_args(gait_args)
     if phys.servos is None:
         return gait, model.sweep(gait, points, phys.friction_n, phys.robot)
     return gait, dynamic.sweep(gait, points, phys.robot, phys.friction_n, phys.servos)
@@ -60,10 +61,15 @@ def sweep_phases(gait_args, points, phys=Physics(), periods_text=None):
 
 def sweep_periods(gait_args, periods_text=None, phys=Physics(), check=None):
     """(gaits, predictions) at each period of `periods_text` ('0.5,1,2'), the phase text (default T/2)
-    taken relative to each period; `check(gaits)` may refuse them (the servos' speed) before any is predicted."""
+    taken relative to each period (a gait file: its knots played over each period as the cycle); `check(gaits)` may refuse them (the servos' speed) before any is predicted."""
     periods = model.periods_from_text(DEFAULT_PERIODS if periods_text is None else periods_text)
-    args = dict(gait_args, phase_text=gait_args.get("phase_text") or "T/2")
-    gaits = [Gait.from_text(**dict(args, period_s=period_s)) for period_s in periods]
+    if gait_args.get("gait_path") is not None:   # a gait file: each period is its cycle
+        gait = gaitfile.from_args(gait_args)
+        gaits = [gait.with_cycle(period_s) for period_s in periods]
+    else:
+        args = {k: gait_args.get(k) for k in gaitfile.GAIT_ARGS}
+        args["phase_text"] = args["phase_text"] or "T/2"
+        gaits = [Gait.from_text(**dict(args, period_s=period_s)) for period_s in periods]
     if check is not None:
         check(gaits)
     return gaits, [predict(g, phys) for g in gaits]
