@@ -14,7 +14,12 @@ MODELS = ("quasi-static", "dynamic")
 
 @click.group("gait")
 def gait_group():
-    """Gait files: L1 and L2 at knots over one cycle (docs/gaits.md), for --gait FILE."""
+    """Gait files: L1 and L2 at knots over one cycle (docs/gaits.md), for --gait FILE.
+
+    \b
+    Example:
+      snailctl gait export --waveform cosine-line --phase T/2 -o cosine-line.toml
+    """
 
 
 @gait_group.command("export")

@@ -1,17 +1,21 @@
 """Experiment protocols: the paper's section IV as built-in names, or a TOML file; every trial planned up front.
 
 A protocol is one waveform, a list of periods T, a list of phases phi and the cycles per trial; its
-trials are every (period, phase) pair, periods outer. `phases = N` means N equidistant phases over
+trials are every (period, phase) pair, periods outer. In place of a waveform a protocol may give a
+gait file (`gait = "fastest.toml"`, relative to the protocol's folder, or the knots as an inline table):
+then each period is the cycle the knots are played over (default: the file's own) and each phase is
+L2's further delay (T the cycle; default 0). `phases = N` means N equidistant phases over
 the whole cycle, both ends included: k * cycle / (N - 1). That is the paper's Fig. 9: 9 phases of
 pure cosine over T and 13 of cosine-line over 3T/2 are both steps of T/8 (Fig. 6 runs 0 to 3T/2 too).
 plan() checks every trial (gait, calibration limits, cycles) before anything is sent.
 """
 import math
+import os
 from dataclasses import dataclass, field
 from fractions import Fraction
 
 from snailctl.errors import SnailError, UsageError
-from snailctl.gait import build
+from snailctl.gait import build, gaitfile
 from snailctl.gait.phase import parse_phase
 from snailctl.gait.schedule import WAVEFORMS, Gait, cycle_of
 
@@ -21,7 +25,7 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
 PHASES_MAX = 1000
-KEYS = ("name", "waveform", "periods_s", "phases", "cycles", "amplitude_mm", "offset_mm")
+KEYS = ("name", "waveform", "periods_s", "phases", "cycles", "amplitude_mm", "offset_mm", "gait")
 
 
 @dataclass(frozen=True)
@@ -35,12 +39,21 @@ class Protocol:
     cycles: int = 2
     amplitude_mm: float = 29.0
     offset_mm: float = 113.0
+    knot_gait: object = None  # a snailctl.gait.knots.KnotGait in place of the waveform (waveform "file")
 
     def as_dict(self):
         phases = self.phases if isinstance(self.phases, int) else list(self.phases)
+        if self.knot_gait is not None:
+            return {"name": self.name, "gait": _knots_table(self.knot_gait), "periods_s": list(self.periods_s),
+                    "phases": phases, "cycles": self.cycles}
         return {"name": self.name, "waveform": self.waveform, "periods_s": list(self.periods_s),
                 "phases": phases, "cycles": self.cycles, "amplitude_mm": self.amplitude_mm,
                 "offset_mm": self.offset_mm}
+
+
+def _knots_table(gait):
+    d = gait.as_dict()
+    return {k: d[k] for k in gaitfile.TOML_KEYS}
 
 
 # Section IV: Fig. 7 (pure cosine at T/4 and 3T/4), Fig. 8 (cosine-line at T/2, 3T/4, T), both at the
@@ -83,11 +96,31 @@ def _number(where, key, value):
     return float(value)
 
 
-def from_dict(data, where="protocol"):
+def _gait_file(data, where, folder):
+    """The KnotGait of a protocol's `gait` key: a path (relative to `folder`) or an inline table of knots."""
+    for key in ("waveform", "amplitude_mm", "offset_mm"):
+        if key in data:
+            raise _bad(where, f"the gait file gives the whole gait: leave {key} out")
+    value = data["gait"]
+    if isinstance(value, str):
+        path = value if folder is None or os.path.isabs(value) else os.path.join(folder, value)
+        return gaitfile.load(path)
+    if isinstance(value, dict):
+        return gaitfile.parse_dict(value, f"{where}'s gait")
+    raise _bad(where, f"gait must be a gait file's path or a table of knots, not {value!r}")
+
+
+def from_dict(data, where="protocol", folder=None):
     """The Protocol for parsed TOML data; UsageError naming the key for anything wrong."""
     unknown = sorted(set(data) - set(KEYS))
     if unknown:
         raise _bad(where, f"unknown key {unknown[0]!r} (use {', '.join(KEYS)})")
+    if "gait" in data:
+        knot_gait = _gait_file(data, where, folder)
+        data = dict(data, waveform="cosine-line", periods_s=data.get("periods_s", knot_gait.cycle_s),
+                    phases=data.get("phases", ["0"]))
+    else:
+        knot_gait = None
     for key in ("waveform", "periods_s", "phases"):
         if key not in data:
             raise _bad(where, f"the key {key!r} is missing")
@@ -120,6 +153,8 @@ def from_dict(data, where="protocol"):
     name = data.get("name", where)
     if not isinstance(name, str):
         raise _bad(where, f"name must be text, not {name!r}")
+    if knot_gait is not None:
+        return Protocol(name, "file", periods, phases, cycles, knot_gait=knot_gait)
     return Protocol(name, waveform, periods, phases, cycles,
                     _number(where, "amplitude_mm", data.get("amplitude_mm", 29.0)),
                     _number(where, "offset_mm", data.get("offset_mm", 113.0)))
@@ -138,7 +173,7 @@ def load(name_or_path):
         raise UsageError(f"cannot read the protocol file {name_or_path}: {e.strerror or e}.") from None
     except tomllib.TOMLDecodeError as e:
         raise UsageError(f"the protocol file {name_or_path} is not valid TOML: {e}.") from None
-    return from_dict(data, where=str(name_or_path))
+    return from_dict(data, where=str(name_or_path), folder=os.path.dirname(str(name_or_path)))
 
 
 def _fraction_label(fraction):
@@ -160,9 +195,18 @@ def phases_of(protocol, period_s):
                 out.append((f"{p:g}s", float(p)))
         return out
     n = protocol.phases
-    cycle_in_t = Fraction(cycle_of(protocol.waveform, 1.0)).limit_denominator(8)
+    cycle_in_t = Fraction(1 if protocol.knot_gait is not None else cycle_of(protocol.waveform, 1.0)).limit_denominator(8)
     steps = [Fraction(0)] if n == 1 else [cycle_in_t * k / (n - 1) for k in range(n)]
     return [(_fraction_label(f), float(f) * period_s) for f in steps]
+
+
+def _gait(protocol, period_s, phase_s):
+    if protocol.knot_gait is None:
+        return Gait(protocol.waveform, period_s=period_s, amplitude_mm=protocol.amplitude_mm,
+                    offset_mm=protocol.offset_mm, phase_s=phase_s)
+    gait = protocol.knot_gait
+    gait = gait if period_s == gait.cycle_s else gait.with_cycle(period_s)
+    return gait.shifted(phase_s) if math.fmod(phase_s, period_s) else gait
 
 
 def plan(protocol, calibration):
@@ -172,8 +216,7 @@ def plan(protocol, calibration):
         for label, phase_s in phases_of(protocol, period_s):
             where = f"trial {len(trials) + 1} ({protocol.waveform}, T = {period_s:g} s, phi = {label})"
             try:
-                gait = Gait(protocol.waveform, period_s=period_s, amplitude_mm=protocol.amplitude_mm,
-                            offset_mm=protocol.offset_mm, phase_s=phase_s)
+                gait = _gait(protocol, period_s, phase_s)
                 the_plan = build.make_plan(gait, calibration, protocol.cycles)
             except SnailError as e:
                 raise UsageError(f"{where}: {str(e).rstrip('.')}.") from None

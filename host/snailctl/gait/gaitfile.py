@@ -79,6 +79,13 @@ def load(path):
     return parse(text, fmt, str(path))
 
 
+def from_json(stored):
+    """The gait of a notebook's gait_json: a built-in Gait's fields, or a KnotGait's."""
+    if "times_s" in stored:
+        return KnotGait(**stored)
+    return Gait(**stored)
+
+
 def save(gait, path):
     """Write `gait` (a KnotGait) to `path` in the format of its extension; UsageError if it cannot. Returns
     the gait as read back from there (its source the path)."""
@@ -101,6 +108,11 @@ def _parse_toml(text, source):
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise UsageError(f"{source} is not valid TOML: {e}.") from None
+    return parse_dict(data, source)
+
+
+def parse_dict(data, source):
+    """The KnotGait of a gait file's keys (parsed TOML, or a protocol's inline table)."""
     unknown = sorted(set(data) - set(TOML_KEYS))
     if unknown:
         raise UsageError(f"{source}: unknown key {unknown[0]!r}: a gait file has {', '.join(TOML_KEYS)}.")

@@ -7,8 +7,7 @@ import math
 
 import numpy as np
 
-from snailctl.gait import model
-from snailctl.gait.schedule import Gait
+from snailctl.gait import gaitfile, model
 from snailctl.plot.canvas import FEET_COLOURS, figure
 
 SAMPLES_PER_CYCLE = 600
@@ -22,6 +21,14 @@ def schedule_data(gait, cycles=1, samples_per_cycle=SAMPLES_PER_CYCLE):
     return t, L1, L2, model.feet_from_lengths(L1, L2)
 
 
+def title(gait, with_phase=True):
+    """The gait in a figure's title: a built-in one's parameters, or the gait file's name and cycle."""
+    if gait.waveform == "file":
+        return f"gait file {gait.source}, cycle {gait.cycle_s:g} s, {len(gait.times_s)} knots ({gait.interpolation})"
+    phase = f", phi = {gait.phase_s / gait.period_s:.3g} T" if with_phase else ""
+    return f"{gait.waveform}, T = {gait.period_s:g} s{phase}, A = {gait.amplitude_mm:g} mm, B = {gait.offset_mm:g} mm"
+
+
 def schedule(gait, cycles=1):
     """L1 and L2 against time, and the three feet's positions (foot 1 red, 2 green, 3 blue)."""
     t, L1, L2, feet = schedule_data(gait, cycles)
@@ -31,9 +38,7 @@ def schedule(gait, cycles=1):
     top.plot(t, L2, color="grey", linestyle="--", gid="L2", label="L2 = x3 - x2 (head servo)")
     top.set_ylabel("length (mm)")
     top.legend(loc="upper right")
-    phase_t = gait.phase_s / gait.period_s
-    top.set_title(f"{gait.waveform}, T = {gait.period_s:g} s, phi = {phase_t:.3g} T, "
-                  f"A = {gait.amplitude_mm:g} mm, B = {gait.offset_mm:g} mm")
+    top.set_title(title(gait))
     for i, x in enumerate(feet):
         bottom.plot(t, x, color=FEET_COLOURS[i], gid=f"foot{i + 1}", label=f"foot {i + 1}")
     bottom.set_xlabel("time (s)")
@@ -64,7 +69,7 @@ def polar(gait, friction_n=1.0):
     fig = figure(figsize=(10, 5), layout="constrained")
     ax_va = fig.add_subplot(1, 2, 1, projection="polar")
     ax_pa = fig.add_subplot(1, 2, 2, projection="polar")
-    v_max = max(float(np.max(np.abs(va))), 4 * gait.amplitude_mm / (3 * gait.period_s), 1e-9)
+    v_max = max(float(np.max(np.abs(va))), 4 * (gait.amplitude_mm or 0) / (3 * gait.period_s), 1e-9)
     ax_va.plot(theta, va, color="red", gid="va")
     ax_va.set_ylim(-1.1 * v_max, 1.1 * v_max)
     ax_va.set_title("mean velocity Va (mm/s) against phi")
@@ -73,11 +78,10 @@ def polar(gait, friction_n=1.0):
     ax_pa.set_title(f"mean power Pa (mW, {friction_n:g} N friction per foot) against phi")
     for ax in (ax_va, ax_pa):
         _phase_ticks(ax, gait)
-    fig.suptitle(f"{gait.waveform}, T = {gait.period_s:g} s, A = {gait.amplitude_mm:g} mm, "
-                 f"B = {gait.offset_mm:g} mm")
+    fig.suptitle(title(gait, with_phase=False))
     return fig
 
 
 def gait_of(stored):
-    """The Gait of a notebook trial's gait_json dict."""
-    return Gait(**stored)
+    """The gait (a Gait or a KnotGait) of a notebook trial's gait_json dict."""
+    return gaitfile.from_json(stored)

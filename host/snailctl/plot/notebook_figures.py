@@ -9,7 +9,7 @@ import json
 import numpy as np
 
 from snailctl.gait import model
-from snailctl.gait.schedule import Gait
+from snailctl.gait import gaitfile
 from snailctl.plot.canvas import FEET_COLOURS, figure
 from snailctl.plot.model_figures import schedule_data
 
@@ -37,7 +37,7 @@ def measured_feet(points, start_mm):
 def trajectory(trial, points):
     """The model's feet over the trial's cycles (solid) and the tracked feet (dashed), foot 1 red, 2 green,
     3 blue; where the board reported the feet's displacement, its end points as markers."""
-    gait = Gait(**json.loads(trial["gait_json"]))
+    gait = gaitfile.from_json(json.loads(trial["gait_json"]))
     t, _, _, feet = schedule_data(gait, trial["cycles"])
     fig = figure(figsize=(10, 5), layout="constrained")
     ax = fig.subplots()
@@ -72,7 +72,7 @@ def trial_va(trial, key):
     mm = trial[key]
     if mm is None:
         return None
-    cycle_s = Gait(**json.loads(trial["gait_json"])).cycle_s
+    cycle_s = gaitfile.from_json(json.loads(trial["gait_json"])).cycle_s
     return mm / (trial["cycles"] * cycle_s)
 
 
@@ -81,7 +81,7 @@ def sweep_data(trials):
     out = {}
     for trial in trials:
         period = trial["period_s"]
-        group = out.setdefault(period, {"gait": Gait(**json.loads(trial["gait_json"])), "phase_t": [],
+        group = out.setdefault(period, {"gait": gaitfile.from_json(json.loads(trial["gait_json"])), "phase_t": [],
                                         "device_va": [], "device_kind": None, "measured_phase_t": [],
                                         "measured_va": []})
         device_va = trial_va(trial, "device_mm")
@@ -113,7 +113,7 @@ def sweep(trials, title):
             ax.plot(group["measured_phase_t"], group["measured_va"], linestyle="--", marker="x", color=line,
                     gid=f"measured T={period:g}", label=f"measured, T = {period:g} s")
     ax.axhline(0.0, color="0.8", linewidth=0.8, zorder=0)
-    scale = max(4 * g["gait"].amplitude_mm / (3 * g["gait"].period_s) for g in groups.values())
+    scale = max(4 * (g["gait"].amplitude_mm or 0) / (3 * g["gait"].period_s) for g in groups.values())
     low, high = ax.get_ylim()          # at least the cosine-line's top speed: pure cosine's zero stays flat
     ax.set_ylim(min(low, -1.1 * scale), max(high, 1.1 * scale))
     ax.set_xlabel("phase difference phi / T")

@@ -181,7 +181,7 @@ def test_predict_json_and_text():
                         "pa_mw", "feet_mm_per_cycle", "slip_mm_per_cycle"}
     assert out["net_mm_per_cycle"] == pytest.approx(58.0) and out["gait"]["cycle_s"] == 15.0
     assert out["gait"] == {"waveform": "cosine-line", "period_s": 10.0, "phase_s": 5.0, "amplitude_mm": 29.0,
-                           "offset_mm": 113.0, "cycle_s": 15.0}
+                           "offset_mm": 113.0, "cycle_s": 15.0, "gait_file": None}
     text = invoke("predict", "--phase", "3T/4", "--friction-n", "2").stdout
     assert "net displacement: 0.00 mm per cycle" in text and "kinetic friction 2 N" in text
     bad = invoke("predict", "--friction-n", "-1")

@@ -34,6 +34,7 @@ COMMANDS = [
     ("predict", ["predict", "--waveform", "cosine", "--period", "4s"]),
     ("sweep", ["sweep", "--points", "5"]),
     ("sweep", ["sweep", "--over", "period", "--periods", "2,5"]),
+    ("sweep", ["sweep", "--gait", "docs/gaits/fastest.csv", "--points", "3"]),
     ("predict", ["predict", "--model", "dynamic", "--period", "2", "--robot", "docs/robots/slippery.toml"]),
     ("run", ["run", "--dry-run", "--period", "2"]),
     ("run", ["run", "--port", "avrsim://build/firmware/snailfw.elf", "--period", "1"]),
@@ -47,6 +48,10 @@ COMMANDS = [
     ("ports", ["ports"]),
     ("experiment", ["experiment", "run", "fig7", "--port", "snailsim://"]),
     ("notebook", ["notebook", "list"]),
+    ("optimize", ["optimize", "--objective", "speed"]),
+    ("optimize", ["optimize", "--objective", "efficiency", "--speed", "20", "--robot", "docs/robots/anchored.toml"]),
+    ("predict", ["predict", "--gait", "docs/gaits/fastest.csv"]),
+    ("run", ["run", "--dry-run", "--gait", "docs/gaits/fastest.csv"]),
 ]
 
 
@@ -60,6 +65,8 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
     notebook = tmp_path / "notebook.sqlite"
     if args[0] == "notebook":   # a notebook with an experiment in it
         assert invoke(["experiment", "run", "fig7", "--port", "snailsim://"], {"SNAILCTL_NOTEBOOK": str(notebook)}).exit_code == 0
+    if args[0] == "optimize":   # its gait file goes to the test's own folder
+        args = [*args, "-o", str(tmp_path / "gait.toml")]
     result = invoke(args, {"SNAILCTL_NOTEBOOK": str(notebook)})
     assert result.exit_code == 0, result.output
     jsonschema.validate(json.loads(result.stdout), SCHEMAS[schema])
