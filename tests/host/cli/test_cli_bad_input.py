@@ -18,8 +18,10 @@ from snailctl.board import ports
 from snailctl.cli import cli
 from snailctl.wire.codec import FrameDecoder, encode_frame
 from snailctl.wire.defs import Status
+from tests.support.paths import ROOT
 
 SIM = "snailsim://"
+GAIT_FILE = ROOT / "docs" / "gaits" / "fastest.csv"
 GOOD_HEAD = "[head]\nmm0 = 113\nus0 = 1500\nus_per_mm = -20\nmin_us = 800\nmax_us = 2200\n"
 GOOD_TAIL = GOOD_HEAD.replace("head", "tail").replace("-20", "20")
 
@@ -48,6 +50,10 @@ GAIT_ROWS = [
     ("waveform_sine", ["--waveform", "sine"], "Invalid value for '--waveform': 'sine' is not one of"),
     ("waveform_empty", ["--waveform", ""], "Invalid value for '--waveform': '' is not one of"),
     ("unknown_option", ["--speed", "3"], "No such option '--speed'."),
+    ("gait_missing_file", ["--gait", "no-such-gait.toml"], "cannot read the gait file no-such-gait.toml: "),
+    ("gait_not_a_gait_file", ["--gait", "gait.txt"], "a gait file is .toml or .csv, not gait.txt."),
+    ("gait_and_period", ["--gait", str(GAIT_FILE), "--period", "3"],
+     f"the gait file {GAIT_FILE} gives the whole gait: leave --period out."),
 ]
 # Gaits that are well formed but leave the calibration's limits (the planner refuses them).
 LIMIT_ROWS = [
