@@ -61,9 +61,9 @@ def test_a_file_gait_leaving_the_limits_or_too_fast_is_refused():
     with pytest.raises(UsageError, match=r"the tail servo would need 640 us at L1 = 70 mm \(t = 0.00 s\), "
                                          r"160 us below its 800 us limit."):
         build.build_table(wide, CAL)
-    fast = KnotGait((0.0, 0.1), (80.0, 140.0), (100.0, 100.0), 1.0, source="fast.toml")
-    with pytest.raises(UsageError, match=r"the tail servo would have to move L1 at 600 mm/s in fast.toml, faster "
+    fast = KnotGait((0.0, 0.125), (80.0, 140.0), (100.0, 100.0), 1.0, source="fast.toml")
+    with pytest.raises(UsageError, match=r"the tail servo would have to move L1 at 480 mm/s in fast.toml, faster "
                                          r"than its 200 mm/s limit \(max_mm_s in the calibration\): use a cycle of "
-                                         r"at least 3 s, or --ignore-speed-limit to try it anyway."):
+                                         r"at least 2.4 s, or --ignore-speed-limit to try it anyway."):
         build.make_plan(fast, CAL)
-    assert build.make_plan(fast.with_cycle(3.0), CAL).table is not None
+    assert build.make_plan(fast.with_cycle(2.4), CAL).table is not None
