@@ -50,7 +50,8 @@ def text(design, phys, limits, written):
         f"{'ratio':<28} {_ratio(mine.va_mm_s, base.va_mm_s) or 0:9.3f} {_ratio(mine.pa_mw, base.pa_mw) or 0:9.3f} "
         f"{'-' if ratio_e is None else f'{ratio_e:.4f}':>12}",
         f"cosine-line: {render.gait_line(bg)}",
-        f"optimum of any gait (quasi-static): Va {design.mix.va_mm_s:.3f} mm/s at "
+        f"optimum of any gait (quasi-static{', without the acceleration limit' if limits.accel_mm_s2 else ''}): "
+        f"Va {design.mix.va_mm_s:.3f} mm/s at "
         f"{design.mix.energy_mj_per_mm:.4f} mJ/mm; no forward gait needs less than "
         f"{design.energy_bound_mj_per_mm:.4f} mJ/mm",
         f"wrote {render.gait_line(written)}",
