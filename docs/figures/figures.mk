@@ -14,6 +14,9 @@ figures: venv
 	done
 	@$(FIGURES_ENV) $(SNAILCTL) plot schedule --phase T/2 --cycles 2 -o $(FIGURES)/schedule-cosine-line-half-period.png
 	@$(FIGURES_ENV) $(SNAILCTL) plot polar --waveform cosine-line -o $(FIGURES)/fig6-polar-cosine-line.png
+	@$(FIGURES_ENV) $(SNAILCTL) plot schedule --gait $(ROOT)/docs/gaits/fastest.csv --cycles 3 -o $(FIGURES)/schedule-fastest.png
+	@$(FIGURES_ENV) $(SNAILCTL) plot schedule --phase T/2 --period 1.098 --amplitude 34.95 --cycles 2 \
+	  -o $(FIGURES)/schedule-cosine-line-fastest.png
 	@$(FIGURES_ENV) $(SNAILCTL) plot trajectory 1 -o $(FIGURES)/fig7b-cosine-quarter-period.png
 	@$(FIGURES_ENV) $(SNAILCTL) plot trajectory 2 -o $(FIGURES)/fig7d-cosine-three-quarter-period.png
 	@$(FIGURES_ENV) $(SNAILCTL) plot trajectory 3 -o $(FIGURES)/fig8b-cosine-line-half-period.png

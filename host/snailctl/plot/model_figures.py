@@ -4,6 +4,7 @@ Each plotted line carries a gid naming what it shows (`L1`, `foot1`, `va`, ...),
 compare its data with the model's.
 """
 import math
+import pathlib
 
 import numpy as np
 
@@ -24,7 +25,7 @@ def schedule_data(gait, cycles=1, samples_per_cycle=SAMPLES_PER_CYCLE):
 def title(gait, with_phase=True):
     """The gait in a figure's title: a built-in one's parameters, or the gait file's name and cycle."""
     if gait.waveform == "file":
-        return f"gait file {gait.source}, cycle {gait.cycle_s:g} s, {len(gait.times_s)} knots ({gait.interpolation})"
+        return f"gait file {pathlib.PurePath(gait.source).name}, cycle {gait.cycle_s:g} s, {len(gait.times_s)} knots ({gait.interpolation})"
     phase = f", phi = {gait.phase_s / gait.period_s:.3g} T" if with_phase else ""
     return f"{gait.waveform}, T = {gait.period_s:g} s{phase}, A = {gait.amplitude_mm:g} mm, B = {gait.offset_mm:g} mm"
 
