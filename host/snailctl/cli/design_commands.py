@@ -24,7 +24,7 @@ def gait_group():
 
 @gait_group.command("export")
 @gait_options
-@option("-o", "--output", "output_path", required=True, metavar="FILE",
+@option("--output", "-o", "output_path", required=True, metavar="FILE",
         help="The gait file to write: .toml or .csv.")
 def export(gait_args, output_path):
     """Write a built-in gait as a gait file: its table's own samples, which build the very same table.
@@ -53,7 +53,7 @@ def export(gait_args, output_path):
 @option("--max-accel", "accel_mm_s2", type=float, default=None, metavar="MM/S2",
         help="An acceleration limit of the servos, mm/s^2 (slope change over the mean of the knot intervals).")
 @calibration_option
-@option("-o", "--output", "output_path", default=None, metavar="FILE",
+@option("--output", "-o", "output_path", default=None, metavar="FILE",
         help="The gait file to write (.toml or .csv)  [default: <objective>-gait.toml].")
 @json_option
 def optimize(objective, speed_mm_s, robot_path, model_name, friction_n, accel_mm_s2, calibration_path,
