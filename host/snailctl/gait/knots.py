@@ -20,6 +20,7 @@ from snailctl.gait.schedule import LENGTH_MAX_MM, PERIOD_MAX_S
 INTERPOLATIONS = ("linear", "cubic")
 KNOTS_MAX = 100_000
 CUBIC_SUBSTEPS = 64
+KNOT_MERGE = 1e-9   # knots of a delayed gait closer than this fraction of the cycle are one knot
 WAVEFORM = "file"
 
 
@@ -164,6 +165,9 @@ class KnotGait:
         taken as its polyline)."""
         t, L = self.polyline()
         knots = np.unique(np.mod(np.concatenate([t[:-1], t[:-1] + delay_s]), self.cycle_s))
+        knots = knots[np.concatenate([[True], np.diff(knots) > KNOT_MERGE * self.cycle_s])]   # one knot, not two
+        if self.cycle_s - knots[-1] <= KNOT_MERGE * self.cycle_s:
+            knots = knots[:-1]
         poly = KnotGait(tuple(t[:-1]), tuple(L[:-1, 0]), tuple(L[:-1, 1]), self.cycle_s, "linear", self.source)
         L1, _ = poly.lengths(knots)
         _, L2 = poly.lengths(knots - delay_s)
