@@ -64,7 +64,12 @@ test: deps venv generate-check firmware-test harness-selftest fuzz-smoke
 # The toolchain comes first, also under `make -j`.
 firmware-test harness-selftest fuzz-smoke firmware harness: | deps
 
-bench: bench-firmware bench-emulator bench-hil bench-experiment
+bench: bench-firmware bench-emulator bench-hil bench-experiment bench-design
+
+# The optimiser's gaits beside the best cosine-line, and how long each optimisation takes (docs/gaits.md).
+.PHONY: bench-design
+bench-design: venv
+	$(PY) $(ROOT)/bench/gait_design.py
 
 demo: venv
 	$(SNAILCTL) run --phase T/2 --dry-run

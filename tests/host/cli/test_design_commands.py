@@ -93,3 +93,10 @@ def test_save_predict_and_sweep_take_a_gait_file():
     assert [p["va_mm_s"] for p in periods["points"]] == pytest.approx([200 / 3, 100 / 3])
     too_fast = invoke("sweep", "--gait", path, "--over", "period", "--periods", "0.5")
     assert too_fast.exit_code == 2 and "faster than its 200 mm/s limit" in too_fast.stderr
+
+
+def test_the_commands_choices_are_the_cores():
+    from snailctl.cli import design_commands
+    from snailctl.design import search
+    from snailctl.gait import dynamic
+    assert design_commands.OBJECTIVES == search.OBJECTIVES and design_commands.MODELS == dynamic.MODELS
