@@ -53,7 +53,7 @@ def clean_env(bin_dir):
 
 def test_the_wheel_holds_every_subpackage_and_nothing_of_the_tests(wheel):
     names = zipfile.ZipFile(wheel).namelist()
-    for package in ("wire", "gait", "board", "cli", "urlhandler", "simboard", "experiment", "plot"):
+    for package in ("wire", "gait", "design", "board", "cli", "urlhandler", "simboard", "experiment", "plot"):
         assert f"snailctl/{package}/__init__.py" in names, package
     assert "snailctl/__main__.py" in names and "snailctl/urlhandler/protocol_snailsim.py" in names
     assert not [n for n in names if n.startswith(("tests/", "golden/")) or "vectors" in n]
@@ -81,6 +81,18 @@ def test_an_experiment_fills_the_users_own_notebook_and_plot_says_how_to_get_mat
     done = run([bin_dir / "snailctl", "plot", "sweep", "1", "-o", "fig.png"], cwd=work, env=env)   # no plot extra
     assert done.returncode == 2 and not (work / "fig.png").exists()
     assert done.stderr == "Error: matplotlib is not installed: install the plot extra (pip install 'snailctl[plot]').\n"
+
+
+def test_gait_files_work_and_optimize_says_how_to_get_scipy(installed):
+    bin_dir, work = installed
+    env = clean_env(bin_dir)
+    done = run([bin_dir / "snailctl", "gait", "export", "-o", "c.csv"], cwd=work, env=env)
+    assert done.returncode == 0, done.stderr
+    done = run([bin_dir / "snailctl", "run", "--gait", "c.csv", "--dry-run"], cwd=work, env=env)
+    assert done.returncode == 0 and "simulated: +57." in done.stdout, done.stderr
+    done = run([bin_dir / "snailctl", "optimize", "-o", "fast.toml"], cwd=work, env=env)   # no optimize extra
+    assert done.returncode == 2 and not (work / "fast.toml").exists()
+    assert done.stderr == "Error: the optimiser needs scipy: pip install 'snailctl[optimize]'.\n"
 
 
 def test_python_dash_m_snailctl(installed):
