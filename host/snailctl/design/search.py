@@ -5,15 +5,23 @@ The quasi-static problem is exact: a linear programme over the rate vertices (sn
 gives the optimum of any gait; snailctl.design.construct turns it into a gait the firmware plays exactly,
 for every cycle length (frames dividing the table's 144 samples) and order of its phases, and the best of
 those by the exact model (snailctl.gait.model) is the answer. With the dynamic model (mass, stick-slip,
-the servos' own speed) the same candidates are scored by the dynamic model instead.
+the servos' own speed) the same candidates are scored by the dynamic model instead. With an acceleration
+limit the phases ramp (snailctl.design.construct), L2 is also tried delayed by every frame, and the best
+cosine-line itself (as knots) is a candidate: the result is the best of that family, not a proven optimum.
 """
+import math
 from dataclasses import dataclass
+
+import numpy as np
 
 from snailctl.design import baseline, construct, programmes
 from snailctl.design.rates import velocity_and_power
 from snailctl.errors import UsageError
 from snailctl.gait import dynamic, model
+from snailctl.gait.knots import KnotGait
+from snailctl.gait.schedule import Gait
 from snailctl.gait import predictions as model_predictions
+from snailctl.wire.defs import FRAME_S
 
 OBJECTIVES = ("speed", "efficiency")
 
@@ -55,9 +63,30 @@ def _score(objective, pred, target):
     return (round(min(pred.va_mm_s, target) / target * 1000), round(-e, 9))
 
 
-def optimize(objective, robot, limits, predict, sweep, speed_mm_s=None):
+def _cosine_at_frames(gait):
+    """The cosine-line `gait` as linear knots at every 20 ms frame, its period stretched to whole frames a
+    cycle (the second difference of its samples stays below A w^2)."""
+    frames = math.ceil(gait.cycle_s / FRAME_S - 1e-9)
+    period_s = frames * FRAME_S / 1.5
+    stretched = Gait("cosine-line", period_s, gait.amplitude_mm, gait.offset_mm,
+                     gait.phase_s / gait.period_s * period_s)
+    t = np.arange(frames) * FRAME_S
+    L1, L2 = stretched.lengths(t)
+    return KnotGait(tuple(t), tuple(L1), tuple(L2), frames * FRAME_S, "linear", "optimize")
+
+
+def _delays(gait, frames, limits, exact):
+    """The gait, and with an acceleration limit (and the exact model) the gait with L2 delayed by every whole
+    frame: the ramps of the two lengths then need not overlap (the cosine-line's trick)."""
+    if limits.accel_mm_s2 is None or not exact:
+        return [gait]
+    return [gait] + [gait.shifted(j * FRAME_S) for j in range(1, frames)]
+
+
+def optimize(objective, robot, limits, predict, sweep, speed_mm_s=None, exact=True):
     """The Design for `objective` ('speed' or 'efficiency' at speed_mm_s, default the best cosine-line's
-    speed) on `robot` (3 feet) within `limits`; predict(gait) and sweep(gait) are the model's."""
+    speed) on `robot` (3 feet) within `limits`; predict(gait) and sweep(gait) are the model's (`exact`: the
+    quasi-static one, cheap enough to try every delay of L2 under an acceleration limit)."""
     if objective not in OBJECTIVES:
         raise UsageError(f"unknown objective {objective!r}: use {' or '.join(OBJECTIVES)}.")
     if objective == "speed" and speed_mm_s is not None:
@@ -83,10 +112,16 @@ def optimize(objective, robot, limits, predict, sweep, speed_mm_s=None):
             gait = construct.build(vertices, weights, frames, order, limits, scale_max=scale_max)
             if gait is None:
                 continue
-            pred = predict(gait)
-            key = (_score(objective, pred, target), frames)
-            if best is None or key > best[0]:
-                best = (key, gait, pred)
+            for candidate in _delays(gait, frames, limits, exact):
+                pred = predict(candidate)
+                key = (_score(objective, pred, target), frames)
+                if best is None or key > best[0]:
+                    best = (key, candidate, pred)
+    if limits.accel_mm_s2 is not None:   # smooth ramps may lose to the cosine's own: it is a candidate too
+        cosine = _cosine_at_frames(base_gait)
+        pred = predict(cosine)
+        if (_score(objective, pred, target), 0) > best[0]:
+            best = (None, cosine, pred)
     return Design(objective, best[1], best[2], mix, base_gait, base_pred, energy_bound(robot))
 
 
@@ -109,4 +144,4 @@ def design(objective="speed", robot_path=None, model_name="quasi-static", calibr
     phys = model_predictions.physics(robot_path, friction_n, model_name, calibration_path)
     limits = from_calibration(calibration.load(calibration_path), accel_mm_s2)
     robot, predict, sweep = models(phys)
-    return optimize(objective, robot, limits, predict, sweep, speed_mm_s), phys, limits
+    return optimize(objective, robot, limits, predict, sweep, speed_mm_s, phys.servos is None), phys, limits

@@ -16,6 +16,7 @@ import numpy as np
 
 from snailctl.errors import UsageError
 from snailctl.gait.schedule import LENGTH_MAX_MM, PERIOD_MAX_S
+from snailctl.wire.defs import FRAME_S
 
 INTERPOLATIONS = ("linear", "cubic")
 KNOTS_MAX = 100_000
@@ -151,14 +152,15 @@ class KnotGait:
         slope = np.abs(np.diff(L, axis=0)) / np.diff(t)[:, None]
         return float(slope[:, 0].max()), float(slope[:, 1].max())
 
-    def fastest_acceleration_mm_s2(self):
-        """(tail, head): the largest change of slope at a knot over the mean of the intervals beside it,
-        mm/s^2 (a polyline's acceleration, spread over its neighbouring intervals)."""
-        t, L = self.polyline()
-        h = np.diff(t)
-        slope = np.diff(L, axis=0) / h[:, None]
-        jump = np.abs(slope - np.roll(slope, 1, axis=0)) / ((h + np.roll(h, 1)) / 2)[:, None]
-        return float(jump[:, 0].max()), float(jump[:, 1].max())
+    def fastest_acceleration_mm_s2(self, step_s=FRAME_S):
+        """(tail, head): the largest |L(t + h) - 2 L(t) + L(t - h)| / h^2 over the cycle, h = step_s (the 20 ms
+        frame at which the servos are commanded), mm/s^2. For a polyline it peaks at a knot or a step beside
+        one, where it is computed (a cubic gait on its dense polyline)."""
+        t, _ = self.polyline()
+        grid = np.concatenate([t, t + step_s, t - step_s])
+        ahead, here, behind = (np.stack(self.lengths(grid + d), -1) for d in (step_s, 0.0, -step_s))
+        second = np.abs(ahead - 2 * here + behind).max(axis=0) / step_s**2
+        return float(second[0]), float(second[1])
 
     def shifted(self, delay_s):
         """The gait with L2 delayed by a further delay_s seconds (a linear gait stays exact; a cubic one is

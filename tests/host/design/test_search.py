@@ -66,17 +66,32 @@ def test_directional_friction_makes_a_ratchet_as_fast_as_the_servos():
     assert d.prediction.va_mm_s > 2 * d.baseline_prediction.va_mm_s
 
 
-def test_an_acceleration_limit_is_kept_by_both_gaits():
+@pytest.mark.parametrize("accel", [300.0, 1000.0, 3000.0, 30000.0])
+def test_an_acceleration_limit_is_kept_and_the_result_is_at_least_the_cosine_line_at_whole_frames(accel):
     cal = calibration_with(200.0)
-    d = optimize("speed", cal, accel=300.0)
-    assert max(d.gait.fastest_acceleration_mm_s2()) <= 300.0 * (1 + 1e-9)
+    d = optimize("speed", cal, accel=accel)
+    assert max(d.gait.fastest_acceleration_mm_s2()) <= accel * (1 + 1e-6)   # at the servos' 20 ms frames
+    assert max(d.gait.fastest_rates_mm_s()) <= 200.0 * (1 + 1e-12)
     g = d.baseline_gait
-    assert g.amplitude_mm * (2 * math.pi / g.period_s) ** 2 <= 300.0 * (1 + 1e-9)
-    free = optimize("speed", cal)
-    assert d.prediction.va_mm_s < free.prediction.va_mm_s
-    assert d.prediction.va_mm_s > d.baseline_prediction.va_mm_s
+    assert g.amplitude_mm * (2 * math.pi / g.period_s) ** 2 <= accel * (1 + 1e-9)
+    assert d.prediction.va_mm_s >= d.baseline_prediction.va_mm_s * 0.985   # its cycle rounded up to whole frames
+    assert d.prediction.va_mm_s <= optimize("speed", cal).prediction.va_mm_s
+    build.make_plan(d.gait, cal)
+    if accel >= 3000:   # ramped phases beat the cosine once the ramps are short
+        assert d.prediction.va_mm_s > 1.05 * d.baseline_prediction.va_mm_s
     with pytest.raises(UsageError, match="the acceleration limit must be a finite number of mm/s"):
         design_limits.from_calibration(cal, -1.0)
+
+
+def test_a_ramped_gait_keeps_its_lengths_returning_and_its_rates_within_the_servo_speed():
+    from snailctl.design import construct
+    lim = design_limits.from_calibration(calibration_with(200.0), 3000.0)
+    s = 200.0
+    g = construct.build([(0, s), (-s, 0), (s, -s)], [1 / 3] * 3, 48, (0, 1, 2), lim)
+    assert len(g.times_s) == 48 and g.times_s[1] == pytest.approx(0.02)
+    _, L = g.polyline()
+    assert np.array_equal(L[0], L[-1])
+    assert max(g.fastest_acceleration_mm_s2()) == pytest.approx(3000.0, rel=0.2)
 
 
 def test_the_dynamic_model_scores_the_gaits_of_a_robot_with_inertia():
