@@ -12,13 +12,10 @@ cosine-line itself (as knots) is a candidate: the result is the best of that fam
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 from snailctl.design import baseline, construct, programmes
 from snailctl.design.rates import velocity_and_power
 from snailctl.errors import UsageError
-from snailctl.gait import dynamic, model
-from snailctl.gait.knots import KnotGait
+from snailctl.gait import dynamic, gaitfile, model
 from snailctl.gait.schedule import Gait
 from snailctl.gait import predictions as model_predictions
 from snailctl.wire.defs import FRAME_S
@@ -63,16 +60,19 @@ def _score(objective, pred, target):
     return (round(min(pred.va_mm_s, target) / target * 1000), round(-e, 9))
 
 
-def _cosine_at_frames(gait):
-    """The cosine-line `gait` as linear knots at every 20 ms frame, its period stretched to whole frames a
-    cycle (the second difference of its samples stays below A w^2)."""
-    frames = math.ceil(gait.cycle_s / FRAME_S - 1e-9)
-    period_s = frames * FRAME_S / 1.5
-    stretched = Gait("cosine-line", period_s, gait.amplitude_mm, gait.offset_mm,
-                     gait.phase_s / gait.period_s * period_s)
-    t = np.arange(frames) * FRAME_S
-    L1, L2 = stretched.lengths(t)
-    return KnotGait(tuple(t), tuple(L1), tuple(L2), frames * FRAME_S, "linear", "optimize")
+def _cosine_as_knots(gait, accel_mm_s2):
+    """The cosine-line `gait` as a gait file would hold it (gaitfile.export: the table's samples, cubic), its
+    period stretched until its acceleration at the 20 ms frames is within the limit (the cubic rounds the
+    cosine's corner into the hold a little more sharply than the cosine does)."""
+    period_s = gait.period_s
+    for _ in range(20):
+        knots = gaitfile.export(Gait("cosine-line", period_s, gait.amplitude_mm, gait.offset_mm, period_s / 2),
+                                source="optimize")
+        worst = max(knots.fastest_acceleration_mm_s2())
+        if worst <= accel_mm_s2:
+            return knots
+        period_s *= math.sqrt(worst / accel_mm_s2) * (1 + 1e-6)
+    return None
 
 
 def _delays(gait, frames, limits, exact):
@@ -118,9 +118,9 @@ def optimize(objective, robot, limits, predict, sweep, speed_mm_s=None, exact=Tr
                 if best is None or key > best[0]:
                     best = (key, candidate, pred)
     if limits.accel_mm_s2 is not None:   # smooth ramps may lose to the cosine's own: it is a candidate too
-        cosine = _cosine_at_frames(base_gait)
-        pred = predict(cosine)
-        if (_score(objective, pred, target), 0) > best[0]:
+        cosine = _cosine_as_knots(base_gait, limits.accel_mm_s2)
+        pred = None if cosine is None else predict(cosine)
+        if pred is not None and (_score(objective, pred, target), 0) > best[0]:
             best = (None, cosine, pred)
     return Design(objective, best[1], best[2], mix, base_gait, base_pred, energy_bound(robot))
 

@@ -67,14 +67,14 @@ def test_directional_friction_makes_a_ratchet_as_fast_as_the_servos():
 
 
 @pytest.mark.parametrize("accel", [300.0, 1000.0, 3000.0, 30000.0])
-def test_an_acceleration_limit_is_kept_and_the_result_is_at_least_the_cosine_line_at_whole_frames(accel):
+def test_an_acceleration_limit_is_kept_and_the_result_is_about_the_cosine_line_or_better(accel):
     cal = calibration_with(200.0)
     d = optimize("speed", cal, accel=accel)
     assert max(d.gait.fastest_acceleration_mm_s2()) <= accel * (1 + 1e-6)   # at the servos' 20 ms frames
     assert max(d.gait.fastest_rates_mm_s()) <= 200.0 * (1 + 1e-12)
     g = d.baseline_gait
     assert g.amplitude_mm * (2 * math.pi / g.period_s) ** 2 <= accel * (1 + 1e-9)
-    assert d.prediction.va_mm_s >= d.baseline_prediction.va_mm_s * 0.985   # its cycle rounded up to whole frames
+    assert d.prediction.va_mm_s >= d.baseline_prediction.va_mm_s * 0.97   # the cubic of a gait file: a little slower
     assert d.prediction.va_mm_s <= optimize("speed", cal).prediction.va_mm_s
     build.make_plan(d.gait, cal)
     if accel >= 3000:   # ramped phases beat the cosine once the ramps are short
