@@ -66,7 +66,8 @@ def _cosine_as_knots(gait, accel_mm_s2):
     cosine's corner into the hold a little more sharply than the cosine does)."""
     period_s = gait.period_s
     for _ in range(20):
-        knots = gaitfile.export(Gait("cosine-line", period_s, gait.amplitude_mm, gait.offset_mm, period_s / 2),
+        phase_s = gait.phase_s / gait.period_s * period_s
+        knots = gaitfile.export(Gait("cosine-line", period_s, gait.amplitude_mm, gait.offset_mm, phase_s),
                                 source="optimize")
         worst = max(knots.fastest_acceleration_mm_s2())
         if worst <= accel_mm_s2:
