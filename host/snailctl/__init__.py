@@ -4,6 +4,7 @@ The public API a script or notebook imports (loaded on first use, so `import sna
 
     Gait, predict, sweep          the schedules and the quasi-static model (snailctl.gait)
     load_robot, predict_dynamic   robot files and the dynamic model (mass, stick-slip, servo limits)
+    KnotGait, load_gait, design_gait   gaits from knots, gait files, the optimiser (docs/gaits.md)
     load_calibration, DEFAULT_CALIBRATION
     build_table, make_plan        gait + calibration -> the firmware's table, checked
     open_port, BoardClient        talk to a board: a real UNO, snailsim:// or avrsim://
@@ -22,6 +23,9 @@ _API = {
     "sweep": ("snailctl.gait.model", "sweep"),
     "load_robot": ("snailctl.gait.robot", "load"),
     "predict_dynamic": ("snailctl.gait.dynamic", "predict"),
+    "KnotGait": ("snailctl.gait.knots", "KnotGait"),
+    "load_gait": ("snailctl.gait.gaitfile", "load"),
+    "design_gait": ("snailctl.design.search", "design"),
     "load_calibration": ("snailctl.gait.calibration", "load"),
     "DEFAULT_CALIBRATION": ("snailctl.gait.calibration", "DEFAULT"),
     "build_table": ("snailctl.gait.build", "build_table"),

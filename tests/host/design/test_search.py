@@ -117,3 +117,13 @@ def test_the_design_behind_the_command_line():
     assert phys.model_name == "quasi-static" and limits.speed_mm_s == (200.0, 200.0)
     assert np.isclose(d.prediction.va_mm_s, 200 / 3)
     assert robots.load(None) is None
+
+
+def test_the_public_api_designs_and_loads_gaits(tmp_path):
+    import snailctl
+    design, _, _ = snailctl.design_gait("speed")
+    path = tmp_path / "g.toml"
+    from snailctl.gait import gaitfile
+    gaitfile.save(design.gait, path)
+    gait = snailctl.load_gait(path)
+    assert isinstance(gait, snailctl.KnotGait) and snailctl.predict(gait).va_mm_s == pytest.approx(200 / 3)
