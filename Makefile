@@ -49,7 +49,7 @@ $(VENV)/.installed: host/pyproject.toml
 	@mkdir -p $(BUILD)
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --upgrade pip >/dev/null
-	$(VENV)/bin/pip install --quiet -e 'host[test,plot,fit]'
+	$(VENV)/bin/pip install --quiet -e 'host[test,plot,fit,optimize]'
 	@touch $@
 
 # The generator builds the golden vectors with the checkout's snailctl: it runs in the .venv.
@@ -65,11 +65,16 @@ test: deps venv generate-check firmware-test harness-selftest fuzz-smoke
 # The toolchain comes first, also under `make -j`.
 firmware-test harness-selftest fuzz-smoke firmware harness: | deps
 
-bench: bench-firmware bench-emulator bench-hil bench-experiment bench-fuzz bench-host
+bench: bench-firmware bench-emulator bench-hil bench-experiment bench-fuzz bench-host bench-design
 
 # The host: snailsim:// speed, a dry run as a whole process, start-up against click alone.
 bench-host: venv
 	$(PY) bench/snailsim_speed.py
+
+# The optimiser's gaits beside the best cosine-line, and how long each optimisation takes (docs/gaits.md).
+.PHONY: bench-design
+bench-design: venv
+	$(PY) $(ROOT)/bench/gait_design.py
 
 demo: venv
 	$(SNAILCTL) run --phase T/2 --dry-run

@@ -9,6 +9,7 @@ import click
 
 from snailctl import __version__
 from snailctl.cli.board_commands import info, ports_cmd, release, run, status, stop
+from snailctl.cli.design_commands import gait_group, optimize
 from snailctl.cli.experiment_commands import experiment
 from snailctl.cli.fit_commands import fit
 from snailctl.cli.flash_commands import flash_cmd
@@ -144,7 +145,7 @@ def cli(verbose):
 
 
 for command in (run, save, forget, predict, sweep, ports_cmd, info, status, stop, release, calibration_cmd, flash_cmd,
-                experiment, notebook_group, plot, fit):
+                experiment, notebook_group, plot, fit, gait_group, optimize):
     cli.add_command(command)
 
 

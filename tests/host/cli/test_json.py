@@ -35,6 +35,7 @@ COMMANDS = [
     ("predict", ["predict", "--waveform", "cosine", "--period", "4s"]),
     ("sweep", ["sweep", "--points", "5"]),
     ("sweep", ["sweep", "--over", "period", "--periods", "2,5"]),
+    ("sweep", ["sweep", "--gait", "docs/gaits/fastest.csv", "--points", "3"]),
     ("predict", ["predict", "--model", "dynamic", "--period", "2", "--robot", "docs/robots/slippery.toml"]),
     ("run", ["run", "--dry-run", "--period", "2"]),
     ("run", ["run", "--port", "avrsim://build/firmware/snailfw.elf", "--period", "1"]),
@@ -50,6 +51,10 @@ COMMANDS = [
     ("notebook", ["notebook", "list"]),
     ("flash", ["flash", "--port", "<emulated UNO>"]),
     ("fit", ["fit", "1", "--params", "backlash_mm,jitter_us"]),
+    ("optimize", ["optimize", "--objective", "speed"]),
+    ("optimize", ["optimize", "--objective", "efficiency", "--speed", "20", "--robot", "docs/robots/anchored.toml"]),
+    ("predict", ["predict", "--gait", "docs/gaits/fastest.csv"]),
+    ("run", ["run", "--dry-run", "--gait", "docs/gaits/fastest.csv"]),
 ]
 SHORT_PROTOCOL = ('name = "short"\nwaveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/4", "T/2", "3T/4"]\n'
                   'cycles = 1\n')
@@ -76,6 +81,8 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
         assert invoke(["experiment", "run", "fig7", "--port", "snailsim://"], {"SNAILCTL_NOTEBOOK": str(notebook)}).exit_code == 0
     if args[0] == "fit":
         measured_experiment(tmp_path, {"SNAILCTL_NOTEBOOK": str(notebook)})
+    if args[0] == "optimize":   # its gait file goes to the test's own folder
+        args = [*args, "-o", str(tmp_path / "gait.toml")]
     if args[0] == "flash":      # an UNO with its bootloader, emulated behind a pty, from an empty flash
         with EmulatedUno() as uno:
             result = invoke([a if a != "<emulated UNO>" else uno.pty for a in args])
