@@ -12,14 +12,15 @@ SNAILCTL := $(VENV)/bin/snailctl
 APT_PACKAGES := gcc-avr avr-libc binutils-avr avrdude arduino-core-avr arduino-mk \
                 simavr libsimavr-dev libelf-dev clang libclang-rt-14-dev pkg-config python3-venv
 
-.PHONY: help deps venv generate generate-check test demo bench bench-host clean
+.PHONY: help deps venv generate generate-check test demo bench bench-all bench-host clean
 help:
 	@echo "make demo                 set up and run 'snailctl run --phase T/2 --dry-run'"
 	@echo "make test                 set up (Debian packages, .venv) and run every test"
 	@echo "make firmware             build build/firmware/snailfw.elf and .hex, print avr-size"
 	@echo "make flash PORT=/dev/ttyACM0   upload the firmware to an UNO with avrdude"
 	@echo "make hil-demo             run 'snailctl run --phase T/2' on the firmware in simavr"
-	@echo "make bench                print the firmware and emulator figures"
+	@echo "make bench                one table: every measured figure beside its limit (also build/bench.json)"
+	@echo "make bench-all            every bench script's own report, one after the other"
 	@echo "make figures              draw the paper's figures from a snailsim:// run into docs/figures/"
 	@echo "make fuzz [FUZZ_SECONDS=60]   fuzz the firmware's link, dispatcher and player (libFuzzer)"
 	@echo "make fuzz-long            10^7 fuzz executions (about 30 min), for docs/reliability.md"
@@ -65,7 +66,11 @@ test: deps venv generate-check firmware-test harness-selftest fuzz-smoke
 # The toolchain comes first, also under `make -j`.
 firmware-test harness-selftest fuzz-smoke firmware harness: | deps
 
-bench: bench-firmware bench-emulator bench-hil bench-experiment bench-fuzz bench-host bench-design
+# One table of every figure against its limit, measured in this run (bench/report.py), and build/bench.json.
+bench: firmware harness $(FUZZ_BIN) venv
+	@$(PY) bench/report.py
+
+bench-all: bench-firmware bench-emulator bench-hil bench-experiment bench-fuzz bench-host bench-design
 
 # The host: snailsim:// speed, a dry run as a whole process, start-up against click alone.
 bench-host: venv

@@ -46,7 +46,7 @@ def main():
     help_s = process_s([str(SNAILCTL), "--help"])
     predict_s = process_s([str(SNAILCTL), "predict"])
     rows = [("snailsim:// 100 cycles in process", played_s / wall_s, "x real time", 10_000),
-            ("snailctl run --dry-run --cycles 100, whole process", dry_s, "s", 0.5),
+            ("run --dry-run --cycles 100, whole process", dry_s, "s", 0.5),
             ("snailctl --help minus import click", help_s - click_s, "s", 0.060),
             ("snailctl predict minus import click", predict_s - click_s, "s", 0.060)]
     for name, value, unit, limit in rows:

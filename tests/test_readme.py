@@ -1,4 +1,5 @@
 """The README stays true: every command it shows runs here (a board's port stands for snailsim://)."""
+import json
 import os
 import pathlib
 import re
@@ -67,6 +68,12 @@ def test_make_command(line):
         args.append("FUZZ_SECONDS=3")
     done = subprocess.run(["make", "-s", *args], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    if args == ["bench"]:      # one table, and the same rows as JSON (the numbers are the bench's, not a test's)
+        rows = json.loads((ROOT / "build" / "bench.json").read_text())
+        assert all(set(r) == {"figure", "measured", "unit", "limit", "ratio"} for r in rows)
+        figures = [r["figure"] for r in rows]
+        assert any("interrupt" in f for f in figures) and any("upload" in f for f in figures)
+        assert all(f in done.stdout for f in figures)
 
 
 def test_the_python_example_runs():
