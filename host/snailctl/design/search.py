@@ -138,7 +138,7 @@ def models(phys):
 
 def design(objective="speed", robot_path=None, model_name="quasi-static", calibration_path=None, friction_n=None,
            accel_mm_s2=None, speed_mm_s=None):
-    """The Design for the command line's values: the robot file (or $SNAILCTL_ROBOT, else the paper's), the
+    """The Design for the command line's values: the robot file (else the paper's robot), the
     model, the calibration's limits (and the acceleration limit, mm/s^2, if given), the efficiency's speed."""
     from snailctl.design.limits import from_calibration
     from snailctl.gait import calibration

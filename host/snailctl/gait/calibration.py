@@ -29,6 +29,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from snailctl.errors import CalibrationError
+from snailctl.gait.textfile import read_text
 
 try:
     import tomllib
@@ -177,18 +178,9 @@ def load(path=None):
     """The calibration from the TOML file `path`, or DEFAULT for None."""
     if path is None:
         return DEFAULT
+    text = read_text(path, "calibration file", FILE_BYTES_MAX, CalibrationError)
     try:
-        with open(path, "rb") as f:
-            raw = f.read(FILE_BYTES_MAX + 1)
-    except OSError as e:
-        raise CalibrationError(f"cannot read the calibration file {path}: {e.strerror or e}.") from None
-    if len(raw) > FILE_BYTES_MAX:
-        raise CalibrationError(f"the calibration file {path} is over {FILE_BYTES_MAX // 1024} KiB: "
-                               "is it the right file?")
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError as e:
-        raise CalibrationError(f"the calibration file {path} is not UTF-8 text (byte {e.start}).") from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise CalibrationError(f"the calibration file {path} is not valid TOML: {e}.") from None
     return from_dict(data, where=str(path))

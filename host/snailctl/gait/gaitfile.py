@@ -22,6 +22,7 @@ import re
 import numpy as np
 
 from snailctl.errors import UsageError
+from snailctl.gait.textfile import read_text
 from snailctl.gait.knots import KnotGait
 from snailctl.gait.schedule import Gait
 
@@ -65,17 +66,7 @@ def format_of(path):
 def load(path):
     """The KnotGait in the gait file at `path` (.toml or .csv); UsageError with one sentence if it cannot."""
     fmt = format_of(path)
-    try:
-        with open(path, "rb") as f:
-            raw = f.read(FILE_BYTES_MAX + 1)
-    except OSError as e:
-        raise UsageError(f"cannot read the gait file {path}: {e.strerror or e}.") from None
-    if len(raw) > FILE_BYTES_MAX:
-        raise UsageError(f"the gait file {path} is larger than {FILE_BYTES_MAX // (1024 * 1024)} MiB.")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise UsageError(f"the gait file {path} is not UTF-8 text.") from None
+    text = read_text(path, "gait file", FILE_BYTES_MAX, UsageError)
     return parse(text, fmt, str(path))
 
 

@@ -32,7 +32,7 @@ class Physics:
 
 def physics(robot_path=None, friction_n=None, model_name="quasi-static", calibration_path=None,
             speed_mm_s=None, jitter_us=None, backlash_mm=None, seed=None):
-    """The checked Physics for the CLI's options (a robot file from the path or $SNAILCTL_ROBOT)."""
+    """The checked Physics for the CLI's options (a robot file from its path, else the paper's robot)."""
     robot = robots.load(robot_path)
     model.robot_for(robot, friction_n)  # refuses --friction-n with a robot file
     servos = dynamic.servos_for(model_name, calib.load(calibration_path), speed_mm_s, jitter_us, backlash_mm, seed)

@@ -10,22 +10,21 @@
 
 Without a file the robot is the paper's (Robot.paper): equal loads, isotropic friction, no mass, no
 static-kinetic difference. A foot's friction forces in N are load_n * mu (kinetic_n, static_n).
-load() reads the given path, else the file named by $SNAILCTL_ROBOT, else returns None (the paper's).
+load() reads the given path, or returns None (the paper's robot); the CLI's --robot also reads $SNAILCTL_ROBOT.
 """
 import math
-import os
 from dataclasses import dataclass
 
 import numpy as np
 
 from snailctl.errors import UsageError
+from snailctl.gait.textfile import read_text
 
 try:
     import tomllib
 except ImportError:  # Python 3.10
     import tomli as tomllib
 
-ENV_VAR = "SNAILCTL_ROBOT"
 GRAVITY_M_S2 = 9.81
 FILE_BYTES_MAX = 64 * 1024
 REQUIRED = ("mass_kg", "mu_forward", "mu_backward")
@@ -127,21 +126,12 @@ def from_dict(data, where="robot", feet=None):
 
 
 def load(path=None, feet=3):
-    """The Robot from `path`, else from $SNAILCTL_ROBOT, else None (the paper's robot); UsageError if bad."""
-    path = path if path is not None else os.environ.get(ENV_VAR) or None
+    """The Robot from `path`, or None (the paper's robot) for None; UsageError if bad."""
     if path is None:
         return None
+    text = read_text(path, "robot file", FILE_BYTES_MAX, UsageError)
     try:
-        with open(path, "rb") as f:
-            raw = f.read(FILE_BYTES_MAX + 1)
-    except OSError as e:
-        raise UsageError(f"cannot read the robot file {path}: {e.strerror or e}.") from None
-    if len(raw) > FILE_BYTES_MAX:
-        raise UsageError(f"the robot file {path} is larger than {FILE_BYTES_MAX // 1024} KiB.")
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise UsageError(f"the robot file {path} is not UTF-8 text.") from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise UsageError(f"the robot file {path} is not valid TOML: {e}.") from None
     return from_dict(data, where=str(path), feet=feet)

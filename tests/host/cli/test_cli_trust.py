@@ -12,6 +12,7 @@ import pytest
 from click.testing import CliRunner
 
 from snailctl.cli import cli, json_out, render
+from tests.support.cli import leaf_commands
 from snailctl.gait import build
 from snailctl.gait.schedule import Gait
 from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
@@ -122,16 +123,8 @@ def test_the_eeprom_file_is_written_whole(tmp_path):
 
 
 # Environment variables: the option's own name, every command, named in the error.
-def _leaves(group, path=()):
-    for name, command in group.commands.items():
-        if hasattr(command, "commands"):
-            yield from _leaves(command, path + (name,))
-        else:
-            yield path + (name,), command
-
-
 def test_every_option_has_its_own_variable_shown_in_help():
-    for path, command in _leaves(cli):
+    for path, command in leaf_commands(cli):
         name = " ".join(path)
         text = invoke(*path, "--help").stdout
         for param in command.params:

@@ -7,6 +7,7 @@ import pytest
 from click.testing import CliRunner
 
 from snailctl.cli import cli
+from tests.support.cli import leaf_commands
 from tests.support.boards import EmulatedUno
 from tests.support.paths import ROOT
 
@@ -92,14 +93,6 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
     jsonschema.validate(json.loads(result.stdout), SCHEMAS[schema])
 
 
-def _leaves(group, path=()):
-    for name, command in group.commands.items():
-        if hasattr(command, "commands"):
-            yield from _leaves(command, path + (name,))
-        else:
-            yield path + (name,), command
-
-
 def _command_path(args):
     path, group = [], cli
     while hasattr(group, "commands") and args[len(path)] in group.commands:
@@ -109,7 +102,7 @@ def _command_path(args):
 
 
 def test_every_command_with_json_is_checked():
-    commands = {" ".join(path) for path, command in _leaves(cli) if any(p.name == "as_json" for p in command.params)}
+    commands = {" ".join(path) for path, command in leaf_commands(cli) if any(p.name == "as_json" for p in command.params)}
     assert commands == {_command_path(args) for _, args in COMMANDS}
 
 

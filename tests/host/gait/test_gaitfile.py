@@ -84,7 +84,7 @@ def test_loading_refuses_missing_binary_and_unknown_files(tmp_path):
     with pytest.raises(UsageError, match="cannot read the gait file .*nope.toml: No such file or directory."):
         gaitfile.load(tmp_path / "nope.toml")
     (tmp_path / "bin.csv").write_bytes(b"\xff\xfe\x00")
-    with pytest.raises(UsageError, match="is not UTF-8 text."):
+    with pytest.raises(UsageError, match=r"is not UTF-8 text \(byte \d+\)\."):
         gaitfile.load(tmp_path / "bin.csv")
     with pytest.raises(UsageError, match="a gait file is .toml or .csv, not .*gait.json."):
         gaitfile.load(tmp_path / "gait.json")

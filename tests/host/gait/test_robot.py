@@ -30,10 +30,9 @@ def test_defaults_load_and_static(tmp_path):
 
 
 def test_without_a_file_the_model_is_the_papers(monkeypatch, tmp_path):
-    monkeypatch.delenv(robot.ENV_VAR, raising=False)
+    monkeypatch.setenv("SNAILCTL_ROBOT", write(tmp_path, three()))   # the CLI's business, not load()'s
     assert robot.load() is None
-    monkeypatch.setenv(robot.ENV_VAR, write(tmp_path, three()))
-    assert len(robot.load().feet) == 3
+    assert len(robot.load(write(tmp_path, three())).feet) == 3
     paper = robot.Robot.paper(0.5)
     assert paper.kinetic_n()[0].tolist() == [0.5] * 3 and paper.masses_kg.tolist() == [0.0] * 3
 
@@ -65,7 +64,8 @@ def test_bad_values_get_one_sentence(tmp_path, text, sentence):
 
 
 @pytest.mark.parametrize("content,sentence", [
-    (b"\xff\xfe", "is not UTF-8 text."), (b"[[foot]\n", "is not valid TOML"), (b"x" * 70000, "is larger than 64 KiB.")])
+    (b"\xff\xfe", r"is not UTF-8 text \(byte 0\)\."), (b"[[foot]\n", "is not valid TOML"),
+    (b"x" * 70000, "is over 64 KiB: is it the right file")])
 def test_unreadable_files(tmp_path, content, sentence):
     path = tmp_path / "r.toml"
     path.write_bytes(content)
