@@ -6,8 +6,8 @@
 //   0x20-0x3F FRAME   seq, msg, len (mod 58), payload: a frame with a correct CRC-16;
 //                     op bit 0: no leading delimiter, bit 1: CRC-16 made wrong
 //   0x40-0x5F TICK    k: (k + 1) * {1, 4, 16, 64}[op & 3] player frames (Timer1 interrupts; at most
-//                     16,384 an op, so that an input costs milliseconds: four ops cover the longest
-//                     cycle, 65,535 frames)
+//                     16,384 an op and 100,000 an input, so that an input costs milliseconds:
+//                     four ops cover the longest cycle, 65,535 frames)
 //   0x60-0x7F UPLOAD  20 header bytes, then 4 * N body bytes: BEGIN, every CHUNK, COMMIT with
 //                     fresh seqs; op bit 0: wrong declared CRC-32, bit 1: no COMMIT, bit 2: send
 //                     each CHUNK twice, bit 3: make the header valid, bit 4: cap samples at 40000
@@ -75,11 +75,17 @@ struct Harness {
   FakeEeprom ee;
   Eeprom eeprom;
   uint8_t seq;                  // next seq of a generated frame
+  uint32_t frames_left;         // player frames this input may still tick (FRAME_BUDGET)
   uint8_t last_gen[REF_WIRE_MAX];
   size_t last_gen_len;
 };
 
 static Harness H;
+
+// Player frames an input may tick in all: one longest cycle (65,535 frames) and its ramp fit, and
+// an input costs at most about 15 ms, so that the fuzzer's time goes to varied inputs. TICK ops
+// past the budget tick nothing (every frame that is ticked is checked).
+#define FRAME_BUDGET 100000u
 
 struct Input {
   const uint8_t* p;
@@ -417,6 +423,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   H.eeprom.ctx = &H.ee;
   H.seq = 0;
   H.last_gen_len = 0;
+  H.frames_left = FRAME_BUDGET;
   power_cycle(0);
   Input in = {data, size, 0};
   while (in.more()) {
@@ -428,7 +435,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       op_frame(op, &in);
     } else if (op < 0x60) {
       static const uint32_t scale[4] = {1, 4, 16, 64};
-      tick((in.byte() + 1u) * scale[op & 3]);
+      uint32_t frames = (in.byte() + 1u) * scale[op & 3];
+      if (frames > H.frames_left) frames = H.frames_left;
+      H.frames_left -= frames;
+      tick(frames);
     } else if (op < 0x80) {
       op_upload(op, &in);
     } else if (op < 0xA0) {
