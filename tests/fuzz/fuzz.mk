@@ -6,6 +6,8 @@
 #   make bench-fuzz            the fuzzer's speed (exec/s wall and per CPU second, 50,000 runs)
 #   make fuzz-long             FUZZ_LONG_RUNS (10^7) executions from the committed corpus, seed 1
 #                              (about 30 min on one core); log in build/fuzz/long.log
+#   make fuzz-coverage         line coverage of the firmware core by the committed corpus and, when
+#                              present, fuzz-long's (llvm-cov over a profiling build of the target)
 #   make fuzz-seeds            regenerate the seed-* files of the corpus from protocol/vectors
 #   make fuzz-repro INPUT=f    run one input (a crash file) and say which check failed
 # corpus/seed-* come from make_seeds.py; corpus/regress-* are the minimal inputs of bugs found.
@@ -37,7 +39,7 @@ FUZZ_NO_CMP := $(FUZZ_FW_SRC)/player.cpp $(FUZZ_FW_SRC)/crc.cpp $(FUZZ_DIR)/fuzz
 FUZZ_RUN_FLAGS := -max_len=4096 -timeout=10 -dict=$(FUZZ_DIR)/fuzz_device.dict \
                   -artifact_prefix=$(FUZZ_BUILD)/ -print_final_stats=1
 
-.PHONY: fuzz fuzz-smoke fuzz-long fuzz-seeds fuzz-repro bench-fuzz FUZZ_ALWAYS
+.PHONY: fuzz fuzz-smoke fuzz-long fuzz-coverage fuzz-seeds fuzz-repro bench-fuzz FUZZ_ALWAYS
 
 # Rebuild when FUZZ_DEFS changes.
 $(FUZZ_BUILD)/defs: FUZZ_ALWAYS
@@ -94,6 +96,20 @@ fuzz-long: $(FUZZ_BIN)
 # The fuzzer's executions per wall and per CPU second over 50,000 runs from the committed corpus.
 bench-fuzz: $(FUZZ_BIN) venv
 	@$(PY) $(ROOT)/bench/firmware_fuzz_speed.py --bin $(FUZZ_BIN)
+
+FUZZ_COV_BIN := $(FUZZ_BUILD)/fuzz_device_cov
+$(FUZZ_COV_BIN): $(FUZZ_SRCS) $(FUZZ_DEPS)
+	@mkdir -p $(@D)
+	$(FUZZ_CXX) -std=gnu++14 -g -O1 -fsanitize=fuzzer -fprofile-instr-generate -fcoverage-mapping $(FUZZ_DEFS) \
+	  -I$(FUZZ_FW_SRC) -I$(FUZZ_DIR) $(FUZZ_SRCS) -o $@
+
+fuzz-coverage: $(FUZZ_COV_BIN)
+	@rm -f $(FUZZ_BUILD)/cov.profraw
+	@LLVM_PROFILE_FILE=$(FUZZ_BUILD)/cov.profraw $(FUZZ_COV_BIN) -runs=0 $(FUZZ_CORPUS) \
+	  $(wildcard $(FUZZ_BUILD)/long/corpus) >$(FUZZ_BUILD)/cov.log 2>&1
+	@llvm-profdata merge -sparse $(FUZZ_BUILD)/cov.profraw -o $(FUZZ_BUILD)/cov.profdata
+	@llvm-cov report $(FUZZ_COV_BIN) -instr-profile=$(FUZZ_BUILD)/cov.profdata \
+	  $(patsubst %,$(FUZZ_FW_SRC)/%.cpp,$(FUZZ_FW_CORE)) | sed 's|$(FUZZ_FW_SRC)/||'
 
 fuzz-seeds: venv
 	$(PY) $(FUZZ_DIR)/make_seeds.py $(FUZZ_CORPUS)

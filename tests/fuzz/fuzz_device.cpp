@@ -30,6 +30,7 @@
 
 #include "device.h"
 #include "link.h"
+#include "next_frame.h"
 #include "player.h"
 #include "protocol.h"
 #include "ref_model.h"
@@ -76,6 +77,7 @@ struct Harness {
   Eeprom eeprom;
   uint8_t seq;                  // next seq of a generated frame
   uint32_t frames_left;         // player frames this input may still tick (FRAME_BUDGET)
+  NextFrame next;               // the frame the main loop computes for the frame interrupt
   uint8_t last_gen[REF_WIRE_MAX];
   size_t last_gen_len;
 };
@@ -143,6 +145,7 @@ static void check_device() {
 // Reset and power-up from the EEPROM, the firmware and the model alike.
 static void power_cycle(uint8_t reset_faults) {
   link_init(&H.link);
+  next_frame_init(&H.next);
   device_init(&H.dev, &H.link.counters);
   device_boot(&H.dev, &H.eeprom, reset_faults);
   ref_boot(&H.ref, H.ee.mem, reset_faults);
@@ -242,7 +245,12 @@ __attribute__((no_sanitize("coverage"))) static void tick(uint32_t frames) {
     uint16_t prev[2] = {p->cur[0], p->cur[1]};
     uint16_t out[2];
     uint32_t want[2];
-    uint8_t got = player_tick(&H.dev.player, out);
+    CHECK(next_frame_refill(&H.next, &H.dev.player) == 1);  // the main loop's frame work
+    CHECK(next_frame_refill(&H.next, &H.dev.player) == 0 && H.next.ready);  // taken only once
+    uint8_t got = H.next.outputs;                           // what the frame interrupt copies
+    out[0] = (uint16_t)(H.next.ocr[0] + 1);
+    out[1] = (uint16_t)(H.next.ocr[1] + 1);
+    H.next.ready = 0;
     int has = ref_tick(&H.ref.player, want);
     CHECK(got == has);
     CHECK(p->state == H.ref.player.state);
