@@ -8,7 +8,7 @@
 #define REF_TABLE_MAX (20 + 4 * 144)
 #define REF_WIRE_MAX 64
 
-// CRC-32 (zlib), table-driven (the firmware's is bitwise): "123456789" gives 0xCBF43926.
+// CRC-32 (zlib) from a table built at run time (the firmware builds its own at compile time): "123456789" gives 0xCBF43926.
 uint32_t ref_crc32(const uint8_t* data, size_t len);
 // CRC-16/CCITT-FALSE over len bytes.
 uint16_t ref_crc16(const uint8_t* data, size_t len);
