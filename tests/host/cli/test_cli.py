@@ -96,7 +96,7 @@ def _commands():
 
 
 def test_every_command_has_help_with_an_example():
-    assert set(_commands()) >= {"run", "save", "forget", "predict", "sweep", "ports", "info", "status", "stop", "calibration"}
+    assert set(_commands()) >= {"run", "save", "forget", "predict", "sweep", "ports", "info", "status", "stop", "release", "calibration"}
     for name in [None] + _commands():
         args = ([name] if name else []) + ["--help"]
         result = invoke(*args)
@@ -210,6 +210,8 @@ def test_board_commands_on_the_simulator():
     assert status.exit_code == 0 and "IDLE" in status.stdout
     stop = json.loads(invoke("stop", "--port", "snailsim://", "--json").stdout)
     assert stop["state"] == State.IDLE
+    release = json.loads(invoke("release", "--port", "snailsim://", "--json").stdout)
+    assert (release["state"], release["ch0_ticks"]) == (State.IDLE, 0)
     assert invoke("ports").exit_code == 0
     assert json.loads(invoke("ports", "--json").stdout) is not None
 

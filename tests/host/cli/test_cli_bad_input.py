@@ -217,7 +217,7 @@ def test_an_unknown_command_exits_2():
 
 
 # Device problems: exit 1, one sentence saying what is wrong with the port.
-DEVICE_COMMAND_LINES = [["run"], ["save"], ["status"], ["forget"], ["info"], ["stop"]]
+DEVICE_COMMAND_LINES = [["run"], ["save"], ["status"], ["forget"], ["info"], ["stop"], ["release"]]
 
 
 @pytest.mark.parametrize("command", DEVICE_COMMAND_LINES, ids=lambda c: c[0])
