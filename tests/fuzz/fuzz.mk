@@ -19,6 +19,9 @@ FUZZ_SECONDS ?= 60
 FUZZ_SMOKE_SECONDS ?= 12
 FUZZ_MERGE ?= 0
 FUZZ_LONG_RUNS ?= 10000000
+# Inputs of at most 1 KB in the long run (a whole upload and its ops fit): longer ones made the
+# executions 3 x slower as the corpus grew, with no coverage they alone reach.
+FUZZ_LONG_MAX_LEN ?= 1024
 # Extra -D flags for the target build (e.g. -DSNAILFW_TEST_HOOKS).
 FUZZ_DEFS ?=
 FUZZ_FW_SRC := $(or $(FW_SKETCH),$(ROOT)/firmware/snailfw)
@@ -86,7 +89,7 @@ fuzz-long: $(FUZZ_BIN)
 	@rm -rf $(FUZZ_BUILD)/long && mkdir -p $(FUZZ_BUILD)/long/corpus
 	@cp $(FUZZ_BIN) $(FUZZ_BUILD)/long/fuzz_device  # its own copy: builds may go on meanwhile
 	@echo "fuzz-long: $(FUZZ_LONG_RUNS) executions, log in $(FUZZ_BUILD)/long.log"
-	@$(FUZZ_BUILD)/long/fuzz_device $(FUZZ_RUN_FLAGS) -seed=1 -runs=$(FUZZ_LONG_RUNS) $(FUZZ_BUILD)/long/corpus $(FUZZ_CORPUS) \
+	@$(FUZZ_BUILD)/long/fuzz_device $(FUZZ_RUN_FLAGS) -max_len=$(FUZZ_LONG_MAX_LEN) -seed=1 -runs=$(FUZZ_LONG_RUNS) $(FUZZ_BUILD)/long/corpus $(FUZZ_CORPUS) \
 	  >$(FUZZ_BUILD)/long.log 2>&1 \
 	  || { grep -E "check failed|runtime error|ERROR|SUMMARY|Test unit written" $(FUZZ_BUILD)/long.log; \
 	       echo "fuzz-long: found a failing input (make fuzz-repro INPUT=...)"; exit 1; }
