@@ -37,7 +37,7 @@ FUZZ_CXXFLAGS := -std=gnu++14 -g -O1 -Wall -Wextra -Werror \
 # model and the harness keep their edge counters but not trace-cmp: those hooks were 60-75% of the
 # time and compare nothing an input controls there (the harness's tick loop has no coverage at
 # all, see fuzz_device.cpp).
-FUZZ_NO_CMP := $(FUZZ_FW_SRC)/player.cpp $(FUZZ_FW_SRC)/crc.cpp $(FUZZ_DIR)/fuzz_device.cpp \
+FUZZ_NO_CMP := $(FUZZ_FW_SRC)/player.cpp $(FUZZ_FW_SRC)/next_frame.cpp $(FUZZ_FW_SRC)/crc.cpp $(FUZZ_DIR)/fuzz_device.cpp \
                $(FUZZ_DIR)/ref_model.cpp $(FUZZ_DIR)/ref_wire.cpp $(FUZZ_DIR)/ref_store.cpp
 FUZZ_RUN_FLAGS := -max_len=4096 -timeout=10 -dict=$(FUZZ_DIR)/fuzz_device.dict \
                   -artifact_prefix=$(FUZZ_BUILD)/ -print_final_stats=1

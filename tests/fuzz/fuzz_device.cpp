@@ -6,7 +6,7 @@
 //   0x20-0x3F FRAME   seq, msg, len (mod 58), payload: a frame with a correct CRC-16;
 //                     op bit 0: no leading delimiter, bit 1: CRC-16 made wrong
 //   0x40-0x5F TICK    k: (k + 1) * {1, 4, 16, 64}[op & 3] player frames (Timer1 interrupts; at most
-//                     16,384 an op and 100,000 an input, so that an input costs milliseconds:
+//                     16,384 an op and 70,000 an input, so that an input costs milliseconds:
 //                     four ops cover the longest cycle, 65,535 frames)
 //   0x60-0x7F UPLOAD  20 header bytes, then 4 * N body bytes: BEGIN, every CHUNK, COMMIT with
 //                     fresh seqs; op bit 0: wrong declared CRC-32, bit 1: no COMMIT, bit 2: send
@@ -84,10 +84,10 @@ struct Harness {
 
 static Harness H;
 
-// Player frames an input may tick in all: one longest cycle (65,535 frames) and its ramp fit, and
-// an input costs at most about 15 ms, so that the fuzzer's time goes to varied inputs. TICK ops
-// past the budget tick nothing (every frame that is ticked is checked).
-#define FRAME_BUDGET 100000u
+// Player frames an input may tick in all: one longest cycle (65,535 frames) and the longest ramp
+// (4,000 frames) fit, and an input costs at most about 10 ms, so that the fuzzer's time goes to
+// varied inputs. TICK ops past the budget tick nothing (every frame that is ticked is checked).
+#define FRAME_BUDGET 70000u
 
 struct Input {
   const uint8_t* p;
