@@ -6,6 +6,8 @@
 #   make bench-fuzz            the fuzzer's speed (exec/s wall and per CPU second, 50,000 runs)
 #   make fuzz-long             FUZZ_LONG_RUNS (10^7) executions from the committed corpus, seed 1
 #                              (about 30 min on one core); log in build/fuzz/long.log
+#   make fuzz-coverage         line coverage of the firmware core by the committed corpus and, when
+#                              present, fuzz-long's (llvm-cov over a profiling build of the target)
 #   make fuzz-seeds            regenerate the seed-* files of the corpus from protocol/vectors
 #   make fuzz-repro INPUT=f    run one input (a crash file) and say which check failed
 # corpus/seed-* come from make_seeds.py; corpus/regress-* are the minimal inputs of bugs found.
@@ -17,6 +19,9 @@ FUZZ_SECONDS ?= 60
 FUZZ_SMOKE_SECONDS ?= 12
 FUZZ_MERGE ?= 0
 FUZZ_LONG_RUNS ?= 10000000
+# Inputs of at most 1 KB in the long run (a whole upload and its ops fit): longer ones made the
+# executions 3 x slower as the corpus grew, with no coverage they alone reach.
+FUZZ_LONG_MAX_LEN ?= 1024
 # Extra -D flags for the target build (e.g. -DSNAILFW_TEST_HOOKS).
 FUZZ_DEFS ?=
 FUZZ_FW_SRC := $(or $(FW_SKETCH),$(ROOT)/firmware/snailfw)
@@ -32,12 +37,12 @@ FUZZ_CXXFLAGS := -std=gnu++14 -g -O1 -Wall -Wextra -Werror \
 # model and the harness keep their edge counters but not trace-cmp: those hooks were 60-75% of the
 # time and compare nothing an input controls there (the harness's tick loop has no coverage at
 # all, see fuzz_device.cpp).
-FUZZ_NO_CMP := $(FUZZ_FW_SRC)/player.cpp $(FUZZ_FW_SRC)/crc.cpp $(FUZZ_DIR)/fuzz_device.cpp \
+FUZZ_NO_CMP := $(FUZZ_FW_SRC)/player.cpp $(FUZZ_FW_SRC)/next_frame.cpp $(FUZZ_FW_SRC)/crc.cpp $(FUZZ_DIR)/fuzz_device.cpp \
                $(FUZZ_DIR)/ref_model.cpp $(FUZZ_DIR)/ref_wire.cpp $(FUZZ_DIR)/ref_store.cpp
 FUZZ_RUN_FLAGS := -max_len=4096 -timeout=10 -dict=$(FUZZ_DIR)/fuzz_device.dict \
                   -artifact_prefix=$(FUZZ_BUILD)/ -print_final_stats=1
 
-.PHONY: fuzz fuzz-smoke fuzz-long fuzz-seeds fuzz-repro bench-fuzz FUZZ_ALWAYS
+.PHONY: fuzz fuzz-smoke fuzz-long fuzz-coverage fuzz-seeds fuzz-repro bench-fuzz FUZZ_ALWAYS
 
 # Rebuild when FUZZ_DEFS changes.
 $(FUZZ_BUILD)/defs: FUZZ_ALWAYS
@@ -84,7 +89,7 @@ fuzz-long: $(FUZZ_BIN)
 	@rm -rf $(FUZZ_BUILD)/long && mkdir -p $(FUZZ_BUILD)/long/corpus
 	@cp $(FUZZ_BIN) $(FUZZ_BUILD)/long/fuzz_device  # its own copy: builds may go on meanwhile
 	@echo "fuzz-long: $(FUZZ_LONG_RUNS) executions, log in $(FUZZ_BUILD)/long.log"
-	@$(FUZZ_BUILD)/long/fuzz_device $(FUZZ_RUN_FLAGS) -seed=1 -runs=$(FUZZ_LONG_RUNS) $(FUZZ_BUILD)/long/corpus $(FUZZ_CORPUS) \
+	@$(FUZZ_BUILD)/long/fuzz_device $(FUZZ_RUN_FLAGS) -max_len=$(FUZZ_LONG_MAX_LEN) -seed=1 -runs=$(FUZZ_LONG_RUNS) $(FUZZ_BUILD)/long/corpus $(FUZZ_CORPUS) \
 	  >$(FUZZ_BUILD)/long.log 2>&1 \
 	  || { grep -E "check failed|runtime error|ERROR|SUMMARY|Test unit written" $(FUZZ_BUILD)/long.log; \
 	       echo "fuzz-long: found a failing input (make fuzz-repro INPUT=...)"; exit 1; }
@@ -94,6 +99,20 @@ fuzz-long: $(FUZZ_BIN)
 # The fuzzer's executions per wall and per CPU second over 50,000 runs from the committed corpus.
 bench-fuzz: $(FUZZ_BIN) venv
 	@$(PY) $(ROOT)/bench/firmware_fuzz_speed.py --bin $(FUZZ_BIN)
+
+FUZZ_COV_BIN := $(FUZZ_BUILD)/fuzz_device_cov
+$(FUZZ_COV_BIN): $(FUZZ_SRCS) $(FUZZ_DEPS)
+	@mkdir -p $(@D)
+	$(FUZZ_CXX) -std=gnu++14 -g -O1 -fsanitize=fuzzer -fprofile-instr-generate -fcoverage-mapping $(FUZZ_DEFS) \
+	  -I$(FUZZ_FW_SRC) -I$(FUZZ_DIR) $(FUZZ_SRCS) -o $@
+
+fuzz-coverage: $(FUZZ_COV_BIN)
+	@rm -f $(FUZZ_BUILD)/cov.profraw
+	@LLVM_PROFILE_FILE=$(FUZZ_BUILD)/cov.profraw $(FUZZ_COV_BIN) -runs=0 $(FUZZ_CORPUS) \
+	  $(wildcard $(FUZZ_BUILD)/long/corpus) >$(FUZZ_BUILD)/cov.log 2>&1
+	@llvm-profdata merge -sparse $(FUZZ_BUILD)/cov.profraw -o $(FUZZ_BUILD)/cov.profdata
+	@llvm-cov report $(FUZZ_COV_BIN) -instr-profile=$(FUZZ_BUILD)/cov.profdata \
+	  $(patsubst %,$(FUZZ_FW_SRC)/%.cpp,$(FUZZ_FW_CORE)) | sed 's|$(FUZZ_FW_SRC)/||'
 
 fuzz-seeds: venv
 	$(PY) $(FUZZ_DIR)/make_seeds.py $(FUZZ_CORPUS)

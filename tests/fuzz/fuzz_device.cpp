@@ -6,8 +6,8 @@
 //   0x20-0x3F FRAME   seq, msg, len (mod 58), payload: a frame with a correct CRC-16;
 //                     op bit 0: no leading delimiter, bit 1: CRC-16 made wrong
 //   0x40-0x5F TICK    k: (k + 1) * {1, 4, 16, 64}[op & 3] player frames (Timer1 interrupts; at most
-//                     16,384 an op, so that an input costs milliseconds: four ops cover the longest
-//                     cycle, 65,535 frames)
+//                     16,384 an op and 70,000 an input, so that an input costs milliseconds:
+//                     four ops cover the longest cycle, 65,535 frames)
 //   0x60-0x7F UPLOAD  20 header bytes, then 4 * N body bytes: BEGIN, every CHUNK, COMMIT with
 //                     fresh seqs; op bit 0: wrong declared CRC-32, bit 1: no COMMIT, bit 2: send
 //                     each CHUNK twice, bit 3: make the header valid, bit 4: cap samples at 40000
@@ -30,6 +30,7 @@
 
 #include "device.h"
 #include "link.h"
+#include "next_frame.h"
 #include "player.h"
 #include "protocol.h"
 #include "ref_model.h"
@@ -75,11 +76,18 @@ struct Harness {
   FakeEeprom ee;
   Eeprom eeprom;
   uint8_t seq;                  // next seq of a generated frame
+  uint32_t frames_left;         // player frames this input may still tick (FRAME_BUDGET)
+  NextFrame next;               // the frame the main loop computes for the frame interrupt
   uint8_t last_gen[REF_WIRE_MAX];
   size_t last_gen_len;
 };
 
 static Harness H;
+
+// Player frames an input may tick in all: one longest cycle (65,535 frames) and the longest ramp
+// (4,000 frames) fit, and an input costs at most about 10 ms, so that the fuzzer's time goes to
+// varied inputs. TICK ops past the budget tick nothing (every frame that is ticked is checked).
+#define FRAME_BUDGET 70000u
 
 struct Input {
   const uint8_t* p;
@@ -137,6 +145,7 @@ static void check_device() {
 // Reset and power-up from the EEPROM, the firmware and the model alike.
 static void power_cycle(uint8_t reset_faults) {
   link_init(&H.link);
+  next_frame_init(&H.next);
   device_init(&H.dev, &H.link.counters);
   device_boot(&H.dev, &H.eeprom, reset_faults);
   ref_boot(&H.ref, H.ee.mem, reset_faults);
@@ -236,7 +245,12 @@ __attribute__((no_sanitize("coverage"))) static void tick(uint32_t frames) {
     uint16_t prev[2] = {p->cur[0], p->cur[1]};
     uint16_t out[2];
     uint32_t want[2];
-    uint8_t got = player_tick(&H.dev.player, out);
+    CHECK(next_frame_refill(&H.next, &H.dev.player) == 1);  // the main loop's frame work
+    CHECK(next_frame_refill(&H.next, &H.dev.player) == 0 && H.next.ready);  // taken only once
+    uint8_t got = H.next.outputs;                           // what the frame interrupt copies
+    out[0] = (uint16_t)(H.next.ocr[0] + 1);
+    out[1] = (uint16_t)(H.next.ocr[1] + 1);
+    H.next.ready = 0;
     int has = ref_tick(&H.ref.player, want);
     CHECK(got == has);
     CHECK(p->state == H.ref.player.state);
@@ -417,6 +431,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   H.eeprom.ctx = &H.ee;
   H.seq = 0;
   H.last_gen_len = 0;
+  H.frames_left = FRAME_BUDGET;
   power_cycle(0);
   Input in = {data, size, 0};
   while (in.more()) {
@@ -428,7 +443,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       op_frame(op, &in);
     } else if (op < 0x60) {
       static const uint32_t scale[4] = {1, 4, 16, 64};
-      tick((in.byte() + 1u) * scale[op & 3]);
+      uint32_t frames = (in.byte() + 1u) * scale[op & 3];
+      if (frames > H.frames_left) frames = H.frames_left;
+      H.frames_left -= frames;
+      tick(frames);
     } else if (op < 0x80) {
       op_upload(op, &in);
     } else if (op < 0xA0) {
