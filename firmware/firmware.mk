@@ -132,7 +132,7 @@ $(FW_TEST_BUILD)/native/fw_%.o: $(FW_SKETCH)/%.cpp $(FW_HEADERS)
 
 $(FW_TEST_BUILD)/native/t_%.o: $(FW_TESTS)/%.cpp $(FW_HEADERS) $(wildcard $(FW_TESTS)/*.h)
 	@mkdir -p $(@D)
-	g++ $(HOST_CXXFLAGS) -I$(FW_SKETCH) -I$(FW_TESTS) -c $< -o $@
+	g++ $(HOST_CXXFLAGS) -I$(FW_SKETCH) -I$(FW_TESTS) -DCHECK_FILE='"$(notdir $<)"' -c $< -o $@
 
 $(FW_NATIVE): $(patsubst %,$(FW_TEST_BUILD)/native/fw_%.o,$(FW_CORE)) \
               $(patsubst %,$(FW_TEST_BUILD)/native/t_%.o,$(FW_TEST_COMMON) test_vectors host_main)
@@ -146,7 +146,7 @@ $(FW_TEST_BUILD)/avr/fw_%.o: $(FW_SKETCH)/%.cpp $(FW_HEADERS)
 
 $(FW_TEST_BUILD)/avr/t_%.o: $(FW_TESTS)/%.cpp $(FW_HEADERS) $(wildcard $(FW_TESTS)/*.h)
 	@mkdir -p $(@D)
-	$(AVR_CXX) $(AVR_CXXFLAGS) -fno-inline -I$(FW_SKETCH) -I$(FW_TESTS) -c $< -o $@
+	$(AVR_CXX) $(AVR_CXXFLAGS) -fno-inline -I$(FW_SKETCH) -I$(FW_TESTS) -DCHECK_FILE='"$(notdir $<)"' -c $< -o $@
 
 $(FW_TEST_BUILD)/avr/t_avr_main_player.o: $(FW_TESTS)/avr_main.cpp $(wildcard $(FW_TESTS)/*.h)
 	@mkdir -p $(@D)

@@ -30,7 +30,19 @@ void check_suite(const char* name);
 uint32_t check_count(void);
 uint32_t check_failures(void);
 
-#define CHECK(cond) check_record((cond), TEXT(__FILE__), __LINE__)
-#define CHECK_EQ(got, want) check_equal((int32_t)(got), (int32_t)(want), TEXT(__FILE__), __LINE__)
+// The test file's name, once per file: PSTR() would store it again at every check, and __FILE__ is the whole
+// path, so a checkout in a longer folder made the AVR test ELFs overflow their flash (the makefile passes
+// CHECK_FILE, the bare file name).
+#ifndef CHECK_FILE
+#define CHECK_FILE __FILE__
+#endif
+#ifdef __AVR__
+static const char check_file_name[] PROGMEM = CHECK_FILE;
+#else
+static const char check_file_name[] = CHECK_FILE;
+#endif
+
+#define CHECK(cond) check_record((cond), check_file_name, __LINE__)
+#define CHECK_EQ(got, want) check_equal((int32_t)(got), (int32_t)(want), check_file_name, __LINE__)
 
 #endif  // SNAILFW_TEST_CHECK_H
