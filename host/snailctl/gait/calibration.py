@@ -29,12 +29,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from snailctl.errors import CalibrationError
-from snailctl.gait.textfile import read_text
+from snailctl.gait.textfile import read_toml
 
-try:
-    import tomllib
-except ImportError:  # Python 3.10
-    import tomli as tomllib
 
 PULSE_MIN_US, PULSE_MAX_US = 500.0, 2500.0
 NAMES = ("tail", "head")
@@ -178,9 +174,5 @@ def load(path=None):
     """The calibration from the TOML file `path`, or DEFAULT for None."""
     if path is None:
         return DEFAULT
-    text = read_text(path, "calibration file", FILE_BYTES_MAX, CalibrationError)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise CalibrationError(f"the calibration file {path} is not valid TOML: {e}.") from None
+    data = read_toml(path, "calibration file", FILE_BYTES_MAX, CalibrationError)
     return from_dict(data, where=str(path))

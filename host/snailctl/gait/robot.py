@@ -18,12 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import UsageError
-from snailctl.gait.textfile import read_text
-
-try:
-    import tomllib
-except ImportError:  # Python 3.10
-    import tomli as tomllib
+from snailctl.gait.textfile import read_toml
 
 GRAVITY_M_S2 = 9.81
 FILE_BYTES_MAX = 64 * 1024
@@ -129,9 +124,5 @@ def load(path=None, feet=3):
     """The Robot from `path`, or None (the paper's robot) for None; UsageError if bad."""
     if path is None:
         return None
-    text = read_text(path, "robot file", FILE_BYTES_MAX, UsageError)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise UsageError(f"the robot file {path} is not valid TOML: {e}.") from None
+    data = read_toml(path, "robot file", FILE_BYTES_MAX, UsageError)
     return from_dict(data, where=str(path), feet=feet)

@@ -1,4 +1,8 @@
 """Reading the small text files a user gives (calibration, robot, gait): capped, UTF-8, one sentence if not."""
+try:
+    import tomllib
+except ImportError:  # Python 3.10
+    import tomli as tomllib
 
 
 def _size(n):
@@ -19,3 +23,12 @@ def read_text(path, what, max_bytes, error):
         return raw.decode("utf-8")
     except UnicodeDecodeError as e:
         raise error(f"the {what} {path} is not UTF-8 text (byte {e.start}).") from None
+
+
+def read_toml(path, what, max_bytes, error):
+    """The parsed TOML of the `what` file at `path` (read_text's checks, then one sentence if it is not TOML)."""
+    text = read_text(path, what, max_bytes, error)
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise error(f"the {what} {path} is not valid TOML: {e}.") from None

@@ -11,6 +11,7 @@ from snailctl.wire.codec import FrameDecoder
 from snailctl.wire.defs import Msg, State
 from snailctl.gait.schedule import Gait
 from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
+from tests.support.paths import ROOT
 
 PHASE_FORMS = "write it like T/2, 3T/4, 0.5T, 1.25*T, T, or a time like 2.5s, 2.5 or 500ms."
 
@@ -235,14 +236,15 @@ def test_version_names_the_host_and_the_wire_protocol():
 
 
 def test_help_and_version_load_neither_numpy_nor_pyserial():
-    """The core is imported by each command when it runs: --help starts with click alone (bench/startup.py)."""
-    code = ("import sys\nfrom snailctl.cli import cli\n"
-            "for args in (['--help'], ['run', '--help'], ['--version']):\n"
+    """The core is imported by each command when it runs: every command's --help, and --version, start with click
+    alone, none of numpy, scipy, pyserial or matplotlib (bench/snailsim_speed.py measures the start-up)."""
+    code = ("import sys\nfrom snailctl.cli import cli\nfrom tests.support.cli import leaf_commands\n"
+            "for args in [['--help'], ['--version']] + [[*path, '--help'] for path, _ in leaf_commands(cli)]:\n"
             "    try:\n        cli.main(args, prog_name='snailctl')\n    except SystemExit:\n        pass\n"
-            "print(sorted(m for m in ('numpy', 'serial') if m in sys.modules))")
+            "print(sorted(m for m in ('numpy', 'scipy', 'serial', 'matplotlib') if m in sys.modules))")
     import subprocess
     import sys
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
     assert done.stdout.splitlines()[-1] == "[]", done.stderr
 
 

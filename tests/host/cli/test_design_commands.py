@@ -102,17 +102,6 @@ def test_the_commands_choices_are_the_cores():
     assert design_commands.OBJECTIVES == search.OBJECTIVES and design_commands.MODELS == dynamic.MODELS
 
 
-def test_their_help_loads_neither_numpy_nor_scipy_nor_pyserial():
-    import subprocess
-    import sys
-    code = ("import sys\nfrom snailctl.cli import cli\n"
-            "for args in (['optimize', '--help'], ['gait', '--help'], ['gait', 'export', '--help']):\n"
-            "    try:\n        cli.main(args, prog_name='snailctl')\n    except SystemExit:\n        pass\n"
-            "print(sorted(m for m in ('numpy', 'scipy', 'serial') if m in sys.modules))")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert done.stdout.splitlines()[-1] == "[]", done.stderr
-
-
 def test_only_optimize_loads_scipy(tmp_path):
     import subprocess
     import sys
