@@ -10,7 +10,7 @@ import tempfile
 import time
 
 from snailctl.experiment import notebook, protocols, runner
-from snailctl.gait import calibration
+from snailctl.table import calibration
 from snailctl.wire.defs import FRAME_S
 
 

@@ -14,7 +14,7 @@ sys.path.insert(0, str(ROOT))
 
 from snailctl.board import ports  # noqa: E402,F401  (registers the URL handlers)
 from snailctl.board.client import BoardClient  # noqa: E402
-from snailctl.gait import build  # noqa: E402
+from snailctl.table import build  # noqa: E402
 from snailctl.wire.defs import State  # noqa: E402
 from tests.support.boards import URLS  # noqa: E402
 from tests.support.faults import FaultyLink  # noqa: E402

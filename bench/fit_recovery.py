@@ -15,9 +15,9 @@ import time
 import numpy as np
 
 from snailctl.experiment import fit, fit_params, notebook, protocols, runner
-from snailctl.gait import calibration as calib
-from snailctl.gait import dynamic
-from snailctl.gait import robot as robots
+from snailctl.model import dynamic
+from snailctl.model import robot as robots
+from snailctl.table import calibration as calib
 
 PHASES = ["0", "T/4", "T/2", "3T/4", "T", "5T/4", "3T/2"]
 DIRECTIONAL = robots.from_dict({"foot": [{"mass_kg": 0.1, "mu_forward": 0.09, "mu_backward": 0.11}] * 3})

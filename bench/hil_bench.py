@@ -21,11 +21,11 @@ from pathlib import Path
 
 import serial
 
-from snailctl.gait import calibration, build
 from snailctl.board import ports
-from snailctl.wire import defs as P
 from snailctl.board.client import BoardClient
 from snailctl.gait.schedule import Gait
+from snailctl.table import calibration, build
+from snailctl.wire import defs as P
 
 ROOT = Path(__file__).resolve().parents[1]
 HARNESS = ROOT / "build" / "emulator" / "snail-emu"

@@ -10,9 +10,10 @@ import time
 
 import numpy as np
 
-from snailctl.gait import calibration, chain, dynamic, model, robot
-from snailctl.gait.robot import Foot, Robot
 from snailctl.gait.schedule import Gait
+from snailctl.model import chain, dynamic, quasistatic as model, robot
+from snailctl.model.robot import Foot, Robot
+from snailctl.table import calibration
 
 DOCS = pathlib.Path(__file__).resolve().parent.parent / "docs"
 ANCHORED, SLIPPERY = (robot.load(str(DOCS / "robots" / name)) for name in ("anchored.toml", "slippery.toml"))

@@ -3,8 +3,8 @@ import time
 
 import numpy as np
 
-from snailctl.gait.model import feet_from_lengths, predict, sweep
 from snailctl.gait.schedule import Gait
+from snailctl.model.quasistatic import feet_from_lengths, predict, sweep
 
 
 def _time_sweep(waveform, points=1000, repeats=5):

@@ -3,11 +3,11 @@
 Run: .venv/bin/python bench/save_bytes.py   (pure computation with snailctl.wire.eeprom, then the same SAVEs
 timed on the simulated board's virtual clock).
 """
-from snailctl.gait import calibration, build
 from snailctl.board import ports
-from snailctl.wire import eeprom as wire_eeprom
 from snailctl.board.client import BoardClient
 from snailctl.gait.schedule import Gait
+from snailctl.table import calibration, build
+from snailctl.wire import eeprom as wire_eeprom
 
 BYTE_S = 0.0033
 

@@ -6,8 +6,8 @@
 import time
 
 from snailctl.board import session
-from snailctl.gait import build, calibration
 from snailctl.gait.schedule import Gait
+from snailctl.table import build, calibration
 
 URLS = ["snailsim://", "snailsim://?seed=1&drop=0.01&corrupt=0.01"]
 

@@ -11,8 +11,8 @@ import time
 from pathlib import Path
 
 from snailctl.board import session
-from snailctl.gait import build, calibration
 from snailctl.gait.schedule import Gait
+from snailctl.table import build, calibration
 
 SNAILCTL = Path(sys.executable).with_name("snailctl")
 

@@ -4,8 +4,8 @@ import sys
 
 import numpy as np
 
-from snailctl.gait import calibration, build
 from snailctl.gait.schedule import Gait
+from snailctl.table import calibration, build
 
 
 def worst_error(gait, samples=144):

@@ -2,7 +2,7 @@
 
 The public API a script or notebook imports (loaded on first use, so `import snailctl` is cheap):
 
-    Gait, predict, sweep          the schedules and the quasi-static model (snailctl.gait)
+    Gait, predict, sweep          the schedules (snailctl.gait), the quasi-static model (snailctl.model)
     load_robot, predict_dynamic   robot files and the dynamic model (mass, stick-slip, servo limits)
     KnotGait, load_gait, design_gait   gaits from knots, gait files, the optimiser (docs/gaits.md)
     load_calibration, DEFAULT_CALIBRATION
@@ -19,17 +19,17 @@ __version__ = "0.1.0"
 
 _API = {
     "Gait": ("snailctl.gait.schedule", "Gait"),
-    "predict": ("snailctl.gait.model", "predict"),
-    "sweep": ("snailctl.gait.model", "sweep"),
-    "load_robot": ("snailctl.gait.robot", "load"),
-    "predict_dynamic": ("snailctl.gait.dynamic", "predict"),
+    "predict": ("snailctl.model.quasistatic", "predict"),
+    "sweep": ("snailctl.model.quasistatic", "sweep"),
+    "load_robot": ("snailctl.model.robot", "load"),
+    "predict_dynamic": ("snailctl.model.dynamic", "predict"),
     "KnotGait": ("snailctl.gait.knots", "KnotGait"),
     "load_gait": ("snailctl.gait.gaitfile", "load"),
     "design_gait": ("snailctl.design.search", "design"),
-    "load_calibration": ("snailctl.gait.calibration", "load"),
-    "DEFAULT_CALIBRATION": ("snailctl.gait.calibration", "DEFAULT"),
-    "build_table": ("snailctl.gait.build", "build_table"),
-    "make_plan": ("snailctl.gait.build", "make_plan"),
+    "load_calibration": ("snailctl.table.calibration", "load"),
+    "DEFAULT_CALIBRATION": ("snailctl.table.calibration", "DEFAULT"),
+    "build_table": ("snailctl.table.build", "build_table"),
+    "make_plan": ("snailctl.table.build", "make_plan"),
     "open_port": ("snailctl.board.ports", "open_port"),
     "BoardClient": ("snailctl.board.client", "BoardClient"),
     "run": ("snailctl.board.session", "run"),

@@ -3,8 +3,8 @@
 Written with the other vectors by `make generate` (protocol/generate.py); the firmware's C++
 tests and the host tests read the file. Record names are stable: add records, do not rename them.
 """
-from snailctl.gait import build, calibration
 from snailctl.gait.schedule import Gait
+from snailctl.table import build, calibration
 from snailctl.wire import messages
 from snailctl.wire.codec import FrameDecoder, cobs_encode, crc16, crc32, encode_frame
 from snailctl.wire.defs import MAGIC, VERSION, Boot, Fault, Msg, State, Status

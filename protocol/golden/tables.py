@@ -1,9 +1,9 @@
 """The records of protocol/vectors/tables.vec: tables (paper gaits and hand-made edge cases) and the
 pulses the player must emit after START, and the STARTs it must refuse. Written by `make generate` (protocol/generate.py).
 """
-from snailctl.gait import build, calibration
-from snailctl.gait.player import Player, run_pulses
 from snailctl.gait.schedule import Gait
+from snailctl.table import build, calibration
+from snailctl.table.player import Player, run_pulses
 from snailctl.wire.defs import State, Status
 from snailctl.wire.table import Table
 

@@ -5,10 +5,10 @@ retransmission or stops with a sentence. These uploads are stop-and-wait, so eac
 windowed upload under the same faults is test_window.py."""
 import pytest
 
-from snailctl.gait import build
 from snailctl.board.client import BoardClient
-from snailctl.wire.codec import encode_frame
 from snailctl.errors import BoardError
+from snailctl.table import build
+from snailctl.wire.codec import encode_frame
 from snailctl.wire.defs import Msg, State
 
 from tests.support.boards import align

@@ -12,8 +12,8 @@ from click.testing import CliRunner
 from snailctl.board import ports, session
 from snailctl.cli.app import cli
 from snailctl.errors import BoardError
-from snailctl.gait import build, calibration
 from snailctl.gait.schedule import Gait
+from snailctl.table import build, calibration
 from snailctl.wire import defs as P
 from snailctl.wire.defs import Fault, Msg, State, Status
 

@@ -4,7 +4,7 @@ import contextlib
 
 import pytest
 
-from snailctl.gait import build
+from snailctl.table import build
 from snailctl.wire.defs import Boot, Msg, State, Status
 
 from tests.support.boards import EMULATED, KINDS, Board, align, open_board

@@ -1,5 +1,5 @@
 """Conformance, playback: exact pulses, the ramp at start, clamping, stop, cycles, no pulses before start."""
-from snailctl.gait import build
+from snailctl.table import build
 from snailctl.wire import defs as P
 from snailctl.wire.defs import Fault, State
 

@@ -3,7 +3,7 @@
 On the simulated board the SAVE keeps the main loop busy for its 2 s of EEPROM writes; in simavr the
 writes are instant (the 2 s case of the firmware is tests/firmware/test_next_frame.cpp, on a fake
 EEPROM with 3.3 ms writes)."""
-from snailctl.gait import build
+from snailctl.table import build
 from snailctl.wire import defs as P
 from snailctl.wire.defs import Msg, State, Status
 

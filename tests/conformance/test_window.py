@@ -7,7 +7,7 @@ to it and anything else sends the window again from the oldest unanswered chunk.
 import pytest
 
 from snailctl.board.client import BoardClient
-from snailctl.gait import build
+from snailctl.table import build
 from snailctl.wire import defs as P
 from snailctl.wire.codec import encode_frame
 from snailctl.wire.defs import Fault, Msg, State

@@ -10,8 +10,10 @@ from click.testing import CliRunner
 from snailctl.board.client import BoardClient
 from snailctl.cli import cli
 from snailctl.design import search
-from snailctl.gait import build, calibration, chain, gaitfile, measure, model
-from snailctl.gait import robot as robots
+from snailctl.gait import gaitfile
+from snailctl.model import chain, measure, quasistatic as model
+from snailctl.model import robot as robots
+from snailctl.table import build, calibration
 from snailctl.wire import defs as P
 from tests.support.boards import align
 from tests.support.paths import ELF, ROOT

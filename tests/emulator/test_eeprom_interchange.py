@@ -5,12 +5,12 @@ the ones snailctl.wire.eeprom computes. Needs `make firmware harness`.
 """
 import pytest
 
-from snailctl.gait import calibration, build
 from snailctl.board import ports
-from snailctl.wire import eeprom as wire_eeprom
 from snailctl.board.client import BoardClient
-from snailctl.wire.defs import Boot, State
 from snailctl.gait.schedule import Gait
+from snailctl.table import calibration, build
+from snailctl.wire import eeprom as wire_eeprom
+from snailctl.wire.defs import Boot, State
 from tests.support.paths import ELF, EMU, require
 
 SIDES = {"snailsim": "snailsim://?eeprom={}", "avrsim": f"avrsim://{ELF}?eeprom={{}}"}

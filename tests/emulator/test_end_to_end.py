@@ -7,12 +7,13 @@ import pytest
 import serial
 from click.testing import CliRunner
 
-from snailctl.gait import calibration, measure, model, build
 from snailctl.board import ports
-from snailctl.wire import defs as P
-from snailctl.cli import cli
 from snailctl.board.client import BoardClient
+from snailctl.cli import cli
 from snailctl.gait.schedule import Gait
+from snailctl.model import measure, quasistatic as model
+from snailctl.table import calibration, build
+from snailctl.wire import defs as P
 
 from tests.support.boards import align
 from tests.support.paths import ELF

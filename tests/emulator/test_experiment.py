@@ -14,9 +14,9 @@ from matplotlib import image  # noqa: E402
 from snailctl.board import session  # noqa: E402
 from snailctl.cli import cli  # noqa: E402
 from snailctl.experiment import notebook  # noqa: E402
-from snailctl.gait import build, calibration  # noqa: E402
 from snailctl.gait.schedule import Gait  # noqa: E402
 from snailctl.plot import notebook_figures  # noqa: E402
+from snailctl.table import build, calibration  # noqa: E402
 from tests.support.paths import ELF, require  # noqa: E402
 
 SHORT = ('name = "short sweep"\nwaveform = "cosine-line"\nperiods_s = [5, 4]\nphases = ["T/2", "3T/4", "T"]\n'

@@ -11,14 +11,14 @@ import shutil
 import pytest
 import serial
 
-from snailctl.gait import calibration, build
 from snailctl.board import ports
-from snailctl.wire import defs as P
 from snailctl.board.client import BoardClient
-from snailctl.wire.codec import encode_frame
-from snailctl.wire.messages import pack_request
-from snailctl.wire.defs import Boot, Msg, State, Status
 from snailctl.gait.schedule import Gait
+from snailctl.table import calibration, build
+from snailctl.wire import defs as P
+from snailctl.wire.codec import encode_frame
+from snailctl.wire.defs import Boot, Msg, State, Status
+from snailctl.wire.messages import pack_request
 
 from tests.support.boards import align
 from tests.support.paths import ELF, EMU as HARNESS

@@ -8,14 +8,14 @@ watchdog at its shortest timeout, as the hardware does; the EEPROM survives the 
 import pytest
 import serial
 
-from snailctl.gait import calibration, build
 from snailctl.board import ports
-from snailctl.wire import defs as P
-from snailctl.urlhandler.protocol_avrsim import CPU_HZ
 from snailctl.board.client import BoardClient
+from snailctl.gait.schedule import Gait
+from snailctl.table import calibration, build
+from snailctl.urlhandler.protocol_avrsim import CPU_HZ
+from snailctl.wire import defs as P
 from snailctl.wire.codec import encode_frame
 from snailctl.wire.defs import Boot, Fault, Msg, State, Status
-from snailctl.gait.schedule import Gait
 
 from tests.support.boards import align
 from tests.support.paths import ELF, EMU as HARNESS

@@ -8,7 +8,8 @@ import pytest
 import snailctl
 
 PACKAGE = pathlib.Path(snailctl.__file__).parent
-ORDER = ["errors", "observer", "wire", "gait", "design", "simboard", "urlhandler", "board", "experiment", "plot", "cli"]
+ORDER = ["errors", "textfile", "observer", "wire", "gait", "table", "model", "design", "simboard", "urlhandler", "board",
+         "experiment", "plot", "cli"]
 SOURCES = sorted(PACKAGE.rglob("*.py"))
 
 
@@ -27,6 +28,62 @@ def test_a_layer_imports_only_the_layers_before_it(path):
         if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("snailctl."):
             target = node.module.split(".")[1]
             assert ORDER.index(target) <= ORDER.index(layer), f"{layer} imports {node.module}"
+
+
+def module_of(path):
+    parts = path.relative_to(PACKAGE).with_suffix("").parts
+    return ".".join(("snailctl",) + (parts[:-1] if parts[-1] == "__init__" else parts))
+
+
+MODULES = {module_of(p) for p in SOURCES}
+
+
+def imports_in(text):
+    """Every snailctl module a source imports, at the top or inside a function (`from snailctl.x import y`
+    counts snailctl.x.y where that is a module)."""
+    out = set()
+    for node in ast.walk(ast.parse(text)):
+        names = []
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("snailctl"):
+            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+        out |= {n for n in names if n in MODULES}
+    return out
+
+
+def find_circle(graph):
+    """One import circle in `graph` (module -> modules it imports) as a list, or None. A package's
+    __init__ importing its own modules is not a circle."""
+    done, path = set(), []
+
+    def visit(m):
+        if m in path:
+            return path[path.index(m):] + [m]
+        if m in done:
+            return None
+        path.append(m)
+        for n in sorted(graph.get(m, ())):
+            if not n.startswith(m + ".") and (found := visit(n)):
+                return found
+        path.pop()
+        done.add(m)
+        return None
+
+    return next((c for m in sorted(graph) if (c := visit(m))), None)
+
+
+def test_no_import_circle_in_the_package():
+    graph = {module_of(p): imports_in(p.read_text()) - {module_of(p)} for p in SOURCES}
+    assert find_circle(graph) is None
+
+
+def test_the_circle_check_sees_imports_inside_functions():
+    inside = imports_in("def f():\n    from snailctl.table.sampling import knots\n")
+    assert inside == {"snailctl.table.sampling"}
+    graph = {"snailctl.table.build": {"snailctl.table.fidelity"}, "snailctl.table.fidelity": {"snailctl.table.build"}}
+    assert find_circle(graph) == ["snailctl.table.build", "snailctl.table.fidelity", "snailctl.table.build"]
+    assert find_circle({"snailctl.gait": {"snailctl.gait.schedule"}, "snailctl.gait.schedule": set()}) is None
 
 
 def test_every_layer_is_in_the_order():

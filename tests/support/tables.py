@@ -1,6 +1,6 @@
 """Tables the conformance tests upload: the default gait and small hand-made ones."""
-from snailctl.gait import calibration, build
 from snailctl.gait.schedule import Gait
+from snailctl.table import calibration, build
 from snailctl.wire.table import Table
 
 

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from snailctl.board import ports
 from snailctl.board.client import BoardClient
 from snailctl.errors import BoardError, Terminated
-from snailctl.gait import measure
-from snailctl.gait.build import ramp_frames as build_ramp_frames
+from snailctl.model import measure, quasistatic
+from snailctl.table.build import ramp_frames as build_ramp_frames
 from snailctl.wire.defs import FRAME_S, State
 
 POLL_S = 0.5
@@ -199,7 +199,7 @@ def run(the_plan, url, progress=None, poll_s=POLL_S, autorun=False):
 
 
 def _summary(the_plan, board, st, crc, interrupted):
-    table, pred = the_plan.table, the_plan.prediction
+    table, pred = the_plan.table, quasistatic.predict(the_plan.gait)
     result = RunResult(
         port=board.name, cycles=the_plan.cycles, cycles_done=st["cycles_done"],
         duration_s=st["cycles_done"] * table.cycle_frames * FRAME_S + (

@@ -7,9 +7,9 @@ import click
 from click.core import ParameterSource
 
 from snailctl.cli import json_out, render
-from snailctl.cli.progress import ProgressDisplay
 from snailctl.cli.options import (calibration_option, gait_options, json_option, make_gait, option, port_option,
                                   speed_limit_option)
+from snailctl.cli.progress import ProgressDisplay
 from snailctl.errors import EXIT_INTERRUPTED, EXIT_TERMINATED, UsageError
 
 # The core (numpy, pyserial) is imported by each command when it runs, so that --help starts fast.
@@ -42,7 +42,7 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
       snailctl run --phase T/2 --cycles 10 --autorun --port /dev/ttyACM0
     """
     from snailctl.board import session
-    from snailctl.gait import build, calibration
+    from snailctl.table import build, calibration
     gait = make_gait(gait_args)
     cal = calibration.load(calibration_path)
     the_plan = build.make_plan(gait, cal, cycles, ignore_speed_limit=ignore_speed_limit)

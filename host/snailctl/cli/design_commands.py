@@ -6,7 +6,7 @@ import click
 from snailctl.cli import render
 from snailctl.cli.options import calibration_option, gait_options, json_option, make_gait, option
 
-# snailctl.design.search.OBJECTIVES and snailctl.gait.dynamic.MODELS (a test holds them equal): importing
+# snailctl.design.search.OBJECTIVES and snailctl.model.dynamic.MODELS (a test holds them equal): importing
 # them here would load numpy for every --help.
 OBJECTIVES = ("speed", "efficiency")
 MODELS = ("quasi-static", "dynamic")

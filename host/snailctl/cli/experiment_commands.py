@@ -105,7 +105,7 @@ def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, meas
             == click.core.ParameterSource.COMMANDLINE:
         raise UsageError("--resume goes on with the experiment's own calibration: leave --calibration out.")
     from snailctl.experiment import protocols, runner
-    from snailctl.gait import calibration
+    from snailctl.table import calibration
     if resume_id is None:
         proto = protocols.load(protocol)
         cal = calibration.load(calibration_path)

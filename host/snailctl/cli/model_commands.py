@@ -8,7 +8,7 @@ from snailctl.cli import json_out, render
 from snailctl.cli.options import (calibration_option, gait_options, gait_options_optional_phase, json_option,
                                   make_gait, option, speed_limit_option)
 
-# snailctl.gait.dynamic.MODELS and snailctl.gait.predictions.DEFAULT_PERIODS (a test holds them equal):
+# snailctl.model.dynamic.MODELS and snailctl.model.predictions.DEFAULT_PERIODS (a test holds them equal):
 # importing them here would load numpy for every --help.
 MODELS = ("quasi-static", "dynamic")
 DEFAULT_PERIODS = "0.5,1,2,5,10"
@@ -16,7 +16,7 @@ DEFAULT_PERIODS = "0.5,1,2,5,10"
 
 def model_options(fn):
     """--friction-n, --robot, --model, --calibration, the speed-limit override and the dynamic model's servo
-    options; the command gets `phys` (snailctl.gait.predictions.Physics, checked), `calibration_path` and
+    options; the command gets `phys` (snailctl.model.predictions.Physics, checked), `calibration_path` and
     `ignore_speed_limit`."""
     options = [
         option("--friction-n", "friction_n", type=float, default=None, metavar="N",
@@ -40,7 +40,7 @@ def model_options(fn):
     @functools.wraps(fn)
     def wrapper(friction_n, robot_path, model_name, calibration_path, ignore_speed_limit, speed_mm_s, jitter_us,
                 backlash_mm, seed, **kwargs):
-        from snailctl.gait import predictions
+        from snailctl.model import predictions
         phys = predictions.physics(robot_path, friction_n, model_name, calibration_path, speed_mm_s, jitter_us,
                                    backlash_mm, seed)
         return fn(phys=phys, calibration_path=calibration_path, ignore_speed_limit=ignore_speed_limit, **kwargs)
@@ -53,7 +53,7 @@ def model_options(fn):
 def _check_speed(gaits, calibration_path, ignore_speed_limit, phys):
     """Refuse a gait the servos cannot follow (as run and save do), unless told to ignore the limit or the
     dynamic model, which moves the servos at their own speed (--servo-speed), is to show what happens."""
-    from snailctl.gait import build, calibration
+    from snailctl.table import build, calibration
     if not ignore_speed_limit and phys.servos is None:
         cal = calibration.load(calibration_path)
         for gait in gaits:
@@ -82,7 +82,7 @@ def predict(gait_args, phys, calibration_path, ignore_speed_limit, as_json):
       snailctl predict --waveform cosine --phase T/4 --robot my-robot.toml
       snailctl predict --model dynamic --period 1 --jitter-us 4 --robot my-robot.toml
     """
-    from snailctl.gait import predictions
+    from snailctl.model import predictions
     gait = make_gait(gait_args)
     _check_speed([gait], calibration_path, ignore_speed_limit, phys)
     pred = predictions.predict(gait, phys)
@@ -112,7 +112,7 @@ def sweep(over, points, periods_text, gait_args, phys, calibration_path, ignore_
       snailctl sweep --points 24 --waveform cosine
       snailctl sweep --over period --phase T/2 --periods 0.5,1,2,5 --model dynamic --robot my-robot.toml
     """
-    from snailctl.gait import predictions
+    from snailctl.model import predictions
     if over == "phase":
         if gait_args.get("phase_text") is None:
             _check_speed([make_gait(gait_args)], calibration_path, ignore_speed_limit, phys)
@@ -138,7 +138,7 @@ def calibration_cmd(calibration_path, as_json):
     Example:
       snailctl calibration --calibration my-robot.toml --json
     """
-    from snailctl.gait import calibration
+    from snailctl.table import calibration
     cal = calibration.load(calibration_path)
     source = calibration_path or "built-in defaults"
     click.echo(json.dumps(json_out.calibration(cal, source)) if as_json else render.calibration(cal, source))

@@ -70,7 +70,7 @@ def polar(gait_args, friction_n, output_path, show):
     """
     canvas, path = _prepare(output_path, show)
     gait = make_gait(gait_args)
-    from snailctl.gait import model
+    from snailctl.model import quasistatic as model
     from snailctl.plot import model_figures
     canvas.save(model_figures.polar(gait, model.check_friction(friction_n)), path, show)
 

@@ -35,7 +35,7 @@ def save(gait_args, autorun, cycles, port_url, calibration_path, ignore_speed_li
         raise UsageError("--cycles sets how long the saved table plays at power-up: add --autorun, "
                          "or leave --cycles out.")
     from snailctl.board import session
-    from snailctl.gait import build, calibration
+    from snailctl.table import build, calibration
     gait = make_gait(gait_args)
     cal = calibration.load(calibration_path)
     the_plan = build.make_plan(gait, cal, cycles, saved=True, ignore_speed_limit=ignore_speed_limit)

@@ -2,7 +2,7 @@
 
 The phases run in some order, each for a whole number of 20 ms frames n_p (sum n_p = F, the cycle's
 frames); F divides the table's 144 samples, so every phase boundary is a sample time k * cycle / 144 and
-the table's straight lines between samples are the gait itself (snailctl.gait.knot_table: no miss but the
+the table's straight lines between samples are the gait itself (snailctl.table.fidelity: no miss but the
 rounding). Rounding w_p F to n_p changes the time fractions, so each phase's rate is rescaled by
 w_p F / n_p: the lengths still return every cycle and the mean velocity is the Mix's. Then all rates are
 scaled by one k <= 1 so that no rate exceeds its servo's speed, each length's travel fits its range and

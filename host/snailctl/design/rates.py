@@ -1,6 +1,6 @@
 """The friction balance as a function of the two length rates, and the rate vectors an optimum needs.
 
-For a quasi-static robot (any loads and coefficients, snailctl.gait.friction) the body velocity V and
+For a quasi-static robot (any loads and coefficients, snailctl.model.friction) the body velocity V and
 the friction power P at length rates r = (dL1/dt, dL2/dt) depend on r alone and are positively
 homogeneous: V(k r) = k V(r), P(k r) = k P(r) for k >= 0. The foot at rest and every foot's direction
 change only where the order of c = (0, a, a + b) changes: on the lines a = 0, b = 0 and a + b = 0.
@@ -11,7 +11,7 @@ weighted mean of their values at these VERTEX points: the gait problems are line
 """
 import numpy as np
 
-from snailctl.gait.friction import balance, relative_velocities
+from snailctl.model.friction import balance, relative_velocities
 
 
 def vertices(speed_mm_s):

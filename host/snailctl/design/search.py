@@ -4,7 +4,7 @@ the servos' limits, next to the best cosine-line under the same limits.
 The quasi-static problem is exact: a linear programme over the rate vertices (snailctl.design.programmes)
 gives the optimum of any gait; snailctl.design.construct turns it into a gait the firmware plays exactly,
 for every cycle length (frames dividing the table's 144 samples) and order of its phases, and the best of
-those by the exact model (snailctl.gait.model) is the answer. With the dynamic model (mass, stick-slip,
+those by the exact model (snailctl.model.quasistatic) is the answer. With the dynamic model (mass, stick-slip,
 the servos' own speed) the same candidates are scored by the dynamic model instead. With an acceleration
 limit the phases ramp (snailctl.design.construct), L2 is also tried delayed by every frame, and the best
 cosine-line itself (as knots) is a candidate: the result is the best of that family, not a proven optimum.
@@ -15,9 +15,10 @@ from dataclasses import dataclass
 from snailctl.design import baseline, construct, programmes
 from snailctl.design.rates import velocity_and_power
 from snailctl.errors import UsageError
-from snailctl.gait import dynamic, gaitfile, model
+from snailctl.gait import gaitfile
 from snailctl.gait.schedule import Gait
-from snailctl.gait import predictions as model_predictions
+from snailctl.model import dynamic, quasistatic as model
+from snailctl.model import predictions as model_predictions
 from snailctl.wire.defs import FRAME_S
 
 OBJECTIVES = ("speed", "efficiency")
@@ -127,7 +128,7 @@ def optimize(objective, robot, limits, predict, sweep, speed_mm_s=None, exact=Tr
 
 
 def models(phys):
-    """(robot, predict(gait), sweep(gait)) for a snailctl.gait.predictions.Physics: the quasi-static model
+    """(robot, predict(gait), sweep(gait)) for a snailctl.model.predictions.Physics: the quasi-static model
     (exact; the baseline over baseline.PHASES phases) or the dynamic one (baseline.DYNAMIC_PHASES)."""
     robot = model.robot_for(phys.robot, phys.friction_n)
     if phys.servos is None:
@@ -141,7 +142,7 @@ def design(objective="speed", robot_path=None, model_name="quasi-static", calibr
     """The Design for the command line's values: the robot file (else the paper's robot), the
     model, the calibration's limits (and the acceleration limit, mm/s^2, if given), the efficiency's speed."""
     from snailctl.design.limits import from_calibration
-    from snailctl.gait import calibration
+    from snailctl.table import calibration
     phys = model_predictions.physics(robot_path, friction_n, model_name, calibration_path)
     limits = from_calibration(calibration.load(calibration_path), accel_mm_s2)
     robot, predict, sweep = models(phys)

@@ -3,7 +3,7 @@
 The data: every trial of the experiment with a measurement. A tracked trial gives each tracked foot's
 displacement at every frame (from its first frame, the trial's start as `plot trajectory` takes it); a
 trial measured by hand (or at the prompt) its displacement over the trial. A trial without a
-measurement is left out. The model: the dynamic model (snailctl.gait.dynamic) played from rest on the
+measurement is left out. The model: the dynamic model (snailctl.model.dynamic) played from rest on the
 gait's first lengths for the trial's cycles, as the robot ran it, the trials of one gait but their
 phase stepped side by side. The quasi-static model cannot be fitted: its displacements depend only on
 which foot rests, a step function of the coefficients, so no gradient leads anywhere.
@@ -23,8 +23,8 @@ import numpy as np
 
 from snailctl.errors import UsageError
 from snailctl.experiment import fit_params
-from snailctl.gait import dynamic
 from snailctl.gait.schedule import Gait, cycle_of, shape_at
+from snailctl.model import dynamic
 
 DIFF_STEP = 1e-3
 MAX_EVALUATIONS = 200

@@ -11,9 +11,9 @@ its kinetic one); a static coefficient the file gives is never below its kinetic
 from dataclasses import dataclass
 
 from snailctl.errors import UsageError
-from snailctl.gait import calibration as calib
-from snailctl.gait import dynamic
-from snailctl.gait import robot as robots
+from snailctl.model import dynamic
+from snailctl.model import robot as robots
+from snailctl.table import calibration as calib
 
 try:
     import tomllib
@@ -29,7 +29,7 @@ MU_BOUNDS = (1e-6, 1e6)
 # The size of a typical change of each value: the fit's scale (its first steps are about this large).
 SCALES = {"mass_kg": 0.1, "load_n": 1.0, "max_mm_s": 50.0, "jitter_us": 1.0, "backlash_mm": 0.5}
 MU_SCALE = 0.05
-# The paper's robot as a robot file (snailctl.gait.robot.Robot.paper): massless, 1 N of load, mu = 1.
+# The paper's robot as a robot file (snailctl.model.robot.Robot.paper): massless, 1 N of load, mu = 1.
 PAPERS_FOOT = {"mass_kg": 0.0, "load_n": 1.0, "mu_forward": 1.0, "mu_backward": 1.0}
 
 

@@ -15,9 +15,11 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 
 from snailctl.errors import SnailError, UsageError
-from snailctl.gait import build, gaitfile
+from snailctl.gait import gaitfile
 from snailctl.gait.phase import parse_phase
 from snailctl.gait.schedule import WAVEFORMS, Gait, cycle_of
+from snailctl.model import quasistatic
+from snailctl.table import build
 
 try:
     import tomllib
@@ -74,6 +76,7 @@ class TrialPlan:
     phase_label: str
     phase_s: float            # as planned, in [0, cycle] (the gait itself wraps cycle to 0)
     plan: build.Plan = field(repr=False)
+    prediction: object = field(repr=False, default=None)   # the quasi-static model's, for the paper's robot
 
     @property
     def gait(self):
@@ -220,5 +223,5 @@ def plan(protocol, calibration):
                 the_plan = build.make_plan(gait, calibration, protocol.cycles)
             except SnailError as e:
                 raise UsageError(f"{where}: {str(e).rstrip('.')}.") from None
-            trials.append(TrialPlan(len(trials), label, phase_s, the_plan))
+            trials.append(TrialPlan(len(trials), label, phase_s, the_plan, quasistatic.predict(gait)))
     return trials

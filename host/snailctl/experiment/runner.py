@@ -15,7 +15,7 @@ from snailctl.board import session
 from snailctl.errors import BoardError, SnailError, UsageError
 from snailctl.experiment import protocols
 from snailctl.experiment.notebook import now
-from snailctl.gait import calibration as calib
+from snailctl.table import calibration as calib
 from snailctl.wire.defs import FRAME_S
 
 
@@ -54,7 +54,7 @@ def _device(result):
 
 
 def _record(trial, result, calibration, board, started_at):
-    plan, pred = trial.plan, trial.plan.prediction
+    plan, pred = trial.plan, trial.prediction
     kind, device_mm, device_feet = _device(result)
     return {
         "idx": trial.index, "waveform": plan.gait.waveform, "period_s": plan.gait.period_s,

@@ -1,3 +1,3 @@
-"""The mathematics, no I/O: schedules, phases, the quasi-static model, calibration, the table builder,
-the bit-exact twin of the firmware's player, and measured pulses back into motion.
+"""What to play, no I/O: the schedules of Table I (`schedule`, `waveforms`), phases as the user types them
+(`phase`), gaits from knots (`knots`) and gait files (`gaitfile`).
 """

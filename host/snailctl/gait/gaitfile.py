@@ -22,9 +22,9 @@ import re
 import numpy as np
 
 from snailctl.errors import UsageError
-from snailctl.gait.textfile import read_text
 from snailctl.gait.knots import KnotGait
 from snailctl.gait.schedule import Gait
+from snailctl.textfile import read_text
 
 try:
     import tomllib

@@ -8,7 +8,8 @@ import pathlib
 
 import numpy as np
 
-from snailctl.gait import gaitfile, model
+from snailctl.gait import gaitfile
+from snailctl.model import quasistatic as model
 from snailctl.plot.canvas import FEET_COLOURS, figure
 
 SAMPLES_PER_CYCLE = 600

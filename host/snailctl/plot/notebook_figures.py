@@ -8,8 +8,8 @@ import json
 
 import numpy as np
 
-from snailctl.gait import model
 from snailctl.gait import gaitfile
+from snailctl.model import quasistatic as model
 from snailctl.plot.canvas import FEET_COLOURS, figure
 from snailctl.plot.model_figures import schedule_data
 

@@ -18,12 +18,12 @@ from collections import deque
 
 import numpy as np
 
-from snailctl.wire import defs as P
-from snailctl.gait.player import Player
-from snailctl.wire.defs import Fault, State
 from snailctl.simboard.eeprom import Eeprom
 from snailctl.simboard.link import Link
 from snailctl.simboard.servo import Servo, make_feet
+from snailctl.table.player import Player
+from snailctl.wire import defs as P
+from snailctl.wire.defs import Fault, State
 
 FRAME_NS = P.FRAME_US * 1000
 WATCHDOG_NS = 250_000_000

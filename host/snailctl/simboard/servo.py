@@ -10,7 +10,7 @@ each frame), so a dry run shows the slip.
 """
 import numpy as np
 
-from snailctl.gait import dynamic, model
+from snailctl.model import dynamic, quasistatic as model
 from snailctl.wire.defs import FRAME_S
 
 US_PER_DEGREE = 10.0
@@ -88,7 +88,7 @@ class Feet:
 
 
 class DynamicFeet:
-    """The feet of a robot (snailctl.gait.robot.Robot) through the dynamic model, SUBSTEPS steps a frame."""
+    """The feet of a robot (snailctl.model.robot.Robot) through the dynamic model, SUBSTEPS steps a frame."""
 
     SUBSTEPS = 4
 

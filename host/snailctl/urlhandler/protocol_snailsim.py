@@ -9,7 +9,7 @@ URL options (all optional):
   realtime     1 = the virtual clock follows wall time (default 0: reads that would wait advance it instantly)
   eeprom       the EEPROM image file (1024 raw bytes, as avrsim:// eeprom=): loaded at open if it exists
                (else erased), saved at close; without it the EEPROM starts erased and is not kept
-  robot        a robot file (snailctl.gait.robot): the feet then follow the dynamic model (mass, static and
+  robot        a robot file (snailctl.model.robot): the feet then follow the dynamic model (mass, static and
                kinetic friction, slip) instead of the paper's quasi-static one
   test_hooks   1 = behave as a SNAILFW_TEST_HOOKS build: TEST_HANG hangs until the watchdog resets it
 The host's view beyond the serial line is `port.observer` (snailctl.observer.BoardObserver).
@@ -23,11 +23,11 @@ import urllib.parse
 from serial.serialutil import PortNotOpenError, SerialBase, SerialException
 
 from snailctl.errors import UsageError
+from snailctl.model import robot as robots
 from snailctl.observer import PortObserver
-from snailctl.gait import calibration as calib
-from snailctl.gait import robot as robots
 from snailctl.simboard.board import Faults, SimBoard
 from snailctl.simboard.eeprom import Eeprom
+from snailctl.table import calibration as calib
 from snailctl.urlhandler import URLOptionError, check_eeprom_file
 
 _FLOAT_OPTIONS = {"boot_ms": 300.0, "speed": 0.1, "deadband_us": 2.0, "drop": 0.0, "corrupt": 0.0}

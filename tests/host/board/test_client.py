@@ -2,13 +2,13 @@
 import pytest
 import serial
 
-from snailctl.gait import calibration, build
 from snailctl.board import ports
 from snailctl.board.client import BoardClient
-from snailctl.wire.codec import encode_frame
 from snailctl.errors import BoardError, ProtocolError
-from snailctl.wire.defs import Msg, State, Status
 from snailctl.gait.schedule import Gait
+from snailctl.table import calibration, build
+from snailctl.wire.codec import encode_frame
+from snailctl.wire.defs import Msg, State, Status
 
 
 def open_device(options=""):

@@ -7,9 +7,9 @@ import serial
 import serial.tools.list_ports
 from serial.tools.list_ports_common import ListPortInfo
 
-from snailctl.gait import calibration
 from snailctl.board import ports
 from snailctl.errors import BoardError, UsageError
+from snailctl.table import calibration
 from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
 
 

@@ -5,12 +5,13 @@ import click
 import pytest
 from click.testing import CliRunner
 
-from snailctl.gait import calibration, model
 from snailctl.cli import cli
+from snailctl.gait.schedule import Gait
+from snailctl.model import quasistatic as model
+from snailctl.table import calibration
+from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
 from snailctl.wire.codec import FrameDecoder
 from snailctl.wire.defs import Msg, State
-from snailctl.gait.schedule import Gait
-from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
 from tests.support.paths import ROOT
 
 PHASE_FORMS = "write it like T/2, 3T/4, 0.5T, 1.25*T, T, or a time like 2.5s, 2.5 or 500ms."
@@ -256,7 +257,7 @@ def test_the_cli_default_port_is_the_core_auto():
 
 def test_the_model_commands_constants_are_the_cores():
     from snailctl.cli import model_commands
-    from snailctl.gait import dynamic, predictions
+    from snailctl.model import dynamic, predictions
     assert model_commands.MODELS == dynamic.MODELS
     assert model_commands.DEFAULT_PERIODS == predictions.DEFAULT_PERIODS
 

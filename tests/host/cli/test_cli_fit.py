@@ -4,11 +4,11 @@ import sys
 import pytest
 from click.testing import CliRunner
 
+from snailctl import textfile
 from snailctl.cli import cli, fit_commands
 from snailctl.experiment import fit_params
-from snailctl.gait import calibration as calib
-from snailctl.gait import robot as robots
-from snailctl.gait import textfile
+from snailctl.model import robot as robots
+from snailctl.table import calibration as calib
 from tests.host.cli.test_cli_bad_input import one_line_error
 from tests.support.paths import ROOT
 

@@ -6,9 +6,9 @@ import pytest
 from click.testing import CliRunner
 
 from snailctl.cli import cli
-from snailctl.gait import model
-from snailctl.gait.robot import load
 from snailctl.gait.schedule import Gait
+from snailctl.model import quasistatic as model
+from snailctl.model.robot import load
 
 ROBOT = "".join("[[foot]]\nmass_kg = 0.1\nmu_forward = 0.2\nmu_backward = 0.5\n" for _ in range(3))
 SLIPPY = "".join("[[foot]]\nmass_kg = 0.1\nmu_forward = 0.08\nmu_backward = 0.08\nmu_static_forward = 0.1\n"

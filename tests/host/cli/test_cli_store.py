@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from snailctl.gait import calibration, build
-from snailctl.wire import eeprom as wire_eeprom
 from snailctl.cli import cli
+from snailctl.gait.schedule import Gait
+from snailctl.table import calibration, build
+from snailctl.wire import eeprom as wire_eeprom
 from snailctl.wire.codec import FrameDecoder
 from snailctl.wire.defs import Fault, Msg, State
-from snailctl.gait.schedule import Gait
 
 
 def invoke(*args, env=None):

@@ -13,8 +13,8 @@ from click.testing import CliRunner
 
 from snailctl.cli import cli, json_out, render
 from tests.support.cli import leaf_commands
-from snailctl.gait import build
 from snailctl.gait.schedule import Gait
+from snailctl.table import build
 from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
 
 

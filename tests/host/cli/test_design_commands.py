@@ -6,8 +6,9 @@ import pytest
 from click.testing import CliRunner
 
 from snailctl.cli import cli
-from snailctl.gait import build, calibration, gaitfile
+from snailctl.gait import gaitfile
 from snailctl.gait.schedule import Gait
+from snailctl.table import build, calibration
 
 
 def invoke(*args, env=None):
@@ -98,7 +99,7 @@ def test_save_predict_and_sweep_take_a_gait_file():
 def test_the_commands_choices_are_the_cores():
     from snailctl.cli import design_commands
     from snailctl.design import search
-    from snailctl.gait import dynamic
+    from snailctl.model import dynamic
     assert design_commands.OBJECTIVES == search.OBJECTIVES and design_commands.MODELS == dynamic.MODELS
 
 

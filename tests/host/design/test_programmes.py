@@ -7,9 +7,9 @@ import pytest
 
 from snailctl.design import programmes, rates, search
 from snailctl.errors import UsageError
-from snailctl.gait import model
-from snailctl.gait import robot as robots
 from snailctl.gait.knots import KnotGait
+from snailctl.model import quasistatic as model
+from snailctl.model import robot as robots
 from tests.support.paths import ROOT
 
 PAPER = robots.Robot.paper(1.0)

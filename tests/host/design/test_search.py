@@ -8,8 +8,9 @@ import pytest
 from snailctl.design import limits as design_limits
 from snailctl.design import search
 from snailctl.errors import UsageError
-from snailctl.gait import build, calibration, predictions
-from snailctl.gait import robot as robots
+from snailctl.model import predictions, quasistatic
+from snailctl.model import robot as robots
+from snailctl.table import build, calibration
 from tests.support.paths import ROOT
 
 ANCHORED = str(ROOT / "docs" / "robots" / "anchored.toml")
@@ -37,7 +38,7 @@ def test_the_fastest_gait_reaches_the_true_optimum_and_the_servos_can_play_it(s,
     assert d.prediction.pa_mw / d.prediction.va_mm_s == pytest.approx(3.0, rel=1e-9)   # on the bound
     plan = build.make_plan(d.gait, cal)             # within the pulse limits and the speed limit, playable
     assert max(d.gait.fastest_rates_mm_s()) <= s * (1 + 1e-12)
-    assert plan.prediction.va_mm_s == d.prediction.va_mm_s
+    assert quasistatic.predict(plan.gait).va_mm_s == d.prediction.va_mm_s
     # the best cosine-line: the widest amplitude, the fastest period, phase T/2: Va = 4A/3T = 2s/(3 pi)
     g = d.baseline_gait
     assert g.phase_s == pytest.approx(g.period_s / 2, abs=1e-12)

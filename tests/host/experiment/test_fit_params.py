@@ -5,8 +5,8 @@ import pytest
 
 from snailctl.errors import UsageError
 from snailctl.experiment import fit_params
-from snailctl.gait import calibration as calib
-from snailctl.gait import robot as robots
+from snailctl.model import robot as robots
+from snailctl.table import calibration as calib
 
 START = ("[[foot]]\nmass_kg = 0.1\nmu_forward = 0.2\nmu_backward = 0.3\nmu_static_backward = 0.35\n"
          "[[foot]]\nmass_kg = 0.2\nload_n = 3.0\nmu_forward = 0.2\nmu_backward = 0.3\n"

@@ -6,7 +6,9 @@ import pytest
 
 from snailctl.errors import UsageError
 from snailctl.experiment import notebook, protocols, runner
-from snailctl.gait import calibration, gaitfile, model
+from snailctl.gait import gaitfile
+from snailctl.model import quasistatic as model
+from snailctl.table import calibration
 from tests.support.paths import ROOT
 
 CAL = calibration.DEFAULT
@@ -27,9 +29,9 @@ def test_a_protocol_with_a_gait_file_relative_to_it(tmp_path):
     assert [(t.gait.waveform, t.gait.cycle_s, t.phase_label) for t in trials] == [
         ("file", 0.96, "0"), ("file", 0.96, "T/3"), ("file", 1.92, "0"), ("file", 1.92, "T/3")]
     file_gait = gaitfile.load(FASTEST)
-    assert trials[0].plan.prediction.net_mm_per_cycle == model.predict(file_gait).net_mm_per_cycle == 64.0
-    assert trials[1].plan.prediction.net_mm_per_cycle == pytest.approx(0.0, abs=1e-9)   # L2 a third late
-    assert trials[2].plan.prediction.va_mm_s == pytest.approx(64.0 / 1.92)
+    assert trials[0].prediction.net_mm_per_cycle == model.predict(file_gait).net_mm_per_cycle == 64.0
+    assert trials[1].prediction.net_mm_per_cycle == pytest.approx(0.0, abs=1e-9)   # L2 a third late
+    assert trials[2].prediction.va_mm_s == pytest.approx(64.0 / 1.92)
 
 
 def test_the_default_is_the_files_own_cycle_and_timing_and_the_dict_keeps_the_knots(tmp_path):

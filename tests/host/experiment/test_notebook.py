@@ -7,7 +7,7 @@ import pytest
 
 from snailctl.errors import UsageError
 from snailctl.experiment import notebook, protocols
-from snailctl.gait import calibration
+from snailctl.table import calibration
 
 PROTOCOL = protocols.BUILT_IN["fig8"]
 BOARD = {"firmware_build": "deadbeef", "protocol_version": 1}

@@ -3,7 +3,7 @@ import pytest
 
 from snailctl.errors import UsageError
 from snailctl.experiment import protocols
-from snailctl.gait import calibration
+from snailctl.table import calibration
 
 CAL = calibration.DEFAULT
 

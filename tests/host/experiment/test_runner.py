@@ -8,8 +8,9 @@ from snailctl import __version__
 from snailctl.board import session
 from snailctl.errors import UsageError
 from snailctl.experiment import notebook, protocols, runner
-from snailctl.gait import build, calibration, model
 from snailctl.gait.schedule import Gait
+from snailctl.model import quasistatic as model
+from snailctl.table import build, calibration
 from snailctl.wire.defs import State
 
 CAL = calibration.DEFAULT

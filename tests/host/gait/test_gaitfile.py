@@ -4,9 +4,11 @@ import numpy as np
 import pytest
 
 from snailctl.errors import UsageError
-from snailctl.gait import build, calibration, gaitfile, model
+from snailctl.gait import gaitfile
 from snailctl.gait.knots import KnotGait
 from snailctl.gait.schedule import Gait
+from snailctl.model import quasistatic as model
+from snailctl.table import build, calibration
 
 CAL = calibration.DEFAULT
 GAITS = [Gait("cosine-line", 10.0, phase_s=5.0), Gait("cosine-line", 10.0, phase_s=7.5),

@@ -3,9 +3,9 @@ stepping of the balance), L2's delay, the cycle's scaling, and the dynamic model
 import numpy as np
 import pytest
 
-from snailctl.gait import dynamic, friction, model
-from snailctl.gait import robot as robots
 from snailctl.gait.knots import KnotGait
+from snailctl.model import dynamic, friction, quasistatic as model
+from snailctl.model import robot as robots
 from tests.support.paths import ROOT
 
 RNG = np.random.default_rng(7)

@@ -18,9 +18,10 @@ from matplotlib.colors import to_rgba  # noqa: E402
 
 from snailctl.cli import cli  # noqa: E402
 from snailctl.experiment import notebook, protocols, runner  # noqa: E402
-from snailctl.gait import calibration, model  # noqa: E402
 from snailctl.gait.schedule import Gait  # noqa: E402
+from snailctl.model import quasistatic as model  # noqa: E402
 from snailctl.plot import model_figures, notebook_figures  # noqa: E402
+from snailctl.table import calibration  # noqa: E402
 from tests.support.paths import ROOT  # noqa: E402
 
 CAL = calibration.DEFAULT

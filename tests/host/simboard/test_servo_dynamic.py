@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from snailctl.gait.robot import Foot, Robot
 from snailctl.gait.schedule import Gait
+from snailctl.model.robot import Foot, Robot
 from snailctl.simboard.servo import DynamicFeet, Feet, make_feet
 from snailctl.wire.defs import FRAME_S
 

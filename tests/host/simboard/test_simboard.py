@@ -3,12 +3,12 @@ import numpy as np
 import pytest
 import serial
 
-from snailctl.gait import calibration, build
+from snailctl.gait.schedule import Gait
+from snailctl.simboard.servo import Servo
+from snailctl.table import calibration, build
 from snailctl.wire import table as tbl
 from snailctl.wire.codec import encode_frame
 from snailctl.wire.defs import Msg, State, Status
-from snailctl.gait.schedule import Gait
-from snailctl.simboard.servo import Servo
 
 from tests.support.simboard import Raw, open_sim
 

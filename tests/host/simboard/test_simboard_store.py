@@ -4,13 +4,13 @@ import pytest
 
 from snailctl.urlhandler import URLOptionError
 
-from snailctl.gait import calibration, build
-from snailctl.wire import eeprom as wire_eeprom
-from snailctl.wire.codec import encode_frame
-from snailctl.wire.messages import pack_request
-from snailctl.wire.defs import Boot, Fault, Msg, State, Status
 from snailctl.gait.schedule import Gait
 from snailctl.simboard.eeprom import BYTE_NS
+from snailctl.table import calibration, build
+from snailctl.wire import eeprom as wire_eeprom
+from snailctl.wire.codec import encode_frame
+from snailctl.wire.defs import Boot, Fault, Msg, State, Status
+from snailctl.wire.messages import pack_request
 from golden.eeprom_images import image, small_table
 
 from tests.support.simboard import Raw, open_sim

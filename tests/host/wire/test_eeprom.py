@@ -5,12 +5,12 @@ import zlib
 
 import pytest
 
-from snailctl.gait import calibration, build
+from snailctl.gait.schedule import Gait
+from snailctl.table import calibration, build
 from snailctl.wire import eeprom as wire_eeprom
 from snailctl.wire import defs as P
 from snailctl.wire.codec import crc16
 from snailctl.wire.defs import Boot
-from snailctl.gait.schedule import Gait
 from golden.eeprom_images import image, small_table
 
 

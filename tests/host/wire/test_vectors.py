@@ -4,8 +4,8 @@ import zlib
 import pytest
 
 import golden
-from snailctl.gait import build
-from snailctl.gait.player import run_pulses
+from snailctl.table import build
+from snailctl.table.player import run_pulses
 from snailctl.wire.defs import State, Status
 from snailctl.wire.table import Table, check_header, check_samples, parse_header
 from tests.support.vectors import VECTOR_DIR

@@ -5,9 +5,9 @@ import random
 import numpy as np
 import pytest
 
-from snailctl.gait import build, calibration
-from snailctl.gait.player import Player
 from snailctl.gait.schedule import Gait
+from snailctl.table import build, calibration
+from snailctl.table.player import Player
 from snailctl.wire.defs import Fault, State
 from tests.support.tables import hand_table
 

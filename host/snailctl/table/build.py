@@ -1,9 +1,7 @@
 """Turn a gait and a calibration into the firmware's waveform table, and predict the pulses it plays.
 
-Samples: f_k = 8 * exact_ticks(t_k) (1/8 tick), t_k = k * cycle / N; each knot is pre-corrected
-by a sixteenth of the cyclic second difference, s_k = round(f_k - (f_{k-1} - 2 f_k + f_{k+1}) / 16),
-which centres the linear interpolation's error (f'' h^2 / 8 at mid-interval) around zero.
-step = round(N * 2^24 * frame / cycle); limits are the calibration's, in ticks (2 per us).
+The samples are snailctl.table.sampling's; step = round(N * 2^24 * frame / cycle); limits are the
+calibration's, in ticks (2 per us).
 """
 import math
 from dataclasses import dataclass
@@ -11,10 +9,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import LimitError, UsageError
-from snailctl.gait import knot_table, model
 from snailctl.gait.knots import is_knot_gait
-from snailctl.gait.player import pulse_at, run_pulses
 from snailctl.gait.schedule import Gait
+from snailctl.table import fidelity
+from snailctl.table.player import pulse_at, run_pulses
+from snailctl.table.sampling import exact_ticks, knots
 from snailctl.wire import defs as P
 from snailctl.wire.defs import FRAME_S, TICKS_PER_US
 from snailctl.wire.table import Table, step_max, step_min
@@ -27,12 +26,6 @@ ENDLESS = 0   # cycles of a saved table that plays until power-off
 def _num(x):
     """A number for a sentence: at most one decimal, no trailing zeros."""
     return f"{x:.1f}".rstrip("0").rstrip(".")
-
-
-def exact_ticks(gait, calibration, t):
-    """(ticks0, ticks1): the exact (float) pulses in ticks the schedule asks for at times t (s)."""
-    L1, L2 = gait.lengths(t)
-    return (TICKS_PER_US * calibration.mm_to_us(0, L1), TICKS_PER_US * calibration.mm_to_us(1, L2))
 
 
 def _extremes(gait):
@@ -102,18 +95,10 @@ def table_step(cycle_s, samples):
     return step
 
 
-def knots(exact, corrected=True):
-    """Table samples (1/8 tick) for exact pulses in ticks at uniform phases: pre-corrected (unless a polyline
-    with its knots where it is: `corrected` False), rounded, in range."""
-    f = P.TABLE_SAMPLE_UNITS_PER_TICK * np.asarray(exact, dtype=float)
-    s = np.rint(f - (np.roll(f, 1) - 2 * f + np.roll(f, -1)) / 16 if corrected else f)
-    return tuple(int(v) for v in np.clip(s, 0, P.TABLE_SAMPLE_MAX))
-
-
 def build_table(gait, calibration, samples=144, ramp_ticks=20):
     """The Table playing `gait` once per cycle; LimitError if it leaves the calibrated limits. A KnotGait's
     samples are its exact lengths (a cubic one's pre-corrected as a built-in gait's), and a table that would
-    miss the gait by more than knot_table.TOLERANCE_US is refused (UsageError) rather than smoothed."""
+    miss the gait by more than fidelity.TOLERANCE_US is refused (UsageError) rather than smoothed."""
     samples = _int_in("number of samples", samples, P.TABLE_SAMPLES_MIN, P.TABLE_SAMPLES_MAX)
     ramp_ticks = _int_in("ramp (ticks per frame)", ramp_ticks, P.TABLE_RAMP_MIN, P.TABLE_RAMP_MAX)
     check_limits(gait, calibration)
@@ -129,7 +114,7 @@ def build_table(gait, calibration, samples=144, ramp_ticks=20):
     table = Table(step=step, ramp_ticks=ramp_ticks, min_ticks=tuple(lo), max_ticks=tuple(hi),
                  home_ticks=tuple(home), ch0=knots(ticks0, corrected), ch1=knots(ticks1, corrected))
     if is_knot_gait(gait):
-        knot_table.check_fidelity(gait, calibration, table)
+        fidelity.check_fidelity(gait, calibration, table)
     return table
 
 
@@ -170,12 +155,11 @@ def check_cycles(cycles, saved=False):
 
 @dataclass
 class Plan:
-    """A checked gait ready to upload: its table and the model's prediction."""
+    """A checked gait ready to upload: its table and the cycles to play (the model predicts it: snailctl.model)."""
 
     gait: Gait
     calibration: object
     table: Table
-    prediction: object
     cycles: int
 
     @property
@@ -184,11 +168,10 @@ class Plan:
         return ramp_frames(self.table) + self.cycles * self.table.cycle_frames
 
 
-def make_plan(gait, calibration, cycles=1, friction_n=1.0, saved=False, ignore_speed_limit=False):
-    """Check the cycles, the servos' speed and the pulse limits, build the table, predict the motion (nothing
-    is sent). A table to save (`saved`) may have cycles=None: at power-up it plays until power-off (ENDLESS)."""
+def make_plan(gait, calibration, cycles=1, saved=False, ignore_speed_limit=False):
+    """Check the cycles, the servos' speed and the pulse limits and build the table (nothing is sent). A table to save (`saved`) may have cycles=None: at power-up it plays until power-off (ENDLESS)."""
     cycles = check_cycles(cycles, saved)
     if not ignore_speed_limit:
         check_speed(gait, calibration)
     table = build_table(gait, calibration)
-    return Plan(gait, calibration, table, model.predict(gait, friction_n), cycles)
+    return Plan(gait, calibration, table, cycles)

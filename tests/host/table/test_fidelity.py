@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 
 from snailctl.errors import UsageError
-from snailctl.gait import build, calibration, gaitfile, knot_table, player
+from snailctl.gait import gaitfile
 from snailctl.gait.knots import KnotGait
 from snailctl.gait.schedule import Gait
+from snailctl.table import build, calibration, fidelity as knot_table, player
 from snailctl.wire.defs import TICKS_PER_US
 
 CAL = calibration.DEFAULT

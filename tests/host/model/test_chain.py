@@ -1,13 +1,13 @@
-"""Tests for the generalised quasi-static model (snailctl.gait.friction, chain, model with a robot): the
+"""Tests for the generalised quasi-static model (snailctl.model.friction, chain, model with a robot): the
 paper's model as a special case to 1e-12, loads, directional friction, N feet, against brute force."""
 import numpy as np
 import pytest
 
 from snailctl.errors import UsageError
-from snailctl.gait import chain, friction
-from snailctl.gait.model import classify, feet_steps, predict, predict_chain, sweep
-from snailctl.gait.robot import Foot, Robot
 from snailctl.gait.schedule import Gait, cycle_of, shape_at
+from snailctl.model import chain, friction
+from snailctl.model.quasistatic import classify, feet_steps, predict, predict_chain, sweep
+from snailctl.model.robot import Foot, Robot
 
 
 def robot(*feet):

@@ -1,9 +1,9 @@
 """The quasi-static friction model (section II.B of the paper), for the paper's robot or a described one.
 
 No inertia: at every instant the body takes the velocity at which the feet's friction forces balance
-(snailctl.gait.friction): the friction forces' weighted median, which for equal isotropic feet is
+(snailctl.model.friction): the friction forces' weighted median, which for equal isotropic feet is
 Eq. 3's classification (classify below: sign(dL1) * sign(dL2) >= 0: v2 = 0; else |dL1| < |dL2|:
-v1 = 0; else v3 = 0). predict() and sweep() integrate it exactly (snailctl.gait.chain: between
+v1 = 0; else v3 = 0). predict() and sweep() integrate it exactly (snailctl.model.chain: between
 breakpoints the resting foot and every foot's direction are constant, so displacements are sums of
 length increments), vectorised over phases; predict_chain() does the same for N feet in a chain.
 Va = Dnet / cycle (Dnet the feet's mean net displacement over a cycle) and Pa = the power dissipated
@@ -17,10 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import UsageError
-from snailctl.gait import chain
 from snailctl.gait.knots import is_knot_gait
-from snailctl.gait.robot import Robot
 from snailctl.gait.schedule import cycle_of
+from snailctl.model import chain
+from snailctl.model.robot import Robot
 
 # Foot velocities (v1, v2, v3) as coefficients of (dL1, dL2) for each static foot.
 _V2_STATIC = np.array([[-1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
@@ -140,7 +140,7 @@ def _predictions(gait, phases_s, friction_n, robot):
 
 def predict(gait, friction_n=None, robot=None):
     """The exact Prediction for `gait` (a built-in Gait or a KnotGait): the paper's robot with kinetic friction
-    friction_n (N, default 1) on each foot, or `robot` (a snailctl.gait.robot.Robot of 3 feet; then no
+    friction_n (N, default 1) on each foot, or `robot` (a snailctl.model.robot.Robot of 3 feet; then no
     friction_n). A KnotGait is integrated as its polyline (exact for linear knots)."""
     return _predictions(gait, [gait.phase_s], friction_n, robot)[0]
 

@@ -1,15 +1,15 @@
-"""Tests for snailctl.gait.build: limit checks, the table builder's accuracy against the exact schedule, drift."""
+"""Tests for snailctl.table.build: limit checks, the table builder's accuracy against the exact schedule, drift."""
 import math
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from snailctl.gait import calibration, build
 from snailctl.errors import LimitError, UsageError
-from snailctl.gait.player import Player, run_pulses
-from snailctl.wire.defs import State, Status
 from snailctl.gait.schedule import Gait
+from snailctl.table import calibration, build
+from snailctl.table.player import Player, run_pulses
+from snailctl.wire.defs import State, Status
 from snailctl.wire.table import check_header, check_samples, parse_header
 
 CAL = calibration.DEFAULT

@@ -29,7 +29,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from snailctl.errors import CalibrationError
-from snailctl.gait.textfile import read_toml
+from snailctl.textfile import read_toml
 
 
 PULSE_MIN_US, PULSE_MAX_US = 500.0, 2500.0

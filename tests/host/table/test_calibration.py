@@ -1,9 +1,9 @@
-"""Tests for snailctl.gait.calibration: defaults, the mm <-> us map, and loading and validating TOML files."""
+"""Tests for snailctl.table.calibration: defaults, the mm <-> us map, and loading and validating TOML files."""
 import numpy as np
 import pytest
 
-from snailctl.gait import calibration
 from snailctl.errors import CalibrationError, UsageError
+from snailctl.table import calibration
 
 GOOD = """
 [tail]
@@ -119,7 +119,7 @@ def test_an_endless_file_is_read_only_up_to_its_cap(tmp_path):
 
 
 def test_the_dynamic_models_servos_come_from_the_calibration(tmp_path):
-    from snailctl.gait import dynamic
+    from snailctl.model import dynamic
     text = GOOD.replace("max_us = 2300\n", "max_us = 2300\nmax_mm_s = 120\njitter_us = 3\nbacklash_mm = 0.4\n")
     cal = calibration.load(_write(tmp_path, text))
     servos = dynamic.servos_for("dynamic", cal)

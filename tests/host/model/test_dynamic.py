@@ -1,4 +1,4 @@
-"""Tests for snailctl.gait.dynamic: Moreau stepping resolves stick and slip exactly, converges to the
+"""Tests for snailctl.model.dynamic: Moreau stepping resolves stick and slip exactly, converges to the
 quasi-static model as masses vanish or periods grow, and shows the paper's slip (short periods,
 jitter, static above kinetic friction, backlash)."""
 import json
@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from snailctl.errors import UsageError
-from snailctl.gait import dynamic, friction, model
-from snailctl.gait.calibration import DEFAULT as CAL
-from snailctl.gait.robot import Foot, Robot
 from snailctl.gait.schedule import Gait
+from snailctl.model import dynamic, friction, quasistatic as model
+from snailctl.model.robot import Foot, Robot
+from snailctl.table.calibration import DEFAULT as CAL
 
 FAST = dynamic.Servos(speed_mm_s=math.inf)
 

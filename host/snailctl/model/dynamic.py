@@ -2,7 +2,7 @@
 with optional jitter and backlash, integrated by Moreau's implicit time stepping.
 
 The servos fix the lengths, so the chain has one degree of freedom, foot 1's velocity u; foot i moves
-at v_i = u + c_i (snailctl.gait.friction). Momentum p = sum m_i v_i changes only by friction. Each
+at v_i = u + c_i (snailctl.model.friction). Momentum p = sum m_i v_i changes only by friction. Each
 step h solves  p(end) - p(start) = h * (friction at the end-of-step velocities)  exactly for the
 set-valued Coulomb law (friction.balance: a foot either rests, its force anywhere within its limits,
 or slides with its kinetic force): no smoothing, no stiff spring, stable for any h, and with zero
@@ -20,11 +20,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import UsageError
-from snailctl.gait import calibration as calib
-from snailctl.gait import model
-from snailctl.gait.friction import balance, relative_velocities
 from snailctl.gait.knots import is_knot_gait
 from snailctl.gait.schedule import cycle_of, shape_at
+from snailctl.model import quasistatic as model
+from snailctl.model.friction import balance, relative_velocities
+from snailctl.table import calibration as calib
 from snailctl.wire.defs import FRAME_S
 
 DEFAULT_SPEED_MM_S = calib.DEFAULT_MAX_MM_S   # the calibration's default servo speed (its max_mm_s)

@@ -1,7 +1,8 @@
 """Motion from measured pulses: pulse widths back through the calibration into L1, L2, then the model."""
 import numpy as np
 
-from snailctl.gait import build, model
+from snailctl.model import quasistatic as model
+from snailctl.table import build
 from snailctl.wire.defs import FRAME_S, TICKS_PER_US
 
 

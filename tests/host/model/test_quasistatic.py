@@ -1,12 +1,12 @@
-"""Tests for snailctl.gait.model: the paper's closed forms, sweeps, and the sampled model converging to them."""
+"""Tests for snailctl.model.quasistatic: the paper's closed forms, sweeps, and the sampled model converging to them."""
 import json
 
 import numpy as np
 import pytest
 
 from snailctl.errors import UsageError
-from snailctl.gait.model import classify, feet_from_lengths, feet_steps, predict, sweep
 from snailctl.gait.schedule import Gait
+from snailctl.model.quasistatic import classify, feet_from_lengths, feet_steps, predict, sweep
 
 CASES = [(T, A, fk) for T in (2.0, 3.7, 10.0, 20.0) for A in (10.0, 29.0) for fk in (1.0, 0.35)]
 

@@ -3,10 +3,11 @@ and the sweeps over phase or period; every value checked here, with one sentence
 from dataclasses import dataclass
 
 from snailctl.errors import UsageError
-from snailctl.gait import calibration as calib
-from snailctl.gait import dynamic, gaitfile, model
-from snailctl.gait import robot as robots
+from snailctl.gait import gaitfile
 from snailctl.gait.schedule import Gait
+from snailctl.model import dynamic, quasistatic as model
+from snailctl.model import robot as robots
+from snailctl.table import calibration as calib
 
 DEFAULT_PERIODS = "0.5,1,2,5,10"
 

@@ -1,6 +1,6 @@
 """How well a waveform table plays a gait from knots, and the one sentence when it cannot.
 
-The player joins a table's samples by straight lines (snailctl.gait.player). For a KnotGait that line
+The player joins a table's samples by straight lines (snailctl.table.player). For a KnotGait that line
 must stay within TOLERANCE_US of the gait's own pulses at every instant of the cycle; the pulse the
 firmware emits is then rounded to a tick (0.5 us) as for every gait. Both the table's line and a
 linear gait are polylines, so their largest difference is at one of their corners: it is computed
@@ -10,6 +10,7 @@ A gait that needs more samples than the table holds is refused with the number i
 import numpy as np
 
 from snailctl.errors import UsageError
+from snailctl.table.sampling import exact_ticks, knots
 from snailctl.wire import defs as P
 from snailctl.wire.defs import TICKS_PER_US
 
@@ -18,8 +19,7 @@ SAMPLES_SEARCH_MAX = 144 * 2**12
 
 
 def _exact_ticks(gait, calibration, t):
-    L1, L2 = gait.lengths(t)
-    return np.stack([TICKS_PER_US * calibration.mm_to_us(0, L1), TICKS_PER_US * calibration.mm_to_us(1, L2)], -1)
+    return np.stack(exact_ticks(gait, calibration, t), -1)
 
 
 def _played_ticks(samples, cycle_s, t):
@@ -41,7 +41,6 @@ def miss_us(gait, calibration, samples):
 
 
 def _ideal_samples(gait, calibration, n):
-    from snailctl.gait.build import knots
     t = np.arange(n) * (gait.cycle_s / n)
     exact = _exact_ticks(gait, calibration, t)
     corrected = gait.interpolation == "cubic"

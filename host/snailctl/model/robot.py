@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import UsageError
-from snailctl.gait.textfile import read_toml
+from snailctl.textfile import read_toml
 
 GRAVITY_M_S2 = 9.81
 FILE_BYTES_MAX = 64 * 1024

@@ -2,7 +2,7 @@
 
 Every length L_j (j = 1..N-1) plays the same shape (cosine-line or cosine, amplitude A, offset B,
 period T) started at its own phase phi_j: L_j(t) = shape(t - phi_j). The body velocity at each
-instant is the friction balance of snailctl.gait.friction (massless); the foot at rest changes only
+instant is the friction balance of snailctl.model.friction (massless); the foot at rest changes only
 where the order of the relative velocities c_i changes, i.e. at zeros of a contiguous sum of rates
 dL_a + ... + dL_b. Between the shape's kinks each such sum is a sinusoid -A w |Z| sin(w t + arg Z),
 Z = sum of exp(-i w s_j) over the lengths then on a cosine begun at s_j, so its zeros are exact. Between
@@ -14,8 +14,8 @@ import math
 
 import numpy as np
 
-from snailctl.gait.friction import balance, relative_velocities
 from snailctl.gait.schedule import cycle_of, shape_at
+from snailctl.model.friction import balance, relative_velocities
 
 
 def _rotors(waveform, period_s, cycle_s, t, phases):

@@ -1,8 +1,8 @@
-"""Tests for snailctl.gait.predictions: the model, robot and servos behind predict and sweep."""
+"""Tests for snailctl.model.predictions: the model, robot and servos behind predict and sweep."""
 import pytest
 
 from snailctl.errors import UsageError
-from snailctl.gait import model, predictions
+from snailctl.model import quasistatic as model, predictions
 
 ARGS = dict(waveform="cosine-line", period_s="10", phase_text=None, amplitude_mm="29", offset_mm="113")
 

@@ -1,8 +1,8 @@
-"""Tests for snailctl.gait.robot: robot files, their defaults, and one sentence for each bad value."""
+"""Tests for snailctl.model.robot: robot files, their defaults, and one sentence for each bad value."""
 import pytest
 
 from snailctl.errors import UsageError
-from snailctl.gait import robot
+from snailctl.model import robot
 
 FOOT = 'mass_kg = 0.1\nmu_forward = 0.3\nmu_backward = 0.4\n'
 
