@@ -113,9 +113,17 @@ static uint16_t toward(uint16_t cur, uint16_t target, uint16_t ramp) {
   return (uint16_t)(cur - (cur - target < ramp ? cur - target : ramp));
 }
 
+// One RUN frame. pos == wrap only after the last cycle's wrap: that frame plays the cycle's closing
+// sample (phase wrap, which is sample 0's) and the player then holds it.
 static void run_frame(Player* p) {
+  uint8_t closing = p->pos == p->wrap;
+  if (closing) p->pos = 0;
   p->cur[0] = pulse_now(p, 0);
   p->cur[1] = pulse_now(p, 1);
+  if (closing) {
+    p->state = SNAIL_STATE_HOLD;
+    return;
+  }
   p->frame_in_cycle++;
   uint32_t room = p->wrap - p->pos;  // pos + step >= wrap, without overflowing u32
   if (p->step < room) {
@@ -125,7 +133,7 @@ static void run_frame(Player* p) {
   p->pos = p->step - room;
   p->cycles_done++;
   p->frame_in_cycle = 0;
-  if (p->cycles_goal != 0 && p->cycles_done >= p->cycles_goal) p->state = SNAIL_STATE_HOLD;
+  if (p->cycles_goal != 0 && p->cycles_done >= p->cycles_goal) p->pos = p->wrap;
 }
 
 uint8_t player_tick(Player* p, uint16_t out[2]) {

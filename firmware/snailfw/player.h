@@ -20,7 +20,7 @@ struct Player {
   uint8_t state;           // SNAIL_STATE_*
   uint8_t faults;          // SNAIL_FAULT_CLAMPED
   uint8_t known;           // 1 when cur holds a real position
-  uint32_t pos;            // phase in 2^-24 sample
+  uint32_t pos;            // phase in 2^-24 sample, < wrap; == wrap: the last cycle's closing frame is next
   uint16_t cur[2];         // ticks now
   uint16_t target[2];      // first setpoint of the ramp
   uint32_t cycles_done;

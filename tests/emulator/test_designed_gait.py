@@ -67,6 +67,6 @@ def test_snailctl_optimize_then_run_on_the_emulated_firmware(tmp_path):
     assert result.exit_code == 0, result.output
     run = json.loads(result.stdout)
     assert run["predicted_mm"] == pytest.approx(4 * 64.0) and run["faults"] == []
-    # the board ends its last cycle one frame before the cycle closes (it holds the last frame's pulse):
-    # the head's last 4 mm stroke of the last cycle is not played
-    assert run["measured_mm"] == pytest.approx(run["predicted_mm"], rel=0.01)
+    # the board ends its last cycle on the cycle's closing sample: each cycle's three 64 mm strokes (one foot
+    # at a time, the body s/3 a stroke) walk 64 mm, so 4 cycles measure 256 mm
+    assert run["measured_mm"] == pytest.approx(4 * 64.0, abs=0.01)

@@ -269,19 +269,32 @@ static void cycles(void) {
   CHECK_EQ(fx_upload(&src), SNAIL_ST_OK);
   CHECK_EQ(fx_start(3), SNAIL_ST_OK);
   CHECK_EQ(fx_ramp_to_run(100), 1);
+  // Ten frames a cycle at half a sample a frame: ch0 plays 2000, 2050, ..., 2400, 2200 (s[4] to s[0]),
+  // three times, then the closing sample s[0] = 2000 (ch1: 2001), then holds it.
   uint16_t frames = 0;
-  bool counting = true;
+  bool counting = true, pulses = true;
   uint16_t out[2];
   while (fx_device.player.state == SNAIL_STATE_RUN && frames < 1000) {
     fx_tick(out);
+    uint16_t k = frames % 10;
+    uint16_t want = frames == 30 ? 2000 : (uint16_t)(k < 9 ? 2000 + 50 * k : 2200);
+    pulses = pulses && out[0] == want && out[1] == want + 1;
     frames++;
-    counting = counting && fx_device.player.frame_in_cycle == frames % 10;
-    counting = counting && fx_device.player.cycles_done == frames / 10u;
+    uint16_t in_cycle = frames >= 30 ? 0 : frames % 10;  // the closing frame starts no new cycle
+    counting = counting && fx_device.player.frame_in_cycle == in_cycle;
+    counting = counting && fx_device.player.cycles_done == (frames >= 30 ? 3u : frames / 10u);
   }
   CHECK(counting);
-  CHECK_EQ(frames, 30);
+  CHECK(pulses);
+  CHECK_EQ(frames, 31);  // 3 cycles of 10 frames, then the closing sample
   CHECK_EQ(fx_device.player.state, SNAIL_STATE_HOLD);
   CHECK(fx_device.player.cycles_done == 3);
+  CHECK_EQ(fx_device.player.frame_in_cycle, 0);
+  for (uint8_t m = 0; m < 5; m++) {
+    CHECK_EQ(fx_tick(out), SNAIL_STATE_HOLD);
+    pulses = pulses && out[0] == 2000 && out[1] == 2001;
+  }
+  CHECK(pulses);
 
   static const Gait g = {37, 2, 144};  // T = 3.7 s: a 277.5-frame cycle
   for (uint8_t goal = 1; goal <= 2; goal++) {
@@ -291,8 +304,13 @@ static void cycles(void) {
       fx_tick(out);
       frames++;
     }
-    CHECK_EQ(frames, goal == 1 ? 278 : 555);
+    // ceil(goal * 277.5) frames at phases below goal cycles (the rounded step makes the cycle a hair
+    // shorter than 277.5 frames), then the closing frame at phase goal exactly: sample 0.
+    CHECK_EQ(frames, goal == 1 ? 279 : 556);
     CHECK(fx_device.player.cycles_done == goal);
+    uint16_t first[2] = {gait_sample(&g, 0, 0), gait_sample(&g, 1, 0)};
+    CHECK_EQ(out[0], (uint16_t)((first[0] + 4) / 8));
+    CHECK_EQ(out[1], (uint16_t)((first[1] + 4) / 8));
   }
 }
 

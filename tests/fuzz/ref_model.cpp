@@ -36,7 +36,8 @@ static uint32_t lim(const uint8_t* t, int ch, int which) {  // which: 0 min, 1 m
 }
 
 static uint32_t pulse(RefPlayer* p, int ch) {
-  uint64_t i = p->pos >> 24, f = (p->pos >> 8) & 0xFFFF, j = (i + 1) % p->n;
+  uint64_t at = p->pos % p->wrap;  // pos == wrap: the closing sample, sample 0's phase
+  uint64_t i = at >> 24, f = (at >> 8) & 0xFFFF, j = (i + 1) % p->n;
   uint64_t v = (uint64_t)p->s[ch][i] * (65536 - f) + (uint64_t)p->s[ch][j] * f;
   uint64_t q = (v + (1u << 18)) >> 19;
   uint64_t lo = p->lo[ch], hi = p->hi[ch];
@@ -94,13 +95,20 @@ int ref_tick(RefPlayer* p, uint32_t out[2]) {
   } else if (p->state == SNAIL_STATE_RUN) {
     p->cur[0] = pulse(p, 0);
     p->cur[1] = pulse(p, 1);
-    p->pos += p->step;
-    p->frame_in_cycle++;
-    if (p->pos >= p->wrap) {
-      p->pos -= p->wrap;
-      p->cycles_done++;
-      p->frame_in_cycle = 0;
-      if (p->cycles_goal != 0 && p->cycles_done >= p->cycles_goal) p->state = SNAIL_STATE_HOLD;
+    if (p->pos == p->wrap) {
+      p->state = SNAIL_STATE_HOLD;  // the last cycle's closing sample has played
+    } else {
+      p->pos += p->step;
+      p->frame_in_cycle++;
+      if (p->pos >= p->wrap) {
+        p->cycles_done++;
+        p->frame_in_cycle = 0;
+        if (p->cycles_goal != 0 && p->cycles_done >= p->cycles_goal) {
+          p->pos = p->wrap;
+        } else {
+          p->pos -= p->wrap;
+        }
+      }
     }
   }
   out[0] = p->cur[0];

@@ -112,7 +112,13 @@ class Player:
                 self.pos = 0
                 self.frame_in_cycle = 0
         elif self.state == State.RUN:
+            closing = self.pos == self.table.wrap   # after the last cycle's wrap: its closing sample
+            if closing:
+                self.pos = 0
             self.cur = [self._pulse(0), self._pulse(1)]
+            if closing:
+                self.state = State.HOLD
+                return tuple(self.cur)
             self.pos += self.table.step
             self.frame_in_cycle += 1
             if self.pos >= self.table.wrap:
@@ -120,7 +126,7 @@ class Player:
                 self.cycles_done += 1
                 self.frame_in_cycle = 0
                 if self.cycles_goal and self.cycles_done >= self.cycles_goal:
-                    self.state = State.HOLD
+                    self.pos = self.table.wrap
         return tuple(self.cur)
 
 
@@ -132,6 +138,8 @@ class Player:
         if self.state != State.RUN:
             raise ValueError("Player.run() plays RUN and HOLD frames only")
         t = self.table
+        if self.pos == t.wrap:                                               # the closing frame, then HOLD
+            return np.tile(np.array(self.tick(), dtype=np.int64), (frames, 1))
         ends = self.pos + (np.arange(frames, dtype=np.int64) + 1) * t.step   # after each tick, unwrapped
         wraps = ends // t.wrap                                               # cycles completed by then
         running = frames                                                     # ticks still in RUN
@@ -146,7 +154,6 @@ class Player:
             if np.any(clamped != raw):
                 self.faults |= Fault.CLAMPED
             out[:running, ch] = clamped
-        out[running:] = out[running - 1]                                     # HOLD from the goal on
         done = int(wraps[running - 1])
         if done:
             last_wrap = int(np.flatnonzero(wraps[:running] == done)[0])     # the tick that wrapped last
@@ -157,7 +164,9 @@ class Player:
         self.cycles_done += done
         self.cur = [int(out[running - 1, 0]), int(out[running - 1, 1])]
         if self.cycles_goal and self.cycles_done >= self.cycles_goal:
-            self.state = State.HOLD
+            self.pos = t.wrap
+            if running < frames:
+                out[running:] = self.tick()                                  # the closing frame, then HOLD
         return out
 
 

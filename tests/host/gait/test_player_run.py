@@ -1,5 +1,7 @@
-"""Player.run(frames) is tick() `frames` times, bit for bit: pulses, phase, cycles, frame counter, state, faults."""
+"""Player.run(frames) is tick() `frames` times, bit for bit: pulses, phase, cycles, frame counter, state, faults;
+and a run of n cycles ends on the last cycle's closing sample."""
 import copy
+import math
 import random
 
 import numpy as np
@@ -52,3 +54,28 @@ def test_run_refuses_the_states_it_does_not_play():
     p.load(TABLES[0])
     with pytest.raises(ValueError):
         p.run(3)
+
+
+@pytest.mark.parametrize("cycles, cycle_frames", [(1, 8), (3, 8), (2, 8.5), (5, 7.25)])
+def test_a_run_of_n_cycles_ends_on_the_cycles_closing_sample(cycles, cycle_frames):
+    # A triangle of 4 samples (2000, 2400, 2800, 2400 ticks on ch0; ch1 its mirror about 3000): the frames
+    # at phases k * step below n cycles, one at phase n exactly (sample 0 again), then HOLD of it.
+    table = hand_table([2000, 2400, 2800, 2400], [4000, 3600, 3200, 3600], cycle_frames=cycle_frames)
+    exact = 4 * 2 ** 24 / table.step                  # the cycle in frames, after step's rounding
+    regular = math.ceil(cycles * exact)               # the frames at phases k / exact below n cycles
+    p = Player()
+    p.load(table)
+    p.start(cycles)
+    while p.state == State.RAMP:
+        p.tick()
+    out = []
+    while p.state == State.RUN:
+        out.append(p.tick())
+    assert len(out) == regular + 1
+    for k, (a, b) in enumerate(out[:-1]):
+        x = (k / exact) % 1 * 4                       # the phase in samples
+        tri = 2000 + 400 * (x if x < 2 else 4 - x)
+        assert abs(a - tri) <= 1 and abs(b - (6000 - tri)) <= 1, k
+    assert out[-1] == (2000, 4000)
+    assert p.state == State.HOLD and p.cycles_done == cycles and p.frame_in_cycle == 0
+    assert [p.tick() for _ in range(3)] == [(2000, 4000)] * 3
