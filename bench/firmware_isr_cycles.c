@@ -1,5 +1,6 @@
 /* Counts the cycles of every TIMER1_OVF interrupt of an ELF in simavr, and of every stretch with
- * GPIOR1 = 1 (the main loop's frame refill) or 2 (a COMMIT); prints the worst of each.
+ * GPIOR1 = 1 (the main loop's frame refill) or 2 (a COMMIT); prints the worst of each (and the
+ * interrupt's shortest, in the underrun scenario the path that finds no frame ready).
  * Usage: firmware_isr_cycles FILE.elf  (the ELF writes its scenario number to GPIOR0). */
 #include <stdio.h>
 #include <stdlib.h>
@@ -41,6 +42,7 @@ int main(int argc, char** argv) {
   avr->log = 0;
   const avr_flashaddr_t vector = (avr_flashaddr_t)(TIMER1_OVF_VECTOR * avr->vector_size);
   unsigned long worst[SCENARIOS] = {0};
+  unsigned long best[SCENARIOS] = {0};
   unsigned long calls[SCENARIOS] = {0};
   unsigned long refill_worst[SCENARIOS] = {0};
   int inside = 0, refilling = 0;
@@ -73,14 +75,15 @@ int main(int argc, char** argv) {
       inside = 0;
       calls[scenario]++;
       if (cycles > worst[scenario]) worst[scenario] = cycles;
+      if (!best[scenario] || cycles < best[scenario]) best[scenario] = cycles;
     }
   }
-  const char* names[SCENARIOS] = {"-", "idle", "ramp", "run_clamp_wrap", "cycle_end", "run_odd_step", "-", "-"};
+  const char* names[SCENARIOS] = {"-", "idle", "ramp", "run_clamp_wrap", "cycle_end", "run_odd_step", "underrun", "-"};
   unsigned long all = 0, refill_all = 0;
   for (int s = 1; s < SCENARIOS; s++) {
     if (!calls[s]) continue;
-    printf("isr %-15s frames %5lu  worst %4lu cycles  refill (main loop) worst %5lu cycles\n", names[s],
-           calls[s], worst[s], refill_worst[s]);
+    printf("isr %-15s frames %5lu  worst %4lu cycles  best %4lu  refill (main loop) worst %5lu cycles\n",
+           names[s], calls[s], worst[s], best[s], refill_worst[s]);
     if (worst[s] > all) all = worst[s];
     if (refill_worst[s] > refill_all) refill_all = refill_worst[s];
   }

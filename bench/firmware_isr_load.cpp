@@ -92,6 +92,9 @@ int main(void) {
   load(144, 123456789UL, 1, 2000, 4000, 3000);
   player_start(&device.player, table_in_use(&device.tables), 0);
   frames(2000);
+  GPIOR0 = 6;  // the main loop late: the interrupt finds no frame ready (underrun), five times
+  for (uint8_t i = 0; i < 5; i++) sleep_mode();
+  frames(1);
   GPIOR0 = 0;
   cli();
   sleep_enable();

@@ -6,7 +6,7 @@
 
 // Starts Timer1 in fast PWM mode 14 (ICR1 = 39999, prescaler 8: 20 ms frames), outputs
 // disconnected and pins low; from then on every overflow takes next's frame when it is ready
-// (and repeats the last one, counting an underrun, when it is not).
+// (and repeats the last one, flagging an underrun, when it is not).
 void pwm_init(NextFrame* next);
 
 #endif  // SNAILFW_HW_PWM_H

@@ -18,7 +18,7 @@ struct Player {
   uint16_t home_ticks[2];
   // The playback state (main loop only: next_frame_refill runs player_tick one frame ahead).
   uint8_t state;           // SNAIL_STATE_*
-  uint8_t faults;          // SNAIL_FAULT_CLAMPED
+  uint8_t faults;          // SNAIL_FAULT_CLAMPED (START clears it), SNAIL_FAULT_UNDERRUN (next_frame_refill)
   uint8_t known;           // 1 when cur holds a real position
   uint32_t pos;            // phase in 2^-24 sample, < wrap; == wrap: the last cycle's closing frame is next
   uint16_t cur[2];         // ticks now

@@ -108,6 +108,7 @@
 #define SNAIL_FAULT_CLAMPED (1u << 0)
 #define SNAIL_FAULT_RX_OVERFLOW (1u << 1)
 #define SNAIL_FAULT_WATCHDOG (1u << 2)
+#define SNAIL_FAULT_UNDERRUN (1u << 3)
 
 // Payload layouts: offsets and sizes in bytes (request payload; reply after the status byte).
 #define SNAIL_IDENTIFY_REQ_SIZE 0

@@ -1,4 +1,4 @@
-// The one-frame look-ahead: refill and take, and playback undisturbed by a SAVE (2 s of EEPROM writes).
+// The one-frame look-ahead: refill and take, the underrun fault, and playback undisturbed by a SAVE (2 s of EEPROM writes).
 #include "check.h"
 #include "crc.h"
 #include "fake_eeprom.h"
@@ -14,13 +14,15 @@ static uint32_t now_us, next_isr_us, frames_out, pulses_crc;
 static uint16_t out[2];
 static bool yield_in_writes;
 
+static uint16_t underruns;  // frames the interrupt found nothing ready
+
 static void interrupt(void) {
-  if (next.ready) {
+  if (next_frame_take(&next)) {  // the real interrupt's hand-over, with the copy to the pins around it
     out[0] = next.outputs ? (uint16_t)(next.ocr[0] + 1) : 0;
     out[1] = next.outputs ? (uint16_t)(next.ocr[1] + 1) : 0;
-    next.ready = 0;
+    next_frame_taken(&next);
   } else {
-    next.underruns++;
+    underruns++;
   }
   for (uint8_t ch = 0; ch < 2; ch++) {
     pulses_crc = crc32_update(pulses_crc, (uint8_t)out[ch]);
@@ -47,6 +49,7 @@ static void one_write(void) { run_until(now_us + 3300, yield_in_writes); }
 
 static void board_reset(void) {
   next_frame_init(&next);
+  underruns = 0;
   now_us = 0;
   next_isr_us = 20000;
   frames_out = 0;
@@ -93,28 +96,69 @@ static void refill_and_take(void) {
   interrupt();
   CHECK(out[0] == fx_device.player.cur[0] && out[1] == fx_device.player.cur[1]);
   CHECK(out[0] != 0);
+  CHECK_EQ(next.underrun, 0);
   interrupt();  // nothing refilled: the last frame repeats
-  CHECK_EQ(next.underruns, 1);
+  CHECK_EQ(underruns, 1);
+  CHECK_EQ(next.underrun, 1);
   CHECK(out[0] == fx_device.player.cur[0]);
+  CHECK_EQ(fx_device.player.faults & SNAIL_FAULT_UNDERRUN, 0);  // the main loop has not seen it yet
+  refill();
+  CHECK_EQ(next.underrun, 0);
+  CHECK_EQ(fx_device.player.faults & SNAIL_FAULT_UNDERRUN, SNAIL_FAULT_UNDERRUN);
+}
+
+// The fault bit on the wire: STATUS shows UNDERRUN from the first late frame on, through START and
+// STOP, until the next reset (as RX_OVERFLOW and WATCHDOG); playback itself goes on.
+static uint8_t status_faults(void) {
+  uint8_t body[SNAIL_STATUS_REP_SIZE + 1];
+  CHECK_EQ(fx_request(SNAIL_MSG_STATUS, 0, 0, body), SNAIL_STATUS_REP_SIZE + 1);
+  CHECK_EQ(body[0], SNAIL_ST_OK);
+  return body[1 + SNAIL_STATUS_REP_FAULTS];
+}
+
+static void underrun_in_status(void) {
+  fake_eeprom_erase();
+  sx_boot_and_upload(&sx_spec_a);
+  board_reset();
+  CHECK_EQ(fx_start(0), SNAIL_ST_OK);
+  run_until(next_isr_us + 20000UL * 10, true);  // ten frames on time
+  CHECK_EQ(underruns, 0);
+  CHECK_EQ(status_faults() & SNAIL_FAULT_UNDERRUN, 0);
+  run_until(next_isr_us + 20000UL * 2, false);  // the main loop busy: the first of three interrupts takes
+  CHECK_EQ(underruns, 2);                      // the frame computed before, the other two find none
+  CHECK_EQ(status_faults() & SNAIL_FAULT_UNDERRUN, 0);  // STATUS reports the frame computed last
+  refill();
+  CHECK_EQ(status_faults() & SNAIL_FAULT_UNDERRUN, SNAIL_FAULT_UNDERRUN);
+  CHECK_EQ(player_busy(&fx_device.player), 1);  // playback goes on (the ramp, here)
+  CHECK_EQ(fx_stop(), SNAIL_ST_OK);
+  CHECK_EQ(fx_start(0), SNAIL_ST_OK);
+  run_until(next_isr_us + 20000UL * 5, true);
+  CHECK_EQ(underruns, 2);
+  CHECK_EQ(status_faults() & SNAIL_FAULT_UNDERRUN, SNAIL_FAULT_UNDERRUN);
+  fx_reset();
+  CHECK_EQ(status_faults() & SNAIL_FAULT_UNDERRUN, 0);
 }
 
 static void save_leaves_playback_undisturbed(void) {
   uint32_t save_frames = 0;
   uint32_t plain = play(300, 0, &save_frames);
-  CHECK_EQ(next.underruns, 0);
+  CHECK_EQ(underruns, 0);
   yield_in_writes = true;
   uint32_t with_save = play(300, 40, &save_frames);
   CHECK(save_frames >= 100);  // the SAVE took 2 s of frames (613 writes of 3.3 ms)...
-  CHECK_EQ(next.underruns, 0);
+  CHECK_EQ(underruns, 0);
+  CHECK_EQ(fx_device.player.faults & SNAIL_FAULT_UNDERRUN, 0);
   CHECK(with_save == plain);  // ...and every frame is the one the plain run played
   yield_in_writes = false;    // a SAVE that blocks the main loop, as before the busy hook
   uint32_t blocked = play(300, 40, &save_frames);
-  CHECK(next.underruns >= 100);
+  CHECK(underruns >= 100);
   CHECK(blocked != plain);
+  CHECK_EQ(fx_device.player.faults & SNAIL_FAULT_UNDERRUN, SNAIL_FAULT_UNDERRUN);
 }
 
 void suite_next_frame(void) {
   check_suite(TEXT("next frame"));
   refill_and_take();
+  underrun_in_status();
   save_leaves_playback_undisturbed();
 }

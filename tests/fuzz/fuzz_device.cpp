@@ -247,10 +247,11 @@ __attribute__((no_sanitize("coverage"))) static void tick(uint32_t frames) {
     uint32_t want[2];
     CHECK(next_frame_refill(&H.next, &H.dev.player) == 1);  // the main loop's frame work
     CHECK(next_frame_refill(&H.next, &H.dev.player) == 0 && H.next.ready);  // taken only once
+    CHECK(next_frame_take(&H.next));                        // the frame interrupt's hand-over
     uint8_t got = H.next.outputs;                           // what the frame interrupt copies
     out[0] = (uint16_t)(H.next.ocr[0] + 1);
     out[1] = (uint16_t)(H.next.ocr[1] + 1);
-    H.next.ready = 0;
+    next_frame_taken(&H.next);
     int has = ref_tick(&H.ref.player, want);
     CHECK(got == has);
     CHECK(p->state == H.ref.player.state);

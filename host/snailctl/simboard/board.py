@@ -10,7 +10,7 @@ bytes in both directions. Power-up reads the EEPROM record (LOADED, AUTORUN, COR
 SAVE keeps the main loop busy while its EEPROM bytes are written (3.3 ms each; the player keeps
 playing): bytes arriving meanwhile wait in the receive buffer, and the reply follows the last
 write. A hang (TEST_HANG with test hooks) loses the bytes that follow and stops the frame work (the pins
-repeat the last frame); 250 ms later the watchdog
+repeat the last frame: an underrun, which the reset's RAM loss hides from STATUS); 250 ms later the watchdog
 resets the device: RAM state is lost, it boots from the EEPROM and shows fault WATCHDOG.
 """
 import random
@@ -84,6 +84,7 @@ class SimBoard:
         self._pulses = []
         self._run_start_feet = None
         self._out = None            # what the pins show: the pulses of the last frame, None for none
+        self._underrun = False      # the frame interrupt found no frame computed (next_frame's flag)
         self._refill()              # setup() computes the first frame before Timer1 starts
 
     def _watchdog_reset(self, t_ns):
@@ -175,17 +176,22 @@ class SimBoard:
 
     def _refill(self):
         """The main loop's frame work (next_frame_refill): the player's next frame, one frame ahead."""
+        if self._underrun:
+            self._underrun = False
+            self.player.faults |= Fault.UNDERRUN
         was = self.player.state
         self._next = (self.player.tick(),)
         self._next_starts_run = was == State.RAMP and self.player.state == State.RUN
 
     def _tick(self):
         """The frame interrupt takes the frame computed one frame ago (a hung main loop computed none:
-        the pins repeat the last frame), then the main loop computes the next one."""
+        the pins repeat the last frame, an underrun), then the main loop computes the next one."""
         starts_run = False
         if self._next is not None:
             (self._out,), self._next = self._next, None
             starts_run = self._next_starts_run
+        else:
+            self._underrun = True
         pulses = self._out
         if pulses is not None:
             self._pulses.append(pulses)

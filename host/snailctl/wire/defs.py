@@ -97,6 +97,7 @@ class Fault(IntEnum):
     CLAMPED = 1
     RX_OVERFLOW = 2
     WATCHDOG = 4
+    UNDERRUN = 8
 
 
 STATUS_TEXT = {
@@ -133,6 +134,7 @@ FAULT_TEXT = {
     Fault.CLAMPED: "a pulse was clamped to the table's limits since the last start",
     Fault.RX_OVERFLOW: 'the receive buffer overflowed and bytes were lost',
     Fault.WATCHDOG: 'the device restarted after its watchdog fired',
+    Fault.UNDERRUN: "a frame was not computed in time and the last frame's pulses repeated",
 }
 
 # Per message: (request fields, reply fields); a field is (name, type, size or None, always).

@@ -121,6 +121,17 @@ def test_status_names_faults_in_words():
     assert "last power-up: unknown boot code 9" in text
 
 
+def test_an_underrun_is_a_fault_named_in_words_and_in_json():
+    from snailctl.cli import json_out, render as cli_text
+    fields = dict(state=2, faults=int(Fault.UNDERRUN), cycles_done=0, frame_in_cycle=0, ch0_ticks=3000,
+                  ch1_ticks=3000, frames_ok=1, crc_errors=0, resyncs=0, duplicates=0, table_crc32=0, saved_crc32=0,
+                  autorun=0, boot=0, port="x")
+    assert Fault.UNDERRUN == 1 << 3
+    assert ("faults: UNDERRUN (a frame was not computed in time and the last frame's pulses repeated)"
+            in cli_text.status(fields))
+    assert json_out.status(fields)["faults"] == ["UNDERRUN"]
+
+
 def test_a_reset_during_an_autorun_run_is_noticed_though_the_same_table_reloads(url, sims, monkeypatch):
     from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
     sleep, calls = SnailsimSerial.sleep, []
