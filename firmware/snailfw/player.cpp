@@ -116,14 +116,13 @@ static uint16_t toward(uint16_t cur, uint16_t target, uint16_t ramp) {
 // One RUN frame. pos == wrap only after the last cycle's wrap: that frame plays the cycle's closing
 // sample (phase wrap, which is sample 0's) and the player then holds it.
 static void run_frame(Player* p) {
-  uint8_t closing = p->pos == p->wrap;
-  if (closing) p->pos = 0;
+  if (p->pos == p->wrap) {
+    p->pos = 0;
+    p->state = SNAIL_STATE_HOLD;
+  }
   p->cur[0] = pulse_now(p, 0);
   p->cur[1] = pulse_now(p, 1);
-  if (closing) {
-    p->state = SNAIL_STATE_HOLD;
-    return;
-  }
+  if (p->state == SNAIL_STATE_HOLD) return;
   p->frame_in_cycle++;
   uint32_t room = p->wrap - p->pos;  // pos + step >= wrap, without overflowing u32
   if (p->step < room) {
