@@ -18,6 +18,7 @@ help:
 	@echo "make test                 set up (Debian packages, .venv) and run every test"
 	@echo "make firmware             build build/firmware/snailfw.elf and .hex, print avr-size"
 	@echo "make flash PORT=/dev/ttyACM0   upload the firmware to an UNO with avrdude"
+	@echo "make firmware-package     refresh the committed snailfw.hex and .json in host/snailctl/firmware/"
 	@echo "make hil-demo             run 'snailctl run --phase T/2' on the firmware in simavr"
 	@echo "make bench                one table: every measured figure beside its limit (also build/bench.json)"
 	@echo "make bench-all            every bench script's own report, one after the other"
@@ -60,11 +61,11 @@ generate: venv
 generate-check: venv
 	$(PY) protocol/generate.py --check
 
-test: deps venv generate-check firmware-test harness-selftest fuzz-smoke
+test: deps venv generate-check firmware-test firmware-package-check harness-selftest fuzz-smoke
 	$(PYTEST) -q tests
 
 # The toolchain comes first, also under `make -j`.
-firmware-test harness-selftest fuzz-smoke firmware harness: | deps
+firmware-test firmware-package-check harness-selftest fuzz-smoke firmware harness: | deps
 
 # One table of every figure against its limit, measured in this run (bench/report.py), and build/bench.json.
 bench: firmware harness $(FUZZ_BIN) venv

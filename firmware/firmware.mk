@@ -17,31 +17,39 @@ FW_HEADERS := $(wildcard $(FW_SKETCH)/*.h)
 FW_FLASH_MAX := 16384
 FW_RAM_MAX := 1600
 
-# The first 8 hex digits of the commit, 0 when there is none yet.
-FW_BUILD_ID := 0x$(or $(shell git -C $(ROOT) rev-parse --verify -q HEAD 2>/dev/null | cut -c1-8),0)
-
 AVR_CXX := avr-g++
 AVR_MCU_FLAGS := -mmcu=atmega328p -DF_CPU=16000000UL
 AVR_CXXFLAGS := $(AVR_MCU_FLAGS) -Os -std=gnu++14 -Wall -Wextra -Werror -ffunction-sections -fdata-sections
 AVR_LDFLAGS := $(AVR_MCU_FLAGS) -Wl,--gc-sections
 HOST_CXXFLAGS := -std=gnu++14 -O1 -g -Wall -Wextra -Werror -fsanitize=address,undefined -fno-sanitize-recover=all
 
+# The build id IDENTIFY reports (device.cpp, -DSNAILFW_BUILD_ID): the first 8 hex digits of the SHA-256 of
+# what the firmware is built from, the sources (their paths in the checkout and their bytes) and the flags.
+# No path, time or commit: the same sources give the same bytes in any folder, clone or archive.
+FW_ID_INPUTS := $(sort $(wildcard $(FW_SKETCH)/*.cpp $(FW_SKETCH)/*.h $(FW_SKETCH)/*.ino)) $(FW_DIR)/bare/main.cpp
+FW_ID_DEF = -DSNAILFW_BUILD_ID=$$(cat $(FW_BUILD)/build-id)
+
 .PHONY: firmware firmware-test-elf firmware-arduino-check flash firmware-test firmware-size-check \
         firmware-layer-check bench-firmware
 
 # ---- the firmware, bare (no Arduino core) ----
-firmware: $(FW_ELF) $(FW_HEX) firmware-package
+firmware: $(FW_ELF) $(FW_HEX) $(FW_BUILD)/snailfw.json
 	@avr-size -C --mcu=atmega328p $(FW_ELF)
 
-# Rebuild when the commit (hence SNAILFW_BUILD_ID) changes.
+# Written only when the id changes, so that only device.cpp's objects rebuild for it.
 $(FW_BUILD)/build-id: FORCE
 	@mkdir -p $(@D)
-	@echo $(FW_BUILD_ID) | cmp -s - $@ || echo $(FW_BUILD_ID) > $@
+	@id=0x$$(cd $(ROOT) && { echo '$(AVR_CXXFLAGS) | $(AVR_LDFLAGS)'; \
+	  for f in $(patsubst $(ROOT)/%,%,$(FW_ID_INPUTS)); do echo "$$f"; cat "$$f"; done; } | sha256sum | cut -c1-8); \
+	  echo $$id | cmp -s - $@ || echo $$id > $@
 FORCE:
 
-$(FW_BUILD)/obj/%.o: $(FW_SKETCH)/%.cpp $(FW_HEADERS) $(FW_BUILD)/build-id
+$(FW_BUILD)/obj/device.o $(FW_BUILD)/test-obj/device.o: $(FW_BUILD)/build-id
+$(FW_BUILD)/obj/device.o $(FW_BUILD)/test-obj/device.o: FW_OBJ_DEFS = $(FW_ID_DEF)
+
+$(FW_BUILD)/obj/%.o: $(FW_SKETCH)/%.cpp $(FW_HEADERS)
 	@mkdir -p $(@D)
-	$(AVR_CXX) $(AVR_CXXFLAGS) -DSNAILFW_BUILD_ID=$(FW_BUILD_ID) -c $< -o $@
+	$(AVR_CXX) $(AVR_CXXFLAGS) $(FW_OBJ_DEFS) -c $< -o $@
 
 $(FW_BUILD)/obj/snailfw.ino.o: $(FW_SKETCH)/snailfw.ino $(FW_HEADERS)
 	@mkdir -p $(@D)
@@ -62,9 +70,9 @@ $(FW_HEX): $(FW_ELF)
 # ---- the same firmware with the test hooks (TEST_HANG), for the emulator tests; never flashed ----
 firmware-test-elf: $(FW_TEST_ELF)
 
-$(FW_BUILD)/test-obj/%.o: $(FW_SKETCH)/%.cpp $(FW_HEADERS) $(FW_BUILD)/build-id
+$(FW_BUILD)/test-obj/%.o: $(FW_SKETCH)/%.cpp $(FW_HEADERS)
 	@mkdir -p $(@D)
-	$(AVR_CXX) $(AVR_CXXFLAGS) -DSNAILFW_TEST_HOOKS -DSNAILFW_BUILD_ID=$(FW_BUILD_ID) -c $< -o $@
+	$(AVR_CXX) $(AVR_CXXFLAGS) -DSNAILFW_TEST_HOOKS $(FW_OBJ_DEFS) -c $< -o $@
 
 $(FW_BUILD)/test-obj/snailfw.ino.o: $(FW_SKETCH)/snailfw.ino $(FW_HEADERS)
 	@mkdir -p $(@D)
@@ -102,25 +110,32 @@ firmware-arduino-check:
 	@echo "snailfw builds with the Arduino core: $$(avr-size $(FW_BUILD)/arduino/snailfw_.elf | awk 'NR == 2 { print $$1 + $$2 " bytes flash, " $$2 + $$3 " bytes data+bss" }')"
 
 # ---- flashing an UNO ----
-flash: $(FW_HEX) firmware-package
+flash: $(FW_HEX)
 	@if [ -z "$(PORT)" ]; then echo "Say which serial port the UNO is on, e.g. make flash PORT=/dev/ttyACM0"; exit 2; fi
 	avrdude -p atmega328p -c arduino -b 115200 -P $(PORT) -U flash:w:$(FW_HEX):i
 
-# The hex inside the Python package (`snailctl flash` writes it), with its build id and protocol version.
+# The hex inside the Python package (`snailctl flash` writes it, `pip install ./host` needs no toolchain),
+# with its build id and protocol version: committed, as esptool ships its stubs. `make firmware-package`
+# refreshes the committed copy from a fresh build; `make firmware-package-check` (part of `make test`)
+# fails while it is not the firmware these sources build.
 FW_PACKAGE := $(ROOT)/host/snailctl/firmware
-.PHONY: firmware-package
-firmware-package: $(FW_PACKAGE)/snailfw.hex $(FW_PACKAGE)/snailfw.json
+.PHONY: firmware-package firmware-package-check
 
-$(FW_PACKAGE)/snailfw.hex: $(FW_HEX)
-	@mkdir -p $(@D)
-	cp $< $@
-
-$(FW_PACKAGE)/snailfw.json: $(FW_HEX) $(FW_BUILD)/build-id
-	@mkdir -p $(@D)
-	@printf '{"build_id": %d, "protocol_version": %d, "flash_bytes": %d}\n' $(FW_BUILD_ID) \
+$(FW_BUILD)/snailfw.json: $(FW_HEX) $(FW_BUILD)/build-id $(FW_SKETCH)/protocol.h
+	@printf '{"build_id": %d, "protocol_version": %d, "flash_bytes": %d}\n' $$(cat $(FW_BUILD)/build-id) \
 	  $$(awk '/^#define SNAIL_PROTO_VERSION / { print $$3 }' $(FW_SKETCH)/protocol.h) \
 	  $$(avr-size $(FW_ELF) | awk 'NR == 2 { print $$1 + $$2 }') > $@
-	@echo "host/snailctl/firmware: $$(cat $@)"
+
+firmware-package: $(FW_HEX) $(FW_BUILD)/snailfw.json
+	@mkdir -p $(FW_PACKAGE)
+	@for f in snailfw.hex snailfw.json; do cmp -s $(FW_BUILD)/$$f $(FW_PACKAGE)/$$f || cp $(FW_BUILD)/$$f $(FW_PACKAGE)/$$f; done
+	@echo "host/snailctl/firmware: $$(cat $(FW_PACKAGE)/snailfw.json) (commit both files)"
+
+firmware-package-check: $(FW_HEX) $(FW_BUILD)/snailfw.json
+	@for f in snailfw.hex snailfw.json; do cmp -s $(FW_BUILD)/$$f $(FW_PACKAGE)/$$f || { \
+	  echo "host/snailctl/firmware/$$f is not the firmware these sources build ($(FW_BUILD)/$$f):" \
+	       "run \`make firmware-package\` and commit it"; exit 1; }; done
+	@echo "host/snailctl/firmware: the committed snailfw is this build, $$(cat $(FW_PACKAGE)/snailfw.json)"
 
 # ---- tests: native (g++ with sanitizers) and on the AVR (simavr) ----
 FW_TEST_COMMON := check fixture fake_eeprom store_fixture test_crc test_cobs test_link test_table test_device test_player test_next_frame test_store test_store_writes

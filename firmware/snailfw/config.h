@@ -4,7 +4,8 @@
 
 #include "protocol.h"
 
-// First 8 hex digits of the git commit, passed by the build (-DSNAILFW_BUILD_ID=0x...).
+// The build id: the first 8 hex digits of the SHA-256 of the sources and flags, passed by firmware.mk
+// (-DSNAILFW_BUILD_ID=0x...); 0 in other builds (the Arduino IDE's).
 #ifndef SNAILFW_BUILD_ID
 #define SNAILFW_BUILD_ID 0
 #endif

@@ -45,7 +45,7 @@ def test_make_flash_writes_an_empty_uno_and_snailctl_info_identifies_the_build()
 
 def test_snailctl_flash_writes_the_packaged_firmware_then_identifies_it():
     shipped = flash.packaged()
-    assert shipped is not None, "run `make firmware` (it places snailfw.hex in the package)"
+    assert shipped is not None, "run `make firmware-package` (it places snailfw.hex in the package)"
     assert shipped.hex_path.read_bytes() == HEX.read_bytes() and shipped.build_id == built_id()
     with EmulatedUno() as board:
         done = snailctl("flash", "--port", board.pty)

@@ -1,5 +1,6 @@
 """snailctl works when installed, not only from the checkout: a wheel built from host/, and `pip install ./host`,
 each into a fresh virtual environment, run from a directory outside the repository."""
+import json
 import shutil
 import subprocess
 import sys
@@ -87,7 +88,8 @@ def test_an_experiment_fills_the_users_own_notebook_and_plot_says_how_to_get_mat
 
 
 def test_the_wheel_carries_the_firmware_snailctl_flash_writes(wheel, installed):
-    """snailfw.hex (as `make firmware` built it) and its build id and protocol version, installed as package data."""
+    """snailfw.hex (committed in host/snailctl/firmware/, no toolchain needed) and its build id and protocol version,
+    installed as package data."""
     names = zipfile.ZipFile(wheel).namelist()
     assert {"snailctl/firmware/snailfw.hex", "snailctl/firmware/snailfw.json"} <= set(names)
     bin_dir, work = installed
@@ -96,9 +98,10 @@ def test_the_wheel_carries_the_firmware_snailctl_flash_writes(wheel, installed):
     done = run([bin_dir / "python", "-c", script], cwd=work, env=clean_env(bin_dir))
     assert done.returncode == 0, done.stderr
     hex_path, ids = done.stdout.splitlines()
-    assert Path(hex_path).read_bytes() == (ROOT / "build" / "firmware" / "snailfw.hex").read_bytes()
+    committed = ROOT / "host" / "snailctl" / "firmware"
+    assert Path(hex_path).read_bytes() == (committed / "snailfw.hex").read_bytes()
     assert not hex_path.startswith(str(ROOT))                      # the installed copy, not the checkout's
-    build_id = int((ROOT / "build" / "firmware" / "build-id").read_text(), 16)
+    build_id = json.loads((committed / "snailfw.json").read_text())["build_id"]
     assert ids == f"{build_id} {P.VERSION}"
     done = run([bin_dir / "snailctl", "flash", "--help"], cwd=work, env=clean_env(bin_dir))
     assert done.returncode == 0 and "avrdude" in done.stdout

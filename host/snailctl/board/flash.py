@@ -39,8 +39,8 @@ class Firmware:
 
 
 def packaged():
-    """The snailfw this snailctl ships (snailctl/firmware/snailfw.hex and .json), or None if it was
-    installed without one (from a checkout before `make firmware`)."""
+    """The snailfw this snailctl ships (snailctl/firmware/snailfw.hex and .json, committed), or None if it
+    was installed without one."""
     folder = resources.files("snailctl") / "firmware"
     hex_file, about = folder / "snailfw.hex", folder / "snailfw.json"
     if not (hex_file.is_file() and about.is_file()):
@@ -54,8 +54,8 @@ def firmware_to_flash(hex_path=None):
     if hex_path is None:
         found = packaged()
         if found is None:
-            raise UsageError("this snailctl was installed without its firmware: run `make firmware` in its "
-                             "checkout, or give a hex file with --hex FILE")
+            raise UsageError("this snailctl was installed without its firmware: run `make firmware-package` in "
+                             "its checkout, or give a hex file with --hex FILE")
         return found
     path = Path(hex_path)
     if not path.is_file():
