@@ -190,10 +190,17 @@ $(FW_TEST_BUILD)/avr/store_tests.elf: $(FW_AVR_CORE_OBJS) \
 
 FW_AVR_TESTS := $(patsubst %,$(FW_TEST_BUILD)/avr/%_tests.elf,core player store)
 
-firmware-test: firmware firmware-test-elf firmware-size-check firmware-layer-check firmware-arduino-check $(FW_NATIVE) $(FW_AVR_TESTS)
+# Runs a test ELF in libsimavr, unthrottled, bounded by emulated cycles (run_simavr.sh says how many).
+FW_RUN_AVR := $(FW_TEST_BUILD)/run_avr
+$(FW_RUN_AVR): $(FW_TESTS)/run_avr.c
+	@mkdir -p $(@D)
+	gcc -O2 -Wall -Wextra -Werror $< $$(pkg-config --cflags --libs simavr) -lelf -o $@
+
+firmware-test: firmware firmware-test-elf firmware-size-check firmware-layer-check firmware-arduino-check $(FW_NATIVE) \
+               $(FW_AVR_TESTS) $(FW_RUN_AVR)
 	@echo "native tests ($(FW_NATIVE)):"
 	@$(FW_NATIVE) $(ROOT)/protocol/vectors | sed -n '/^FAIL\|^  \|^PASS/p'; test $${PIPESTATUS[0]} -eq 0
-	@for elf in $(FW_AVR_TESTS); do $(FW_TESTS)/run_simavr.sh $$elf || exit 1; done
+	@for elf in $(FW_AVR_TESTS); do $(FW_TESTS)/run_simavr.sh $(FW_RUN_AVR) $$elf || exit 1; done
 
 # ---- bench: flash, RAM and the frame interrupt's worst case in cycles ----
 $(FW_TEST_BUILD)/bench/isr_load.elf: $(patsubst %,$(FW_TEST_BUILD)/avr/fw_%.o,$(FW_CORE) hw_pwm) \
