@@ -12,7 +12,9 @@ from serial.serialutil import SerialException
 
 CPU_HZ = 16_000_000
 CYCLES_PER_TICK = 8
-HARNESS_REPLY_S = 30.0                    # wall-clock limit on any one answer from the harness
+HARNESS_REPLY_S = 30.0                    # wall-clock limit on any one answer from the harness, a net for a hang
+WALL_S_PER_EMULATED_S = 10.0              # and more per emulated second it was granted: 50 x the slowest run of an
+                                          # idle 2-core machine (a firmware that never sleeps: 5 emulated s a wall s)
 
 
 @dataclass(frozen=True)
@@ -108,10 +110,11 @@ class HarnessProcess:
         """What the emulator said on stderr lately, for an error message."""
         return " / ".join(self.stderr_tail) or f"exit status {self.proc.poll()}"
 
-    def ask(self, command, expect):
-        """Send one control line and return the rest of the reply line starting with `expect`."""
+    def ask(self, command, expect, emulated_s=0.0):
+        """Send one control line and return the rest of the reply line starting with `expect`; `emulated_s`: the
+        emulated time the command grants, which a slow or loaded machine may take long to run."""
         self._send(command)
-        word, rest = self._reply(command)
+        word, rest = self._reply(command, HARNESS_REPLY_S + WALL_S_PER_EMULATED_S * emulated_s)
         if word != expect:
             raise SerialException(f"the emulator answered {command!r} with {word} {rest}")
         return rest
@@ -131,9 +134,9 @@ class HarnessProcess:
         except (BrokenPipeError, ValueError, OSError):
             raise SerialException(f"the emulator has stopped: {self.last_words()}") from None
 
-    def _reply(self, command):
+    def _reply(self, command, wall_s=HARNESS_REPLY_S):
         try:
-            word, rest = self.replies.get(timeout=HARNESS_REPLY_S)
+            word, rest = self.replies.get(timeout=wall_s)
         except Empty:
             raise SerialException(f"the emulator did not answer {command!r}") from None
         if word in ("EOF", "END"):

@@ -393,7 +393,7 @@ class Serial(SerialBase):
         command = f"RUN {max(1, int(microseconds))} {self._host_bytes}"
         if until_written is not None:
             command += f" {until_written}"
-        at = self._harness.ask(command, "AT").split()
+        at = self._harness.ask(command, "AT", emulated_s=max(1, int(microseconds)) / 1e6).split()
         self._cycle, self._device_bytes = int(at[0]), int(at[1])
         self._unflushed = 0
         self._pull()
