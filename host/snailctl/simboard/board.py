@@ -54,7 +54,7 @@ class Faults:
 class SimBoard:
     """The whole simulated board; the snailsim:// port drives it with write(), read_ready() and advance()."""
 
-    def __init__(self, calibration, boot_ms=300, s_per_60_degrees=0.1, deadband_us=2.0,
+    def __init__(self, calibration, boot_ms=300, s_per_60_degrees=0.1, deadband_us=0.0,
                  faults=None, baud=P.BAUD, build_id=0, eeprom=None, test_hooks=False, robot=None):
         self.calibration = calibration
         self.now_ns = 0

@@ -2,7 +2,9 @@
 
 A hobby servo is modelled as a position (in pulse-equivalent microseconds: 10 us of pulse per
 degree) that follows the commanded pulse at a limited speed (default 0.1 s per 60 degrees, i.e.
-6000 us/s or 120 us per 20 ms frame) and ignores errors within its deadband (default 2 us).
+6000 us/s or 120 us per 20 ms frame) and ignores errors within its deadband (default 0 us; a hobby
+servo's is a few us, and the feet then walk less: the quasi-static balance depends on how the two
+servos' motions interleave, and a deadband moves them in lumps).
 Lengths come from the calibration's inverse (us_to_mm); the feet from model.feet_from_lengths,
 applied incrementally so the state carries across frames, or, given a robot file, from the dynamic
 model (DynamicFeet: mass, static and kinetic friction, the servo moving at constant speed within
@@ -19,7 +21,7 @@ US_PER_DEGREE = 10.0
 class Servo:
     """One servo's shaft position, stepped once per 20 ms frame toward the commanded pulse."""
 
-    def __init__(self, position_us, s_per_60_degrees=0.1, deadband_us=2.0):
+    def __init__(self, position_us, s_per_60_degrees=0.1, deadband_us=0.0):
         self.position_us = float(position_us)
         self.deadband_us = float(deadband_us)
         if s_per_60_degrees > 0:

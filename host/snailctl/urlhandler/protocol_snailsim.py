@@ -4,7 +4,8 @@ URL options (all optional):
 `snailsim://?boot_ms=300&speed=0.1&deadband_us=2&seed=1&drop=0.01&corrupt=0.01&realtime=1&eeprom=<file>&robot=<file>&test_hooks=1`
   boot_ms      virtual ms after opening during which the board boots and answers nothing (default 300)
   speed        servo speed in s per 60 degrees (default 0.1; 0 = instant)
-  deadband_us  servo deadband in us of pulse (default 2)
+  deadband_us  servo deadband in us of pulse (default 0: the servos follow every pulse, and a dry run walks
+               what the model predicts; a hobby servo's is a few us, e.g. 2)
   seed, drop, corrupt   seeded fault injection: probability that a byte is dropped / corrupted, both ways
   realtime     1 = the virtual clock follows wall time (default 0: reads that would wait advance it instantly)
   eeprom       the EEPROM image file (1024 raw bytes, as avrsim:// eeprom=): loaded at open if it exists
@@ -30,7 +31,7 @@ from snailctl.simboard.board import Faults, SimBoard
 from snailctl.simboard.eeprom import Eeprom
 from snailctl.urlhandler import URLOptionError, check_eeprom_file
 
-_FLOAT_OPTIONS = {"boot_ms": 300.0, "speed": 0.1, "deadband_us": 2.0, "drop": 0.0, "corrupt": 0.0}
+_FLOAT_OPTIONS = {"boot_ms": 300.0, "speed": 0.1, "deadband_us": 0.0, "drop": 0.0, "corrupt": 0.0}
 _INT_OPTIONS = {"seed": 0, "realtime": 0, "test_hooks": 0}
 _TEXT_OPTIONS = {"eeprom": None, "robot": None}
 

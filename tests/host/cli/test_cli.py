@@ -121,6 +121,13 @@ def test_dry_run_cosine_line_half_period_walks_forward_2a():
     assert out["link"]["frames"] > 0 and out["link"]["retransmits"] == 0
 
 
+def test_a_dry_run_of_two_cycles_walks_exactly_two_cycles():
+    out = run_json("--phase", "T/2", "--cycles", "2")   # the cosine-line at phi = T/2 walks 2A = 58 mm a cycle
+    assert out["cycles"] == 2 and abs(out["simulated_mm"] - 2 * 2 * 29.0) < 0.01
+    lumpy = run_json("--phase", "T/2", "--cycles", "2", "--port", "snailsim://?deadband_us=2")
+    assert 115.0 < lumpy["simulated_mm"] < out["simulated_mm"] - 0.1      # a servo deadband walks less
+
+
 def test_dry_run_cosine_line_full_period_walks_backward():
     out = run_json("--phase", "T", "--cycles", "2")
     assert out["cycles"] == 2
