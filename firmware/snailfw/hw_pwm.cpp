@@ -29,10 +29,11 @@ void pwm_init(NextFrame* next) {
 
 // The frame interrupt, at TOP: copies the frame the main loop computed (next_frame_refill) into the
 // double-buffered OCR1x (they apply from the next frame on); with none ready, next_frame_take flags the
-// underrun and OCR1x keep the last frame's pulses. Measured with `make bench-firmware` in simavr (entry
-// to reti, the 4-cycle interrupt response included; budget 400 cycles): 78 cycles worst case, 61 when
-// IDLE (1,134 when the interrupt ran the player itself). The player's frame runs in the main loop
-// (next_frame_refill): 1,029 cycles worst case there, 0.3% of a 320,000-cycle frame.
+// underrun and OCR1x keep the last frame's pulses. Budget 400 cycles; measured with `make
+// bench-firmware` in simavr (entry to reti, the 4-cycle interrupt response included), with the
+// hand-over's barriers: 78 cycles worst case, 61 when IDLE, 55 on an underrun (78 and 61 before the
+// barriers too; 1,134 when the interrupt ran the player itself). The player's frame runs in the main
+// loop (next_frame_refill): 1,083 cycles worst case there, 0.3% of a 320,000-cycle frame.
 ISR(TIMER1_OVF_vect) {
   NextFrame* next = frame_next;
   if (!next_frame_take(next)) return;
