@@ -66,7 +66,7 @@ def test_the_wheel_holds_every_subpackage_and_nothing_of_the_tests(wheel):
 @pytest.mark.parametrize("args, expect", [
     (["predict", "--phase", "T/2", "--json"], '"net_mm_per_cycle": 58.0'),
     (["sweep", "--points", "4"], "phase_s"),
-    (["run", "--phase", "T/2", "--dry-run"], "simulated: +57."),
+    (["run", "--phase", "T/2", "--dry-run"], "simulated: +58.00 mm"),     # 2A = 58 mm a cycle
     (["--version"], "wire protocol v"),
 ])
 def test_commands_work_from_another_directory(installed, args, expect):
@@ -113,7 +113,7 @@ def test_gait_files_work_and_optimize_says_how_to_get_scipy(installed):
     done = run([bin_dir / "snailctl", "gait", "export", "-o", "c.csv"], cwd=work, env=env)
     assert done.returncode == 0, done.stderr
     done = run([bin_dir / "snailctl", "run", "--gait", "c.csv", "--dry-run"], cwd=work, env=env)
-    assert done.returncode == 0 and "simulated: +57." in done.stdout, done.stderr
+    assert done.returncode == 0 and "simulated: +58.0" in done.stdout, done.stderr    # its knots: the cosine-line
     done = run([bin_dir / "snailctl", "optimize", "-o", "fast.toml"], cwd=work, env=env)   # no optimize extra
     assert done.returncode == 2 and not (work / "fast.toml").exists()
     assert done.stderr == "Error: the optimiser needs scipy: pip install 'snailctl[optimize]'.\n"
@@ -149,4 +149,9 @@ def test_pip_install_of_the_folder_works_too(tmp_path, installed):
     assert done.returncode == 0, done.stderr
     done = run([other / "snailctl", "run", "--phase", "T/2", "--dry-run"], cwd=work, env=clean_env(other))
     assert done.returncode == 0, done.stderr
-    assert "simulated: +57." in done.stdout
+    assert "simulated: +58.00 mm" in done.stdout
+    # the folder carries the committed firmware: snailctl flash has it, with no toolchain involved
+    script = "from snailctl.board import flash; print(flash.packaged().build_id)"
+    done = run([other / "python", "-c", script], cwd=work, env=clean_env(other))
+    committed = json.loads((HOST / "snailctl" / "firmware" / "snailfw.json").read_text())
+    assert done.returncode == 0 and done.stdout.strip() == str(committed["build_id"]), done.stderr
