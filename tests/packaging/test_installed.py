@@ -1,5 +1,6 @@
 """snailctl works when installed, not only from the checkout: a wheel built from host/, and `pip install ./host`,
 each into a fresh virtual environment, run from a directory outside the repository."""
+import json
 import shutil
 import subprocess
 import sys
@@ -65,7 +66,7 @@ def test_the_wheel_holds_every_subpackage_and_nothing_of_the_tests(wheel):
 @pytest.mark.parametrize("args, expect", [
     (["predict", "--phase", "T/2", "--json"], '"net_mm_per_cycle": 58.0'),
     (["sweep", "--points", "4"], "phase_s"),
-    (["run", "--phase", "T/2", "--dry-run"], "simulated: +57."),
+    (["run", "--phase", "T/2", "--dry-run"], "simulated: +58.00 mm"),     # 2A = 58 mm a cycle
     (["--version"], "wire protocol v"),
 ])
 def test_commands_work_from_another_directory(installed, args, expect):
@@ -87,7 +88,8 @@ def test_an_experiment_fills_the_users_own_notebook_and_plot_says_how_to_get_mat
 
 
 def test_the_wheel_carries_the_firmware_snailctl_flash_writes(wheel, installed):
-    """snailfw.hex (as `make firmware` built it) and its build id and protocol version, installed as package data."""
+    """snailfw.hex (committed in host/snailctl/firmware/, no toolchain needed) and its build id and protocol version,
+    installed as package data."""
     names = zipfile.ZipFile(wheel).namelist()
     assert {"snailctl/firmware/snailfw.hex", "snailctl/firmware/snailfw.json"} <= set(names)
     bin_dir, work = installed
@@ -96,9 +98,10 @@ def test_the_wheel_carries_the_firmware_snailctl_flash_writes(wheel, installed):
     done = run([bin_dir / "python", "-c", script], cwd=work, env=clean_env(bin_dir))
     assert done.returncode == 0, done.stderr
     hex_path, ids = done.stdout.splitlines()
-    assert Path(hex_path).read_bytes() == (ROOT / "build" / "firmware" / "snailfw.hex").read_bytes()
+    committed = ROOT / "host" / "snailctl" / "firmware"
+    assert Path(hex_path).read_bytes() == (committed / "snailfw.hex").read_bytes()
     assert not hex_path.startswith(str(ROOT))                      # the installed copy, not the checkout's
-    build_id = int((ROOT / "build" / "firmware" / "build-id").read_text(), 16)
+    build_id = json.loads((committed / "snailfw.json").read_text())["build_id"]
     assert ids == f"{build_id} {P.VERSION}"
     done = run([bin_dir / "snailctl", "flash", "--help"], cwd=work, env=clean_env(bin_dir))
     assert done.returncode == 0 and "avrdude" in done.stdout
@@ -110,7 +113,7 @@ def test_gait_files_work_and_optimize_says_how_to_get_scipy(installed):
     done = run([bin_dir / "snailctl", "gait", "export", "-o", "c.csv"], cwd=work, env=env)
     assert done.returncode == 0, done.stderr
     done = run([bin_dir / "snailctl", "run", "--gait", "c.csv", "--dry-run"], cwd=work, env=env)
-    assert done.returncode == 0 and "simulated: +57." in done.stdout, done.stderr
+    assert done.returncode == 0 and "simulated: +58.0" in done.stdout, done.stderr    # its knots: the cosine-line
     done = run([bin_dir / "snailctl", "optimize", "-o", "fast.toml"], cwd=work, env=env)   # no optimize extra
     assert done.returncode == 2 and not (work / "fast.toml").exists()
     assert done.stderr == "Error: the optimiser needs scipy: pip install 'snailctl[optimize]'.\n"
@@ -146,4 +149,9 @@ def test_pip_install_of_the_folder_works_too(tmp_path, installed):
     assert done.returncode == 0, done.stderr
     done = run([other / "snailctl", "run", "--phase", "T/2", "--dry-run"], cwd=work, env=clean_env(other))
     assert done.returncode == 0, done.stderr
-    assert "simulated: +57." in done.stdout
+    assert "simulated: +58.00 mm" in done.stdout
+    # the folder carries the committed firmware: snailctl flash has it, with no toolchain involved
+    script = "from snailctl.board import flash; print(flash.packaged().build_id)"
+    done = run([other / "python", "-c", script], cwd=work, env=clean_env(other))
+    committed = json.loads((HOST / "snailctl" / "firmware" / "snailfw.json").read_text())
+    assert done.returncode == 0 and done.stdout.strip() == str(committed["build_id"]), done.stderr
