@@ -8,6 +8,7 @@ avrdude starts: a bad hex file or a virtual board sends nothing.
 import json
 import os
 import re
+import selectors
 import shutil
 import subprocess
 import time
@@ -15,7 +16,7 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from snailctl.board import ports
+from snailctl.board import hexfile, ports
 from snailctl.board.client import BoardClient
 from snailctl.errors import BoardError, ProtocolError, UsageError
 
@@ -26,6 +27,7 @@ INSTALL_AVRDUDE = ("snailctl flash needs avrdude, which is not on PATH: install 
                    "https://github.com/avrdudes/avrdude/releases)")
 PHASES = {"Writing": "writing", "Reading": "verifying"}   # avrdude's progress bars: 50 '#' each
 BAR_MARKS = 50
+AVRDUDE_QUIET_S = 60.0   # the longest avrdude may print nothing before it is taken for stuck
 _FAILURES = ("not in sync", "not responding", "mismatch", "can't open", "cannot open", "error", "failed")
 
 
@@ -60,10 +62,7 @@ def firmware_to_flash(hex_path=None):
     path = Path(hex_path)
     if not path.is_file():
         raise UsageError(f"there is no hex file {hex_path}")
-    with open(path, "rb") as f:
-        head = f.read(64).lstrip()
-    if not head.startswith(b":"):
-        raise UsageError(f"{hex_path} is not an Intel hex file (build/firmware/snailfw.hex is one)")
+    hexfile.check(path)
     return Firmware(path.resolve())
 
 
@@ -120,12 +119,28 @@ class _ProgressReader:
                 self.phase = None
 
 
-def _run_avrdude(args, progress):
+def _run_avrdude(args, progress, quiet_s=AVRDUDE_QUIET_S):
+    """avrdude's exit code and output; BoardError if it says nothing for quiet_s seconds (then it is killed).
+
+    avrdude prints a progress mark every 1/50 of a write or a read back, so a quiet avrdude is a stuck one:
+    a bootloader that stopped answering, or a port that never delivers."""
     reader = _ProgressReader(progress)
     proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    while chunk := os.read(proc.stdout.fileno(), 256):
-        reader.feed(chunk.decode("utf-8", "replace"))
-    proc.stdout.close()
+    try:
+        with selectors.DefaultSelector() as sel:
+            sel.register(proc.stdout, selectors.EVENT_READ)
+            while True:
+                if not sel.select(quiet_s):
+                    raise BoardError(f"avrdude said nothing for {quiet_s:g} s, so snailctl stopped it: is the "
+                                     f"board on {args[args.index('-P') + 1]} an UNO with its bootloader?")
+                chunk = os.read(proc.stdout.fileno(), 256)
+                if not chunk:
+                    break
+                reader.feed(chunk.decode("utf-8", "replace"))
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        proc.stdout.close()
     return proc.wait(), reader.text
 
 
