@@ -60,8 +60,6 @@ def firmware_to_flash(hex_path=None):
                              "checkout, or give a hex file with --hex FILE")
         return found
     path = Path(hex_path)
-    if not path.is_file():
-        raise UsageError(f"there is no hex file {hex_path}")
     hexfile.check(path)
     return Firmware(path.resolve())
 

@@ -48,6 +48,8 @@ def _read(path):
     try:
         with open(path, "rb") as f:
             raw = f.read(MAX_TEXT_BYTES + 1)
+    except FileNotFoundError:
+        raise UsageError(f"there is no hex file {path}.") from None
     except OSError as e:
         raise UsageError(f"cannot read the hex file {path}: {e.strerror or e}.") from None
     if len(raw) > MAX_TEXT_BYTES:

@@ -126,3 +126,13 @@ def test_snailctl_flash_refuses_a_bad_hex_before_avrdude_starts(tmp_path, monkey
     result = CliRunner().invoke(cli, ["flash", "--port", "/dev/ttyACM0", "--hex", str(cut)])
     assert result.exit_code == 2 and result.stderr == f"Error: {cut} has no end-of-file record: is it cut short?\n"
     assert not ran.exists()
+
+
+@pytest.mark.parametrize("name, says", [
+    ("missing.hex", "there is no hex file {path}."),
+    ("a" * 5000, "cannot read the hex file {path}: File name too long."),
+    ("", "cannot read the hex file {path}: Is a directory."),
+])
+def test_a_path_that_cannot_be_read_is_one_sentence(tmp_path, name, says):
+    path = tmp_path / name
+    assert refusal(path) == says.format(path=path)
