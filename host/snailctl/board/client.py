@@ -65,6 +65,13 @@ def port_name(port):
     return getattr(port, "portstr", None) or getattr(port, "port", None) or str(port)
 
 
+def _checked_tries(tries):
+    """`tries` if it is a number of sends (the first counts: 1 = no retransmission); ValueError if not."""
+    if isinstance(tries, bool) or not isinstance(tries, int) or tries < 1:
+        raise ValueError(f"tries is the number of times a frame is sent, at least 1, not {tries!r}")
+    return tries
+
+
 class BoardClient:
     """The host's client of one snail board behind an open pyserial port (observer: its BoardObserver, if virtual)."""
 
@@ -72,9 +79,10 @@ class BoardClient:
         self.port = port
         self.observer = observer
         self.name = name or port_name(port)
-        self.tries = tries
+        self.tries = _checked_tries(tries)
         self.reply_timeout_s = reply_timeout_s
         self.link = LinkStats()
+        self.bytes_heard = 0        # every byte read from the port, frames or not
         self.info = None
         self._decoder = FrameDecoder()
         self._seq = 0
@@ -93,25 +101,34 @@ class BoardClient:
         except serial.SerialException as e:
             raise BoardError(f"lost the link to the board on {self.name}: {e}.") from None
 
+    def _receive(self, timeout_s):
+        """The frames decoded from one read of the port: what is waiting, else what comes within timeout_s
+        (damaged frames included, counted as crc_errors); None when nothing came (a timeout, counted)."""
+        if self.port.timeout is None or abs(self.port.timeout - timeout_s) > POLL_SLACK_S:
+            self.port.timeout = timeout_s    # (a real port's termios are set again on each change)
+        data = self._io(self.port.read, max(1, self._io(lambda: self.port.in_waiting)))
+        if not data:
+            self.link.timeouts += 1
+            return None
+        self.bytes_heard += len(data)
+        resyncs = self._decoder.resyncs
+        frames = self._decoder.feed(data)
+        self.link.resyncs += self._decoder.resyncs - resyncs
+        for frame in frames:
+            if not frame.crc_ok:
+                self.link.crc_errors += 1
+                log.debug("<- damaged frame for seq %d (bad CRC)", frame.seq)
+        return frames
+
     def _await(self, seq, msg, timeout_s):
         """The reply frame to (seq, msg), or None on a NAK, a damaged reply or a timeout."""
-        if self.port.timeout != timeout_s:
-            self.port.timeout = timeout_s
-        want, budget = messages.reply_msg(msg), _READ_BUDGET
-        while budget > 0:
-            waiting = self._io(lambda: self.port.in_waiting)
-            data = self._io(self.port.read, max(1, waiting))
-            if not data:
-                self.link.timeouts += 1
+        want, budget_end = messages.reply_msg(msg), self.bytes_heard + _READ_BUDGET
+        while self.bytes_heard < budget_end:
+            frames = self._receive(timeout_s)
+            if frames is None:
                 return None
-            budget -= len(data)
-            resyncs = self._decoder.resyncs
-            frames = self._decoder.feed(data)
-            self.link.resyncs += self._decoder.resyncs - resyncs
             for frame in frames:
                 if not frame.crc_ok:
-                    self.link.crc_errors += 1
-                    log.debug("<- damaged frame for seq %d (bad CRC)", frame.seq)
                     return None
                 if frame.msg == messages.NAK and frame.seq == seq:
                     self.link.naks += 1
@@ -126,8 +143,9 @@ class BoardClient:
         return None
 
     def exchange(self, msg, payload=b"", tries=None, timeout_s=None):
-        """Send one request until its reply arrives; the reply's raw payload (status byte first)."""
-        tries = tries or self.tries
+        """Send one request until its reply arrives, at most `tries` times (default: the client's); the reply's
+        raw payload (status byte first)."""
+        tries = self.tries if tries is None else _checked_tries(tries)
         seq, self._seq = self._seq, (self._seq + 1) & 0xFF
         wire = encode_frame(seq, msg, payload)
         self.link.frames += 1
@@ -138,7 +156,7 @@ class BoardClient:
             log.debug("-> seq %d %s: %s", seq, _msg_name(msg), bytes(payload).hex())
             started = time.perf_counter()
             self._io(self.port.write, wire)
-            frame = self._await(seq, msg, timeout_s or self.reply_timeout_s)
+            frame = self._await(seq, msg, self.reply_timeout_s if timeout_s is None else timeout_s)
             if frame is not None:
                 log.debug("   seq %d answered in %.1f ms (host time)", seq, (time.perf_counter() - started) * 1e3)
                 return frame.payload
@@ -164,17 +182,13 @@ class BoardClient:
         a later poll. A board that does not reset answers the first one."""
         wire, want = encode_frame(CONNECT_SEQ, Msg.IDENTIFY), messages.reply_msg(Msg.IDENTIFY)
         self._seq = (CONNECT_SEQ + 1) & 0xFF
-        decoder, start, got, replies = FrameDecoder(), self._clock(), 0, 0
+        self._decoder, start, heard, replies = FrameDecoder(), self._clock(), self.bytes_heard, 0
         while True:
             log.debug("-> seq %d IDENTIFY (connect poll): %s", CONNECT_SEQ, wire.hex())
             self._io(self.port.write, wire)
             poll_start = self._clock()
             while (left_s := poll_s - (self._clock() - poll_start)) > POLL_SLACK_S:
-                if self.port.timeout is None or abs(self.port.timeout - left_s) > POLL_SLACK_S:
-                    self.port.timeout = left_s    # (a real port's termios are set again on each change)
-                data = self._io(self.port.read, max(1, self._io(lambda: self.port.in_waiting)))
-                got += len(data)
-                for frame in decoder.feed(data):
+                for frame in self._receive(left_s) or ():
                     replies += frame.crc_ok and bool(frame.msg & P.REPLY_FLAG)
                     if frame.crc_ok and frame.seq == CONNECT_SEQ and frame.msg == want:
                         log.debug("<- seq %d IDENTIFY reply after %.3f s on the board's clock: %s", frame.seq,
@@ -184,6 +198,7 @@ class BoardClient:
                         return info
             if self._clock() - start >= boot_timeout_s - poll_s / 2:
                 break
+        got = self.bytes_heard - heard
         log.info("no IDENTIFY reply within %g s: %d bytes heard, %d frames", boot_timeout_s, got, replies)
         heard = (f"got {got} byte{'s' * (got != 1)} but no snailfw frames: another sketch, or another baud rate?"
                  if got and not replies else "is it an UNO running snailfw (`snailctl flash`)?")
@@ -252,7 +267,7 @@ class BoardClient:
                 self._io(self.port.write, wires[sent][1])
                 sent += 1
                 first_time = max(first_time, sent)
-            frames = self._read_frames(self.reply_timeout_s)
+            frames = self._receive(self.reply_timeout_s)
             if frames is None:                      # timeout: the oldest's request or reply was lost
                 tries += 1
                 if tries >= self.tries:
@@ -262,7 +277,7 @@ class BoardClient:
             refused = None                          # the oldest chunk a NAK or BAD_CHUNK came back for
             for frame in frames:
                 index = by_seq.get(frame.seq)
-                if index is None or index < base:
+                if not frame.crc_ok or index is None or index < base:
                     continue                        # a late reply to a chunk already acknowledged
                 status = frame.payload[0] if frame.payload else None
                 if frame.msg == messages.reply_msg(Msg.CHUNK) and status == Status.OK:
@@ -280,22 +295,6 @@ class BoardClient:
                 sent, self.link.go_backs = base, self.link.go_backs + 1
             if progress and frames:
                 progress(base, len(wires))
-
-    def _read_frames(self, timeout_s):
-        """The frames that arrive within timeout_s (those with a good CRC), or None on a timeout."""
-        if self.port.timeout != timeout_s:
-            self.port.timeout = timeout_s
-        waiting = self._io(lambda: self.port.in_waiting)
-        data = self._io(self.port.read, max(1, waiting))
-        if not data:
-            self.link.timeouts += 1
-            return None
-        resyncs = self._decoder.resyncs
-        frames = self._decoder.feed(data)
-        self.link.resyncs += self._decoder.resyncs - resyncs
-        good = [f for f in frames if f.crc_ok]
-        self.link.crc_errors += len(frames) - len(good)
-        return good
 
     def start(self, cycles):
         """Ramp to the first setpoint, then play `cycles` cycles (0 = until STOP).

@@ -254,3 +254,28 @@ def test_a_board_that_loses_power_while_the_host_waits_is_a_lost_link():
     with pytest.raises(BoardError) as e:
         dev.sleep(0.5)
     assert str(e.value).startswith("lost the link to the board on snailsim://")
+
+
+def test_tries_counts_the_sends_and_an_explicit_zero_is_refused_not_made_the_default():
+    port, dev = open_device()
+    port.board.faults.drop = 1.0
+    before = len(port.received_bytes())
+    with pytest.raises(BoardError) as e:
+        dev.exchange(Msg.STATUS, tries=1)                   # one send, no retransmission
+    assert str(e.value) == "lost the link to the board on snailsim:// after 1 tries"
+    assert len(port.received_bytes()) - before == len(encode_frame(0, Msg.STATUS))
+    assert (dev.link.retransmits, dev.link.timeouts) == (0, 1)
+    for call in (lambda: dev.exchange(Msg.STATUS, tries=0), lambda: BoardClient(port, tries=0)):
+        with pytest.raises(ValueError) as e:
+            call()
+        assert str(e.value) == "tries is the number of times a frame is sent, at least 1, not 0"
+    assert len(port.received_bytes()) - before == len(encode_frame(0, Msg.STATUS))   # tries=0 sent nothing
+
+
+def test_an_explicit_zero_reply_timeout_is_kept_not_made_the_default():
+    port, dev = open_device()
+    port.board.faults.drop = 1.0
+    started = port.clock_s
+    with pytest.raises(BoardError):
+        dev.exchange(Msg.STATUS, tries=3, timeout_s=0)     # reads that do not wait for a reply
+    assert port.clock_s - started < 0.01 and dev.link.timeouts == 3   # the frames' wire time, not 3 x 0.2 s
