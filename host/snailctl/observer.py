@@ -2,7 +2,8 @@
 
 A real UNO has only its serial port. The simulated board (snailsim://) and the emulated firmware
 (avrsim://) each hand the host an observer with these methods and types, so the core never asks
-what kind of port it holds: it takes an observer or None.
+what kind of port it holds: it takes an observer or None. An observer only looks: what a board is (a
+simulated robot's calibration, its robot file) is fixed when its port is opened (snailctl.board.ports).
 """
 import abc
 
@@ -17,10 +18,6 @@ class BoardObserver(abc.ABC):
     @abc.abstractmethod
     def clock_s(self):
         """The board's clock: seconds since its power-up (the port's open)."""
-
-    @abc.abstractmethod
-    def set_calibration(self, calibration):
-        """The calibration that turns this board's pulses into lengths (before any motion)."""
 
     @abc.abstractmethod
     def clear_pulses(self):
@@ -42,7 +39,7 @@ class BoardObserver(abc.ABC):
 
 class PortObserver(BoardObserver):
     """A BoardObserver over a virtual port whose own sleep(), clear_pulses() and pulses() already keep the
-    contract; a subclass adds the clock and the calibration hook."""
+    contract; a subclass adds the clock."""
 
     def __init__(self, port):
         self._port = port

@@ -137,12 +137,8 @@ class _KeptOpen(ports.OpenPort):
 
 def test_two_runs_on_a_board_that_is_not_reset_never_leave_the_second_calibrations_limits(
         board, monkeypatch, tmp_path):
-    def keep_open(url, calibration=None):
-        if calibration is not None:
-            board.observer.set_calibration(calibration)
-        return _KeptOpen(board.port, "the kept port", board.observer)
-
-    monkeypatch.setattr(session.ports, "open_port", keep_open)
+    monkeypatch.setattr(session.ports, "open_port", lambda url, calibration=None: _KeptOpen(
+        board.port, "the kept port", board.observer))   # the simulated servos keep the calibration they had
     narrow = tmp_path / "narrow.toml"
     narrow.write_text(NARROW_CALIBRATION)
     runner = CliRunner()

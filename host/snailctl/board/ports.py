@@ -3,7 +3,8 @@
 The only code that knows URLs. `auto` picks the one attached board whose USB VID:PID is an UNO's or
 an UNO R3 clone's USB-serial chip (CH340, FTDI FT232R, CP210x), and says which it took. OS errors become one-sentence BoardErrors: no such port, permission denied
 (dialout group), busy; a malformed URL or a bad URL option is a UsageError on every scheme. A
-virtual board's port comes with its observer (snailctl.observer), a real one with None.
+virtual board's port comes with its observer (snailctl.observer), a real one with None; a simulated robot
+gets the host's calibration when its port is built, before it opens (as pyserial passes settings).
 """
 import dataclasses
 import errno
@@ -22,6 +23,7 @@ urlhandler.register()
 AUTO = "auto"
 SIM_URL = "snailsim://"
 VIRTUAL_SCHEMES = ("snailsim", "avrsim")   # URL handlers whose port carries a BoardObserver
+SERVO_SCHEMES = ("snailsim",)   # URL handlers that simulate the servos: built with a calibration (the emulator has none)
 UNO_USB_IDS = {   # VID:PID: what a board with it is (its ATmega16U2 for an Arduino, else the clone's chip)
     (0x2341, 0x0043): "Arduino UNO R3",
     (0x2341, 0x0001): "Arduino UNO",
@@ -123,11 +125,12 @@ def scheme(url):
 
 
 def open_port(url, calibration=None):
-    """The OpenPort for `url` (8N1 at the protocol's baud rate, exclusive where the OS can); the
-    calibration goes to a virtual board's observer, which turns its pulses into lengths."""
+    """The OpenPort for `url` (8N1 at the protocol's baud rate, exclusive where the OS can). A board whose
+    servos are simulated is built with `calibration` (when not None) for them, unless its URL names its own."""
     url = resolve(url)
+    servos = {"calibration": calibration} if calibration is not None and scheme(url) in SERVO_SCHEMES else {}
     try:
-        port = serial.serial_for_url(url, baudrate=P.BAUD, timeout=0.2, exclusive=True)
+        port = serial.serial_for_url(url, baudrate=P.BAUD, timeout=0.2, exclusive=True, **servos)
     except urlhandler.URLOptionError as e:   # a virtual board's bad option, on every scheme
         raise UsageError(f"cannot open {url}: {str(e).rstrip('.')}.") from None
     except ValueError as e:                   # pyserial's own bad URLs
@@ -137,6 +140,4 @@ def open_port(url, calibration=None):
     except OSError as e:
         raise open_error(url, e) from None
     observer = port.observer if scheme(url) in VIRTUAL_SCHEMES else None
-    if calibration is not None and observer is not None:
-        observer.set_calibration(calibration)
     return OpenPort(port, getattr(port, "port", None) or url, observer)

@@ -428,6 +428,3 @@ class EmuObserver(PortObserver):
 
     def clock_s(self):
         return self._port.emulated_seconds()
-
-    def set_calibration(self, calibration):
-        """The emulated firmware moves no servos: nothing to calibrate."""

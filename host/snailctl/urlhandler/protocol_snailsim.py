@@ -1,7 +1,7 @@
 """The pyserial port class of `snailsim://`: a SimBoard behind the ordinary Serial API, on virtual time.
 
 URL options (all optional):
-`snailsim://?boot_ms=300&speed=0.1&deadband_us=2&seed=1&drop=0.01&corrupt=0.01&realtime=1&eeprom=<file>&robot=<file>&test_hooks=1`
+`snailsim://?boot_ms=300&speed=0.1&deadband_us=2&seed=1&drop=0.01&corrupt=0.01&realtime=1&eeprom=<file>&robot=<file>&calibration=<file>&test_hooks=1`
   boot_ms      virtual ms after opening during which the board boots and answers nothing (default 300)
   speed        servo speed in s per 60 degrees (default 0.1; 0 = instant)
   deadband_us  servo deadband in us of pulse (default 2)
@@ -11,11 +11,16 @@ URL options (all optional):
                (else erased), saved at close; without it the EEPROM starts erased and is not kept
   robot        a robot file (snailctl.model.robot): the feet then follow the dynamic model (mass, static and
                kinetic friction, slip) instead of the paper's quasi-static one
+  calibration  a calibration file (snailctl.table.calibration): how the simulated servos turn pulses into
+               L1, L2. Without it they follow the `calibration=` the port was built with (pyserial passes
+               serial_for_url's keywords to the class: snailctl.board.ports gives the host's own, so the
+               simulated robot is as the host believes it), else the default calibration. The URL's wins: it
+               simulates a robot the host's calibration does not describe
   test_hooks   1 = behave as a SNAILFW_TEST_HOOKS build: TEST_HANG hangs until the watchdog resets it
-The host's view beyond the serial line is `port.observer` (snailctl.observer.BoardObserver).
-Extras for tests and dry runs: sleep(s), clock_s, simulated_feet(), playback_start_feet(),
-received_bytes(), pulses(), set_calibration(cal), eeprom_image(), save_eeprom(), power_cut(), and
-`board`, the snailctl.simboard.board.SimBoard itself.
+Both are fixed when the port opens: nothing changes the simulated servos afterwards. The host's view beyond
+the serial line is `port.observer` (snailctl.observer.BoardObserver). Extras for tests and dry runs:
+sleep(s), clock_s, simulated_feet(), playback_start_feet(), received_bytes(), pulses(), eeprom_image(),
+save_eeprom(), power_cut(), and `board`, the snailctl.simboard.board.SimBoard itself.
 """
 import time
 import urllib.parse
@@ -32,7 +37,7 @@ from snailctl.urlhandler import URLOptionError, check_eeprom_file
 
 _FLOAT_OPTIONS = {"boot_ms": 300.0, "speed": 0.1, "deadband_us": 2.0, "drop": 0.0, "corrupt": 0.0}
 _INT_OPTIONS = {"seed": 0, "realtime": 0, "test_hooks": 0}
-_TEXT_OPTIONS = {"eeprom": None, "robot": None}
+_TEXT_OPTIONS = {"eeprom": None, "robot": None, "calibration": None}
 
 
 def parse_options(url):
@@ -65,10 +70,12 @@ def parse_options(url):
 class Serial(SerialBase):
     """A serial port whose other end is a simulated snail board."""
 
-    def __init__(self, *args, **kwargs):
+    def __init__(self, *args, calibration=None, **kwargs):
+        """The pyserial Serial's arguments, and the simulated servos' calibration where the URL names none."""
         self.board = None
         self.observer = SimObserver(self)
         self.options = None
+        self._calibration = calibration
         self._wall_t0 = 0.0
         super().__init__(*args, **kwargs)
 
@@ -86,10 +93,12 @@ class Serial(SerialBase):
             raise URLOptionError(f"cannot load the EEPROM image {o['eeprom']}: {e}") from None
         try:
             robot = None if o["robot"] is None else robots.load(o["robot"])
+            calibration = (calib.load(o["calibration"]) if o["calibration"]
+                           else calib.DEFAULT if self._calibration is None else self._calibration)
         except UsageError as e:
             raise URLOptionError(str(e)) from None
         self.board = SimBoard(
-            calib.DEFAULT, boot_ms=o["boot_ms"], s_per_60_degrees=o["speed"], deadband_us=o["deadband_us"],
+            calibration, boot_ms=o["boot_ms"], s_per_60_degrees=o["speed"], deadband_us=o["deadband_us"],
             faults=Faults(o["seed"], o["drop"], o["corrupt"]), baud=self._baudrate, eeprom=eeprom,
             test_hooks=o["test_hooks"], robot=robot)
         self._wall_t0 = time.monotonic()
@@ -181,10 +190,6 @@ class Serial(SerialBase):
         """The device's clock: seconds since the port was opened (power-up)."""
         return self._board().now_ns / 1e9
 
-    def set_calibration(self, calibration):
-        """The calibration whose inverse turns servo positions into lengths (call before any motion)."""
-        self._board().set_calibration(calibration)
-
     def simulated_feet(self):
         """Ground truth: (x1, x2, x3) of the simulated feet now, in mm."""
         return self._board().feet_mm()
@@ -230,9 +235,6 @@ class SimObserver(PortObserver):
 
     def clock_s(self):
         return self._port.clock_s
-
-    def set_calibration(self, calibration):
-        self._port.set_calibration(calibration)
 
     def feet_mm(self):
         return self._port.simulated_feet()

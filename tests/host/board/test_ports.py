@@ -32,14 +32,30 @@ def test_snailsim_handler_is_registered():
     assert isinstance(port, SnailsimSerial) and port.is_open
 
 
-def test_open_port_sets_baud_and_calibration():
-    cal = calibration.from_dict({
-        "tail": {"mm0": 100, "us0": 1400, "us_per_mm": 10, "min_us": 900, "max_us": 2100},
-        "head": {"mm0": 100, "us0": 1600, "us_per_mm": -10, "min_us": 900, "max_us": 2100}})
-    port = ports.open_port("snailsim://", cal)
+CAL = calibration.from_dict({
+    "tail": {"mm0": 100, "us0": 1400, "us_per_mm": 10, "min_us": 900, "max_us": 2100},
+    "head": {"mm0": 100, "us0": 1600, "us_per_mm": -10, "min_us": 900, "max_us": 2100}})
+
+
+def test_open_port_sets_baud_and_builds_the_simulated_servos_with_the_calibration():
+    port = ports.open_port("snailsim://", CAL)
     assert port.serial.baudrate == 115200
-    assert port.serial.board.calibration is cal
+    assert port.serial.board.calibration is CAL
     assert port.observer.feet_mm() == pytest.approx((-100.0, 0.0, 100.0))
+    assert not hasattr(port.observer, "set_calibration") and not hasattr(port.serial, "set_calibration")
+    assert ports.open_port("snailsim://").serial.board.calibration is calibration.DEFAULT
+
+
+def test_a_snailsim_url_names_its_own_calibration_and_it_wins(tmp_path):
+    robot, bad = tmp_path / "robot.toml", tmp_path / "bad.toml"
+    robot.write_text("[tail]\nmm0 = 100\nus0 = 1400\nus_per_mm = 10\nmin_us = 900\nmax_us = 2100\n"
+                     "[head]\nmm0 = 100\nus0 = 1600\nus_per_mm = -10\nmin_us = 900\nmax_us = 2100\n")
+    port = ports.open_port(f"snailsim://?calibration={robot}", calibration.DEFAULT)
+    assert port.serial.board.calibration == CAL           # the simulated robot's, not the host's
+    bad.write_text("[tail]\nmm0 = 1\n")
+    with pytest.raises(UsageError) as e:
+        ports.open_port(f"snailsim://?calibration={bad}")
+    assert str(e.value) == f"cannot open snailsim://?calibration={bad}: {bad}: the [head] table is missing."
 
 
 def test_list_ports_marks_unos(comports):
