@@ -7,6 +7,7 @@ import time
 
 from snailctl.board import session
 from snailctl.gait.schedule import Gait
+from snailctl.model import measure
 from snailctl.table import build, calibration
 
 URLS = ["snailsim://", "snailsim://?seed=1&drop=0.01&corrupt=0.01"]
@@ -18,13 +19,15 @@ def main():
         the_plan = build.make_plan(gait, calibration.DEFAULT, cycles)
         for url in URLS:
             t0 = time.perf_counter()
-            result = session.run(the_plan, url)
+            with session.connected(url, the_plan.calibration) as board:
+                result = session.run(board, the_plan)
             wall_s = time.perf_counter() - t0
+            motion = measure.run_motion(the_plan, result)
             link = result.link
             print(f"{waveform:<11} phi={phase:<4} cycles={cycles:<3} {url:<44} "
                   f"played {result.duration_s:7.2f} s in {wall_s * 1000:6.1f} ms wall "
-                  f"({result.duration_s / wall_s:7.0f}x)  D_sim={result.simulated_mm:+8.2f} mm "
-                  f"D_pred={result.predicted_mm:+8.2f} mm  frames={link['frames']} "
+                  f"({result.duration_s / wall_s:7.0f}x)  D_sim={motion.simulated_mm:+8.2f} mm "
+                  f"D_pred={motion.predicted_mm:+8.2f} mm  frames={link['frames']} "
                   f"retransmits={link['retransmits']} crc_errors={link['crc_errors']}")
 
 

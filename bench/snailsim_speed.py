@@ -22,7 +22,8 @@ def in_process(cycles=100):
     best = None
     for _ in range(3):
         t0 = time.perf_counter()
-        result = session.run(plan, "snailsim://")
+        with session.connected("snailsim://", plan.calibration) as board:
+            result = session.run(board, plan)
         wall = time.perf_counter() - t0
         best = wall if best is None else min(best, wall)
     return result.duration_s, best

@@ -170,13 +170,12 @@ def test_two_runs_on_a_board_that_is_not_reset_never_leave_the_second_calibratio
     assert json.loads(third.output)["faults"] == []
 
 
-def test_the_session_refuses_before_it_uploads(board, monkeypatch):
+def test_the_session_refuses_before_it_uploads(board):
     hold_at_the_wide_tables_setpoint(board)
-    monkeypatch.setattr(session.ports, "open_port", lambda url, calibration=None: _KeptOpen(
-        board.port, "the kept port", board.observer))
+    board.dev.name = "the kept port"
     plan = build.make_plan(Gait("cosine-line"), calibration.DEFAULT, 1)
     with pytest.raises(BoardError) as e:
-        session.run(plan, "kept")
+        session.run(board.dev, plan)
     assert str(e.value).startswith("the servos on the kept port hold at 2400 us (tail) and 600 us (head), "
                                    "outside this calibration's limits (800-2200 us tail, 800-2200 us head)")
     assert board.status()["table_crc32"] == WIDE.crc32

@@ -1,5 +1,5 @@
 """An experiment on the emulated firmware (avrsim://): each trial records the measured pulses turned into
-motion, as session.run reports them, and `snailctl plot sweep` draws it. The protocol is short (under a minute
+motion, as session.run's record through model.measure.run_motion gives it, and `snailctl plot sweep` draws it. The protocol is short (under a minute
 of emulated time) because the emulator runs a few hundred times faster than real time, not more."""
 import json
 
@@ -15,6 +15,7 @@ from snailctl.board import session  # noqa: E402
 from snailctl.cli import cli  # noqa: E402
 from snailctl.experiment import notebook  # noqa: E402
 from snailctl.gait.schedule import Gait  # noqa: E402
+from snailctl.model import measure  # noqa: E402
 from snailctl.plot import notebook_figures  # noqa: E402
 from snailctl.table import build, calibration  # noqa: E402
 from tests.support.paths import ELF, require  # noqa: E402
@@ -35,16 +36,18 @@ def test_a_short_protocol_on_the_emulated_firmware_fills_the_notebook_and_plots(
     trials = json.loads(result.stdout)["trials"]
     assert [(t["period_s"], t["phase_s"]) for t in trials] == [(5.0, 2.5), (5.0, 3.75), (5.0, 5.0),
                                                                (4.0, 2.0), (4.0, 3.0), (4.0, 4.0)]
-    build_id = session.identify(url)["build_id"]
     with notebook.Notebook(nb) as book:
-        rows = book.trials(1)
-        assert book.experiment(1)["firmware_build"] == f"{build_id:08x}" != "00000000"
-    for row, expected in zip(rows, [TWO_A, 0.0, -TWO_A] * 2):
+        rows, recorded_build = book.trials(1), book.experiment(1)["firmware_build"]
+    with session.connected(url) as board:   # the same trials in turn on one board, as the experiment played them
+        build_id = session.identify(board)["build_id"]
+        plans = [build.make_plan(Gait(**row.gait), calibration.DEFAULT, 1) for row in rows]
+        again = [measure.run_motion(plan, session.run(board, plan)) for plan in plans]
+    assert recorded_build == f"{build_id:08x}" != "00000000"
+    for row, expected, motion in zip(rows, [TWO_A, 0.0, -TWO_A] * 2, again):
         assert row.device_kind == "emulated" and row.firmware_build == f"{build_id:08x}"
         assert row.predicted_mm == pytest.approx(expected, abs=1e-9)
         assert row.device_mm == pytest.approx(expected, abs=0.01 * TWO_A)
-        again = session.run(build.make_plan(Gait(**row.gait), calibration.DEFAULT, 1), url)
-        assert row.device_mm == again.measured_mm and json.loads(row.device_feet_json) == list(again.measured_feet_mm)
+        assert row.device_mm == motion.measured_mm and json.loads(row.device_feet_json) == list(motion.measured_feet_mm)
 
     out = tmp_path / "sweep.png"
     result = CliRunner().invoke(cli, ["plot", "sweep", "1", "-o", str(out), "--notebook", str(nb)])

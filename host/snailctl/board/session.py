@@ -1,11 +1,14 @@
-"""What each board command does, without printing: upload -> verify -> run -> summary; save, forget, status,
-stop, release.
+"""What each board command does on a connected board, without printing: upload -> verify -> run; save,
+forget, status, stop, release.
 
-The CLI parses options and prints; everything here returns values or raises SnailError. The plan is
+Every operation takes a connected BoardClient; connected(url) is the one place that opens a port, so a
+caller with several things to do (an experiment's trials) opens it once: on an UNO every open is a
+reset. The CLI parses options and prints; everything here returns values or raises SnailError. The plan is
 made and checked (gait, calibration, limits, cycles) before a port is opened, so bad input sends
 nothing. A run reports its progress to an optional callable, one Progress event at a time (the
-CLI's progress display); the board's observer, where the port has one (snailctl.observer), adds the
-simulated and measured motion.
+CLI's progress display), and returns what the board did (RunRecord: its counters, and the pulses and
+feet its observer showed, where the port has one: snailctl.observer); what that means as motion is the
+model's (snailctl.model.measure.run_motion).
 """
 import contextlib
 from dataclasses import dataclass
@@ -13,7 +16,6 @@ from dataclasses import dataclass
 from snailctl.board import ports
 from snailctl.board.client import BoardClient
 from snailctl.errors import BoardError, Terminated
-from snailctl.model import measure, quasistatic
 from snailctl.table.build import ramp_frames as build_ramp_frames
 from snailctl.wire.defs import FRAME_S, State
 
@@ -39,47 +41,40 @@ def _report(progress, *args, **kwargs):
         progress(Progress(*args, **kwargs))
 
 
-@dataclass
-class RunResult:
-    """The summary of a run."""
+@dataclass(frozen=True)
+class RunRecord:
+    """What the board did in one run, as the host saw it (no model in it: see model.measure.run_motion)."""
 
     port: str
-    cycles: int
+    cycles: int               # asked for (0 = until STOP)
     cycles_done: int
-    duration_s: float
-    predicted_mm: float
-    predicted_mm_s: float
+    frame_in_cycle: int       # frames played of the cycle a stop cut short (0 when the run ended on a whole cycle)
+    duration_s: float         # board time played: the whole cycles and those frames
     table_crc32: int
-    link: dict
-    simulated_mm: float = None
-    simulated_feet_mm: tuple = None
-    measured_mm: float = None
-    measured_feet_mm: tuple = None
-    faults: int = 0
+    faults: int               # STATUS's fault bits at the end
+    link: dict                # the host's link counters on this connection, and `board`: the board's since boot
     interrupted: bool = False
     terminated: bool = False
     autorun: bool = False
     build_id: int = None      # the board's snailfw build (IDENTIFY)
+    pulses: object = None     # the observer's (tail, head) pulses in ticks of every frame from START on, as a
+                              # (frames, 2) array; None on a real board
+    feet_mm: tuple = None     # a simulated robot's feet: ((x1, x2, x3) when playback began, or None if it did
+                              # not, (x1, x2, x3) at the end) in mm; None where the board simulates none
 
     def as_dict(self):
-        out = {"port": self.port, "cycles": self.cycles_done, "cycles_requested": self.cycles,
-               "duration_s": self.duration_s, "predicted_mm": self.predicted_mm,
-               "predicted_mm_s": self.predicted_mm_s, "table_crc32": f"{self.table_crc32:08x}",
-               "faults": self.faults, "interrupted": self.interrupted, "terminated": self.terminated,
-               "autorun": self.autorun,
-               "link": self.link}
-        if self.simulated_mm is not None:
-            out["simulated_mm"] = self.simulated_mm
-            out["simulated_feet_mm"] = list(self.simulated_feet_mm)
-        if self.measured_mm is not None:
-            out["measured_mm"] = self.measured_mm
-            out["measured_feet_mm"] = list(self.measured_feet_mm)
-        return out
+        """The record's fields for a document (the pulses and feet left out: they are the motion's input)."""
+        return {"port": self.port, "cycles": self.cycles_done, "cycles_requested": self.cycles,
+                "frame_in_cycle": self.frame_in_cycle, "duration_s": self.duration_s,
+                "table_crc32": f"{self.table_crc32:08x}", "faults": self.faults, "interrupted": self.interrupted,
+                "terminated": self.terminated, "autorun": self.autorun,
+                "build_id": None if self.build_id is None else f"{self.build_id:08x}", "link": self.link}
 
 
 @contextlib.contextmanager
 def connected(url, calibration=None, progress=None):
-    """An identified BoardClient on the port `url` (auto, a path or a URL), closed afterwards."""
+    """An identified BoardClient on the port `url` (auto, a path or a URL), closed afterwards: the one place
+    that opens a port. `calibration`: the simulated servos' on snailsim:// (ports.open_port); give the plan's."""
     port = ports.open_port(url, calibration)
     try:
         board = BoardClient(port.serial, name=port.name, observer=port.observer)
@@ -173,66 +168,47 @@ def _save_verified(board, table, autorun, cycles):
     return st
 
 
-def run(the_plan, url, progress=None, poll_s=POLL_S, autorun=False):
-    """Upload, verify, play the plan's cycles and summarise; Ctrl-C sends STOP (the servos hold).
+def run(board, the_plan, progress=None, poll_s=POLL_S, autorun=False):
+    """Upload, verify and play the plan's cycles on the connected `board`; what it did (RunRecord). Ctrl-C
+    sends STOP (the servos hold) and ends the run as interrupted.
 
     With autorun, the table is also saved (before playing) to play the same cycles at every power-up."""
-    with connected(url, the_plan.calibration, progress) as board:
-        crc = _upload_verified(board, the_plan.table, progress, to_start=True)
-        if autorun:
-            _save_verified(board, the_plan.table, True, the_plan.cycles)
-        if board.observer is not None:
-            board.observer.clear_pulses()
-        board.start(the_plan.cycles)
-        _report(progress, "ramping", 0, build_ramp_frames(the_plan.table), 0, the_plan.cycles,
-                the_plan.frames_total * FRAME_S)
-        interrupted = terminated = False
-        try:
-            st = _wait(board, the_plan, progress, poll_s)
-        except KeyboardInterrupt as e:   # Ctrl-C, or SIGTERM (Terminated): the servos hold
-            board.stop()
-            st, interrupted, terminated = board.status(), True, isinstance(e, Terminated)
-        result = _summary(the_plan, board, st, crc, interrupted)
-        result.autorun, result.terminated = bool(autorun), terminated
-        result.build_id = board.info["build_id"] if board.info else None
-        return result
-
-
-def _summary(the_plan, board, st, crc, interrupted):
-    table, pred = the_plan.table, quasistatic.predict(the_plan.gait)
-    result = RunResult(
-        port=board.name, cycles=the_plan.cycles, cycles_done=st["cycles_done"],
-        duration_s=st["cycles_done"] * table.cycle_frames * FRAME_S + (
-            st["frame_in_cycle"] * FRAME_S if interrupted else 0.0),
-        predicted_mm=measure.predicted_displacement_mm(
-            the_plan.gait, st["cycles_done"], st["frame_in_cycle"] if interrupted else 0), predicted_mm_s=pred.va_mm_s,
-        table_crc32=crc, link=board.link.as_dict(), faults=st["faults"], interrupted=interrupted)
+    crc = _upload_verified(board, the_plan.table, progress, to_start=True)
+    if autorun:
+        _save_verified(board, the_plan.table, True, the_plan.cycles)
     observer = board.observer
-    if observer is not None and observer.feet_mm() is not None:   # a simulated robot: its feet
-        start = observer.playback_start_feet_mm()
-        if start is not None:
-            moved = tuple(b - a for a, b in zip(start, observer.feet_mm()))
-            result.simulated_feet_mm = moved
-            result.simulated_mm = sum(moved) / 3
-    elif observer is not None:   # an emulated board: the measured pulses through the model
-        ticks = observer.pulses()
-        first = measure.playback_start(ticks, table)
-        if first is not None:
-            result.measured_mm, result.measured_feet_mm = measure.displacement_mm(ticks[first:], the_plan.calibration)
-    result.link["board"] = {k: st[k] for k in ("frames_ok", "crc_errors", "resyncs", "duplicates")}
-    return result
+    if observer is not None:
+        observer.clear_pulses()
+    board.start(the_plan.cycles)
+    _report(progress, "ramping", 0, build_ramp_frames(the_plan.table), 0, the_plan.cycles,
+            the_plan.frames_total * FRAME_S)
+    interrupted = terminated = False
+    try:
+        st = _wait(board, the_plan, progress, poll_s)
+    except KeyboardInterrupt as e:   # Ctrl-C, or SIGTERM (Terminated): the servos hold
+        board.stop()
+        st, interrupted, terminated = board.status(), True, isinstance(e, Terminated)
+    part = st["frame_in_cycle"] if interrupted else 0
+    feet = None
+    if observer is not None and observer.feet_mm() is not None:
+        feet = (observer.playback_start_feet_mm(), observer.feet_mm())
+    counters = {k: st[k] for k in ("frames_ok", "crc_errors", "resyncs", "duplicates")}
+    return RunRecord(
+        port=board.name, cycles=the_plan.cycles, cycles_done=st["cycles_done"], frame_in_cycle=part,
+        duration_s=(st["cycles_done"] * the_plan.table.cycle_frames + part) * FRAME_S, table_crc32=crc,
+        faults=st["faults"], link=dict(board.link.as_dict(), board=counters), interrupted=interrupted,
+        terminated=terminated, autorun=bool(autorun), build_id=board.info["build_id"] if board.info else None,
+        pulses=None if observer is None else observer.pulses(), feet_mm=feet)
 
 
-def identify(url):
-    """The board's IDENTIFY fields."""
-    with connected(url) as board:
-        return dict(board.info, port=board.name)
+def identify(board):
+    """The board's IDENTIFY fields (as connected() read them) and its port."""
+    return dict(board.info, port=board.name)
 
 
-def status(url):
-    """The board's STATUS fields (opening an UNO's port resets it: expect IDLE on hardware)."""
-    with connected(url) as board:
-        return dict(board.status(), port=board.name)
+def status(board):
+    """The board's STATUS fields and its port (opening an UNO's port resets it: expect IDLE on hardware)."""
+    return dict(board.status(), port=board.name)
 
 
 @dataclass
@@ -251,39 +227,36 @@ class SaveResult:
                 "cycles": self.cycles, "table_bytes": self.table_bytes, "link": self.link}
 
 
-def save(the_plan, url, autorun):
-    """Upload the plan's table (opening the port reset the board), verify it, save it with the autorun flag.
+def save(board, the_plan, autorun):
+    """Upload the plan's table to the connected `board` (an UNO's was reset when its port opened), verify
+    it, save it with the autorun flag.
 
     Saving starts nothing, so servos held outside the table's limits do not matter here: an autorun
     table starts at power-up, from the calibration's centre."""
-    with connected(url, the_plan.calibration) as board:
-        _upload_verified(board, the_plan.table)
-        _save_verified(board, the_plan.table, autorun, the_plan.cycles)
-        return SaveResult(board.name, the_plan.table.crc32, bool(autorun), the_plan.cycles,
-                          len(the_plan.table.to_bytes()), board.link.as_dict())
+    _upload_verified(board, the_plan.table)
+    _save_verified(board, the_plan.table, autorun, the_plan.cycles)
+    return SaveResult(board.name, the_plan.table.crc32, bool(autorun), the_plan.cycles,
+                      len(the_plan.table.to_bytes()), board.link.as_dict())
 
 
-def forget(url):
+def forget(board):
     """Invalidate the saved table and stop what it autoran at the reset (the servos hold); the status after."""
-    with connected(url) as board:
-        board.forget()
-        if board.status()["state"] in (State.RAMP, State.RUN):
-            board.stop()
-        st = board.status()
-        if st["saved_crc32"] != 0:
-            raise BoardError(f"the board on {board.name} still reports a saved table")
-        return dict(st, port=board.name)
-
-
-def stop(url):
-    """Send STOP (the servos hold) and return the status after it."""
-    with connected(url) as board:
+    board.forget()
+    if board.status()["state"] in (State.RAMP, State.RUN):
         board.stop()
-        return dict(board.status(), port=board.name)
+    st = board.status()
+    if st["saved_crc32"] != 0:
+        raise BoardError(f"the board on {board.name} still reports a saved table")
+    return dict(st, port=board.name)
 
 
-def release(url):
+def stop(board):
+    """Send STOP (the servos hold) and return the status after it."""
+    board.stop()
+    return dict(board.status(), port=board.name)
+
+
+def release(board):
     """Send RELEASE (no pulses: the servos go limp, as after power-up) and return the status after it."""
-    with connected(url) as board:
-        board.release()
-        return dict(board.status(), port=board.name)
+    board.release()
+    return dict(board.status(), port=board.name)

@@ -1,4 +1,5 @@
-"""snailctl commands that talk to a board: run, info, status, stop, release, ports."""
+"""snailctl commands that talk to a board: run, info, status, stop, release, ports. Each opens its port once."""
+import contextlib
 import json
 import sys
 
@@ -42,22 +43,23 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
       snailctl run --phase T/2 --cycles 10 --autorun --port /dev/ttyACM0
     """
     from snailctl.board import session
+    from snailctl.model import measure
     from snailctl.table import build, calibration
     gait = make_gait(gait_args)
     cal = calibration.load(calibration_path)
     the_plan = build.make_plan(gait, cal, cycles, ignore_speed_limit=ignore_speed_limit)
     url = _dry_run_url(ctx, port_url) if dry_run else port_url
+    with contextlib.ExitStack() as stack:
+        progress = None if as_json else stack.enter_context(ProgressDisplay())
+        board = stack.enter_context(session.connected(url, cal, progress))
+        record = session.run(board, the_plan, progress=progress, autorun=autorun)
+    motion = measure.run_motion(the_plan, record)
     if as_json:
-        result = session.run(the_plan, url, autorun=autorun)
+        click.echo(json.dumps(json_out.run(gait, record, motion)))
     else:
-        with ProgressDisplay() as progress:
-            result = session.run(the_plan, url, progress=progress, autorun=autorun)
-    if as_json:
-        click.echo(json.dumps(json_out.run(gait, result)))
-    else:
-        click.echo(render.run_summary(gait, result))
-    if result.interrupted:
-        sys.exit(EXIT_TERMINATED if result.terminated else EXIT_INTERRUPTED)
+        click.echo(render.run_summary(gait, record, motion))
+    if record.interrupted:
+        sys.exit(EXIT_TERMINATED if record.terminated else EXIT_INTERRUPTED)
 
 
 def _dry_run_url(ctx, port_url):
@@ -82,7 +84,8 @@ def info(port_url, as_json):
       snailctl info --port /dev/ttyACM0
     """
     from snailctl.board import session
-    fields = session.identify(port_url)
+    with session.connected(port_url) as board:
+        fields = session.identify(board)
     click.echo(json.dumps(json_out.info(fields)) if as_json else render.info(fields))
 
 
@@ -100,7 +103,8 @@ def status(port_url, as_json):
       snailctl status --port snailsim:// --json
     """
     from snailctl.board import session
-    fields = session.status(port_url)
+    with session.connected(port_url) as board:
+        fields = session.status(board)
     click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))
 
 
@@ -115,7 +119,8 @@ def stop(port_url, as_json):
       snailctl stop --port /dev/ttyACM0
     """
     from snailctl.board import session
-    fields = session.stop(port_url)
+    with session.connected(port_url) as board:
+        fields = session.stop(board)
     click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))
 
 
@@ -133,7 +138,8 @@ def release(port_url, as_json):
       snailctl release --port /dev/ttyACM0
     """
     from snailctl.board import session
-    fields = session.release(port_url)
+    with session.connected(port_url) as board:
+        fields = session.release(board)
     click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))
 
 

@@ -46,7 +46,7 @@ def _asker(mode):
     if mode == "never" or (mode == "auto" and not sys.stdin.isatty()):
         return None
 
-    def ask(trial, result):
+    def ask(trial, record):
         if mode == "auto" and trial.device_mm is not None:
             return None
         while True:

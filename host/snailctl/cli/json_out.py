@@ -61,14 +61,15 @@ def period_sweep(gaits, preds, friction_n):
             "points": [dict(_prediction(p), period_s=p.period_s, cycle_s=p.cycle_s) for p in preds]}
 
 
-def run(g, result):
-    r = result
+def run(g, record, motion):
+    """A run: what the board did (board.session.RunRecord) and its motion (model.measure.Motion)."""
+    r, m = record, motion
     return {"port": r.port, "gait": gait(g), "cycles": r.cycles_done, "cycles_requested": r.cycles,
-            "duration_s": r.duration_s, "predicted_mm": r.predicted_mm, "predicted_mm_s": r.predicted_mm_s,
-            "simulated_mm": r.simulated_mm,
-            "simulated_feet_mm": None if r.simulated_feet_mm is None else list(r.simulated_feet_mm),
-            "measured_mm": r.measured_mm,
-            "measured_feet_mm": None if r.measured_feet_mm is None else list(r.measured_feet_mm),
+            "duration_s": r.duration_s, "predicted_mm": m.predicted_mm, "predicted_mm_s": m.predicted_mm_s,
+            "simulated_mm": m.simulated_mm,
+            "simulated_feet_mm": None if m.simulated_feet_mm is None else list(m.simulated_feet_mm),
+            "measured_mm": m.measured_mm,
+            "measured_feet_mm": None if m.measured_feet_mm is None else list(m.measured_feet_mm),
             "table_crc32": hex32(r.table_crc32), "faults": fault_names(r.faults), "interrupted": r.interrupted,
             "terminated": r.terminated, "autorun": r.autorun,
             "build_id": None if r.build_id is None else hex32(r.build_id), "link": r.link}

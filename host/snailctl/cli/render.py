@@ -56,20 +56,21 @@ def link(stats):
             f"{stats['crc_errors']} crc errors")
 
 
-def run_summary(gait, result):
+def run_summary(gait, result, motion):
+    """A run's lines: what the board did (board.session.RunRecord) and its motion (model.measure.Motion)."""
     head = "stopped by Ctrl-C after" if result.interrupted else "played"
     plural = "" if result.cycles_done == 1 else "s"
     lines = [
         f"{head} {result.cycles_done} cycle{plural} ({result.duration_s:.2f} s) on {result.port}",
         f"gait: {gait_line(gait)}",
-        f"predicted: {_f(result.predicted_mm, 2):+.2f} mm ({_f(result.predicted_mm_s, 3):+.3f} mm/s)",
+        f"predicted: {_f(motion.predicted_mm, 2):+.2f} mm ({_f(motion.predicted_mm_s, 3):+.3f} mm/s)",
     ]
-    if result.simulated_mm is not None:
-        feet = ", ".join(f"{_f(x, 2):+.2f}" for x in result.simulated_feet_mm)
-        lines.append(f"simulated: {_f(result.simulated_mm, 2):+.2f} mm (feet {feet} mm)")
-    if result.measured_mm is not None:
-        feet = ", ".join(f"{_f(x, 2):+.2f}" for x in result.measured_feet_mm)
-        lines.append(f"measured: {_f(result.measured_mm, 2):+.2f} mm (pulses on D9/D10 through the model; "
+    if motion.simulated_mm is not None:
+        feet = ", ".join(f"{_f(x, 2):+.2f}" for x in motion.simulated_feet_mm)
+        lines.append(f"simulated: {_f(motion.simulated_mm, 2):+.2f} mm (feet {feet} mm)")
+    if motion.measured_mm is not None:
+        feet = ", ".join(f"{_f(x, 2):+.2f}" for x in motion.measured_feet_mm)
+        lines.append(f"measured: {_f(motion.measured_mm, 2):+.2f} mm (pulses on D9/D10 through the model; "
                      f"feet {feet} mm)")
     if result.faults:
         lines.append(f"faults: {faults(result.faults)}")

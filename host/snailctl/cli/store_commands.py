@@ -39,7 +39,8 @@ def save(gait_args, autorun, cycles, port_url, calibration_path, ignore_speed_li
     gait = make_gait(gait_args)
     cal = calibration.load(calibration_path)
     the_plan = build.make_plan(gait, cal, cycles, saved=True, ignore_speed_limit=ignore_speed_limit)
-    result = session.save(the_plan, port_url, autorun)
+    with session.connected(port_url, cal) as board:
+        result = session.save(board, the_plan, autorun)
     click.echo(json.dumps(json_out.save(gait, result)) if as_json else render.save_summary(gait, result))
 
 
@@ -57,5 +58,6 @@ def forget(port_url, as_json):
       snailctl forget --port /dev/ttyACM0
     """
     from snailctl.board import session
-    fields = session.forget(port_url)
+    with session.connected(port_url) as board:
+        fields = session.forget(board)
     click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))

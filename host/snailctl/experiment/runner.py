@@ -1,9 +1,10 @@
 """Run a protocol's trials on a board and record each in the notebook as it finishes.
 
 Every trial is planned and checked first (protocols.plan): bad input raises before a port is opened.
-The board is identified once (firmware build, protocol version), then each trial is one
-snailctl.board.session.run; its RunResult gives what the board itself reports: snailsim://'s simulated
-feet, or the emulated firmware's measured pulses turned into motion. A trial is written in one
+The port is opened once for the whole experiment (an UNO resets at every open) and the board identified
+(firmware build, protocol version); then each trial is one snailctl.board.session.run on it, and its
+RunRecord becomes motion through snailctl.model.measure.run_motion: what the board itself reports is
+snailsim://'s simulated feet, or the emulated firmware's measured pulses. A trial is written in one
 transaction when it ends. Ctrl-C stops the robot (session.run sends STOP) and ends the experiment as
 'interrupted' with the trials done so far; resume() plays the ones still missing.
 """
@@ -15,6 +16,7 @@ from snailctl.board import session
 from snailctl.errors import BoardError, SnailError, UsageError
 from snailctl.experiment import protocols
 from snailctl.experiment.notebook import now
+from snailctl.model import measure
 from snailctl.table import calibration as calib
 from snailctl.wire.defs import FRAME_S
 
@@ -44,18 +46,19 @@ class Outcome:
         return {"experiment_id": self.experiment_id, "trials": [t.as_dict() for t in self.trials]}
 
 
-def _device(result):
+def _device(motion):
     """(kind, mm, feet) that the board itself reported, or (None, None, None) for a real robot."""
-    if result.simulated_mm is not None:
-        return "simulated", result.simulated_mm, list(result.simulated_feet_mm)
-    if result.measured_mm is not None:
-        return "emulated", result.measured_mm, list(result.measured_feet_mm)
+    if motion.simulated_mm is not None:
+        return "simulated", motion.simulated_mm, list(motion.simulated_feet_mm)
+    if motion.measured_mm is not None:
+        return "emulated", motion.measured_mm, list(motion.measured_feet_mm)
     return None, None, None
 
 
-def _record(trial, result, calibration, board, started_at):
+def _row(trial, record, motion, calibration, about, started_at):
+    """The notebook row of a trial played: its plan and prediction, what the board did and its motion."""
     plan, pred = trial.plan, trial.prediction
-    kind, device_mm, device_feet = _device(result)
+    kind, device_mm, device_feet = _device(motion)
     return {
         "idx": trial.index, "waveform": plan.gait.waveform, "period_s": plan.gait.period_s,
         "phase_s": trial.phase_s, "phase_label": trial.phase_label, "cycles": plan.cycles,
@@ -65,9 +68,10 @@ def _record(trial, result, calibration, board, started_at):
         "predicted_feet_json": json.dumps([x * plan.cycles for x in pred.feet_mm_per_cycle]),
         "device_mm": device_mm, "device_kind": kind,
         "device_feet_json": None if device_feet is None else json.dumps(device_feet),
-        "run_json": json.dumps(result.as_dict()), "calibration_json": json.dumps(calibration.as_dict()),
-        "port": result.port, "firmware_build": board["firmware_build"],
-        "protocol_version": board["protocol_version"], "host_version": __version__,
+        "run_json": json.dumps(dict(record.as_dict(), **motion.as_dict())),
+        "calibration_json": json.dumps(calibration.as_dict()), "port": record.port,
+        "firmware_build": about["firmware_build"], "protocol_version": about["protocol_version"],
+        "host_version": __version__,
         "started_at": started_at, "finished_at": now(),
     }
 
@@ -79,12 +83,12 @@ def calibration_of(stored_json):
                            where="the notebook's calibration")
 
 
-def _board(url):
-    info = session.identify(url)
-    return {"firmware_build": f"{info['build_id']:08x}", "protocol_version": info["proto_version"]}
+def _about(board):
+    """The connected board's firmware build and protocol version, as the notebook keeps them."""
+    return {"firmware_build": f"{board.info['build_id']:08x}", "protocol_version": board.info["proto_version"]}
 
 
-def _play(book, experiment_id, trials, todo, calibration, url, board, progress, ask_measured):
+def _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured):
     """Play the trials in `todo`; True if Ctrl-C ended it early."""
     left_s = sum(t.plan.frames_total for t in todo) * FRAME_S
     for trial in todo:
@@ -102,24 +106,25 @@ def _play(book, experiment_id, trials, todo, calibration, url, board, progress, 
 
         report(0)
         started_at = now()
-        result = session.run(trial.plan, url, progress=on_event)
-        if result.interrupted:
+        record = session.run(board, trial.plan, progress=on_event)
+        if record.interrupted:
             return True
-        trial_id = book.add_trial(experiment_id, _record(trial, result, calibration, board, started_at))
+        motion = measure.run_motion(trial.plan, record)
+        trial_id = book.add_trial(experiment_id, _row(trial, record, motion, calibration, about, started_at))
         report(playing)
         left_s -= trial_s
         if ask_measured is not None:
-            measured_mm = ask_measured(book.trial(trial_id), result)
+            measured_mm = ask_measured(book.trial(trial_id), record)
             if measured_mm is not None:
                 book.set_measured(trial_id, measured_mm, "prompt")
     return False
 
 
-def _go(book, experiment_id, trials, done, calibration, url, board, progress, ask_measured):
+def _go(book, experiment_id, trials, done, calibration, board, about, progress, ask_measured):
     todo = [t for t in trials if t.index not in done]
     book.set_state(experiment_id, "running")
     try:
-        interrupted = _play(book, experiment_id, trials, todo, calibration, url, board, progress, ask_measured)
+        interrupted = _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured)
     except KeyboardInterrupt:
         interrupted = True
     except SnailError as e:
@@ -136,14 +141,16 @@ def _go(book, experiment_id, trials, done, calibration, url, board, progress, as
 
 
 def run(book, protocol, calibration, url, progress=None, ask_measured=None):
-    """Plan, check, then play every trial of `protocol` on the board at `url`, recording each in `book`.
+    """Plan, check, then play every trial of `protocol` on the board at `url` (opened once), recording each
+    in `book`.
 
-    ask_measured(trial, result), if given, is called after each trial and returns the displacement
-    the user measured in mm, or None to skip."""
+    ask_measured(trial, record), if given, is called after each trial (the notebook's Trial, the session's
+    RunRecord) and returns the displacement the user measured in mm, or None to skip."""
     trials = protocols.plan(protocol, calibration)
-    board = _board(url)
-    experiment_id = book.add_experiment(protocol, calibration, len(trials), url, board, __version__)
-    return _go(book, experiment_id, trials, set(), calibration, url, board, progress, ask_measured)
+    with session.connected(url, calibration) as board:
+        about = _about(board)
+        experiment_id = book.add_experiment(protocol, calibration, len(trials), url, about, __version__)
+        return _go(book, experiment_id, trials, set(), calibration, board, about, progress, ask_measured)
 
 
 def resume(book, experiment_id, url, progress=None, ask_measured=None):
@@ -155,8 +162,9 @@ def resume(book, experiment_id, url, progress=None, ask_measured=None):
     calibration = calibration_of(row["calibration_json"])
     trials = protocols.plan(protocol, calibration)
     done = {t.idx for t in book.trials(row["id"])}
-    board = _board(url)
-    if row["firmware_build"] not in (None, board["firmware_build"]):
-        raise BoardError(f"experiment {row['id']} ran on firmware build {row['firmware_build']}, but the board "
-                         f"on {url} has build {board['firmware_build']}: start a new experiment.")
-    return _go(book, row["id"], trials, done, calibration, url, board, progress, ask_measured)
+    with session.connected(url, calibration) as board:
+        about = _about(board)
+        if row["firmware_build"] not in (None, about["firmware_build"]):
+            raise BoardError(f"experiment {row['id']} ran on firmware build {row['firmware_build']}, but the board "
+                             f"on {url} has build {about['firmware_build']}: start a new experiment.")
+        return _go(book, row["id"], trials, done, calibration, board, about, progress, ask_measured)

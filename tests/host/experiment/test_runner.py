@@ -1,5 +1,5 @@
-"""The runner on snailsim://: every trial checked first, each recorded as session.run reported it, Ctrl-C
-keeping the trials done, and resume() playing the rest."""
+"""The runner on snailsim://: the port opened once, every trial checked first, each recorded as session.run
+reported it, Ctrl-C keeping the trials done, and resume() playing the rest."""
 import json
 
 import pytest
@@ -9,7 +9,7 @@ from snailctl.board import session
 from snailctl.errors import UsageError
 from snailctl.experiment import notebook, protocols, runner
 from snailctl.gait.schedule import Gait
-from snailctl.model import quasistatic as model
+from snailctl.model import measure, quasistatic as model
 from snailctl.table import build, calibration
 from snailctl.wire.defs import State
 
@@ -27,24 +27,37 @@ def test_fig8_records_gait_prediction_and_what_the_simulated_board_reports(book,
     outcome = runner.run(book, protocols.BUILT_IN["fig8"], CAL, SIM)
     assert not outcome.interrupted and outcome.trials_planned == 3
     assert book.experiment(outcome.experiment_id)["state"] == "done"
-    for trial, phase_s in zip(outcome.trials, (5.0, 7.5, 10.0)):
+    # what the board reports is session.run's record as motion: the same plans played in turn on one board
+    # (one after another: a servo stops within its 2 us deadband of a setpoint, on the side it came from)
+    with session.connected(SIM, CAL) as board:
+        plans = [build.make_plan(Gait("cosine-line", 10.0, phase_s=phase_s), CAL, 2) for phase_s in (5.0, 7.5, 10.0)]
+        again = [measure.run_motion(plan, session.run(board, plan)) for plan in plans]
+    for trial, phase_s, motion in zip(outcome.trials, (5.0, 7.5, 10.0), again):
         gait = Gait(**json.loads(trial.gait_json))
         assert gait == Gait("cosine-line", 10.0, phase_s=phase_s)
         pred = model.predict(gait)
         assert trial.predicted_mm == pred.net_mm_per_cycle * 2 and trial.predicted_va_mm_s == pred.va_mm_s
         assert json.loads(trial.predicted_feet_json) == [2 * x for x in pred.feet_mm_per_cycle]
-        # what the board reports is session.run's RunResult, as a run of the same plan gives it
-        again = session.run(build.make_plan(gait, CAL, 2), SIM)
-        assert trial.device_kind == "simulated" and trial.device_mm == again.simulated_mm
-        assert json.loads(trial.device_feet_json) == list(again.simulated_feet_mm)
-        assert json.loads(trial.run_json)["simulated_mm"] == again.simulated_mm
+        assert trial.device_kind == "simulated" and trial.device_mm == motion.simulated_mm
+        assert json.loads(trial.device_feet_json) == list(motion.simulated_feet_mm)
+        assert json.loads(trial.run_json)["simulated_mm"] == motion.simulated_mm
         assert trial.device_mm == pytest.approx(trial.predicted_mm, abs=0.5)
         assert runner.calibration_of(trial.calibration_json) == CAL
         assert (trial.port, trial.firmware_build, trial.protocol_version, trial.host_version) == (
             SIM, "00000000", 1, __version__)
         assert trial.measured_mm is None
     assert [t.as_dict()["phase_s"] for t in outcome.trials] == [5.0, 7.5, 10.0]
-    assert len(sims()) == 1 + 3 + 3      # identify, the three trials, the three runs of this test
+    assert len(sims()) == 1 + 1          # the experiment's one port, and this test's
+
+
+def test_an_experiment_opens_its_port_once_not_once_a_trial(book, sims):
+    outcome = runner.run(book, protocols.BUILT_IN["fig7"], CAL, SIM)
+    assert len(outcome.trials) == 2 and len(sims()) == 1     # an UNO resets at every open: once, not 3 times
+    first, second = (json.loads(t.run_json)["link"]["board"]["frames_ok"] for t in outcome.trials)
+    assert second > first > 0                                # one board counting on: no reset between the trials
+    stopped = runner.run(book, protocols.BUILT_IN["fig7"], CAL, SIM, progress=interrupt_in_trial(2))
+    runner.resume(book, stopped.experiment_id, SIM)
+    assert len(sims()) == 3                                  # the interrupted experiment's one, the resume's one
 
 
 def test_a_bad_trial_is_refused_before_any_board_is_opened(book, sims):
@@ -69,11 +82,11 @@ def test_the_measured_displacement_asked_after_each_trial(book):
     answers = iter([57.2, None])
     asked = []
 
-    def ask(trial, result):
-        asked.append((trial.idx, result.simulated_mm == trial.device_mm))
+    def ask(trial, record):
+        asked.append((trial.idx, record.cycles_done, trial.device_mm is not None))
         return next(answers)
     outcome = runner.run(book, protocols.BUILT_IN["fig7"], CAL, SIM, ask_measured=ask)
-    assert asked == [(0, True), (1, True)]
+    assert asked == [(0, 2, True), (1, 2, True)]
     assert [(t.measured_mm, t.measured_source) for t in outcome.trials] == [(57.2, "prompt"), (None, None)]
 
 
@@ -94,7 +107,10 @@ def test_ctrl_c_stops_the_robot_keeps_the_trials_done_and_resume_goes_on(book, s
     assert not resumed.interrupted and [t.idx for t in resumed.trials] == [0, 1, 2]
     assert book.experiment(outcome.experiment_id)["state"] == "done"
     fresh = runner.run(book, proto, CAL, SIM)
-    assert [t.device_mm for t in resumed.trials] == [t.device_mm for t in fresh.trials]
+    with session.connected(SIM, CAL) as board:     # what the resume played: trials 1 and 2 on a board opened anew
+        rest = [measure.run_motion(t.plan, session.run(board, t.plan)).simulated_mm
+                for t in protocols.plan(proto, CAL)[1:]]
+    assert [t.device_mm for t in resumed.trials] == [fresh.trials[0].device_mm] + rest
     with pytest.raises(UsageError, match=f"^experiment {outcome.experiment_id} is complete: there is nothing"):
         runner.resume(book, outcome.experiment_id, SIM)
 
@@ -110,15 +126,15 @@ def test_resume_uses_the_experiments_own_calibration(book, tmp_path):
 def test_a_board_lost_mid_experiment_keeps_the_trials_done_and_says_how_to_go_on(book, monkeypatch):
     from snailctl.errors import BoardError
     from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
-    sleep, opened = SnailsimSerial.sleep, []
+    sleep, played = SnailsimSerial.sleep, []
 
-    def reset_in_the_third_board(self, seconds):   # the second board to play (trial 2's) resets: a power dip
-        if self.board.player.state == State.RUN and self not in opened:
-            opened.append(self)
-            if len(opened) == 2:
+    def reset_in_the_second_trial(self, seconds):   # the board resets while trial 2's table plays: a power dip
+        if self.board.player.state == State.RUN and self.board.player.table not in played:
+            played.append(self.board.player.table)
+            if len(played) == 2:
                 self.board._watchdog_reset(self.board.now_ns)
         sleep(self, seconds)
-    monkeypatch.setattr(SnailsimSerial, "sleep", reset_in_the_third_board)
+    monkeypatch.setattr(SnailsimSerial, "sleep", reset_in_the_second_trial)
     with pytest.raises(BoardError) as e:
         runner.run(book, protocols.BUILT_IN["fig8"], CAL, SIM)
     assert str(e.value).startswith("the board on snailsim:// reset during the run (servo power dip?): ")
