@@ -12,6 +12,9 @@ import serial
 from snailctl.board import bootloader, ports  # noqa: F401  (ports registers the URL handlers)
 from snailctl.board.client import CONNECT_SEQ, BoardClient
 from snailctl.errors import BoardError
+from snailctl.experiment import notebook, protocols, runner
+from snailctl.table import calibration
+from snailctl.urlhandler import protocol_avrsim
 from snailctl.urlhandler.protocol_avrsim import Boot, Reset
 from snailctl.wire import defs as P
 from snailctl.wire.codec import encode_frame
@@ -150,3 +153,27 @@ def test_snailctl_run_works_first_time_every_time_on_the_uno_behind_a_pty():
             out = json.loads(done.stdout)
             assert out["cycles"] == 1 and out["link"]["retransmits"] == 0 and out["link"]["timeouts"] == 0
         assert board.resets() == ["power-on"] + ["external", "watchdog"] * 3
+
+
+def test_a_two_trial_experiment_opens_the_uno_once_so_it_resets_once(tmp_path, monkeypatch):
+    opened, resets = [], []
+    open_, close = protocol_avrsim.Serial.open, protocol_avrsim.Serial.close
+
+    def open_and_count(self):
+        open_(self)
+        opened.append(self)
+
+    def close_and_count(self):
+        if self.is_open:
+            resets.extend(e for e in self.resets() if isinstance(e, Reset) and e.reason == "external")
+        close(self)
+    monkeypatch.setattr(protocol_avrsim.Serial, "open", open_and_count)
+    monkeypatch.setattr(protocol_avrsim.Serial, "close", close_and_count)
+    two = protocols.from_dict({"waveform": "cosine-line", "periods_s": [2], "phases": ["T/2", "T"], "cycles": 1,
+                               "amplitude_mm": 10})
+    require(ELF, "firmware")
+    require(EMU, "harness")
+    with notebook.Notebook(tmp_path / "nb.sqlite") as book:
+        outcome = runner.run(book, two, calibration.DEFAULT, f"avrsim://{ELF}?emu={EMU}&board=uno")
+    assert len(outcome.trials) == 2 and (len(opened), len(resets)) == (1, 1)    # not 3: identify and each trial
+    assert [t.device_mm for t in outcome.trials] == pytest.approx([20.0, -20.0], abs=0.2)   # 2A = 20 mm a cycle
