@@ -1,6 +1,7 @@
 """An experiment on the emulated firmware (avrsim://): each trial records the measured pulses turned into
-motion, as session.run's record through model.measure.run_motion gives it, and `snailctl plot sweep` draws it. The protocol is short (under a minute
-of emulated time) because the emulator runs a few hundred times faster than real time, not more."""
+motion, as session.run's record through model.measure.run_motion gives it, and `snailctl plot sweep` draws
+it. The protocol is short (under a minute of emulated time) because the emulator runs a few hundred times
+faster than real time, not more."""
 import json
 
 import matplotlib

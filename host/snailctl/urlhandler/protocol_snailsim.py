@@ -12,15 +12,15 @@ URL options (all optional):
   robot        a robot file (snailctl.model.robot): the feet then follow the dynamic model (mass, static and
                kinetic friction, slip) instead of the paper's quasi-static one
   calibration  a calibration file (snailctl.table.calibration): how the simulated servos turn pulses into
-               L1, L2. Without it they follow the `calibration=` the port was built with (pyserial passes
-               serial_for_url's keywords to the class: snailctl.board.ports gives the host's own, so the
-               simulated robot is as the host believes it), else the default calibration. The URL's wins: it
-               simulates a robot the host's calibration does not describe
+               L1, L2. Without it they follow the `calibration` keyword the port was built with (pyserial
+               passes serial_for_url's keywords to the class: snailctl.board.ports gives the host's own, so
+               the simulated robot is as the host believes it), else the default calibration. The URL's
+               wins: it simulates a robot the host's calibration does not describe
   test_hooks   1 = behave as a SNAILFW_TEST_HOOKS build: TEST_HANG hangs until the watchdog resets it
-Both are fixed when the port opens: nothing changes the simulated servos afterwards. The host's view beyond
-the serial line is `port.observer` (snailctl.observer.BoardObserver). Extras for tests and dry runs:
-sleep(s), clock_s, simulated_feet(), playback_start_feet(), received_bytes(), pulses(), eeprom_image(),
-save_eeprom(), power_cut(), and `board`, the snailctl.simboard.board.SimBoard itself.
+The robot and the calibration are fixed when the port opens: nothing changes the simulated servos afterwards.
+The host's view beyond the serial line is `port.observer` (snailctl.observer.BoardObserver). Extras for
+tests and dry runs: sleep(s), clock_s, simulated_feet(), playback_start_feet(), received_bytes(), pulses(),
+eeprom_image(), save_eeprom(), power_cut(), and `board`, the snailctl.simboard.board.SimBoard itself.
 """
 import time
 import urllib.parse
