@@ -39,9 +39,7 @@ def test_fig9_cosine_line_fills_the_notebook_in_the_json_schema(nb):
         assert list(t) == JSON_KEYS and t["trial_id"] == k + 1 and t["measured_mm"] is None
         assert (t["waveform"], t["period_s"], t["cycles"]) == ("cosine-line", 10.0 if k < 13 else 5.0, 2)
         assert t["phase_s"] == (k % 13) * t["period_s"] / 8
-        # the simulated servos wait within their 2 us deadband on the side they came from, the trial before's
-        # (one port, no reset between trials): at phi = T/2 that moves which foot anchors, by up to 1.3 mm
-        assert abs(t["device_mm"] - t["predicted_mm"]) < 1.5
+        assert abs(t["device_mm"] - t["predicted_mm"]) < 1.0
     with notebook.Notebook(nb) as book:
         assert [t.as_dict() for t in book.trials(1)] == out["trials"]
 
