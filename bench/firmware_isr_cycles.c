@@ -1,5 +1,6 @@
-/* Counts the cycles of every TIMER1_OVF interrupt of an ELF in simavr, and of every stretch with
- * GPIOR1 = 1 (the main loop's frame refill) or 2 (a COMMIT); prints the worst of each (and the
+/* Counts the cycles of every TIMER1_OVF interrupt of an ELF in simavr, of every TIMER1_COMPA and
+ * TIMER1_COMPB interrupt (a release letting go of the pins), and of every stretch with GPIOR1 = 1
+ * (the main loop's frame refill) or 2 (a COMMIT); prints the worst of each (and the overflow
  * interrupt's shortest, in the underrun scenario the path that finds no frame ready).
  * Usage: firmware_isr_cycles FILE.elf  (the ELF writes its scenario number to GPIOR0). */
 #include <stdio.h>
@@ -9,11 +10,16 @@
 #include <simavr/sim_avr.h>
 #include <simavr/sim_elf.h>
 
+#include "timer_fix.h"
+
+#define TIMER1_COMPA_VECTOR 11
+#define TIMER1_COMPB_VECTOR 12
 #define TIMER1_OVF_VECTOR 13
 #define GPIOR0_ADDR 0x3E
 #define GPIOR1_ADDR 0x4A
 #define RESPONSE_CYCLES 4 /* datasheet: 4 cycles from the interrupt to the vector, not counted below */
 #define SCENARIOS 8
+#define COMPARES 2
 
 static void no_sleep(avr_t* avr, avr_cycle_count_t how_long) {
   (void)avr;
@@ -37,10 +43,19 @@ int main(int argc, char** argv) {
   if (!avr) return 2;
   avr_init(avr);
   avr_load_firmware(avr, &fw);
+  if (timer_fix_mode14(avr) != 0 || timer_fix_disconnect(avr) != 0) { /* Timer1 as snail-emu runs it */
+    fprintf(stderr, "cannot correct simavr's Timer1\n");
+    return 2;
+  }
   avr->frequency = 16000000;
   avr->sleep = no_sleep; /* run unthrottled */
   avr->log = 0;
   const avr_flashaddr_t vector = (avr_flashaddr_t)(TIMER1_OVF_VECTOR * avr->vector_size);
+  const avr_flashaddr_t compare_vector[COMPARES] = {(avr_flashaddr_t)(TIMER1_COMPA_VECTOR * avr->vector_size),
+                                                    (avr_flashaddr_t)(TIMER1_COMPB_VECTOR * avr->vector_size)};
+  unsigned long compare_worst[COMPARES] = {0};
+  unsigned long compare_calls[COMPARES] = {0};
+  int compare = -1; /* the compare interrupt being timed (they do not nest with the overflow's) */
   unsigned long worst[SCENARIOS] = {0};
   unsigned long best[SCENARIOS] = {0};
   unsigned long calls[SCENARIOS] = {0};
@@ -65,20 +80,27 @@ int main(int argc, char** argv) {
       if (refilling == 2 && cycles > commit_worst) commit_worst = cycles;
       refilling = 0;
     }
-    if (!inside && avr->pc == vector) {
+    if (!inside && (avr->pc == vector || avr->pc == compare_vector[0] || avr->pc == compare_vector[1])) {
       inside = 1;
+      compare = avr->pc == vector ? -1 : avr->pc == compare_vector[0] ? 0 : 1;
       entered = avr->cycle;
       sp_before = (uint16_t)(sp_of(avr) + 2); /* the return address is on the stack */
       scenario = avr->data[GPIOR0_ADDR] % SCENARIOS;
     } else if (inside && sp_of(avr) >= sp_before) {
       unsigned long cycles = (unsigned long)(avr->cycle - entered) + RESPONSE_CYCLES;
       inside = 0;
+      if (compare >= 0) {
+        compare_calls[compare]++;
+        if (cycles > compare_worst[compare]) compare_worst[compare] = cycles;
+        continue;
+      }
       calls[scenario]++;
       if (cycles > worst[scenario]) worst[scenario] = cycles;
       if (!best[scenario] || cycles < best[scenario]) best[scenario] = cycles;
     }
   }
-  const char* names[SCENARIOS] = {"-", "idle", "ramp", "run_clamp_wrap", "cycle_end", "run_odd_step", "underrun", "-"};
+  const char* names[SCENARIOS] = {"-", "idle", "ramp", "run_clamp_wrap", "cycle_end", "run_odd_step", "underrun",
+                                  "release"};
   unsigned long all = 0, refill_all = 0;
   for (int s = 1; s < SCENARIOS; s++) {
     if (!calls[s]) continue;
@@ -86,6 +108,11 @@ int main(int argc, char** argv) {
            names[s], calls[s], worst[s], best[s], refill_worst[s]);
     if (worst[s] > all) all = worst[s];
     if (refill_worst[s] > refill_all) refill_all = refill_worst[s];
+  }
+  for (int c = 0; c < COMPARES; c++) {
+    printf("isr compare_%c        calls %5lu  worst %4lu cycles  (a release letting go of %s)\n", 'a' + c,
+           compare_calls[c], compare_worst[c], c ? "D10" : "D9");
+    if (compare_worst[c] > all) all = compare_worst[c];
   }
   printf("isr_worst_cycles %lu\n", all);
   printf("isr refill_worst_cycles %lu (main loop, once a frame; a frame is 320000 cycles)\n", refill_all);

@@ -55,13 +55,14 @@ static uint8_t load(uint8_t n, uint32_t step, uint16_t ramp, uint16_t lo, uint16
   return st;
 }
 
-// The main loop: refill the next frame, sleep until the frame interrupt has taken it.
+// The main loop: refill the next frame, sleep until the frame interrupt has taken it (a release's
+// compare interrupts wake it too, 20 ms before the frame interrupt).
 static void frames(uint16_t count) {
   for (uint16_t i = 0; i < count; i++) {
     GPIOR1 = 1;
     next_frame_refill(&next, &device.player);
     GPIOR1 = 0;
-    sleep_mode();  // only the frame interrupt wakes us
+    while (next.ready) sleep_mode();
   }
 }
 
@@ -95,6 +96,13 @@ int main(void) {
   GPIOR0 = 6;  // the main loop late: the interrupt finds no frame ready (underrun), five times
   for (uint8_t i = 0; i < 5; i++) sleep_mode();
   frames(1);
+  GPIOR0 = 7;  // RELEASE while the pulses play: the overflow's release path, then both compare interrupts
+  for (uint8_t i = 0; i < 20; i++) {
+    player_start(&device.player, table_in_use(&device.tables), 0);
+    frames(3);
+    player_release(&device.player);
+    frames(3);
+  }
   GPIOR0 = 0;
   cli();
   sleep_enable();

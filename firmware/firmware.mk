@@ -209,9 +209,9 @@ $(FW_TEST_BUILD)/bench/isr_load.elf: $(patsubst %,$(FW_TEST_BUILD)/avr/fw_%.o,$(
 	$(AVR_CXX) $(AVR_CXXFLAGS) -I$(FW_SKETCH) -c $(ROOT)/bench/firmware_isr_load.cpp -o $(@D)/isr_load.o
 	$(AVR_CXX) $(AVR_LDFLAGS) $(filter %.o,$^) $(@D)/isr_load.o -o $@
 
-$(FW_TEST_BUILD)/bench/isr_cycles: $(ROOT)/bench/firmware_isr_cycles.c
+$(FW_TEST_BUILD)/bench/isr_cycles: $(ROOT)/bench/firmware_isr_cycles.c $(ROOT)/emulator/timer_fix.c $(ROOT)/emulator/timer_fix.h
 	@mkdir -p $(@D)
-	gcc -O2 -Wall -Wextra -Werror $< $$(pkg-config --cflags --libs simavr) -lelf -o $@
+	gcc -O2 -Wall -Wextra -Werror -I$(ROOT)/emulator $(filter %.c,$^) $$(pkg-config --cflags --libs simavr) -lelf -o $@
 
 bench-firmware: firmware $(FW_TEST_BUILD)/bench/isr_load.elf $(FW_TEST_BUILD)/bench/isr_cycles
 	@$(MAKE) --no-print-directory firmware-size-check
