@@ -56,6 +56,9 @@
     SNAIL_EEPROM_RECORD_SIZE > SNAIL_EEPROM_TABLE_OFFSET
 #error "the EEPROM record and the largest table must fit the EEPROM"
 #endif
+#if SNAIL_TABLE_PULSE_MIN_TICKS < 64
+#error "hw_pwm.cpp's release clears the compare flags after BOTTOM: pulses must outlast the frame interrupt's delay"
+#endif
 #if defined(__AVR__) && defined(F_CPU) && F_CPU != 16000000UL
 #error "snailfw's baud rate and Timer1 frame assume F_CPU = 16 MHz"
 #endif

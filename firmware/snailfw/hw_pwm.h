@@ -6,7 +6,8 @@
 
 // Starts Timer1 in fast PWM mode 14 (ICR1 = 39999, prescaler 8: 20 ms frames), outputs
 // disconnected and pins low; from then on every overflow takes next's frame when it is ready
-// (and repeats the last one, flagging an underrun, when it is not).
+// (and repeats the last one, flagging an underrun, when it is not). A frame without pulses lets go
+// of each pin only at its compare match, once the pulse in progress has ended: never a runt.
 void pwm_init(NextFrame* next);
 
 #endif  // SNAILFW_HW_PWM_H
