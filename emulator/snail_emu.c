@@ -1,8 +1,8 @@
 // snail-emu: runs a firmware ELF on an emulated Arduino UNO (ATmega328P, 16 MHz) with UART0 on a pty,
 // servo pulse widths on D9/D10 reported per frame, and emulated time granted by the host.
 //
-// --uno: the whole board: optiboot in the boot section with the UNO's fuses (reset starts it), and a
-// reset each time a program opens the pty, as the DTR pulse resets an UNO (--no-reset-on-open: an UNO
+// --uno: the whole board: optiboot in the boot section with the UNO's fuses and lock bits (reset starts
+// it; SPM cannot write the boot section), and a reset each time a program opens the pty, as the DTR pulse resets an UNO (--no-reset-on-open: an UNO
 // with its auto-reset cut); FIRMWARE.elf is then optional: without it the flash is empty (0xFF) until
 // a program (avrdude) writes it through the bootloader.
 //
@@ -14,6 +14,8 @@
 //   ISR <count> <min> <mean> <max>   --isr-stats: TIMER1_OVF_vect cycles, on STATS and at exit
 //   FLASH <crc32> <used bytes>       on FLASH: CRC-32 (hex) of the flash below the boot section, and
 //                                    the length up to its last programmed (non-0xFF) byte
+//   BOOT_FLASH <crc32> <refused>     on BOOT_FLASH: CRC-32 (hex) of the boot section (0x7E00 on), and
+//                                    the SPM erases and writes the UNO's lock bits refused (0 without --uno)
 //   --uno, at any time:
 //   RESET <cycle> power-on|external|watchdog   external: a program opened the pty (the DTR pulse)
 //   HALT <cycle> crashed             the CPU crashed; it stays halted until the next external reset
@@ -27,7 +29,7 @@
 //                                    with <until_written>, stop early once the firmware has written that many
 //                                    bytes in all and then a slice (1 ms) passed with no more: one command for
 //                                    a whole reply, not one per 1 ms slice
-//   NOW | SAVE_EEPROM | FLASH | QUIT (save EEPROM, exit) | CUT (exit at once: a power cut, no save)
+//   NOW | SAVE_EEPROM | FLASH | BOOT_FLASH | QUIT (save EEPROM, exit) | CUT (exit at once: a power cut, no save)
 //   STATS                            the ISR and STACK lines of the measurements on, then AT
 #include <errno.h>
 #include <getopt.h>
@@ -183,6 +185,10 @@ static void run_command(char *line)
 		uint32_t crc, used;
 		uno_board_app_flash(h.avr, &crc, &used);
 		fprintf(h.ctl, "FLASH %08x %u\n", crc, used);
+		fflush(h.ctl);
+	} else if (strcmp(line, "BOOT_FLASH") == 0) {
+		fprintf(h.ctl, "BOOT_FLASH %08x %llu\n", uno_board_boot_flash(h.avr),
+				(unsigned long long)(h.uno_on ? h.uno.spm_refused : 0));
 		fflush(h.ctl);
 	} else if (strcmp(line, "STATS") == 0) {
 		report_stats();
