@@ -12,10 +12,11 @@ SNAILCTL := $(VENV)/bin/snailctl
 APT_PACKAGES := gcc-avr avr-libc binutils-avr avrdude arduino-core-avr arduino-mk \
                 simavr libsimavr-dev libelf-dev clang libclang-rt-14-dev pkg-config python3-venv
 
-.PHONY: help deps venv generate generate-check test demo bench bench-all bench-host clean
+.PHONY: help deps venv lock generate generate-check test demo bench bench-all bench-host clean
 help:
 	@echo "make demo                 set up and run 'snailctl run --phase T/2 --dry-run'"
 	@echo "make test                 set up (Debian packages, .venv) and run every test"
+	@echo "make lock                 refresh host/constraints.txt, the versions make venv installs"
 	@echo "make firmware             build build/firmware/snailfw.elf and .hex, print avr-size"
 	@echo "make flash PORT=/dev/ttyACM0   upload the firmware to an UNO with avrdude"
 	@echo "make firmware-package     refresh the committed snailfw.hex and .json in host/snailctl/firmware/"
@@ -46,13 +47,30 @@ $(BUILD)/.deps-ok: Makefile
 	fi
 	@mkdir -p $(BUILD) && touch $@
 
+# The .venv holds the versions the tests were run with: host/constraints.txt, which `make lock` writes.
+LOCK := $(ROOT)/host/constraints.txt
+EXTRAS := test,plot,fit,optimize
 venv: $(VENV)/.installed
-$(VENV)/.installed: host/pyproject.toml
+$(VENV)/.installed: host/pyproject.toml $(LOCK)
 	@mkdir -p $(BUILD)
 	python3 -m venv $(VENV)
-	$(VENV)/bin/pip install --quiet --upgrade pip >/dev/null
-	$(VENV)/bin/pip install --quiet -e 'host[test,plot,fit,optimize]'
+	$(VENV)/bin/pip install --quiet -c $(LOCK) --upgrade pip >/dev/null
+	$(VENV)/bin/pip install --quiet -c $(LOCK) -e 'host[$(EXTRAS)]'
 	@touch $@
+
+# The newest versions pip picks for host[test,plot,fit,optimize] (pytest-xdist is in `test`), frozen from a
+# fresh venv; commit the result, and every `make venv` from then on installs exactly those.
+LOCK_VENV := $(BUILD)/lock-venv
+lock:
+	@rm -rf $(LOCK_VENV) && mkdir -p $(BUILD)
+	python3 -m venv $(LOCK_VENV)
+	$(LOCK_VENV)/bin/pip install --quiet --upgrade pip >/dev/null
+	$(LOCK_VENV)/bin/pip install --quiet './host[$(EXTRAS)]'
+	@{ echo "# Written by \`make lock\` (pip freeze of a fresh venv of host[$(EXTRAS)], $$($(LOCK_VENV)/bin/python --version));"; \
+	   echo "# \`make venv\` installs with -c this file. Refresh it with \`make lock\` and commit it."; \
+	   $(LOCK_VENV)/bin/pip freeze --all | grep -v -i '^snailctl[= @]'; } > $(LOCK).tmp
+	@mv $(LOCK).tmp $(LOCK) && rm -rf $(LOCK_VENV)
+	@echo "wrote $(LOCK): $$(grep -c '==' $(LOCK)) pinned packages"
 
 # The generator builds the golden vectors with the checkout's snailctl: it runs in the .venv.
 generate: venv
