@@ -37,7 +37,16 @@ def work(tmp_path_factory):
     return tmp_path_factory.mktemp("readme")
 
 
-@pytest.mark.parametrize("line", readme_commands("snailctl"))
+NEEDS_TOOLCHAIN = ("flash", "hil-demo", "bench", "bench-all", "fuzz")   # the AVR build, simavr, clang
+
+
+def with_marks(lines):
+    """pytest params of command lines, marked avr where the command (its first word after snailctl or make) needs the build."""
+    return [pytest.param(line, marks=pytest.mark.avr) if shlex.split(line)[1] in NEEDS_TOOLCHAIN else line
+            for line in lines]
+
+
+@pytest.mark.parametrize("line", with_marks(readme_commands("snailctl")))
 def test_snailctl_command(line, work):
     args = [("snailsim://" if a in HARDWARE_PORTS else a) for a in shlex.split(line)[1:]]
     args = [str(ROOT / a) if "/" in a and (ROOT / a).is_file() else a for a in args]   # a file of the checkout
@@ -54,7 +63,7 @@ def test_snailctl_command(line, work):
     assert "Traceback" not in done.stderr
 
 
-@pytest.mark.parametrize("line", [c for c in readme_commands("make") if c not in RUN_BY_CI])
+@pytest.mark.parametrize("line", with_marks([c for c in readme_commands("make") if c not in RUN_BY_CI]))
 def test_make_command(line):
     args = shlex.split(line)[1:]
     if args[0] == "flash":     # the emulated UNO's pty stands for /dev/ttyACM0, its flash empty

@@ -12,6 +12,8 @@ from snailctl.wire.defs import Msg
 
 from tests.support.paths import EMU, SELFTEST_ELF, require
 
+pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
+
 
 def test_an_echo_gets_the_stated_time_and_the_bytes_it_sent():
     require(SELFTEST_ELF, "harness")

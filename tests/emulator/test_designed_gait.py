@@ -18,6 +18,8 @@ from snailctl.wire import defs as P
 from tests.support.boards import align
 from tests.support.paths import ELF, ROOT
 
+pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
+
 FRAME_S = P.FRAME_US / 1e6
 CAL = calibration.DEFAULT
 

@@ -13,6 +13,8 @@ from snailctl.wire import eeprom as wire_eeprom
 from snailctl.wire.defs import Boot, State
 from tests.support.paths import ELF, EMU, require
 
+pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
+
 SIDES = {"snailsim": "snailsim://?eeprom={}", "avrsim": f"avrsim://{ELF}?eeprom={{}}"}
 
 

@@ -21,6 +21,8 @@ from snailctl.plot import notebook_figures  # noqa: E402
 from snailctl.table import build, calibration  # noqa: E402
 from tests.support.paths import ELF, require  # noqa: E402
 
+pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
+
 SHORT = ('name = "short sweep"\nwaveform = "cosine-line"\nperiods_s = [5, 4]\nphases = ["T/2", "3T/4", "T"]\n'
          'cycles = 1\n')
 TWO_A = 58.0

@@ -15,6 +15,8 @@ from snailctl.cli import cli
 from tests.support.boards import EmulatedUno
 from tests.support.paths import BUILD, ELF, ROOT, require
 
+pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
+
 HEX = BUILD / "firmware" / "snailfw.hex"
 SNAILCTL = os.path.join(os.path.dirname(os.sys.executable), "snailctl")
 

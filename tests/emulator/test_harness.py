@@ -19,6 +19,8 @@ from snailctl.urlhandler.protocol_avrsim import CPU_HZ, EmuURL, Frame, find_elf,
 from tests.support.paths import ELF as FIRMWARE_ELF
 from tests.support.paths import EMU as HARNESS
 from tests.support.paths import SELFTEST_ELF, require
+
+pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
 SELFTEST_URL = f"avrsim://{SELFTEST_ELF}"
 BOOT_QUERY = 0xEE            # the self-test firmware answers it with EEPROM byte 0 read at boot
 FRAME_CYCLES = 20_000 * 16   # one 20 ms servo frame

@@ -17,6 +17,8 @@ from snailctl.board.client import BoardClient
 from tests.support.paths import ELF as FIRMWARE_ELF
 from tests.support.paths import EMU as HARNESS
 from tests.support.paths import require
+
+pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
 RAM_BYTES = 2048
 FRAME_CYCLES = P.FRAME_US * CPU_HZ // 1_000_000
 

@@ -23,6 +23,8 @@ from snailctl.wire.messages import pack_request
 from tests.support.boards import align
 from tests.support.paths import ELF, EMU as HARNESS
 
+pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
+
 FRAME_S = P.FRAME_US / 1e6
 SNAPSHOT_US = 20           # emulated time between two EEPROM snapshots while timing a SAVE
 CUT_POINTS = 40

@@ -23,6 +23,8 @@ from snailctl.wire.defs import Msg
 from tests.support.boards import EmulatedUno
 from tests.support.paths import ELF, EMU, require
 
+pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
+
 DEBIAN_OPTIBOOT = Path("/usr/share/arduino/hardware/arduino/avr/bootloaders/optiboot/optiboot_atmega328.hex")
 BUILT_OPTIBOOT = EMU.parent / "optiboot_atmega328.hex"
 CONNECT_WIRE = encode_frame(CONNECT_SEQ, Msg.IDENTIFY)

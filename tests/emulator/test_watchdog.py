@@ -20,6 +20,8 @@ from snailctl.wire.defs import Boot, Fault, Msg, State, Status
 from tests.support.boards import align
 from tests.support.paths import ELF, EMU as HARNESS
 
+pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
+
 TEST_ELF = ELF.parent / "snailfw-test.elf"
 FRAME_S = P.FRAME_US / 1e6
 FRAME_CYCLES = P.FRAME_US * CPU_HZ // 1_000_000

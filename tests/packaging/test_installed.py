@@ -87,6 +87,7 @@ def test_an_experiment_fills_the_users_own_notebook_and_plot_says_how_to_get_mat
     assert done.stderr == "Error: matplotlib is not installed: install the plot extra (pip install 'snailctl[plot]').\n"
 
 
+@pytest.mark.avr   # compared with build/firmware/snailfw.hex
 def test_the_wheel_carries_the_firmware_snailctl_flash_writes(wheel, installed):
     """snailfw.hex (committed in host/snailctl/firmware/, no toolchain needed) and its build id and protocol version,
     installed as package data."""

@@ -10,6 +10,11 @@ EMU = BUILD / "emulator" / "snail-emu"
 SELFTEST_ELF = BUILD / "emulator" / "selftest.elf"
 
 
+def avr_build_missing():
+    """The build products the `avr` tests need that are missing (relative to the checkout), if any."""
+    return [str(p.relative_to(ROOT)) for p in (ELF, TEST_ELF, EMU, SELFTEST_ELF) if not p.exists()]
+
+
 def require(path, target):
     """Fail (not skip) when a build product is missing: `make test` builds them all first."""
     assert path.exists(), f"{path} is missing: run `make {target}`"

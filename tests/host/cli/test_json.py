@@ -30,7 +30,13 @@ def schemas():
     return {name: resolve(schema) for name, schema in parsed.items()}
 
 
+def _values(case):
+    """(schema, args) of a COMMANDS entry, marked (pytest.param) or not."""
+    return tuple(case.values) if hasattr(case, "marks") else case
+
+
 SCHEMAS = schemas()
+AVR = pytest.mark.avr   # the firmware in simavr, an emulated UNO: `make firmware harness`
 COMMANDS = [
     ("predict", ["predict", "--phase", "3T/4"]),
     ("predict", ["predict", "--waveform", "cosine", "--period", "4s"]),
@@ -39,7 +45,7 @@ COMMANDS = [
     ("sweep", ["sweep", "--gait", "docs/gaits/fastest.csv", "--points", "3"]),
     ("predict", ["predict", "--model", "dynamic", "--period", "2", "--robot", "docs/robots/slippery.toml"]),
     ("run", ["run", "--dry-run", "--period", "2"]),
-    ("run", ["run", "--port", "avrsim://build/firmware/snailfw.elf", "--period", "1"]),
+    pytest.param("run", ["run", "--port", "avrsim://build/firmware/snailfw.elf", "--period", "1"], marks=AVR),
     ("save", ["save", "--port", "snailsim://", "--autorun", "--cycles", "3"]),
     ("status", ["status", "--port", "snailsim://"]),
     ("status", ["stop", "--port", "snailsim://"]),
@@ -50,7 +56,7 @@ COMMANDS = [
     ("ports", ["ports"]),
     ("experiment", ["experiment", "run", "fig7", "--port", "snailsim://"]),
     ("notebook", ["notebook", "list"]),
-    ("flash", ["flash", "--port", "<emulated UNO>"]),
+    pytest.param("flash", ["flash", "--port", "<emulated UNO>"], marks=AVR),
     ("fit", ["fit", "1", "--params", "backlash_mm,jitter_us"]),
     ("optimize", ["optimize", "--objective", "speed"]),
     ("optimize", ["optimize", "--objective", "efficiency", "--speed", "20", "--robot", "docs/robots/anchored.toml"]),
@@ -103,7 +109,7 @@ def _command_path(args):
 
 def test_every_command_with_json_is_checked():
     commands = {" ".join(path) for path, command in leaf_commands(cli) if any(p.name == "as_json" for p in command.params)}
-    assert commands == {_command_path(args) for _, args in COMMANDS}
+    assert commands == {_command_path(_values(case)[1]) for case in COMMANDS}
 
 
 def test_a_run_on_the_simulated_board_fills_simulated_and_nulls_measured():
