@@ -41,7 +41,7 @@ NEEDS_TOOLCHAIN = ("flash", "hil-demo", "bench", "bench-all", "fuzz")   # the AV
 
 
 def with_marks(lines):
-    """pytest params of command lines, marked avr where the command (its first word after snailctl or make) needs the build."""
+    """The command lines as pytest params, marked avr where the command needs the build (`snailctl flash`)."""
     return [pytest.param(line, marks=pytest.mark.avr) if shlex.split(line)[1] in NEEDS_TOOLCHAIN else line
             for line in lines]
 
@@ -93,5 +93,5 @@ def test_the_python_example_runs():
     va, sim_pred, versions = done.stdout.splitlines()
     assert abs(float(va) - 4 * 29 / 30) < 1e-9
     simulated, predicted = map(float, sim_pred.split())
-    assert predicted == 116.0 and abs(simulated - predicted) < 1.0
+    assert predicted == pytest.approx(116.0, abs=1e-9) and abs(simulated - predicted) < 1.0
     assert versions.split()[1] == "1"

@@ -1,11 +1,13 @@
-"""docs/model.md stays true: its tables are what bench/model_fig9.py prints now, and its commands run."""
+"""docs/model.md stays true: its tables are what bench/model_fig9.py prints now (within the tolerance the doc
+states after them), and its commands run."""
 import pathlib
-import re
 import shlex
 import subprocess
 import sys
 
 import pytest
+
+from tests.support.doctables import stated_tolerance, table_differences, tables_block
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 DOC = ROOT / "docs" / "model.md"
@@ -14,11 +16,13 @@ SNAILCTL = pathlib.Path(sys.executable).with_name("snailctl")
 
 def test_the_tables_are_current():
     text = DOC.read_text()
-    (block,) = re.findall(r"<!-- tables: bench/model_fig9.py --tables -->\n(.*?)<!-- end of tables -->", text, re.S)
     done = subprocess.run([sys.executable, str(ROOT / "bench" / "model_fig9.py"), "--tables"],
                           capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert done.returncode == 0, done.stderr
-    assert block == done.stdout
+    tolerance = stated_tolerance(text)
+    assert tolerance == 0.005
+    stale = table_differences(tables_block(text, "bench/model_fig9.py"), done.stdout, relative_of=lambda row: tolerance)
+    assert not stale, "docs/model.md's tables are stale (bench/model_fig9.py --tables):\n" + "\n".join(stale)
 
 
 def doc_commands():

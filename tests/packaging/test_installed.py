@@ -1,6 +1,7 @@
 """snailctl works when installed, not only from the checkout: a wheel built from host/, and `pip install ./host`,
 each into a fresh virtual environment, run from a directory outside the repository."""
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -63,17 +64,24 @@ def test_the_wheel_holds_every_subpackage_and_nothing_of_the_tests(wheel):
     assert not [n for n in names if n.startswith(("tests/", "golden/")) or "vectors" in n]
 
 
-@pytest.mark.parametrize("args, expect", [
-    (["predict", "--phase", "T/2", "--json"], '"net_mm_per_cycle": 58.0'),
-    (["sweep", "--points", "4"], "phase_s"),
-    (["run", "--phase", "T/2", "--dry-run"], "simulated: +58.00 mm"),     # 2A = 58 mm a cycle
-    (["--version"], "wire protocol v"),
-])
-def test_commands_work_from_another_directory(installed, args, expect):
+def walks_one_cycle(stdout):
+    """Whether a dry run's summary says the simulated board walked one cycle of the default gait, 2A = 58 mm,
+    within 0.01 mm (the board plays the whole cycle, to its closing sample)."""
+    found = re.search(r"^simulated: ([-+]\d+\.\d+) mm", stdout, re.M)
+    return found is not None and abs(float(found.group(1)) - 58.0) <= 0.01
+
+
+@pytest.mark.parametrize("args, holds", [
+    (["predict", "--phase", "T/2", "--json"], lambda out: json.loads(out)["net_mm_per_cycle"] == pytest.approx(58.0)),
+    (["sweep", "--points", "4"], lambda out: "phase_s" in out),
+    (["run", "--phase", "T/2", "--dry-run"], walks_one_cycle),
+    (["--version"], lambda out: "wire protocol v" in out),
+], ids=["predict", "sweep", "run", "version"])
+def test_commands_work_from_another_directory(installed, args, holds):
     bin_dir, work = installed
     done = run([bin_dir / "snailctl", *args], cwd=work, env=clean_env(bin_dir))
     assert done.returncode == 0, done.stderr
-    assert expect in done.stdout
+    assert holds(done.stdout), done.stdout
 
 
 def test_an_experiment_fills_the_users_own_notebook_and_plot_says_how_to_get_matplotlib(installed):
@@ -114,7 +122,7 @@ def test_gait_files_work_and_optimize_says_how_to_get_scipy(installed):
     done = run([bin_dir / "snailctl", "gait", "export", "-o", "c.csv"], cwd=work, env=env)
     assert done.returncode == 0, done.stderr
     done = run([bin_dir / "snailctl", "run", "--gait", "c.csv", "--dry-run"], cwd=work, env=env)
-    assert done.returncode == 0 and "simulated: +58.0" in done.stdout, done.stderr    # its knots: the cosine-line
+    assert done.returncode == 0 and walks_one_cycle(done.stdout), done.stderr   # its knots: the cosine-line
     done = run([bin_dir / "snailctl", "optimize", "-o", "fast.toml"], cwd=work, env=env)   # no optimize extra
     assert done.returncode == 2 and not (work / "fast.toml").exists()
     assert done.stderr == "Error: the optimiser needs scipy: pip install 'snailctl[optimize]'.\n"
@@ -150,7 +158,7 @@ def test_pip_install_of_the_folder_works_too(tmp_path, installed):
     assert done.returncode == 0, done.stderr
     done = run([other / "snailctl", "run", "--phase", "T/2", "--dry-run"], cwd=work, env=clean_env(other))
     assert done.returncode == 0, done.stderr
-    assert "simulated: +58.00 mm" in done.stdout
+    assert walks_one_cycle(done.stdout), done.stdout
     # the folder carries the committed firmware: snailctl flash has it, with no toolchain involved
     script = "from snailctl.board import flash; print(flash.packaged().build_id)"
     done = run([other / "python", "-c", script], cwd=work, env=clean_env(other))
