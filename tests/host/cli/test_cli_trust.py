@@ -3,15 +3,13 @@ variables, --dry-run with a port, units, interrupted runs, progress, help and lo
 import json
 import os
 import re
-import signal
 import subprocess
-import sys
-import time
 
 import pytest
 from click.testing import CliRunner
 
 from snailctl.cli import cli, json_out, render
+from tests.support import signal_at
 from tests.support.cli import leaf_commands
 from snailctl.gait.schedule import Gait
 from snailctl.table import build
@@ -216,13 +214,9 @@ def test_a_bad_log_level_is_one_sentence():
     assert error_line(result) == "Error: SNAILCTL_LOG must be one of debug, info, warning, error, not 'loud'."
 
 
-def test_sigterm_stops_the_board_prints_the_summary_and_exits_143(tmp_path):
-    snailctl = os.path.join(os.path.dirname(sys.executable), "snailctl")
-    proc = subprocess.Popen([snailctl, "run", "--json", "--port", "snailsim://?realtime=1"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(2.5)                               # connected and ramping on the wall clock
-    proc.send_signal(signal.SIGTERM)
-    out, err = proc.communicate(timeout=30)
-    assert proc.returncode == 143, err
-    summary = json.loads(out)
+def test_sigterm_stops_the_board_prints_the_summary_and_exits_143():
+    argv, env = signal_at.command("SIGTERM", 1, "ramping", "run", "--json", "--port", "snailsim://")   # mid-ramp
+    done = subprocess.run(argv, env=dict(os.environ, **env), capture_output=True, text=True, timeout=60)
+    assert done.returncode == 143, done.stderr
+    summary = json.loads(done.stdout)
     assert summary["interrupted"] and summary["terminated"]
