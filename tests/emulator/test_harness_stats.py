@@ -1,10 +1,10 @@
 """The harness's measurements on the real firmware: Timer1 ISR cycles (--isr-stats) and the stack
 high-water mark (--stack-paint), through avrsim:// and on the raw control protocol.
 
-They need `make harness firmware`. They assert behaviour (counts, bounds, output), never speed.
+They need `make harness firmware`. They assert behaviour (counts, bounds, output), never speed; the interrupt's
+cycles against its handler's paths as the disassembly and the datasheet give them.
 """
 import subprocess
-from pathlib import Path
 
 import pytest
 import serial
@@ -14,9 +14,11 @@ from snailctl.wire import defs as P
 from snailctl.urlhandler.protocol_avrsim import CPU_HZ, parse_url
 from snailctl.board.client import BoardClient
 
+from tests.support.avr_cycles import path_cycles
 from tests.support.paths import ELF as FIRMWARE_ELF
 from tests.support.paths import EMU as HARNESS
 from tests.support.paths import require
+from tests.support.tables import TABLE_A
 
 pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
 RAM_BYTES = 2048
@@ -36,22 +38,34 @@ def static_ram_bytes():
     return data + bss
 
 
-def test_isr_count_follows_the_frames_and_its_cycles_are_ordered():
+def test_each_interrupt_takes_a_path_of_its_handler_and_their_count_follows_the_frames():
+    """The measured cycles against the handler's paths worked out from its disassembly and the datasheet's
+    instruction timings (tests.support.avr_cycles): with the outputs off (IDLE) every frame takes one path;
+    from START on, the longest (both compare registers written); the mean is the two weighted by frames."""
+    paths = path_cycles(FIRMWARE_ELF)
     with open_firmware("isr_stats=1") as port:
         port.sleep(1.0)
         idle = port.stats()
         dev = BoardClient(port, observer=port.observer)
         dev.connect()
-        dev.status()
+        dev.upload(TABLE_A)
+        before_start = port.stats()
+        dev.start(0)
         port.sleep(0.5)
-        later = port.stats()
-    for s in (idle, later):
+        playing = port.stats()
+    for s in (idle, before_start, playing):
         frames = round(s["emulated_s"] * CPU_HZ) // FRAME_CYCLES   # whole frames since power-up
         assert abs(s["isr_count"] - frames) <= 1, s
-        assert s["isr_max_cycles"] >= s["isr_mean_cycles"] >= s["isr_min_cycles"] > 0, s
     assert idle["emulated_s"] == pytest.approx(1.0, abs=1e-6)
-    assert later["isr_count"] > idle["isr_count"]
-    assert "stack_used_bytes" not in later
+    off = idle["isr_min_cycles"]
+    assert off in paths and idle["isr_max_cycles"] == off and idle["isr_mean_cycles"] == off, (idle, paths)
+    assert before_start["isr_min_cycles"] == before_start["isr_max_cycles"] == off, before_start
+    on = paths[-1]
+    assert on > off and playing["isr_min_cycles"] == off and playing["isr_max_cycles"] == on, (playing, paths)
+    count, started = playing["isr_count"], before_start["isr_count"]
+    expected_mean = (started * off + (count - started) * on) / count
+    assert abs(playing["isr_mean_cycles"] - expected_mean) <= (on - off) / count + 0.05, (playing, expected_mean)
+    assert "stack_used_bytes" not in playing
 
 
 def test_stack_high_water_mark_is_within_the_free_ram():
