@@ -106,7 +106,7 @@ def test_a_host_that_vanishes_mid_frame(board):
     cycle_frames = int(table.cycle_frames)
     board.sleep((build.ramp_frames(table) + 2 * cycle_frames) * FRAME_S)
     predicted = build.predicted_pulses(table, build.ramp_frames(table) + 2 * cycle_frames - 5)
-    align(board.pulses(), predicted)                 # playback went on undisturbed
+    align(board.pulses(), predicted, board.lag())    # playback went on undisturbed
     dev = BoardClient(board.port, name=board.kind, observer=board.observer)        # a new host comes
     dev.connect()
     s = dev.status()

@@ -76,7 +76,7 @@ def test_release_stops_the_pulses_and_the_next_start_ramps_from_home(board):
     frames = build.ramp_frames(NARROW) + 40
     board.sleep(frames * FRAME_S)
     measured = after_release(board, board.pulses())
-    align(measured, build.predicted_pulses(NARROW, frames - 5))  # from home, as after power-up
+    align(measured, build.predicted_pulses(NARROW, frames - 5), board.lag())  # from home, as after power-up
     assert measured and within(measured, NARROW)
     assert board.status()["faults"] & Fault.CLAMPED == 0
 
@@ -109,7 +109,8 @@ def test_start_from_pulses_held_on_the_limits_ramps_within_them(board):
     frames = build.ramp_frames(NARROW, (2000, 2400)) + 40
     board.sleep(frames * FRAME_S)
     measured = board.pulses()
-    align(measured, build.predicted_pulses(NARROW, frames - 5, held=(2000, 2400)), held=(2000, 2400))
+    held = (2000, 2400)
+    align(measured, build.predicted_pulses(NARROW, frames - 5, held=held), board.lag(held), held=held)
     assert within(measured, NARROW)
 
 

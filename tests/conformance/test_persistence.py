@@ -48,7 +48,7 @@ def test_autorun_plays_the_saved_table_at_power_up(kind, tmp_path):
         board.sleep(frames * FRAME_S)
         assert board.status()["state"] == State.HOLD and board.status()["cycles_done"] == 2
         if kind in EMULATED:  # measured since power-up (snailsim keeps its pulses since the last START)
-            align(board.pulses(), build.predicted_pulses(table, frames - 20, cycles=2))
+            align(board.pulses(), build.predicted_pulses(table, frames - 20, cycles=2), board.lag())
         else:
             assert board.pulses()[:frames - 20] == [tuple(p) for p in build.predicted_pulses(table, frames - 20, cycles=2)]
 
@@ -108,4 +108,4 @@ def test_save_while_playing_leaves_the_pulses_alone(kind, tmp_path):
         board.dev.save(1, 1)
         frames = build.ramp_frames(table) + int(table.cycle_frames) + 10
         board.sleep(frames * FRAME_S)
-        align(board.pulses(), build.predicted_pulses(table, frames - 40, cycles=1))
+        align(board.pulses(), build.predicted_pulses(table, frames - 40, cycles=1), board.lag())

@@ -29,7 +29,7 @@ def test_one_cycle_of_the_default_gait_is_bit_exact(board):
     table = gait_table()
     frames = build.ramp_frames(table) + int(table.cycle_frames) + 20
     measured, predicted = play(board, table, 1, frames)
-    align(measured, predicted)
+    align(measured, predicted, board.lag())
     s = board.status()
     assert (s["state"], s["cycles_done"], s["faults"]) == (State.HOLD, 1, 0)
     assert (s["ch0_ticks"], s["ch1_ticks"]) == predicted[-1]
@@ -38,7 +38,7 @@ def test_one_cycle_of_the_default_gait_is_bit_exact(board):
 def test_the_ramp_from_power_up_is_bounded(board):
     table = hand_table([4500, 4500], [1500, 1500], ramp=7, home=(3000, 3000))
     measured, predicted = play(board, table, 0, 230)
-    lag = align(measured, predicted)
+    lag = align(measured, predicted, board.lag())
     ramp = measured[max(lag, 0):]
     frames_in = 1 + max(lag, 0) - lag  # frames since START up to ramp[0]: 1, or 2 when simavr hid the first
     assert abs(ramp[0][0] - 3000) == 7 * frames_in and abs(ramp[0][1] - 3000) == 7 * frames_in
@@ -55,7 +55,7 @@ def test_a_restart_ramps_from_the_held_position(board):
     assert held == (4000, 2000)
     other = hand_table([2000, 2000], [4000, 4000], ramp=25)
     measured, predicted = play(board, other, 0, 120, held=held)
-    lag = align(measured, predicted, held=held)
+    lag = align(measured, predicted, board.lag(held), held=held)
     assert lag >= 0 and measured[lag] == (4000 - 25, 2000 + 25)
 
 
@@ -63,7 +63,7 @@ def test_clamping_at_the_limits(board):
     table = hand_table([900, 3000, 4800, 2500], [5000, 1000, 1000, 3000], cycle_frames=20,
                        lo=(1600, 1500), hi=(4400, 4500), home=(3000, 3000))
     measured, predicted = play(board, table, 0, 200)
-    align(measured, predicted)
+    align(measured, predicted, board.lag())
     assert all(1600 <= a <= 4400 and 1500 <= b <= 4500 for a, b in measured)
     assert {a for a, _ in measured} >= {1600, 4400} and {b for _, b in measured} >= {1500, 4500}
     assert board.status()["faults"] & Fault.CLAMPED

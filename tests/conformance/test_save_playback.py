@@ -23,6 +23,6 @@ def test_playback_during_a_save_is_the_playback_without_it(board):
     assert board.dev.request(Msg.SAVE, autorun=1, cycles=0, timeout_s=4.0)[0] == Status.OK
     board.sleep(frames * FRAME_S - 1.0)
     measured = board.pulses()
-    align(measured, build.predicted_pulses(table, frames - 10))
+    align(measured, build.predicted_pulses(table, frames - 10), board.lag())
     s = board.status()
     assert (s["state"], s["saved_crc32"], s["faults"]) == (State.RUN, table.crc32, 0)

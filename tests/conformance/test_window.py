@@ -34,7 +34,7 @@ def plays_exactly(board, dev, table):
     dev.start(1)
     frames = build.ramp_frames(table) + int(table.cycle_frames) + 10
     board.sleep(frames * FRAME_S)
-    align(board.pulses(), build.predicted_pulses(table, frames - 5, cycles=1))
+    align(board.pulses(), build.predicted_pulses(table, frames - 5, cycles=1), board.lag())
 
 
 @pytest.mark.parametrize("kind, p", [("lose", 0.25), ("duplicate", 0.4), ("reorder", 0.4), ("flip", 0.3),
@@ -85,7 +85,7 @@ def test_a_host_that_floods_the_board_does_not_disturb_playback(board):
     frames = build.ramp_frames(table) + 2 * int(table.cycle_frames)
     board.sleep(frames * FRAME_S)
     board.port.read(1 << 20)
-    align(board.pulses(), build.predicted_pulses(table, frames - 5))   # playback went on exactly
+    align(board.pulses(), build.predicted_pulses(table, frames - 5), board.lag())   # playback went on exactly
     dev = BoardClient(board.port, name=board.kind, observer=board.observer)
     dev.connect()                               # the link recovers with IDENTIFY
     s = dev.status()

@@ -15,7 +15,7 @@ from snailctl.model import chain, measure, quasistatic as model
 from snailctl.model import robot as robots
 from snailctl.table import build, calibration
 from snailctl.wire import defs as P
-from tests.support.boards import align
+from tests.support.boards import align, lag_of
 from tests.support.paths import ELF, ROOT
 
 pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
@@ -48,7 +48,7 @@ def test_the_optimised_gait_on_the_emulated_firmware_walks_as_predicted(objectiv
     table, cycle = plan.table, int(round(plan.table.cycle_frames))
     ramp = build.ramp_frames(table)
     ticks = play(table, 2, ramp + 2 * cycle + 20)
-    lag = align(ticks, [tuple(p) for p in build.predicted_pulses(table, ramp + 2 * cycle + 10, cycles=2)])
+    lag = align(ticks, build.predicted_pulses(table, ramp + 2 * cycle + 10, cycles=2), lag_of("avrsim"))
     first = measure.playback_start(ticks, table)
     assert first == lag + ramp - 1
     # one whole cycle of measured pulses (the ramp's last frame, RUN's first at phase 0, ..., the next

@@ -15,7 +15,7 @@ from snailctl.model import measure, quasistatic as model
 from snailctl.table import calibration, build
 from snailctl.wire import defs as P
 
-from tests.support.boards import align
+from tests.support.boards import align, lag_of
 from tests.support.paths import ELF
 
 pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
@@ -57,7 +57,7 @@ def test_a_cycle_on_the_emulated_firmware(waveform, phase_of_t, period_s, board)
 
     # 1. Every frame's pulse is the host's bit-exact prediction (simavr shows an OCR write a frame early).
     predicted = [tuple(p) for p in build.predicted_pulses(table, frames - 10, cycles=1)]
-    lag = align(ticks, predicted)
+    lag = align(ticks, predicted, lag_of("uno" if board == "uno" else "avrsim"))
 
     # 2. The measured pulses, turned back into L1, L2 and fed to the model, walk as the exact model says.
     first = measure.playback_start(ticks, table)

@@ -17,7 +17,7 @@ from snailctl.wire import defs as P
 from snailctl.wire.codec import encode_frame
 from snailctl.wire.defs import Boot, Fault, Msg, State, Status
 
-from tests.support.boards import align
+from tests.support.boards import align, lag_of
 from tests.support.paths import ELF, EMU as HARNESS
 
 pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
@@ -113,7 +113,7 @@ def test_after_a_hang_the_saved_table_autoruns_again(tmp_path, table):
         _, after = split_at_reset(port.frames())
         assert len(after) >= frames
         # From home again (the position is unknown after a reset), exactly as predicted.
-        assert align(ticks(after), build.predicted_pulses(table, frames)) == -1
+        align(ticks(after), build.predicted_pulses(table, frames), lag_of("avrsim"))
         dev.connect()
         s = dev.status()
         assert (s["boot"], s["faults"], s["state"]) == (Boot.AUTORUN, Fault.WATCHDOG, State.RUN)

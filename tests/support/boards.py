@@ -68,6 +68,10 @@ class Board:
     def status(self):
         return self.dev.status()
 
+    def lag(self, held=None):
+        """Where START's first frame falls among the pulses measured from just before it (see align)."""
+        return lag_of(self.kind, held)
+
     def sleep(self, seconds):
         self.observer.sleep(seconds)
 
@@ -80,22 +84,36 @@ class Board:
         return [tuple(int(x) for x in row) for row in self.observer.pulses()]
 
 
-def align(measured, predicted, held=None, max_lag=3):
-    """The lag L with measured[i + L] == predicted[i] for every predicted frame (frames after START).
+# Where START's first frame falls among the pulses measured from just before START, per board: measured[i + lag]
+# is the frame i after START. From IDLE, snailsim:// shows it first (0); simavr applies an OCR write at once,
+# one frame earlier than the hardware, so the frame in which the outputs switch on shows no pulse and the next
+# one already shows the second setpoint (-1). From held pulses (HOLD), the frames already in flight still show
+# them: one on snailsim://, two on the firmware, whose player runs a frame ahead of its pins.
+LAG_FROM_IDLE = {"snailsim": 0, "avrsim": -1, "uno": -1}
+LAG_FROM_HELD = {"snailsim": 1, "avrsim": 2, "uno": 2}
 
-    L = -1 on the emulator from IDLE: simavr applies an OCR write at once, one frame earlier than the
-    hardware, so the frame in which the outputs switch on shows no pulse and the next one already
-    shows the second setpoint. L >= 0: frames of the previous (held) pulses precede START's first."""
+
+def lag_of(kind, held=None):
+    """The board's lag (align) for a START from IDLE, or from `held` pulses."""
+    return (LAG_FROM_IDLE if held is None else LAG_FROM_HELD)[kind]
+
+
+def align(measured, predicted, lag, held=None):
+    """Assert measured[i + lag] == predicted[i] for every predicted frame (frames after START; with lag -1 the
+    first has no pulse to compare) and that the `lag` frames before START's first show the `held` pulses;
+    returns the lag."""
     predicted = [tuple(int(x) for x in p) for p in predicted]
     measured = [tuple(p) for p in measured]
-    for lag in range(-1, max_lag + 1):
-        skip = max(0, -lag)
-        if measured[lag + skip:lag + len(predicted)] == predicted[skip:] and len(measured) >= lag + len(predicted):
-            assert all(p == tuple(held or (0, 0)) for p in measured[:max(lag, 0)]), measured[:lag]
-            return lag
-    first_bad = next((i for i, (m, p) in enumerate(zip(measured, predicted)) if m != p), None)
-    raise AssertionError(f"pulses differ from the prediction (first at frame {first_bad}): "
-                         f"measured {measured[:6]}..., predicted {predicted[:6]}...")
+    skip = max(0, -lag)
+    assert len(measured) >= lag + len(predicted), f"{len(measured)} frames measured, {lag + len(predicted)} wanted"
+    assert all(p == tuple(held or (0, 0)) for p in measured[:max(lag, 0)]), measured[:lag]
+    shown = measured[lag + skip:lag + len(predicted)]
+    if shown != predicted[skip:]:
+        first_bad = next(i for i, (m, p) in enumerate(zip(shown, predicted[skip:])) if m != p) + skip
+        raise AssertionError(f"pulses differ from the prediction at frame {first_bad} after START (lag {lag}): "
+                             f"measured {shown[first_bad - skip:first_bad - skip + 4]}..., "
+                             f"predicted {predicted[first_bad:first_bad + 4]}...")
+    return lag
 
 
 def open_board(kind, eeprom=None):
