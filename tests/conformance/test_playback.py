@@ -1,8 +1,11 @@
-"""Conformance, playback: exact pulses, the ramp at start, clamping, stop, cycles, no pulses before start."""
+"""Conformance, playback: exact pulses (the Player twin's, and the schedule's within a tick), the ramp at start,
+clamping, stop, cycles, no pulses before start."""
+import snailctl
 from snailctl.table import build
 from snailctl.wire import defs as P
 from snailctl.wire.defs import Fault, State
 
+from tests.support import schedules
 from tests.support.boards import align
 from tests.support.tables import TABLE_A, gait_table, hand_table
 
@@ -30,6 +33,9 @@ def test_one_cycle_of_the_default_gait_is_bit_exact(board):
     frames = build.ramp_frames(table) + int(table.cycle_frames) + 20
     measured, predicted = play(board, table, 1, frames)
     align(measured, predicted, board.lag())
+    exact = schedules.schedule_ticks(snailctl.DEFAULT_CALIBRATION,
+                                     schedules.table_i_lengths_mm("cosine-line", 10.0, 29.0, 113.0, 5.0))
+    assert schedules.differences(measured, board.lag(), table, exact, 1) == []   # and the schedule's, within a tick
     s = board.status()
     assert (s["state"], s["cycles_done"], s["faults"]) == (State.HOLD, 1, 0)
     assert (s["ch0_ticks"], s["ch1_ticks"]) == predicted[-1]
@@ -64,6 +70,8 @@ def test_clamping_at_the_limits(board):
                        lo=(1600, 1500), hi=(4400, 4500), home=(3000, 3000))
     measured, predicted = play(board, table, 0, 200)
     align(measured, predicted, board.lag())
+    whole_cycles = (200 - 10 - schedules.ramp_frames_from(table, table.home_ticks)) // 20
+    assert schedules.differences(measured, board.lag(), table, schedules.sample_ticks(table), whole_cycles) == []
     assert all(1600 <= a <= 4400 and 1500 <= b <= 4500 for a, b in measured)
     assert {a for a, _ in measured} >= {1600, 4400} and {b for _, b in measured} >= {1500, 4500}
     assert board.status()["faults"] & Fault.CLAMPED
