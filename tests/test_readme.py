@@ -9,6 +9,7 @@ import sys
 
 import pytest
 
+from tests.support import stubs
 from tests.support.boards import EmulatedUno
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -58,7 +59,11 @@ def test_snailctl_command(line, work):
             assert board.app_flash()[1] > 0
         return
     env = dict(os.environ, SNAILCTL_PORT="snailsim://", SNAILCTL_NOTEBOOK=str(work / "notebook.sqlite"))
-    done = subprocess.run([str(SNAILCTL), *args], env=env, capture_output=True, text=True, timeout=120, cwd=work)
+    argv = [str(SNAILCTL), *args]
+    if args[0] == "fit":       # that it runs and writes its files; where a fit ends is tests/host/experiment's
+        argv, extra = stubs.command(*args)
+        env.update(extra)
+    done = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=120, cwd=work)
     assert done.returncode == 0, done.stderr
     assert "Traceback" not in done.stderr
 

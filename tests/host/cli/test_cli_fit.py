@@ -10,6 +10,7 @@ from snailctl.experiment import fit_params
 from snailctl.model import robot as robots
 from snailctl.table import calibration as calib
 from tests.host.cli.test_cli_bad_input import one_line_error
+from tests.support import stubs
 from tests.support.paths import ROOT
 
 PROTOCOL = ('name = "short"\nwaveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/4", "T/2", "3T/4", "T"]\n'
@@ -33,7 +34,8 @@ def lab(tmp_path_factory):
     return where, env
 
 
-def test_the_report_and_the_files(lab, tmp_path):
+def test_the_report_and_the_files(lab, tmp_path, monkeypatch):
+    stubs.fit_without_optimising(monkeypatch)   # how the fit is reported and written, not where it ends
     _, env = lab
     out_robot, out_cal = tmp_path / "fitted.toml", tmp_path / "fitted-calibration.toml"
     done = invoke("fit", "1", "--params", "backlash_mm,foot2.mu_backward", "--robot", SLIPPERY, "-o", out_robot,
@@ -56,7 +58,8 @@ def test_the_report_and_the_files(lab, tmp_path):
     assert [c.us_per_mm for c in cal.channels] == [20.0, -20.0] and [c.max_mm_s for c in cal.channels] == [200.0] * 2
 
 
-def test_without_files_it_prints_the_robot_file_and_the_calibration_keys(lab):
+def test_without_files_it_prints_the_robot_file_and_the_calibration_keys(lab, monkeypatch):
+    stubs.fit_without_optimising(monkeypatch)
     _, env = lab
     done = invoke("fit", "1", "--params", "jitter_us", env=env)
     assert done.exit_code == 0, done.output
@@ -90,7 +93,8 @@ def test_the_cli_default_is_the_cores():
     (["-o", "/nonexistent/fitted.toml"], "cannot write the robot file /nonexistent/fitted.toml: No such file or "
      "directory."),
 ])
-def test_bad_input_is_one_sentence_and_exit_2(lab, args, sentence):
+def test_bad_input_is_one_sentence_and_exit_2(lab, args, sentence, monkeypatch):
+    stubs.fit_without_optimising(monkeypatch)   # -o is checked only once the fit is done
     _, env = lab
     one_line_error(invoke("fit", "1", "--params", "backlash_mm", *args, env=env), 2, sentence)
 

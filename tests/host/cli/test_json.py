@@ -7,6 +7,7 @@ import pytest
 from click.testing import CliRunner
 
 from snailctl.cli import cli
+from tests.support import stubs
 from tests.support.cli import leaf_commands
 from tests.support.boards import EmulatedUno
 from tests.support.paths import ROOT
@@ -86,8 +87,9 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
     notebook = tmp_path / "notebook.sqlite"
     if args[0] == "notebook":   # a notebook with an experiment in it
         assert invoke(["experiment", "run", "fig7", "--port", "snailsim://"], {"SNAILCTL_NOTEBOOK": str(notebook)}).exit_code == 0
-    if args[0] == "fit":
+    if args[0] == "fit":        # the report's shape, not where the fit ends: it stops at its start
         measured_experiment(tmp_path, {"SNAILCTL_NOTEBOOK": str(notebook)})
+        stubs.fit_without_optimising(monkeypatch)
     if args[0] == "optimize":   # its gait file goes to the test's own folder
         args = [*args, "-o", str(tmp_path / "gait.toml")]
     if args[0] == "flash":      # an UNO with its bootloader, emulated behind a pty, from an empty flash
