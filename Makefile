@@ -79,8 +79,12 @@ generate: venv
 generate-check: venv
 	$(PY) protocol/generate.py --check
 
+# pytest-xdist, one worker a core (TEST_WORKERS=1 for one process); the tests that share a make-driven build,
+# a folder or a module's fixture carry an xdist_group and run on one worker. REQUIRE_AVR_BUILD: a test marked
+# avr fails, not skips, without the build (which the prerequisites have just made).
+TEST_WORKERS ?= auto
 test: deps venv generate-check firmware-test firmware-package-check harness-selftest fuzz-smoke
-	$(PYTEST) -q tests
+	REQUIRE_AVR_BUILD=1 $(PYTEST) -q -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder tests
 
 # The toolchain comes first, also under `make -j`.
 firmware-test firmware-package-check harness-selftest fuzz-smoke firmware harness: | deps

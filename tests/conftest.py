@@ -1,6 +1,10 @@
 """Every test: the golden-vector generators (protocol/golden) importable, avrsim:// finding this
 checkout's snail-emu the way a user's PATH or $SNAILCTL_EMU would, and the tests marked `avr` skipped
-(with the reason) where the AVR build is missing, or failed under `make test`, which builds it first."""
+(with the reason) where the AVR build is missing, or failed under `make test`, which builds it first.
+
+Under pytest-xdist (`make test`: -n auto --dist loadgroup --no-loadscope-reorder) the tests of one xdist_group
+run on one worker, in order; the groups go first, the make-driven one (about two minutes) before all, so that
+no long group is left for the end while the other workers wait."""
 import os
 import sys
 
@@ -21,3 +25,18 @@ def pytest_runtest_setup(item):
         if os.environ.get("REQUIRE_AVR_BUILD") == "1":
             pytest.fail(why, pytrace=False)
         pytest.skip(why)
+
+
+FIRST_GROUPS = ("make", "readme", "packaging")   # the longest groups, longest first
+
+
+def _rank(item):
+    marker = item.get_closest_marker("xdist_group")
+    if marker is None:
+        return len(FIRST_GROUPS) + 1
+    name = marker.args[0] if marker.args else marker.kwargs.get("name")
+    return FIRST_GROUPS.index(name) if name in FIRST_GROUPS else len(FIRST_GROUPS)
+
+
+def pytest_collection_modifyitems(items):
+    items.sort(key=_rank)   # stable: within a rank, the collection's order

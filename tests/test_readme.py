@@ -47,6 +47,7 @@ def with_marks(lines):
             for line in lines]
 
 
+@pytest.mark.xdist_group("readme")   # in README order, in one folder: `experiment measure 27` needs the run before
 @pytest.mark.parametrize("line", with_marks(readme_commands("snailctl")))
 def test_snailctl_command(line, work):
     args = [("snailsim://" if a in HARDWARE_PORTS else a) for a in shlex.split(line)[1:]]
@@ -68,8 +69,9 @@ def test_snailctl_command(line, work):
     assert "Traceback" not in done.stderr
 
 
+@pytest.mark.xdist_group("make")     # one at a time: they share build/
 @pytest.mark.parametrize("line", with_marks([c for c in readme_commands("make") if c not in RUN_BY_CI]))
-def test_make_command(line):
+def test_make_command(line, tmp_path):
     args = shlex.split(line)[1:]
     if args[0] == "flash":     # the emulated UNO's pty stands for /dev/ttyACM0, its flash empty
         with EmulatedUno() as board:
@@ -80,6 +82,8 @@ def test_make_command(line):
         return
     if args[0] == "fuzz":      # the same run, shorter than its default minute
         args.append("FUZZ_SECONDS=3")
+    if args[0] == "figures":   # drawn elsewhere: the committed docs/figures/ stay as they are
+        args += [f"FIGURES={tmp_path}", f"FIGURES_BUILD={tmp_path / 'build'}"]
     done = subprocess.run(["make", "-s", *args], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     if args == ["bench"]:      # one table, and the same rows as JSON (the numbers are the bench's, not a test's)

@@ -70,6 +70,7 @@ def work(tmp_path_factory):
     return tmp_path_factory.mktemp("gaits-doc")
 
 
+@pytest.mark.xdist_group("docs-gaits")   # in the doc's order, in one folder: `predict --gait` reads what export wrote
 @pytest.mark.parametrize("line", doc_commands())
 def test_doc_command(line, work):
     args = [str(ROOT / a) if "/" in a and (ROOT / a).is_file() else a for a in shlex.split(line)[1:]]

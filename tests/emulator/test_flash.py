@@ -29,6 +29,7 @@ def snailctl(*args):
     return subprocess.run([SNAILCTL, *args], capture_output=True, text=True, timeout=120)
 
 
+@pytest.mark.xdist_group("make")     # with the README's make commands: they share build/
 def test_make_flash_writes_an_empty_uno_and_snailctl_info_identifies_the_build():
     require(HEX, "firmware")
     with EmulatedUno() as board:

@@ -15,6 +15,8 @@ from snailctl.wire import defs as P
 
 from tests.support.paths import ROOT
 
+pytestmark = pytest.mark.xdist_group("packaging")   # one wheel and one venv for the module
+
 HOST = ROOT / "host"
 
 

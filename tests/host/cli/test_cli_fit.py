@@ -13,6 +13,8 @@ from tests.host.cli.test_cli_bad_input import one_line_error
 from tests.support import stubs
 from tests.support.paths import ROOT
 
+pytestmark = pytest.mark.xdist_group("cli-fit")   # one notebook of trials for the module
+
 PROTOCOL = ('name = "short"\nwaveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/4", "T/2", "3T/4", "T"]\n'
             'cycles = 1\n')
 SLIPPERY = str(ROOT / "docs" / "robots" / "slippery.toml")

@@ -24,6 +24,8 @@ from snailctl.plot import model_figures, notebook_figures  # noqa: E402
 from snailctl.table import calibration  # noqa: E402
 from tests.support.paths import ROOT  # noqa: E402
 
+pytestmark = pytest.mark.xdist_group("plot-figures")   # one notebook of experiments for the module
+
 CAL = calibration.DEFAULT
 EXAMPLE_CSV = ROOT / "docs/examples/tracker-fig8-half-period.csv"
 
