@@ -1,4 +1,6 @@
 """Tests for snailctl.model.predictions: the model, robot and servos behind predict and sweep."""
+import dataclasses
+
 import pytest
 
 from snailctl.errors import UsageError
@@ -14,11 +16,14 @@ def test_the_default_is_the_papers_model():
     assert [p.va_mm_s for p in preds] == [p.va_mm_s for p in model.sweep(gait, 13)]
 
 
-def test_periods_take_the_phase_relative_to_each_period_or_as_a_time():
+def test_periods_take_the_phase_relative_to_each_period_or_as_a_time(monkeypatch):
     gaits, preds = predictions.sweep_periods(ARGS, "2,4")
     assert [g.phase_s for g in gaits] == [1.0, 2.0] and preds[1].va_mm_s == pytest.approx(4 * 29 / 12)
     gaits, _ = predictions.sweep_periods(dict(ARGS, phase_text="1.5s"), "2,4")
     assert [g.phase_s for g in gaits] == [1.5, 1.5]
+    # which periods, and that the dynamic model predicts them (tests/host/model/test_dynamic.py: what it predicts)
+    monkeypatch.setattr(predictions.dynamic, "predict",
+                        lambda gait, *args, **kwargs: dataclasses.replace(model.predict(gait), model="dynamic"))
     gaits, preds = predictions.sweep_periods(ARGS, None, predictions.physics(model_name="dynamic"))
     assert [g.period_s for g in gaits] == [0.5, 1, 2, 5, 10] and {p.model for p in preds} == {"dynamic"}
 
