@@ -65,13 +65,25 @@ def _va(rob, T, fraction=0.5, servos=FAST, step_s=0.001):
     return dynamic.predict(Gait("cosine-line", T, phase_s=fraction * T), rob, servos=servos, step_s=step_s)
 
 
+@pytest.fixture(scope="module")
+def va_as_the_masses_vanish():
+    """{phase in s: Va at each mass, 0.1 kg down to 0}, T = 1 s: one sweep a mass, its 15 phases side by side
+    (as dear as one phase), shared by the phases tested."""
+    out = {}
+    for mass_kg in (0.1, 0.01, 0.003, 0.001, 0.0):
+        for p in dynamic.sweep(Gait("cosine-line", 1.0), 15, feet(mass_kg, 0.1, load_n=0.0981), servos=FAST,
+                               step_s=0.001):
+            out.setdefault(round(p.phase_s, 9), []).append(p.va_mm_s)
+    return out
+
+
+@pytest.mark.xdist_group("dynamic-masses")   # one worker computes the module fixture for both
 @pytest.mark.parametrize("fraction", [0.5, 0.3])
-def test_converges_to_quasi_static_as_the_masses_vanish(fraction):
+def test_converges_to_quasi_static_as_the_masses_vanish(fraction, va_as_the_masses_vanish):
     # Fixed loads, shrinking masses: inertia against friction shrinks; below a threshold nothing slips
     # that would not slip without mass, and the answer is the massless one (the quasi-static step).
     qs = model.predict(Gait("cosine-line", 1.0, phase_s=fraction), robot=feet(0.0, 0.1, load_n=0.0981))
-    errors = [abs(_va(feet(m, 0.1, load_n=0.0981), 1.0, fraction).va_mm_s - qs.va_mm_s)
-              for m in (0.1, 0.01, 0.003, 0.001, 0.0)]
+    errors = [abs(va - qs.va_mm_s) for va in va_as_the_masses_vanish[fraction]]
     assert errors[0] > 5 and errors[1] > 0.1 and errors[0] > errors[1] > errors[2]
     assert max(errors[2:]) < 1e-3 * qs.va_mm_s
 
