@@ -79,10 +79,11 @@ generate: venv
 generate-check: venv
 	$(PY) protocol/generate.py --check
 
-# pytest-xdist, one worker a core (TEST_WORKERS=1 for one process); the tests that share a make-driven build,
-# a folder or a module's fixture carry an xdist_group and run on one worker. REQUIRE_AVR_BUILD: a test marked
-# avr fails, not skips, without the build (which the prerequisites have just made).
-TEST_WORKERS ?= auto
+# pytest-xdist with one worker more than there are cores (TEST_WORKERS=1: one process): a third of the suite
+# waits (emulated UNOs in real time, pip, ports that time out), and the extra worker runs meanwhile. The tests
+# that share a make-driven build, a folder or a module's fixture carry an xdist_group and run on one worker.
+# REQUIRE_AVR_BUILD: a test marked avr fails, not skips, without the build (the prerequisites have just made it).
+TEST_WORKERS ?= $(shell echo $$(( $$(nproc 2>/dev/null || echo 1) + 1 )))
 test: deps venv generate-check firmware-test firmware-package-check harness-selftest fuzz-smoke
 	REQUIRE_AVR_BUILD=1 $(PYTEST) -q -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder tests
 

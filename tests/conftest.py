@@ -2,9 +2,9 @@
 checkout's snail-emu the way a user's PATH or $SNAILCTL_EMU would, and the tests marked `avr` skipped
 (with the reason) where the AVR build is missing, or failed under `make test`, which builds it first.
 
-Under pytest-xdist (`make test`: -n auto --dist loadgroup --no-loadscope-reorder) the tests of one xdist_group
-run on one worker, in order; the groups go first, the make-driven one (about two minutes) before all, so that
-no long group is left for the end while the other workers wait."""
+Under pytest-xdist (`make test`: -n <cores + 1> --dist loadgroup --no-loadscope-reorder) the tests of one group
+run on one worker, in order; the groups go first, the longest (the make-driven one) before all, so that
+no long group is left for the end while the other workers wait (loadgroup would otherwise order them by size)."""
 import os
 import sys
 

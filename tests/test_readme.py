@@ -41,9 +41,9 @@ def work(tmp_path_factory):
 NEEDS_TOOLCHAIN = ("flash", "hil-demo", "bench", "bench-all", "fuzz")   # the AVR build, simavr, clang
 
 
-def with_marks(lines):
-    """The command lines as pytest params, marked avr where the command needs the build (`snailctl flash`)."""
-    return [pytest.param(line, marks=pytest.mark.avr) if shlex.split(line)[1] in NEEDS_TOOLCHAIN else line
+def with_marks(lines, *marks):
+    """The command lines as pytest params, marked avr (and `marks`) where the command needs the build."""
+    return [pytest.param(line, marks=[pytest.mark.avr, *marks]) if shlex.split(line)[1] in NEEDS_TOOLCHAIN else line
             for line in lines]
 
 
@@ -69,8 +69,10 @@ def test_snailctl_command(line, work):
     assert "Traceback" not in done.stderr
 
 
-@pytest.mark.xdist_group("make")     # one at a time: they share build/
-@pytest.mark.parametrize("line", with_marks([c for c in readme_commands("make") if c not in RUN_BY_CI]))
+# The ones that need the toolchain run one at a time (xdist_group "make"): they share build/, and would build
+# what is missing side by side; `make demo` and `make figures` need only the .venv.
+@pytest.mark.parametrize("line", with_marks([c for c in readme_commands("make") if c not in RUN_BY_CI],
+                                            pytest.mark.xdist_group("make")))
 def test_make_command(line, tmp_path):
     args = shlex.split(line)[1:]
     if args[0] == "flash":     # the emulated UNO's pty stands for /dev/ttyACM0, its flash empty

@@ -18,6 +18,7 @@ from tests.support.paths import ROOT
 pytestmark = pytest.mark.xdist_group("packaging")   # one wheel and one venv for the module
 
 HOST = ROOT / "host"
+LOCK = HOST / "constraints.txt"   # the versions `make venv` installs, so these venvs compute what .venv does
 
 
 def run(args, cwd, env=None, timeout=600):
@@ -43,7 +44,7 @@ def installed(tmp_path_factory, wheel):
     """(bin dir, a working directory outside the checkout) of a venv holding only the wheel and its dependencies."""
     base = tmp_path_factory.mktemp("venv")
     bin_dir = fresh_venv(base / "venv")
-    done = run([bin_dir / "pip", "install", "-q", wheel], cwd=base)
+    done = run([bin_dir / "pip", "install", "-q", "-c", LOCK, wheel], cwd=base)
     assert done.returncode == 0, done.stderr
     work = base / "elsewhere"
     work.mkdir()
@@ -156,7 +157,7 @@ def test_pip_install_of_the_folder_works_too(tmp_path, installed):
     bin_dir, work = installed
     other = fresh_venv(tmp_path / "venv")
     copy = shutil.copytree(HOST, tmp_path / "host", ignore=shutil.ignore_patterns("build", "*.egg-info"))
-    done = run([other / "pip", "install", "-q", copy], cwd=tmp_path)   # pip builds in the folder: not the checkout's
+    done = run([other / "pip", "install", "-q", "-c", LOCK, copy], cwd=tmp_path)   # pip builds in the folder
     assert done.returncode == 0, done.stderr
     done = run([other / "snailctl", "run", "--phase", "T/2", "--dry-run"], cwd=work, env=clean_env(other))
     assert done.returncode == 0, done.stderr
