@@ -34,8 +34,8 @@ def wheel(tmp_path_factory):
     return path
 
 
-def fresh_venv(where):
-    venv.EnvBuilder(with_pip=True).create(where)
+def fresh_venv(where, with_pip=True):
+    venv.EnvBuilder(with_pip=with_pip).create(where)
     return where / "bin"
 
 
@@ -44,7 +44,7 @@ def installed(tmp_path_factory, wheel):
     """(bin dir, a working directory outside the checkout) of a venv holding only the wheel and its dependencies."""
     base = tmp_path_factory.mktemp("venv")
     bin_dir = fresh_venv(base / "venv")
-    done = run([bin_dir / "pip", "install", "-q", "-c", LOCK, wheel], cwd=base)
+    done = run([bin_dir / "pip", "install", "-q", "--no-compile", "-c", LOCK, wheel], cwd=base)
     assert done.returncode == 0, done.stderr
     work = base / "elsewhere"
     work.mkdir()
@@ -155,9 +155,10 @@ def test_avrsim_outside_a_checkout_says_what_it_needs(installed):
 
 def test_pip_install_of_the_folder_works_too(tmp_path, installed):
     bin_dir, work = installed
-    other = fresh_venv(tmp_path / "venv")
+    other = fresh_venv(tmp_path / "venv", with_pip=False)   # the other venv's pip installs into it (--python)
     copy = shutil.copytree(HOST, tmp_path / "host", ignore=shutil.ignore_patterns("build", "*.egg-info"))
-    done = run([other / "pip", "install", "-q", "-c", LOCK, copy], cwd=tmp_path)   # pip builds in the folder
+    done = run([bin_dir / "pip", "--python", other / "python", "install", "-q", "--no-compile", "-c", LOCK, copy],
+               cwd=tmp_path)   # pip builds in the folder
     assert done.returncode == 0, done.stderr
     done = run([other / "snailctl", "run", "--phase", "T/2", "--dry-run"], cwd=work, env=clean_env(other))
     assert done.returncode == 0, done.stderr
