@@ -61,7 +61,7 @@ def test_snailctl_command(line, work):
         return
     env = dict(os.environ, SNAILCTL_PORT="snailsim://", SNAILCTL_NOTEBOOK=str(work / "notebook.sqlite"))
     argv = [str(SNAILCTL), *args]
-    if args[0] == "fit":       # that it runs and writes its files; where a fit ends is tests/host/experiment's
+    if args[0] == "fit" or "dynamic" in args:   # that it runs, prints and writes: the numbers are tested elsewhere
         argv, extra = stubs.command(*args)
         env.update(extra)
     done = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=120, cwd=work)

@@ -1,15 +1,17 @@
 """Stand-ins for the long optimisations, for the tests that check how a result is reported, written or run
 from the command line, not what it is (the optimisers' own tests compute it for real: tests/host/experiment/
-test_fit.py, tests/host/design/test_search.py and docs/gaits.md's table):
+test_fit.py, tests/host/design/test_search.py, tests/host/model/test_dynamic.py, the docs' tables):
 
 - the fit's least_squares stops where it starts, after one evaluation; the rest of snailctl fit runs (the
   notebook's trials, the checks, the model's residuals, the uncertainties, the files);
-- the optimiser's dynamic model is the quasi-static one (a tenth of a second, not several): the command
-  renders, and writes the gait file, as it does.
+- the dynamic model's predict and sweep (and with them the optimiser's scoring) are the quasi-static model's,
+  a thousandth of the time: a command with --model dynamic parses, renders and writes its files as it does
+  (tests/host/model/test_dynamic.py and the docs' tables hold what the dynamic model predicts).
 
 In a child process: `python -m tests.support.stubs snailctl-args...` is snailctl with both (command() gives
 the argv and the PYTHONPATH it needs).
 """
+import dataclasses
 import sys
 import types
 
@@ -34,24 +36,25 @@ def fit_without_optimising(monkeypatch=None):
         monkeypatch.setattr(fit, "_least_squares", lambda: least_squares_at_the_start)
 
 
-def design_without_the_dynamic_model(monkeypatch=None):
-    """Make search.design optimise with the quasi-static model when asked for the dynamic one (the result still
-    names the dynamic model's physics)."""
-    from snailctl.design import search
-    from snailctl.model import predictions
-    real = search.design
+def quasi_static_for_dynamic(monkeypatch=None):
+    """Make the dynamic model's predict and sweep answer with the quasi-static model's predictions, labelled
+    dynamic and without slip (so the optimiser scores with them too)."""
+    from snailctl.model import dynamic, quasistatic
 
-    def design(objective="speed", robot_path=None, model_name="quasi-static", calibration_path=None,
-               friction_n=None, *rest):
-        result, phys, limits = real(objective, robot_path, "quasi-static", calibration_path, friction_n, *rest)
-        if model_name == "dynamic":
-            phys = predictions.physics(robot_path, friction_n, model_name, calibration_path)
-        return result, phys, limits
+    def as_dynamic(p):
+        return dataclasses.replace(p, model="dynamic", slip_mm_per_cycle=(0.0,) * len(p.feet_mm_per_cycle))
 
-    if monkeypatch is None:
-        search.design = design
-    else:
-        monkeypatch.setattr(search, "design", design)
+    def predict(gait, robot=None, friction_n=None, servos=None, step_s=None):
+        return as_dynamic(quasistatic.predict(gait, friction_n, robot))
+
+    def sweep(gait, points, robot=None, friction_n=None, servos=None, step_s=None):
+        return [as_dynamic(p) for p in quasistatic.sweep(gait, points, friction_n, robot)]
+
+    for name, stand_in in (("predict", predict), ("sweep", sweep)):
+        if monkeypatch is None:
+            setattr(dynamic, name, stand_in)
+        else:
+            monkeypatch.setattr(dynamic, name, stand_in)
 
 
 def command(*args):
@@ -61,7 +64,7 @@ def command(*args):
 
 if __name__ == "__main__":
     fit_without_optimising()
-    design_without_the_dynamic_model()
+    quasi_static_for_dynamic()
     from snailctl.cli import main
     sys.argv = ["snailctl", *sys.argv[1:]]
     main()
