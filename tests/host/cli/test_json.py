@@ -90,6 +90,8 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
     if args[0] == "fit":        # the report's shape, not where the fit ends: it stops at its start
         measured_experiment(tmp_path, {"SNAILCTL_NOTEBOOK": str(notebook)})
         stubs.fit_without_optimising(monkeypatch)
+    if "dynamic" in args:       # the document's shape: test_cli_model and test_dynamic hold what it predicts
+        stubs.quasi_static_for_dynamic(monkeypatch)
     if args[0] == "optimize":   # its gait file goes to the test's own folder
         args = [*args, "-o", str(tmp_path / "gait.toml")]
     if args[0] == "flash":      # an UNO with its bootloader, emulated behind a pty, from an empty flash
