@@ -69,6 +69,20 @@ def test_snailctl_command(line, work):
     assert "Traceback" not in done.stderr
 
 
+# `make bench-all`'s parts, and those of them bench/report.py (`make bench`) runs itself: bench-firmware, and the
+# scripts of bench-fuzz (firmware_fuzz_speed.py) and bench-host (snailsim_speed.py), reports included.
+BENCH_ALL_PARTS = ["bench-firmware", "bench-emulator", "bench-hil", "bench-experiment", "bench-fuzz", "bench-host",
+                   "bench-design"]
+RUN_BY_MAKE_BENCH = {"bench-firmware": '"bench-firmware"', "bench-fuzz": "bench/firmware_fuzz_speed.py",
+                     "bench-host": "bench/snailsim_speed.py"}   # what bench/report.py runs of each
+
+
+def bench_all_parts():
+    """The prerequisites of bench-all in the Makefile."""
+    (line,) = [line for line in (ROOT / "Makefile").read_text().splitlines() if line.startswith("bench-all:")]
+    return line.split(":", 1)[1].split()
+
+
 # The ones that need the toolchain run one at a time (xdist_group "make"): they share build/, and would build
 # what is missing side by side; `make demo` and `make figures` need only the .venv.
 @pytest.mark.parametrize("line", with_marks([c for c in readme_commands("make") if c not in RUN_BY_CI],
@@ -86,6 +100,11 @@ def test_make_command(line, tmp_path):
         args.append("FUZZ_SECONDS=3")
     if args[0] == "figures":   # drawn elsewhere: the committed docs/figures/ stay as they are
         args += [f"FIGURES={tmp_path}", f"FIGURES_BUILD={tmp_path / 'build'}"]
+    if args == ["bench-all"]:  # its parts, but those `make bench` (the line before) runs itself, scripts and all
+        assert bench_all_parts() == BENCH_ALL_PARTS, "bench-all changed: say here which parts make bench runs"
+        report = (ROOT / "bench" / "report.py").read_text()
+        assert all(runs in report for runs in RUN_BY_MAKE_BENCH.values()), "make bench no longer runs them all"
+        args = [part for part in BENCH_ALL_PARTS if part not in RUN_BY_MAKE_BENCH]
     done = subprocess.run(["make", "-s", *args], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     if args == ["bench"]:      # one table, and the same rows as JSON (the numbers are the bench's, not a test's)
