@@ -4,12 +4,13 @@ Every error a user can meet is a SnailError whose str() is one sentence; the CLI
 prints it as `Error: <sentence>` and exits with its exit_code. Nothing is sent to a board once a
 UsageError is raised: input is checked before a port is opened.
 """
+import signal
 
 EXIT_OK = 0
 EXIT_BOARD = 1          # the board is missing, busy, forbidden, the wrong one, or the link failed
 EXIT_USAGE = 2          # bad input: options, files, URLs (click's own usage errors too)
 EXIT_INTERRUPTED = 130  # Ctrl-C (128 + SIGINT), as a shell reports it
-EXIT_TERMINATED = 143   # SIGTERM (128 + 15)
+EXIT_TERMINATED = 143   # SIGTERM (128 + 15); SIGHUP 129, SIGQUIT 131: 128 + the signal's number
 
 
 class SnailError(Exception):
@@ -50,4 +51,19 @@ class ProtocolError(BoardError):
 
 
 class Terminated(KeyboardInterrupt):
-    """SIGTERM arrived (the CLI turns the signal into this): handled as Ctrl-C is, then exit 143."""
+    """A terminating signal arrived (SIGTERM, SIGHUP, SIGQUIT: the CLI turns each into this): handled as Ctrl-C
+    is, so the board stops, then exit 128 + the signal's number (143 for SIGTERM)."""
+
+    def __init__(self, signum=signal.SIGTERM):
+        super().__init__(signum)
+        self.signum = int(signum)
+
+
+def stopped_by(interrupt):
+    """What a KeyboardInterrupt (or Terminated) stands for, as a sentence names it: "Ctrl-C" or "SIGTERM"."""
+    return signal.Signals(interrupt.signum).name if isinstance(interrupt, Terminated) else "Ctrl-C"
+
+
+def exit_code_stopped_by(what):
+    """The exit code after a stop by `what` (stopped_by's words): 130 for Ctrl-C, 128 + the signal otherwise."""
+    return EXIT_INTERRUPTED if what == "Ctrl-C" else 128 + signal.Signals[what].value

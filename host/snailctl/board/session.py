@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 from snailctl.board import ports
 from snailctl.board.client import BoardClient
-from snailctl.errors import BoardError, Terminated
+from snailctl.errors import BoardError, Terminated, stopped_by
 from snailctl.table.build import ramp_frames as build_ramp_frames
 from snailctl.wire.defs import FRAME_S, State
 
@@ -54,7 +54,8 @@ class RunRecord:
     faults: int               # STATUS's fault bits at the end
     link: dict                # the host's link counters on this connection, and `board`: the board's since boot
     interrupted: bool = False
-    terminated: bool = False
+    terminated: bool = False      # stopped by a signal, not Ctrl-C
+    stopped_by: str = None        # "Ctrl-C", "SIGTERM", "SIGHUP", "SIGQUIT" when interrupted
     autorun: bool = False
     build_id: int = None      # the board's snailfw build (IDENTIFY)
     pulses: object = None     # the observer's (tail, head) pulses in ticks of every frame from START on, as a
@@ -183,11 +184,12 @@ def run(board, the_plan, progress=None, poll_s=POLL_S, autorun=False):
     _report(progress, "ramping", 0, build_ramp_frames(the_plan.table), 0, the_plan.cycles,
             the_plan.frames_total * FRAME_S)
     interrupted = terminated = False
+    by = None
     try:
         st = _wait(board, the_plan, progress, poll_s)
-    except KeyboardInterrupt as e:   # Ctrl-C, or SIGTERM (Terminated): the servos hold
+    except KeyboardInterrupt as e:   # Ctrl-C, or SIGTERM, SIGHUP, SIGQUIT (Terminated): the servos hold
         board.stop()
-        st, interrupted, terminated = board.status(), True, isinstance(e, Terminated)
+        st, interrupted, terminated, by = board.status(), True, isinstance(e, Terminated), stopped_by(e)
     part = st["frame_in_cycle"] if interrupted else 0
     feet = None
     if observer is not None and observer.feet_mm() is not None:
@@ -197,7 +199,7 @@ def run(board, the_plan, progress=None, poll_s=POLL_S, autorun=False):
         port=board.name, cycles=the_plan.cycles, cycles_done=st["cycles_done"], frame_in_cycle=part,
         duration_s=(st["cycles_done"] * the_plan.table.cycle_frames + part) * FRAME_S, table_crc32=crc,
         faults=st["faults"], link=dict(board.link.as_dict(), board=counters), interrupted=interrupted,
-        terminated=terminated, autorun=bool(autorun), build_id=board.info["build_id"] if board.info else None,
+        terminated=terminated, stopped_by=by, autorun=bool(autorun), build_id=board.info["build_id"] if board.info else None,
         pulses=None if observer is None else observer.pulses(), feet_mm=feet)
 
 

@@ -18,8 +18,8 @@ from snailctl.cli.notebook_commands import notebook_group
 from snailctl.cli.options import FROM_ENV
 from snailctl.cli.plot_commands import plot
 from snailctl.cli.store_commands import forget, save
-from snailctl.errors import (EXIT_INTERRUPTED, EXIT_OK, EXIT_TERMINATED, EXIT_USAGE, SnailError, Terminated,
-                             UsageError)
+from snailctl.errors import (EXIT_OK, EXIT_USAGE, SnailError, Terminated, UsageError, exit_code_stopped_by,
+                             stopped_by)
 from snailctl.wire.defs import VERSION as PROTOCOL_VERSION
 
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
@@ -27,8 +27,26 @@ CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 _PARAMETER_OF_FIELD = {"phase_s": "phase_text"}
 
 
-def _on_sigterm(signum, frame):
-    raise Terminated()
+# The signals that end snailctl as Ctrl-C does: the board is stopped (the servos hold), then exit 128 + the
+# signal. SIGHUP is a closed terminal or a dropped SSH session; SIGQUIT is Ctrl-\\.
+STOPPING_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT")
+                         if hasattr(signal, name))
+_stopping = []   # the signal being handled: a second one must not cut the board's STOP short
+
+
+def _on_signal(signum, frame):
+    if _stopping:
+        return
+    _stopping.append(signum)
+    raise KeyboardInterrupt() if signum == signal.SIGINT else Terminated(signum)
+
+
+def _stopped(interrupt):
+    """The sentence and exit code after Ctrl-C or a terminating signal (`interrupt`), or click's own Abort (None)."""
+    if interrupt is None:
+        return "Aborted.", exit_code_stopped_by("Ctrl-C")
+    what = stopped_by(interrupt)
+    return f"Stopped by {what}.", exit_code_stopped_by(what)
 
 
 def _sentence(text):
@@ -64,7 +82,8 @@ class OneErrorHandler(click.Group):
         args = sys.argv[1:] if args is None else list(args)
         as_json = "--json" in args or os.environ.get("SNAILCTL_JSON", "").lower() in ("1", "true", "yes")
         kwargs["standalone_mode"] = False
-        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+        _stopping.clear()
+        previous = {signum: signal.signal(signum, _on_signal) for signum in STOPPING_SIGNALS}
         try:
             code = super().main(args, prog_name, **kwargs)
         except click.exceptions.NoArgsIsHelpError as e:   # bare `snailctl`: the help, as --help shows it
@@ -76,14 +95,14 @@ class OneErrorHandler(click.Group):
             self._fail(_sentence(e.format_message()), EXIT_USAGE, as_json)
         except click.ClickException as e:   # click's file errors: bad input too
             self._fail(_sentence(e.format_message()), EXIT_USAGE, as_json)
-        except Terminated:
-            click.echo("Terminated.", err=True)
-            sys.exit(EXIT_TERMINATED)
-        except (click.Abort, KeyboardInterrupt):
-            click.echo("Aborted.", err=True)
-            sys.exit(EXIT_INTERRUPTED)
+        except (click.Abort, KeyboardInterrupt) as e:   # click turns a KeyboardInterrupt in a command into Abort
+            interrupt = e if isinstance(e, KeyboardInterrupt) else e.__context__
+            sentence, code = _stopped(interrupt if isinstance(interrupt, KeyboardInterrupt) else None)
+            click.echo(sentence, err=True)
+            sys.exit(code)
         finally:
-            signal.signal(signal.SIGTERM, previous)
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
             _tear_down_logging()
         sys.exit(code if isinstance(code, int) else EXIT_OK)
 

@@ -11,7 +11,7 @@ from snailctl.cli import json_out, render
 from snailctl.cli.options import (calibration_option, gait_options, json_option, make_gait, option, port_option,
                                   speed_limit_option)
 from snailctl.cli.progress import ProgressDisplay
-from snailctl.errors import EXIT_INTERRUPTED, EXIT_TERMINATED, UsageError
+from snailctl.errors import UsageError, exit_code_stopped_by
 
 # The core (numpy, pyserial) is imported by each command when it runs, so that --help starts fast.
 
@@ -59,7 +59,7 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
     else:
         click.echo(render.run_summary(gait, record, motion))
     if record.interrupted:
-        sys.exit(EXIT_TERMINATED if record.terminated else EXIT_INTERRUPTED)
+        sys.exit(exit_code_stopped_by(record.stopped_by))
 
 
 def _dry_run_url(ctx, port_url):

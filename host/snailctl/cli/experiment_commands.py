@@ -6,7 +6,7 @@ import click
 
 from snailctl.cli import notebook_render
 from snailctl.cli.options import calibration_option, json_option, option, port_option
-from snailctl.errors import EXIT_INTERRUPTED, UsageError
+from snailctl.errors import UsageError, exit_code_stopped_by
 from snailctl.experiment import notebook, tracking   # light: sqlite3, csv; the rest loads when a command runs
 
 notebook_option = option(
@@ -53,8 +53,8 @@ def _asker(mode):
             try:
                 text = click.prompt(f"\nmeasured displacement of trial {trial.id} in mm (Enter to skip)",
                                     default="", show_default=False, err=True).strip()
-            except click.Abort:         # Ctrl-C at the prompt: end the experiment as Ctrl-C during a trial does
-                raise KeyboardInterrupt from None
+            except click.Abort as e:    # Ctrl-C or a signal at the prompt: end the experiment as during a trial
+                raise (e.__context__ if isinstance(e.__context__, KeyboardInterrupt) else KeyboardInterrupt()) from None
             if not text:
                 return None
             try:
@@ -126,9 +126,9 @@ def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, meas
             click.echo(notebook_render.experiment(book.experiment(outcome.experiment_id), rows))
             click.echo(f"notebook: {book.path}")
     if outcome.interrupted:
-        click.echo(f"stopped by Ctrl-C after {len(outcome.trials)} of {outcome.trials_planned} trials: "
-                   f"`snailctl experiment run --resume {outcome.experiment_id}` goes on.", err=True)
-        sys.exit(EXIT_INTERRUPTED)
+        click.echo(f"stopped by {outcome.stopped_by} after {len(outcome.trials)} of {outcome.trials_planned} "
+                   f"trials: `snailctl experiment run --resume {outcome.experiment_id}` goes on.", err=True)
+        sys.exit(exit_code_stopped_by(outcome.stopped_by))
 
 
 @experiment.command("measure")

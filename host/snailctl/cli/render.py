@@ -58,7 +58,7 @@ def link(stats):
 
 def run_summary(gait, result, motion):
     """A run's lines: what the board did (board.session.RunRecord) and its motion (model.measure.Motion)."""
-    head = "stopped by Ctrl-C after" if result.interrupted else "played"
+    head = f"stopped by {result.stopped_by} after" if result.interrupted else "played"
     plural = "" if result.cycles_done == 1 else "s"
     lines = [
         f"{head} {result.cycles_done} cycle{plural} ({result.duration_s:.2f} s) on {result.port}",

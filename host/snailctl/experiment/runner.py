@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass
 
 from snailctl import __version__
 from snailctl.board import session
-from snailctl.errors import BoardError, SnailError, UsageError
+from snailctl.errors import BoardError, SnailError, UsageError, stopped_by
 from snailctl.experiment import protocols
 from snailctl.experiment.notebook import now
 from snailctl.model import measure
@@ -41,6 +41,7 @@ class Outcome:
     trials: list          # the experiment's recorded trials (notebook.Trial), in order
     trials_planned: int
     interrupted: bool
+    stopped_by: str = None   # "Ctrl-C" or the signal's name when interrupted
 
     def as_dict(self):
         return {"experiment_id": self.experiment_id, "trials": [t.as_dict() for t in self.trials]}
@@ -89,7 +90,7 @@ def _about(board):
 
 
 def _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured):
-    """Play the trials in `todo`; True if Ctrl-C ended it early."""
+    """Play the trials in `todo`; what stopped it early ("Ctrl-C", "SIGTERM", ...), or None."""
     left_s = sum(t.plan.frames_total for t in todo) * FRAME_S
     for trial in todo:
         trial_s = trial.plan.frames_total * FRAME_S
@@ -108,7 +109,7 @@ def _play(book, experiment_id, trials, todo, calibration, board, about, progress
         started_at = now()
         record = session.run(board, trial.plan, progress=on_event)
         if record.interrupted:
-            return True
+            return record.stopped_by
         motion = measure.run_motion(trial.plan, record)
         trial_id = book.add_trial(experiment_id, _row(trial, record, motion, calibration, about, started_at))
         report(playing)
@@ -117,7 +118,7 @@ def _play(book, experiment_id, trials, todo, calibration, board, about, progress
             measured_mm = ask_measured(book.trial(trial_id), record)
             if measured_mm is not None:
                 book.set_measured(trial_id, measured_mm, "prompt")
-    return False
+    return None
 
 
 def _go(book, experiment_id, trials, done, calibration, board, about, progress, ask_measured):
@@ -125,8 +126,8 @@ def _go(book, experiment_id, trials, done, calibration, board, about, progress, 
     book.set_state(experiment_id, "running")
     try:
         interrupted = _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured)
-    except KeyboardInterrupt:
-        interrupted = True
+    except KeyboardInterrupt as e:
+        interrupted = stopped_by(e)
     except SnailError as e:
         book.set_state(experiment_id, "interrupted")
         kept = len(book.trials(experiment_id))
@@ -137,7 +138,7 @@ def _go(book, experiment_id, trials, done, calibration, board, about, progress, 
         book.set_state(experiment_id, "interrupted")
         raise
     book.set_state(experiment_id, "interrupted" if interrupted else "done")
-    return Outcome(experiment_id, book.trials(experiment_id), len(trials), interrupted)
+    return Outcome(experiment_id, book.trials(experiment_id), len(trials), bool(interrupted), interrupted)
 
 
 def run(book, protocol, calibration, url, progress=None, ask_measured=None):

@@ -220,3 +220,24 @@ def test_sigterm_stops_the_board_prints_the_summary_and_exits_143():
     assert done.returncode == 143, done.stderr
     summary = json.loads(done.stdout)
     assert summary["interrupted"] and summary["terminated"]
+
+
+@pytest.mark.parametrize("name, code", [("SIGINT", 130), ("SIGTERM", 143), ("SIGHUP", 129), ("SIGQUIT", 131)])
+def test_every_terminating_signal_stops_the_walking_board_and_says_which(name, code):
+    """A closed terminal (SIGHUP) or Ctrl-\\ (SIGQUIT) stops the robot as Ctrl-C and SIGTERM do: the run ends
+    before its cycles with the servos held, and the exit code is 128 + the signal (the shell's convention)."""
+    argv, env = signal_at.command(name, 1, "playing", "run", "--cycles", "3", "--port", "snailsim://")
+    done = subprocess.run(argv, env=dict(os.environ, **env), capture_output=True, text=True, timeout=60)
+    assert done.returncode == code, done.stderr
+    lines = done.stdout.splitlines()
+    by = "Ctrl-C" if name == "SIGINT" else name
+    assert lines[0].startswith(f"stopped by {by} after 0 cycles") and "the servos hold their last position" in lines
+    assert "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize("name, code", [("SIGTERM", 143), ("SIGHUP", 129)])
+def test_a_signal_while_uploading_says_what_stopped_it(name, code):
+    argv, env = signal_at.command(name, 1, "uploading", "run", "--port", "snailsim://")
+    done = subprocess.run(argv, env=dict(os.environ, **env), capture_output=True, text=True, timeout=60)
+    assert done.returncode == code and done.stderr.splitlines()[-1] == f"Stopped by {name}.", done.stderr
+    assert "Traceback" not in done.stderr
