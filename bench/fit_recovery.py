@@ -61,7 +61,7 @@ def main():
     for name, params_text, truth, robot, servos, noise_mm, tables in CASES:
         with tempfile.TemporaryDirectory() as where:
             book, eid, trials = lab(where)
-            params, start = fit_params.parse(params_text), start_for(where, tables)
+            params, start = fit_params.from_names(params_text.split(",")), start_for(where, tables)
             rows, walls, evaluations = [], [], []
             for seed in range(runs):
                 noise = np.random.default_rng(100 + seed).normal(0.0, noise_mm, len(trials))

@@ -6,6 +6,7 @@
 import time
 
 from snailctl.board import session
+from snailctl.gait.phase import parse_phase
 from snailctl.gait.schedule import Gait
 from snailctl.table import build, calibration
 
@@ -14,7 +15,7 @@ URLS = ["snailsim://", "snailsim://?seed=1&drop=0.01&corrupt=0.01"]
 
 def main():
     for waveform, phase, cycles in (("cosine-line", "T/2", 1), ("cosine-line", "T/2", 10), ("cosine", "T/4", 1)):
-        gait = Gait.from_text(waveform, 10.0, phase)
+        gait = Gait(waveform, 10.0, phase_s=parse_phase(phase, 10.0))
         the_plan = build.make_plan(gait, calibration.DEFAULT, cycles)
         for url in URLS:
             t0 = time.perf_counter()

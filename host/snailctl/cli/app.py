@@ -2,6 +2,7 @@
 import json
 import logging
 import os
+import re
 import signal
 import sys
 
@@ -15,7 +16,7 @@ from snailctl.cli.fit_commands import fit
 from snailctl.cli.flash_commands import flash_cmd
 from snailctl.cli.model_commands import calibration_cmd, predict, sweep
 from snailctl.cli.notebook_commands import notebook_group
-from snailctl.cli.options import FROM_ENV
+from snailctl.cli.options import source_of
 from snailctl.cli.plot_commands import plot
 from snailctl.cli.store_commands import forget, save
 from snailctl.errors import (EXIT_INTERRUPTED, EXIT_OK, EXIT_TERMINATED, EXIT_USAGE, SnailError, Terminated,
@@ -23,8 +24,9 @@ from snailctl.errors import (EXIT_INTERRUPTED, EXIT_OK, EXIT_TERMINATED, EXIT_US
 from snailctl.wire.defs import VERSION as PROTOCOL_VERSION
 
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
-# A core error's field -> the click parameter that carries it.
-_PARAMETER_OF_FIELD = {"phase_s": "phase_text"}
+# A core error's field -> the click parameter that carries it, where their names differ.
+_PARAMETER_OF_FIELD = {"phase_s": "phase_text", "periods": "periods_text", "params": "params_text",
+                      "experiment_id": "resume_id"}
 
 
 def _on_sigterm(signum, frame):
@@ -42,22 +44,30 @@ def _sentence(text):
     return text + "."
 
 
-def _with_source(text, variable):
-    return f"{text.rstrip('.')} (from ${variable})." if variable else text
+def _with_source(text, source):
+    """The sentence naming where the refused value came from: "(from $SNAILCTL_PERIOD)", or "(--period)" unless
+    the sentence names the option already."""
+    if source is None:
+        return text
+    if source.startswith("$"):
+        return f"{text.rstrip('.')} (from {source})."
+    if re.search(rf"(?<![\w-]){re.escape(source)}(?![\w-])", text):
+        return text
+    return f"{text.rstrip('.')} ({source})."
 
 
 class OneErrorHandler(click.Group):
     """A group whose every error, click's usage errors and snailctl's SnailErrors alike, ends the
     process here: one line `Error: <sentence>` on stderr (or, with --json, {"error", "exit_code"} on
-    stdout) and the error's exit code (snailctl.errors). A value the core refuses that came from a
-    SNAILCTL_* variable is named with it."""
+    stdout) and the error's exit code (snailctl.errors). A value the core refuses (a UsageError with
+    its field) is named by the option it came from, or by its SNAILCTL_* variable."""
 
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
         except UsageError as e:
-            sub = ctx.meta.get(FROM_ENV, {})
-            e.from_env = sub.get(_PARAMETER_OF_FIELD.get(e.field, e.field)) if e.field else None
+            if e.field and getattr(e, "source", None) is None:
+                e.source = source_of(ctx, _PARAMETER_OF_FIELD.get(e.field, e.field))
             raise
 
     def main(self, args=None, prog_name=None, **kwargs):
@@ -71,7 +81,7 @@ class OneErrorHandler(click.Group):
             click.echo(e.ctx.get_help())
             sys.exit(EXIT_OK)
         except SnailError as e:
-            self._fail(_with_source(_sentence(e), getattr(e, "from_env", None)), e.exit_code, as_json)
+            self._fail(_with_source(_sentence(e), getattr(e, "source", None)), e.exit_code, as_json)
         except click.UsageError as e:
             self._fail(_sentence(e.format_message()), EXIT_USAGE, as_json)
         except click.ClickException as e:   # click's file errors: bad input too

@@ -5,6 +5,7 @@ import click
 
 from snailctl.cli.experiment_commands import notebook_option
 from snailctl.cli.model_commands import MODELS
+from snailctl.cli import parse
 from snailctl.cli.options import json_option, option
 
 # snailctl.experiment.fit_params.DEFAULT_PARAMS (a test holds them equal): importing it would load numpy.
@@ -45,7 +46,7 @@ def fit(experiment_id, params_text, notebook_path, robot_path, model_name, seed,
     from snailctl.experiment import fit_params, notebook, runner
     with notebook.open_notebook(notebook_path, create=False) as book:
         row = book.experiment(experiment_id)
-        params = fit_params.parse(params_text)
+        params = fit_params.from_names(parse.names(params_text))
         start = fit_params.start(robot_path, runner.calibration_of(row["calibration_json"]), seed)
         result = fitting.fit(book, experiment_id, params, start, model_name)
     comment = (f"Fitted by `snailctl fit {result.experiment_id} --params {','.join(p.name for p in params)}` to "

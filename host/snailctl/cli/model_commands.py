@@ -4,11 +4,12 @@ import json
 
 import click
 
-from snailctl.cli import json_out, render
+from snailctl.cli import json_out, parse, render
 from snailctl.cli.options import (calibration_option, gait_options, gait_options_optional_phase, json_option,
                                   make_gait, option, speed_limit_option)
+from snailctl.errors import UsageError
 
-# snailctl.model.dynamic.MODELS and snailctl.model.predictions.DEFAULT_PERIODS (a test holds them equal):
+# snailctl.model.dynamic.MODELS and snailctl.model.predictions.DEFAULT_PERIODS_S (a test holds them equal):
 # importing them here would load numpy for every --help.
 MODELS = ("quasi-static", "dynamic")
 DEFAULT_PERIODS = "0.5,1,2,5,10"
@@ -114,14 +115,26 @@ def sweep(over, points, periods_text, gait_args, phys, calibration_path, ignore_
     """
     from snailctl.model import predictions
     if over == "phase":
-        if gait_args.get("phase_text") is None:
-            _check_speed([make_gait(gait_args)], calibration_path, ignore_speed_limit, phys)
-        gait, preds = predictions.sweep_phases(gait_args, points, phys, periods_text)
+        if gait_args.get("phase_text") is not None:
+            raise UsageError("this command goes through every phase: leave --phase out.")
+        if periods_text is not None:
+            raise UsageError("--periods belongs to sweep --over period.")
+        gait = make_gait(gait_args)
+        _check_speed([gait], calibration_path, ignore_speed_limit, phys)
+        preds = predictions.sweep_phases(gait, points, phys)
         doc = json_out.sweep(gait, preds, phys.friction_n)
         text = "\n".join(_header(phys) + [render.sweep(gait, preds)])
     else:
-        gaits, preds = predictions.sweep_periods(gait_args, periods_text, phys, check=lambda gs: _check_speed(
-            gs, calibration_path, ignore_speed_limit, phys))
+        periods_text = DEFAULT_PERIODS if periods_text is None else periods_text
+        periods = predictions.check_periods(parse.seconds_list(periods_text, "periods", "periods"), periods_text)
+        if gait_args.get("gait_path") is not None:   # a gait file: each period is the cycle of its knots
+            gait = make_gait(gait_args)
+            gaits = [gait.with_cycle(period_s) for period_s in periods]
+        else:   # the phase (default T/2) taken relative to each period
+            gaits = [make_gait(dict(gait_args, phase_text=gait_args["phase_text"] or "T/2"), period_s)
+                     for period_s in periods]
+        _check_speed(gaits, calibration_path, ignore_speed_limit, phys)
+        preds = predictions.sweep_periods(gaits, phys)
         doc = json_out.period_sweep(gaits, preds, phys.friction_n)
         text = "\n".join([render.model_line(phys.model_name, phys.robot, phys.servos),
                           render.period_sweep(gaits[0], gait_args["phase_text"] or "T/2", preds)])

@@ -2,21 +2,22 @@
 
 Every option also reads the environment variable named after it, the same for every command:
 --phase reads SNAILCTL_PHASE, --port SNAILCTL_PORT, --cycles SNAILCTL_CYCLES; `--help` shows each.
-A value that came from the environment is remembered, so that the error handler can name the
-variable when the core refuses it.
+Where each value came from (the option or its variable) is remembered, so that the error handler can
+name it when the core refuses the value.
 """
 import functools
 
 import click
 from click.core import ParameterSource
 
+from snailctl.cli import parse
 from snailctl.errors import UsageError
 from snailctl.gait.waveforms import WAVEFORMS
 
 AUTO_PORT = "auto"   # snailctl.board.ports.AUTO (a test holds them equal): importing ports would load pyserial
 
 ENV_PREFIX = "SNAILCTL_"
-FROM_ENV = "snailctl.from_env"   # ctx.meta key: {parameter name: environment variable}
+SOURCES = "snailctl.sources"   # ctx.meta key: {parameter name: "--option" or "$SNAILCTL_VARIABLE" it came from}
 
 
 def env_name(option_name):
@@ -25,8 +26,11 @@ def env_name(option_name):
 
 
 def _note_source(ctx, param, value):
-    if ctx.get_parameter_source(param.name) is ParameterSource.ENVIRONMENT:
-        ctx.meta.setdefault(FROM_ENV, {})[param.name] = param.envvar
+    source = ctx.get_parameter_source(param.name)
+    if source is ParameterSource.ENVIRONMENT:
+        ctx.meta.setdefault(SOURCES, {})[param.name] = f"${param.envvar}"
+    elif source is ParameterSource.COMMANDLINE:
+        ctx.meta.setdefault(SOURCES, {})[param.name] = max(param.opts, key=len)
     return value
 
 
@@ -49,9 +53,10 @@ def option(name, *args, **kwargs):
     return click.option(name, *args, **kwargs)
 
 
-def env_source(ctx, parameter):
-    """The environment variable that gave `parameter` its value in this invocation, or None."""
-    return ctx.meta.get(FROM_ENV, {}).get(parameter)
+def source_of(ctx, parameter):
+    """Where `parameter` got its value in this invocation: "--option", "$SNAILCTL_VARIABLE", or None (its
+    default, or no such option)."""
+    return ctx.meta.get(SOURCES, {}).get(parameter)
 
 
 _GAIT_PARAMETERS = (("waveform", "waveform"), ("period", "period_s"), ("phase", "phase_text"),
@@ -114,10 +119,29 @@ def gait_options_optional_phase(fn):
     return _gait_options(fn, with_phase=None)
 
 
-def make_gait(gait_args):
-    """The validated gait for the gait options: a Gait, or the KnotGait of --gait (UsageError if bad)."""
+def make_gait(gait_args, period_s=None):
+    """The validated gait of the gait options: the KnotGait of --gait, else the built-in Gait of the others (with
+    the period `period_s` in place of --period's when given, the phase text then taken relative to it);
+    UsageError if a value is bad or --gait comes with another gait option."""
     from snailctl.gait import gaitfile
-    return gaitfile.from_args(gait_args)
+    from snailctl.gait.phase import parse_phase
+    from snailctl.gait.schedule import Gait
+    path = gait_args.get("gait_path")
+    if path is not None:
+        given = gait_args.get("given") or ()
+        if given:
+            raise UsageError(f"the gait file {path} gives the whole gait: leave {given[0]} out.")
+        return gaitfile.load(path)
+    waveform = gait_args.get("waveform", "cosine-line")
+    if period_s is None:
+        period_s = parse.seconds(gait_args.get("period_s", 10.0), "period", "period_s")
+    amplitude_mm = parse.number(gait_args.get("amplitude_mm", 29.0), "amplitude", "amplitude_mm")
+    offset_mm = parse.number(gait_args.get("offset_mm", 113.0), "offset", "offset_mm")
+    gait = Gait(waveform, period_s, amplitude_mm, offset_mm)   # every value checked but the phase
+    phase_text = gait_args.get("phase_text")
+    if phase_text is None:
+        return gait
+    return Gait(waveform, gait.period_s, gait.amplitude_mm, gait.offset_mm, parse_phase(phase_text, gait.period_s))
 
 
 calibration_option = option(

@@ -51,7 +51,7 @@ def schedule(gait_args, cycles, output_path, show):
     canvas, path = _prepare(output_path, show)
     gait = make_gait(gait_args)
     if isinstance(cycles, bool) or not 1 <= cycles <= 100:
-        raise UsageError(f"the number of cycles to draw must be from 1 to 100, not {cycles}.")
+        raise UsageError(f"the number of cycles to draw must be from 1 to 100, not {cycles}.", "cycles")
     from snailctl.plot import model_figures
     canvas.save(model_figures.schedule(gait, cycles), path, show)
 

@@ -90,7 +90,7 @@ def optimize(objective, robot, limits, predict, sweep, speed_mm_s=None, exact=Tr
     speed) on `robot` (3 feet) within `limits`; predict(gait) and sweep(gait) are the model's (`exact`: the
     quasi-static one, cheap enough to try every delay of L2 under an acceleration limit)."""
     if objective not in OBJECTIVES:
-        raise UsageError(f"unknown objective {objective!r}: use {' or '.join(OBJECTIVES)}.")
+        raise UsageError(f"unknown objective {objective!r}: use {' or '.join(OBJECTIVES)}.", "objective")
     if objective == "speed" and speed_mm_s is not None:
         raise UsageError("--speed is the speed of --objective efficiency: leave it out for speed.")
     base_gait, base_pred = baseline.best_cosine_line(limits, objective, sweep)
@@ -100,7 +100,7 @@ def optimize(objective, robot, limits, predict, sweep, speed_mm_s=None, exact=Tr
     else:
         target = base_pred.va_mm_s if speed_mm_s is None else speed_mm_s
         if isinstance(target, bool) or not isinstance(target, (int, float)):
-            raise UsageError(f"the speed must be a number of mm/s, not {target!r}.")
+            raise UsageError(f"the speed must be a number of mm/s, not {target!r}.", "speed_mm_s")
         mix = programmes.most_efficient(robot, limits.speed_mm_s, float(target))
     if mix is None or mix.va_mm_s <= 1e-9:
         raise UsageError("no gait within these limits walks forward on this robot.")

@@ -177,7 +177,7 @@ def _least_squares():
 
 
 def fit(book, experiment_id, params, start, model_name="dynamic"):
-    """Fit `params` (fit_params.parse) from `start` (fit_params.start) to the experiment's measured trials."""
+    """Fit `params` (fit_params.from_names) from `start` (fit_params.start) to the experiment's measured trials."""
     if model_name not in dynamic.MODELS:
         raise UsageError(f"unknown model {model_name!r}: use one of {', '.join(dynamic.MODELS)}.")
     if model_name != "dynamic":

@@ -22,7 +22,7 @@ except ImportError:  # Python 3.10
 
 ROBOT_KEYS = robots.REQUIRED + robots.OPTIONAL
 SERVO_KEYS = calib.OPTIONAL_KEYS                       # max_mm_s, jitter_us, backlash_mm
-DEFAULT_PARAMS = "mu_forward,mu_backward"
+DEFAULT_PARAMS = ("mu_forward", "mu_backward")
 BOUNDS = {"mass_kg": (0.0, 1e6), "load_n": (0.0, 1e6), "max_mm_s": (1e-3, calib.MAX_MM_S_MAX),
           "jitter_us": (0.0, calib.JITTER_US_MAX), "backlash_mm": (0.0, calib.BACKLASH_MM_MAX)}
 MU_BOUNDS = (1e-6, 1e6)
@@ -55,11 +55,11 @@ class Param:
         return SCALES.get(self.key, MU_SCALE)
 
 
-def parse(text, feet=3):
-    """The Params of a comma-separated list ('mu_backward,foot2.mass_kg,jitter_us'); UsageError if bad."""
-    names = [n.strip() for n in str(text).split(",") if n.strip()]
+def from_names(names, feet=3):
+    """The Params of parameter names ('mu_backward', 'foot2.mass_kg', 'jitter_us'); UsageError if bad."""
+    names = list(names)
     if not names:
-        raise UsageError("name at least one parameter to fit (--params mu_backward,jitter_us,...).")
+        raise UsageError("name at least one parameter to fit (--params mu_backward,jitter_us,...).", "params")
     params = []
     for name in names:
         foot, _, key = name.rpartition(".")
@@ -69,13 +69,13 @@ def parse(text, feet=3):
             number = int(digits) if digits.isdigit() else None
             if number is None or not 1 <= number <= feet or key not in ROBOT_KEYS:
                 raise UsageError(f"unknown parameter {name!r}: footN.KEY takes N from 1 to {feet} and a robot key "
-                                 f"({', '.join(ROBOT_KEYS)}).")
+                                 f"({', '.join(ROBOT_KEYS)}).", "params")
         elif key not in ROBOT_KEYS + SERVO_KEYS:
             raise UsageError(f"unknown parameter {name!r}: use robot keys ({', '.join(ROBOT_KEYS)}, each also as "
-                             f"foot1.KEY ... foot{feet}.KEY) or servo keys ({', '.join(SERVO_KEYS)}).")
+                             f"foot1.KEY ... foot{feet}.KEY) or servo keys ({', '.join(SERVO_KEYS)}).", "params")
         for other in params:
             if other.key == key and (other.foot is None or number is None or other.foot == number):
-                raise UsageError(f"{name!r} and {other.name!r} set the same value: name it once.")
+                raise UsageError(f"{name!r} and {other.name!r} set the same value: name it once.", "params")
         params.append(Param(name, key, number))
     return params
 
@@ -142,7 +142,7 @@ def start(robot_path, calibration, seed=0):
             tables = [dict(t) for t in tomllib.load(f)["foot"]]
         source = str(robot_path)
     if isinstance(seed, bool) or not isinstance(seed, int):
-        raise UsageError(f"the seed must be a whole number, not {seed!r}.")
+        raise UsageError(f"the seed must be a whole number, not {seed!r}.", "seed")
     robot = robots.from_dict({"foot": tables}, where=source, feet=3)
     return Start(tables, robot, source, calibration, seed)
 

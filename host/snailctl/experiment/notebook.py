@@ -276,7 +276,7 @@ def _id(value, what="experiment"):
     except ValueError:
         number = None
     if number is None or number < 1:
-        raise UsageError(f"{article} {what} id is a whole number from 1 up, not {value!r}.")
+        raise UsageError(f"{article} {what} id is a whole number from 1 up, not {value!r}.", f"{what}_id")
     return number
 
 

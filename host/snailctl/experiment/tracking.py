@@ -71,9 +71,9 @@ def parse(text, source_name, time_column="t", foot_columns=None, unit="mm", time
     if not foot_columns:
         raise UsageError("name at least one tracked foot's column (--foot1, --foot2, --foot3).")
     if unit not in LENGTH_UNITS_MM:
-        raise UsageError(f"unknown length unit {unit!r}: use one of {', '.join(LENGTH_UNITS_MM)}.")
+        raise UsageError(f"unknown length unit {unit!r}: use one of {', '.join(LENGTH_UNITS_MM)}.", "unit")
     if time_unit not in TIME_UNITS_S:
-        raise UsageError(f"unknown time unit {time_unit!r}: use one of {', '.join(TIME_UNITS_S)}.")
+        raise UsageError(f"unknown time unit {time_unit!r}: use one of {', '.join(TIME_UNITS_S)}.", "time_unit")
     delimiter, decimal_comma = _dialect(text)
     rows = list(csv.reader(io.StringIO(text), delimiter=delimiter))
     stripped = [[c.strip() for c in r] for r in rows]

@@ -39,21 +39,6 @@ CSV_HEADER = ("t_s", "L1_mm", "L2_mm")
 _INTERPOLATION_COMMENT = re.compile(r"#\s*interpolation\s*[=:]\s*(\S+)\s*$")
 
 
-GAIT_ARGS = ("waveform", "period_s", "phase_text", "amplitude_mm", "offset_mm")
-
-
-def from_args(gait_args):
-    """The gait of the command line's gait options: the file of gait_args['gait_path'] (a KnotGait), or the
-    built-in Gait of the others; UsageError if both are given (gait_args['given']: the options set)."""
-    path = gait_args.get("gait_path")
-    if path is None:
-        return Gait.from_text(**{k: gait_args[k] for k in GAIT_ARGS if k in gait_args})
-    given = gait_args.get("given") or ()
-    if given:
-        raise UsageError(f"the gait file {path} gives the whole gait: leave {given[0]} out.")
-    return load(path)
-
-
 def format_of(path):
     """'toml' or 'csv' from a file name's extension; UsageError otherwise."""
     name = str(path).lower()

@@ -178,7 +178,7 @@ class KnotGait:
     def with_cycle(self, cycle_s):
         """The same knots played over a cycle of cycle_s seconds (times scaled)."""
         if isinstance(cycle_s, bool) or not isinstance(cycle_s, (int, float)) or not 0 < cycle_s < math.inf:
-            raise UsageError(f"the cycle must be a number of seconds above 0, not {cycle_s!r}.")
+            raise UsageError(f"the cycle must be a number of seconds above 0, not {cycle_s!r}.", "cycle_s")
         scale = cycle_s / self.cycle_s
         return KnotGait(tuple(np.array(self.times_s) * scale), self.l1_mm, self.l2_mm, cycle_s,
                         self.interpolation, self.source)

@@ -1,4 +1,5 @@
-"""Parse a phase difference typed by the user ("T/2", "3T/4", "0.5T", "1.25*T", "2.5s", "2.5") into seconds.
+"""Read a phase difference as written ("T/2", "3T/4", "0.5T", "1.25*T", "2.5s", "2.5"; --phase and the phases
+of a protocol file) in seconds.
 
 Forms (whitespace anywhere, T or t, optional leading sign):
   [k][*]T[/d]   a multiple of the period T: T, T/2, 3T/4, 0.5T, 1.25*T, 3*T/4
@@ -20,17 +21,12 @@ _UNIT_S = {None: 1.0, "s": 1.0, "ms": 1e-3}
 FORMS = "T/2, 3T/4, 0.5T, 1.25*T, T, or a time like 2.5s, 2.5 or 500ms"
 
 
-def parse_seconds(text):
-    """A time typed with or without its unit (10, 10s, 10 s, 500ms) as a float in seconds; any other text
-    is returned as it is, for the caller's own check to name it."""
-    if not isinstance(text, str):
-        return text
+def read_seconds(text):
+    """The seconds of a time written 2.5, 2.5s, 2.5 s or 500ms (1e999: inf), or None for any other text."""
     match = _SECONDS_FORM.fullmatch(re.sub(r"\s+", "", text))
     if not match:
-        return text
+        return None
     value = float(match["x"]) * _UNIT_S[match["unit"]]
-    if not math.isfinite(value):
-        return text   # 1e999: the caller's check says so in the user's own words
     return -value if match["sign"] == "-" else value
 
 
@@ -44,7 +40,6 @@ def parse_phase(text: str, period_s: float) -> float:
         raise _bad(str(text))
     compact = re.sub(r"\s+", "", text)
     period = _PERIOD_FORM.fullmatch(compact)
-    seconds = _SECONDS_FORM.fullmatch(compact)
     if period:
         k = float(period["k"]) if period["k"] else 1.0
         d = float(period["d"]) if period["d"] else 1.0
@@ -54,11 +49,11 @@ def parse_phase(text: str, period_s: float) -> float:
             raise _bad(text, " (too large)")
         value = k / d * period_s
         sign = period["sign"]
-    elif seconds:
-        value = float(seconds["x"]) * _UNIT_S[seconds["unit"]]
-        sign = seconds["sign"]
     else:
-        raise _bad(text)
+        value = read_seconds(compact)
+        if value is None:
+            raise _bad(text)
+        sign = ""
     if not math.isfinite(value):
         raise _bad(text, " (too large)")
     return -value if sign == "-" else value

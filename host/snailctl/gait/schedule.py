@@ -98,15 +98,6 @@ class Gait:
         """The validated gait (UsageError for a bad value); same as Gait(...)."""
         return cls(waveform, **kwargs)
 
-    @classmethod
-    def from_text(cls, waveform="cosine-line", period_s=10.0, phase_text=None, amplitude_mm=29.0,
-                  offset_mm=113.0):
-        """The validated gait whose phase is text such as T/2, 3T/4 or 2.5s (None: T/2); UsageError if bad."""
-        from snailctl.gait.phase import parse_phase, parse_seconds
-        period_s = cls(waveform, parse_seconds(period_s), amplitude_mm, offset_mm).period_s
-        phase_s = None if phase_text is None else parse_phase(phase_text, period_s)
-        return cls(waveform, period_s, amplitude_mm, offset_mm, phase_s)
-
     @property
     def cycle_s(self):
         return cycle_of(self.waveform, self.period_s)

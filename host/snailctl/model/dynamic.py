@@ -45,18 +45,19 @@ class Servos:
     seed: int = 0
 
     def __post_init__(self):
-        for name, value, top in (("servo speed", self.speed_mm_s, math.inf), ("jitter", self.jitter_mm, 1e3),
-                                 ("backlash", self.backlash_mm, 1e3)):
+        for name, field, value, top in (("servo speed", "speed_mm_s", self.speed_mm_s, math.inf),
+                                        ("jitter", "jitter_mm", self.jitter_mm, 1e3),
+                                        ("backlash", "backlash_mm", self.backlash_mm, 1e3)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= top \
                     or (name == "servo speed" and value == 0):
                 raise UsageError(f"the {name} must be a number {'above 0' if top == math.inf else 'from 0 to 1000'}"
-                                 f", not {value!r}.")
+                                 f", not {value!r}.", field)
 
     @classmethod
     def from_pulses(cls, calibration, speed_mm_s=DEFAULT_SPEED_MM_S, jitter_us=0.0, backlash_mm=0.0, seed=0):
         """Servos whose jitter is given in us of pulse, turned into mm by the calibration's mean |us_per_mm|."""
         if isinstance(jitter_us, bool) or not isinstance(jitter_us, (int, float)) or not 0 <= jitter_us <= 1e3:
-            raise UsageError(f"the jitter must be from 0 to 1000 us, not {jitter_us!r}.")
+            raise UsageError(f"the jitter must be from 0 to 1000 us, not {jitter_us!r}.", "jitter_us")
         us_per_mm = np.mean([abs(c.us_per_mm) for c in calibration.channels])
         return cls(speed_mm_s, float(jitter_us) / us_per_mm, backlash_mm, seed)
 
@@ -213,7 +214,7 @@ def servos_for(model_name, calibration, speed_mm_s=None, jitter_us=None, backlas
     given = [name for name, value in (("--servo-speed", speed_mm_s), ("--jitter-us", jitter_us),
                                       ("--backlash-mm", backlash_mm), ("--seed", seed)) if value is not None]
     if model_name not in MODELS:
-        raise UsageError(f"unknown model {model_name!r}: use one of {', '.join(MODELS)}.")
+        raise UsageError(f"unknown model {model_name!r}: use one of {', '.join(MODELS)}.", "model_name")
     if model_name == "quasi-static":
         if given:
             raise UsageError(f"{given[0]} belongs to the dynamic model: add --model dynamic.")

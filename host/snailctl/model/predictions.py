@@ -1,15 +1,15 @@
 """One entry for predict and sweep: which model (quasi-static or dynamic), which robot, which servos,
 and the sweeps over phase or period; every value checked here, with one sentence when bad."""
+import math
 from dataclasses import dataclass
 
 from snailctl.errors import UsageError
-from snailctl.gait import gaitfile
-from snailctl.gait.schedule import Gait
 from snailctl.model import dynamic, quasistatic as model
 from snailctl.model import robot as robots
 from snailctl.table import calibration as calib
 
-DEFAULT_PERIODS = "0.5,1,2,5,10"
+DEFAULT_PERIODS_S = (0.5, 1.0, 2.0, 5.0, 10.0)
+PERIODS_MAX = 1000
 
 
 @dataclass(frozen=True)
@@ -47,30 +47,26 @@ def predict(gait, phys=Physics()):
     return dynamic.predict(gait, phys.robot, phys.friction_n, phys.servos)
 
 
-def sweep_phases(gait_args, points, phys=Physics(), periods_text=None):
-    """(gait, predictions at `points` phases) for the gait options without a phase (a gait file: L2 delayed
-    by k * cycle / points beyond the file's own timing)."""
-    if gait_args.get("phase_text") is not None:
-        raise UsageError("this command goes through every phase: leave --phase out.")
-    if periods_text is not None:
-        raise UsageError("--periods belongs to sweep --over period.")
-    gait = gaitfile.from_args(gait_args)
+def sweep_phases(gait, points, phys=Physics()):
+    """The predictions at `points` phases k * cycle / points of `gait` (a gait file: L2 delayed by k * cycle /
+    points beyond the file's own timing)."""
     if phys.servos is None:
-        return gait, model.sweep(gait, points, phys.friction_n, phys.robot)
-    return gait, dynamic.sweep(gait, points, phys.robot, phys.friction_n, phys.servos)
+        return model.sweep(gait, points, phys.friction_n, phys.robot)
+    return dynamic.sweep(gait, points, phys.robot, phys.friction_n, phys.servos)
 
 
-def sweep_periods(gait_args, periods_text=None, phys=Physics(), check=None):
-    """(gaits, predictions) at each period of `periods_text` ('0.5,1,2'), the phase text (default T/2)
-    taken relative to each period (a gait file: its knots played over each period as the cycle); `check(gaits)` may refuse them (the servos' speed) before any is predicted."""
-    periods = model.periods_from_text(DEFAULT_PERIODS if periods_text is None else periods_text)
-    if gait_args.get("gait_path") is not None:   # a gait file: each period is its cycle
-        gait = gaitfile.from_args(gait_args)
-        gaits = [gait.with_cycle(period_s) for period_s in periods]
-    else:
-        args = {k: gait_args.get(k) for k in gaitfile.GAIT_ARGS}
-        args["phase_text"] = args["phase_text"] or "T/2"
-        gaits = [Gait.from_text(**dict(args, period_s=period_s)) for period_s in periods]
-    if check is not None:
-        check(gaits)
-    return gaits, [predict(g, phys) for g in gaits]
+def check_periods(periods_s, written=None):
+    """The periods of a period sweep: 1 to PERIODS_MAX finite numbers of seconds above 0, else UsageError
+    quoting them as `written` (the text they were read from) when given."""
+    periods = tuple(periods_s)
+    if not 1 <= len(periods) <= PERIODS_MAX or not all(
+            isinstance(p, (int, float)) and not isinstance(p, bool) and 0 < p < math.inf for p in periods):
+        shown = repr(written) if written is not None else ", ".join(map(repr, periods)) or "none"
+        raise UsageError(f"the periods must be 1 to {PERIODS_MAX} finite numbers of seconds above 0, not {shown}.",
+                         "periods")
+    return tuple(float(p) for p in periods)
+
+
+def sweep_periods(gaits, phys=Physics()):
+    """The prediction of each gait of a period sweep (one a period of check_periods)."""
+    return [predict(g, phys) for g in gaits]

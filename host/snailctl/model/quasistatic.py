@@ -164,17 +164,3 @@ def predict_chain(robot, waveform, period_s, amplitude_mm, offset_mm, phases_s):
     shape = phases.shape[:-1]
     return (feet.reshape(shape + (-1,)), feet.mean(axis=1).reshape(shape) / cycle_s,
             work.reshape(shape) / cycle_s, back.reshape(shape + (-1,)))
-
-
-PERIODS_MAX = 1000
-
-
-def periods_from_text(text):
-    """The periods of `sweep --over period` from text such as '0.5,1,2,5,10' (s, each above 0)."""
-    try:
-        periods = tuple(float(p) for p in str(text).split(","))
-    except ValueError:
-        raise UsageError(f"the periods must be numbers of seconds separated by commas, not {text!r}.") from None
-    if not 1 <= len(periods) <= PERIODS_MAX or not all(0 < p < math.inf for p in periods):
-        raise UsageError(f"the periods must be 1 to {PERIODS_MAX} finite numbers of seconds above 0, not {text!r}.")
-    return periods

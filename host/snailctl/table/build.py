@@ -79,9 +79,9 @@ def check_speed(gait, calibration):
                 f"{slowest_s:.3g} s or a smaller amplitude, or --ignore-speed-limit to try it anyway.")
 
 
-def _int_in(name, value, lo, hi):
+def _int_in(name, field, value, lo, hi):
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not lo <= value <= hi:
-        raise UsageError(f"the {name} must be a whole number from {lo} to {hi}, not {value!r}.")
+        raise UsageError(f"the {name} must be a whole number from {lo} to {hi}, not {value!r}.", field)
     return int(value)
 
 
@@ -99,8 +99,8 @@ def build_table(gait, calibration, samples=144, ramp_ticks=20):
     """The Table playing `gait` once per cycle; LimitError if it leaves the calibrated limits. A KnotGait's
     samples are its exact lengths (a cubic one's pre-corrected as a built-in gait's), and a table that would
     miss the gait by more than fidelity.TOLERANCE_US is refused (UsageError) rather than smoothed."""
-    samples = _int_in("number of samples", samples, P.TABLE_SAMPLES_MIN, P.TABLE_SAMPLES_MAX)
-    ramp_ticks = _int_in("ramp (ticks per frame)", ramp_ticks, P.TABLE_RAMP_MIN, P.TABLE_RAMP_MAX)
+    samples = _int_in("number of samples", "samples", samples, P.TABLE_SAMPLES_MIN, P.TABLE_SAMPLES_MAX)
+    ramp_ticks = _int_in("ramp (ticks per frame)", "ramp_ticks", ramp_ticks, P.TABLE_RAMP_MIN, P.TABLE_RAMP_MAX)
     check_limits(gait, calibration)
     step = table_step(gait.cycle_s, samples)
     t = np.arange(samples) * (gait.cycle_s / samples)

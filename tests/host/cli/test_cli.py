@@ -29,14 +29,14 @@ def nothing_sent(sims):
     (["--phase", "T/0"], f"cannot read the phase 'T/0' (division by zero): {PHASE_FORMS}"),
     (["--phase", "abc"], f"cannot read the phase 'abc': {PHASE_FORMS}"),
     (["--phase", "3T/"], f"cannot read the phase '3T/': {PHASE_FORMS}"),
-    (["--period", "0"], "the period must be above 0 s, not 0 s."),
-    (["--period", "-2"], "the period must be above 0 s, not -2 s."),
-    (["--period", "abc"], "the period must be a number, not 'abc'."),
+    (["--period", "0"], "the period must be above 0 s, not 0 s (--period)."),
+    (["--period", "-2"], "the period must be above 0 s, not -2 s (--period)."),
+    (["--period", "abc"], "the period must be a number, not 'abc' (--period)."),
     (["--waveform", "sine"], "Invalid value for '--waveform': 'sine' is not one of 'cosine-line', 'cosine'."),
     (["--amplitude", "40"],
      "the tail servo would need 2300 us at L1 = 153 mm (t = 0.00 s), 100 us above its 2200 us limit."),
-    (["--cycles", "0"], "the number of cycles must be a whole number from 1 to 4294967295, not 0."),
-    (["--cycles", "-1"], "the number of cycles must be a whole number from 1 to 4294967295, not -1."),
+    (["--cycles", "0"], "the number of cycles must be a whole number from 1 to 4294967295, not 0 (--cycles)."),
+    (["--cycles", "-1"], "the number of cycles must be a whole number from 1 to 4294967295, not -1 (--cycles)."),
     (["--cycles", "two"], "Invalid value for '--cycles': 'two' is not a valid integer."),
 ])
 def test_bad_run_input_exits_2_and_sends_nothing(sims, args, message):
@@ -187,7 +187,7 @@ def test_predict_json_and_text():
     text = invoke("predict", "--phase", "3T/4", "--friction-n", "2").stdout
     assert "net displacement: 0.00 mm per cycle" in text and "kinetic friction 2 N" in text
     bad = invoke("predict", "--friction-n", "-1")
-    assert bad.exit_code == 2 and bad.stderr == "Error: the friction must be a finite force above 0 N, not -1 N.\n"
+    assert bad.exit_code == 2 and bad.stderr == "Error: the friction must be a finite force above 0 N, not -1 N (--friction-n).\n"
 
 
 def test_sweep_json_and_table():
@@ -256,10 +256,10 @@ def test_the_cli_default_port_is_the_core_auto():
 
 
 def test_the_model_commands_constants_are_the_cores():
-    from snailctl.cli import model_commands
+    from snailctl.cli import model_commands, parse
     from snailctl.model import dynamic, predictions
     assert model_commands.MODELS == dynamic.MODELS
-    assert model_commands.DEFAULT_PERIODS == predictions.DEFAULT_PERIODS
+    assert parse.seconds_list(model_commands.DEFAULT_PERIODS, "periods", "periods") == predictions.DEFAULT_PERIODS_S
 
 
 def test_run_notes_a_board_build_other_than_the_shipped_one(monkeypatch):

@@ -36,17 +36,17 @@ GAIT_ROWS = [
     ("phase_nan", ["--phase", "nan"], "cannot read the phase 'nan'"),
     ("phase_T/1e-999", ["--phase", "T/1e-999"], "cannot read the phase 'T/1e-999' (division by zero)"),
     ("phase_missing", ["--phase"], "Option '--phase' requires an argument."),
-    ("period_0", ["--period", "0"], "the period must be above 0 s, not 0 s."),
-    ("period_negative", ["--period", "-2"], "the period must be above 0 s, not -2 s."),
-    ("period_abc", ["--period", "abc"], "the period must be a number, not 'abc'."),
-    ("period_1e999", ["--period", "1e999"], "the period must be a finite number, not '1e999'."),
-    ("period_nan", ["--period", "nan"], "the period must be a finite number, not 'nan'."),
-    ("amplitude_negative", ["--amplitude", "-1"], "the amplitude must be 0 mm or more, not -1 mm."),
-    ("amplitude_abc", ["--amplitude", "abc"], "the amplitude must be a number, not 'abc'."),
+    ("period_0", ["--period", "0"], "the period must be above 0 s, not 0 s (--period)."),
+    ("period_negative", ["--period", "-2"], "the period must be above 0 s, not -2 s (--period)."),
+    ("period_abc", ["--period", "abc"], "the period must be a number, not 'abc' (--period)."),
+    ("period_1e999", ["--period", "1e999"], "the period must be a finite number, not '1e999' (--period)."),
+    ("period_nan", ["--period", "nan"], "the period must be a finite number, not 'nan' (--period)."),
+    ("amplitude_negative", ["--amplitude", "-1"], "the amplitude must be 0 mm or more, not -1 mm (--amplitude)."),
+    ("amplitude_abc", ["--amplitude", "abc"], "the amplitude must be a number, not 'abc' (--amplitude)."),
     ("offset_below_amplitude", ["--offset", "20"],
-     "the offset (20 mm) must exceed the amplitude (29 mm), or the feet would collide."),
-    ("offset_equals_amplitude", ["--offset", "29"], "or the feet would collide."),
-    ("offset_inf", ["--offset", "inf"], "the offset must be a finite number, not 'inf'."),
+     "the offset (20 mm) must exceed the amplitude (29 mm), or the feet would collide (--offset)."),
+    ("offset_equals_amplitude", ["--offset", "29"], "or the feet would collide (--offset)."),
+    ("offset_inf", ["--offset", "inf"], "the offset must be a finite number, not 'inf' (--offset)."),
     ("waveform_sine", ["--waveform", "sine"], "Invalid value for '--waveform': 'sine' is not one of"),
     ("waveform_empty", ["--waveform", ""], "Invalid value for '--waveform': '' is not one of"),
     ("unknown_option", ["--speed", "3"], "No such option '--speed'."),
@@ -85,14 +85,14 @@ CYCLES_ROWS = [
     ("cycles_fraction", ["--cycles", "1.5"], "Invalid value for '--cycles': '1.5' is not a valid integer."),
 ]
 FRICTION_ROWS = [
-    ("friction_negative", ["--friction-n", "-1"], "the friction must be a finite force above 0 N, not -1 N."),
-    ("friction_0", ["--friction-n", "0"], "the friction must be a finite force above 0 N, not 0 N."),
-    ("friction_inf", ["--friction-n", "inf"], "the friction must be a finite force above 0 N, not inf N."),
+    ("friction_negative", ["--friction-n", "-1"], "the friction must be a finite force above 0 N, not -1 N (--friction-n)."),
+    ("friction_0", ["--friction-n", "0"], "the friction must be a finite force above 0 N, not 0 N (--friction-n)."),
+    ("friction_inf", ["--friction-n", "inf"], "the friction must be a finite force above 0 N, not inf N (--friction-n)."),
     ("friction_abc", ["--friction-n", "abc"], "Invalid value for '--friction-n': 'abc' is not a valid float."),
 ]
 SWEEP_ROWS = [
-    ("points_0", ["--points", "0"], "the number of points must be from 1 to 100000, not 0."),
-    ("points_many", ["--points", "100001"], "the number of points must be from 1 to 100000, not 100001."),
+    ("points_0", ["--points", "0"], "the number of points must be from 1 to 100000, not 0 (--points)."),
+    ("points_many", ["--points", "100001"], "the number of points must be from 1 to 100000, not 100001 (--points)."),
     ("points_abc", ["--points", "abc"], "Invalid value for '--points': 'abc' is not a valid integer."),
 ]
 SAVE_ROWS = [
@@ -220,6 +220,37 @@ def test_bad_sweep_points_exit_2(rid, options, fragment):
 
 def test_an_unknown_command_exits_2():
     one_line_error(invoke("frobnicate"), 2, "No such command 'frobnicate'.")
+
+
+# Where a refused value came from: the core's error carries its field, the handler names the option or variable.
+NAMING_ROWS = [
+    (["run", "--dry-run", "--cycles", "0"], {},
+     "Error: the number of cycles must be a whole number from 1 to 4294967295, not 0 (--cycles)."),
+    (["run", "--dry-run"], {"SNAILCTL_CYCLES": "0"},
+     "Error: the number of cycles must be a whole number from 1 to 4294967295, not 0 (from $SNAILCTL_CYCLES)."),
+    (["predict", "--period", "0"], {}, "Error: the period must be above 0 s, not 0 s (--period)."),
+    (["predict"], {"SNAILCTL_PERIOD": "-1"}, "Error: the period must be above 0 s, not -1 s (from $SNAILCTL_PERIOD)."),
+    (["predict", "--phase", "T/0"], {}, "Error: cannot read the phase 'T/0' (division by zero): write it like T/2, "
+     "3T/4, 0.5T, 1.25*T, T, or a time like 2.5s, 2.5 or 500ms (--phase)."),
+    (["sweep", "--points", "0"], {}, "Error: the number of points must be from 1 to 100000, not 0 (--points)."),
+    (["predict", "--model", "dynamic", "--servo-speed", "-1"], {},
+     "Error: the servo speed must be a number above 0, not -1.0 (--servo-speed)."),
+    (["sweep", "--over", "period", "--periods", "1,0"], {},
+     "Error: the periods must be 1 to 1000 finite numbers of seconds above 0, not '1,0' (--periods)."),
+    # a sentence that names its option already gets no second mention
+    (["save", "--port", SIM, "--autorun", "--cycles", "0"], {}, "Error: the number of cycles must be a whole number "
+     "from 1 to 4294967295, not 0 (leave --cycles out to play until power-off)."),
+    # a default is not a value the user gave: the collision is the offset's field, left at its default, so no name
+    (["predict", "--amplitude", "120"], {},
+     "Error: the offset (113 mm) must exceed the amplitude (120 mm), or the feet would collide."),
+]
+
+
+@pytest.mark.parametrize("args, env, line", NAMING_ROWS, ids=[f"{r[0][0]}-{i}" for i, r in enumerate(NAMING_ROWS)])
+def test_a_refused_value_names_its_option_or_variable(sims, args, env, line):
+    result = invoke(*args, env=env)
+    assert result.exit_code == 2 and result.stderr.splitlines() == [line], result.stderr
+    assert sims() == []
 
 
 # Device problems: exit 1, one sentence saying what is wrong with the port.

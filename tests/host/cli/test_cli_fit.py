@@ -5,7 +5,7 @@ import pytest
 from click.testing import CliRunner
 
 from snailctl import textfile
-from snailctl.cli import cli, fit_commands
+from snailctl.cli import cli, fit_commands, parse
 from snailctl.experiment import fit_params
 from snailctl.model import robot as robots
 from snailctl.table import calibration as calib
@@ -68,18 +68,18 @@ def test_without_files_it_prints_the_robot_file_and_the_calibration_keys(lab):
 
 
 def test_the_cli_default_is_the_cores():
-    assert fit_commands.DEFAULT_PARAMS == fit_params.DEFAULT_PARAMS
+    assert parse.names(fit_commands.DEFAULT_PARAMS) == fit_params.DEFAULT_PARAMS
 
 
 @pytest.mark.parametrize("args, sentence", [
     (["--params", "mu_sideways"], "unknown parameter 'mu_sideways': use robot keys (mass_kg, mu_forward, "
      "mu_backward, load_n, mu_static_forward, mu_static_backward, each also as foot1.KEY ... foot3.KEY) or servo "
-     "keys (max_mm_s, jitter_us, backlash_mm)."),
+     "keys (max_mm_s, jitter_us, backlash_mm) (--params)."),
     (["--params", "foot4.mass_kg"], "unknown parameter 'foot4.mass_kg': footN.KEY takes N from 1 to 3 and a robot "
-     "key (mass_kg, mu_forward, mu_backward, load_n, mu_static_forward, mu_static_backward)."),
+     "key (mass_kg, mu_forward, mu_backward, load_n, mu_static_forward, mu_static_backward) (--params)."),
     (["--params", "foot1.jitter_us"], "unknown parameter 'foot1.jitter_us': footN.KEY takes N from 1 to 3"),
     (["--params", "mu_backward,foot2.mu_backward"], "'foot2.mu_backward' and 'mu_backward' set the same value: "
-     "name it once."),
+     "name it once (--params)."),
     (["--params", ","], "name at least one parameter to fit (--params mu_backward,jitter_us,...)."),
     (["--params", "mu_forward,mu_backward,backlash_mm"], "experiment 1 has 3 measurements (3 measured trials), "
      "too few to fit 3 parameters: it takes at least 4"),

@@ -96,7 +96,7 @@ def test_an_endless_calibration_file():
 
 def test_huge_gait_numbers_are_short_sentences():
     result = invoke("predict", "--offset", "1e308")
-    assert result.exit_code == 2 and result.stderr == "Error: the offset must be at most 10000 mm, not 1e+308 mm.\n"
+    assert result.exit_code == 2 and result.stderr == "Error: the offset must be at most 10000 mm, not 1e+308 mm (--offset).\n"
 
 
 def test_an_unknown_state_from_a_newer_board_is_shown_not_a_crash():

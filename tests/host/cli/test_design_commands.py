@@ -51,12 +51,12 @@ def test_optimize_json_gives_both_gaits_numbers(tmp_path):
     (["optimize", "--objective", "efficiency", "--speed", "80"],
      "Error: no gait within the servos' limits walks forward at 80 mm/s: the fastest walks at 66.67 mm/s "
      "(give --speed above 0 and at most that)."),
-    (["optimize", "--max-accel", "-1"], "Error: the acceleration limit must be a finite number of mm/s^2 above 0, not -1.0."),
+    (["optimize", "--max-accel", "-1"], "Error: the acceleration limit must be a finite number of mm/s^2 above 0, not -1.0 (--max-accel)."),
     (["optimize", "--objective", "fast"], "Error: Invalid value for '--objective': 'fast' is not one of 'speed', 'efficiency'."),
     (["optimize", "--robot", "nope.toml"], "Error: cannot read the robot file nope.toml: No such file or directory."),
     (["optimize", "-o", "gait.json"], "Error: a gait file is .toml or .csv, not gait.json."),
     (["gait", "export", "-o", "gait.txt"], "Error: a gait file is .toml or .csv, not gait.txt."),
-    (["gait", "export", "--period", "0", "-o", "g.toml"], "Error: the period must be above 0 s, not 0 s."),
+    (["gait", "export", "--period", "0", "-o", "g.toml"], "Error: the period must be above 0 s, not 0 s (--period)."),
     (["gait", "export"], "Error: Missing option '--output' / '-o'."),
 ])
 def test_bad_input_is_one_sentence_and_exit_2(args, sentence, tmp_path, monkeypatch):

@@ -113,7 +113,7 @@ def test_a_run_on_the_simulated_board_fills_simulated_and_nulls_measured():
 
 
 @pytest.mark.parametrize("args, code, sentence", [
-    (["predict", "--period", "0"], 2, "the period must be above 0 s, not 0 s."),
+    (["predict", "--period", "0"], 2, "the period must be above 0 s, not 0 s (--period)."),
     (["run", "--cycles", "two"], 2, "Invalid value for '--cycles': 'two' is not a valid integer."),
     (["info", "--port", "snailsim://?boot_ms=9000"], 1,
      "no answer from a board on snailsim://?boot_ms=9000 within 3 s: is it an UNO running snailfw (`snailctl flash`)?"),

@@ -71,7 +71,7 @@ def test_directional_kinetic_friction_is_recovered(tmp_path):
     book, eid, trials = lab(tmp_path, [1], ["T/4", "T/2", "3T/4", "T", "5T/4"])
     measure(book, trials, robot(0.09, 0.11), dynamic.Servos())
     start = start_from(tmp_path, [{"mass_kg": 0.1, "mu_forward": 0.1, "mu_backward": 0.1}] * 3)
-    result = fit.fit(book, eid, fit_params.parse("mu_forward,mu_backward"), start)
+    result = fit.fit(book, eid, fit_params.from_names(("mu_forward", "mu_backward")), start)
     assert_recovered(result, {"mu_forward": 0.09, "mu_backward": 0.11})
     assert result.measurements == 5 and result.trials_left_out == [] and result.servo_fitted == []
     fitted = robots.from_dict({"foot": result.tables})
@@ -84,7 +84,7 @@ def test_the_servos_backlash_and_jitter_are_recovered_and_a_trial_without_measur
     book, eid, trials = lab(tmp_path, [1], ["0", "T/4", "T/2", "3T/4", "T", "5T/4", "3T/2"])
     truth = dynamic.Servos.from_pulses(calib.DEFAULT, 200.0, jitter_us=3.0, backlash_mm=0.6, seed=1)
     measure(book, trials[1:], robots.Robot.paper(), truth, noise_mm=0.1)
-    result = fit.fit(book, eid, fit_params.parse("backlash_mm,jitter_us"), fit_params.start(None, calib.DEFAULT))
+    result = fit.fit(book, eid, fit_params.from_names(("backlash_mm", "jitter_us")), fit_params.start(None, calib.DEFAULT))
     assert_recovered(result, {"backlash_mm": 0.6, "jitter_us": 3.0}, noise_mm=0.1, relative=0.3)
     assert result.trials_left_out == [trials[0].id] and result.measurements == 6
     assert result.servo_values == {"max_mm_s": 200.0, "jitter_us": result.fitted[1].value,
@@ -106,7 +106,7 @@ def test_a_tracked_trial_gives_every_frame_of_every_tracked_foot(tmp_path):
         traj = tracking.parse(text, f"trial{trial.id}.csv", foot_columns={1: "a", 3: "b"})
         book.add_trajectory(trial.id, traj, traj.displacement_mm())
     start = start_from(tmp_path, [{"mass_kg": 0.1, "mu_forward": 0.1, "mu_backward": 0.1}] * 3)
-    result = fit.fit(book, eid, fit_params.parse("mu_forward,mu_backward"), start)
+    result = fit.fit(book, eid, fit_params.from_names(("mu_forward", "mu_backward")), start)
     assert result.measurements == 2 * 2 * (len(frames) - 1)   # each foot's offset is free
     assert_recovered(result, {"mu_forward": 0.09, "mu_backward": 0.11})
 
@@ -116,7 +116,7 @@ def test_a_parameter_the_data_do_not_move_is_not_determined(tmp_path):
     book, eid, trials = lab(tmp_path, [1], ["T/4", "T/2", "3T/4"])
     measure(book, trials, robot(0.08, 0.08), dynamic.Servos())
     start = start_from(tmp_path, [{"mass_kg": 0.1, "mu_forward": 0.08, "mu_backward": 0.08}] * 3)
-    (mass,) = fit.fit(book, eid, fit_params.parse("mass_kg"), start).fitted
+    (mass,) = fit.fit(book, eid, fit_params.from_names(("mass_kg",)), start).fitted
     assert mass.uncertainty is None and mass.value == mass.start == pytest.approx(0.1)
 
 
@@ -126,8 +126,8 @@ def test_too_few_measurements_or_the_quasi_static_model_are_one_sentence(tmp_pat
     book.set_measured(trials[1].id, 50.0, "manual")
     start = fit_params.start(None, calib.DEFAULT)
     with pytest.raises(UsageError) as e:
-        fit.fit(book, eid, fit_params.parse("mu_backward,backlash_mm"), start)
+        fit.fit(book, eid, fit_params.from_names(("mu_backward", "backlash_mm")), start)
     assert str(e.value) == ("experiment 1 has 2 measurements (2 measured trials), too few to fit 2 parameters: it "
                             "takes at least 3 (`snailctl experiment measure` or `experiment track`).")
     with pytest.raises(UsageError, match="^the quasi-static model's displacements depend only on which foot rests"):
-        fit.fit(book, eid, fit_params.parse("mu_backward"), start, "quasi-static")
+        fit.fit(book, eid, fit_params.from_names(("mu_backward",)), start, "quasi-static")

@@ -21,21 +21,21 @@ def start(tmp_path):
 
 
 def test_names_shared_per_foot_and_servo():
-    params = fit_params.parse(" mu_backward, foot2.mass_kg ,jitter_us")
+    params = fit_params.from_names(("mu_backward", "foot2.mass_kg", "jitter_us"))
     assert [(p.key, p.foot, p.kind) for p in params] == [("mu_backward", None, "robot"), ("mass_kg", 2, "robot"),
                                                          ("jitter_us", None, "servo")]
-    assert fit_params.parse("foot1.mu_forward,foot3.mu_forward")[1].foot == 3
+    assert fit_params.from_names(("foot1.mu_forward", "foot3.mu_forward"))[1].foot == 3
     with pytest.raises(UsageError, match="'foot2.mu_backward' and 'foot2.mu_backward' set the same value"):
-        fit_params.parse("foot2.mu_backward,foot2.mu_backward")
+        fit_params.from_names(("foot2.mu_backward", "foot2.mu_backward"))
     with pytest.raises(UsageError, match="^unknown parameter 'footx.mass_kg'"):
-        fit_params.parse("footx.mass_kg")
+        fit_params.from_names(("footx.mass_kg",))
 
 
 def test_start_values_come_from_the_robot_file_and_the_calibration(start):
     slow = calib.Calibration((dataclasses.replace(calib.DEFAULT.channels[0], max_mm_s=150.0, backlash_mm=0.2),
                               dataclasses.replace(calib.DEFAULT.channels[1], jitter_us=2.0)))
-    values = {p.name: start.value(p) for p in fit_params.parse("mu_backward,foot2.load_n,mass_kg")
-              + fit_params.parse("foot3.mu_backward")}
+    values = {p.name: start.value(p) for p in fit_params.from_names(("mu_backward", "foot2.load_n", "mass_kg"))
+              + fit_params.from_names(("foot3.mu_backward",))}
     assert values == {"mu_backward": pytest.approx(1.1 / 3), "foot3.mu_backward": 0.5, "foot2.load_n": 3.0,
                       "mass_kg": pytest.approx(0.2)}
     servo = dataclasses.replace(start, calibration=slow)
@@ -43,7 +43,7 @@ def test_start_values_come_from_the_robot_file_and_the_calibration(start):
 
 
 def test_keys_the_file_leaves_out_follow_and_a_static_one_it_gives_is_never_below_its_kinetic(start):
-    params = fit_params.parse("mu_backward,mass_kg,backlash_mm,jitter_us")
+    params = fit_params.from_names(("mu_backward", "mass_kg", "backlash_mm", "jitter_us"))
     robot, servos = start.physics(params, [0.4, 0.5, 0.7, 3.0])
     feet = robot.feet
     assert [f.mu_backward for f in feet] == [0.4] * 3
@@ -55,7 +55,7 @@ def test_keys_the_file_leaves_out_follow_and_a_static_one_it_gives_is_never_belo
 
 
 def test_the_files_written_read_back(start, tmp_path):
-    params = fit_params.parse("foot1.mu_forward")
+    params = fit_params.from_names(("foot1.mu_forward",))
     tables = start.tables_for(params, [0.123456789012345])
     (tmp_path / "fitted.toml").write_text(fit_params.robot_toml(tables, "fitted\nby a test"))
     fitted = robots.load(str(tmp_path / "fitted.toml"))

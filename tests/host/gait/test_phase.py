@@ -2,7 +2,7 @@
 import pytest
 
 from snailctl.errors import UsageError
-from snailctl.gait.phase import parse_phase, parse_seconds
+from snailctl.gait.phase import parse_phase, read_seconds
 from snailctl.gait.schedule import Gait
 
 
@@ -29,15 +29,15 @@ def test_rejected_forms_name_the_accepted_ones(text):
     assert repr(text) in message and "T/2" in message and "2.5s" in message and message.endswith(".")
 
 
-@pytest.mark.parametrize("text,seconds", [("10", 10.0), ("10s", 10.0), ("10 s", 10.0), ("500ms", 0.5), ("-2", -2.0)])
-def test_times_take_their_unit(text, seconds):
-    assert parse_seconds(text) == seconds
-    assert Gait.from_text("cosine", "8", phase_text=text).phase_s == pytest.approx(seconds % 8)
+@pytest.mark.parametrize("text,seconds", [("10", 10.0), ("10s", 10.0), ("10 s", 10.0), ("500ms", 0.5), ("-2", -2.0),
+                                          ("1e999", float("inf"))])
+def test_a_time_reads_with_or_without_its_unit(text, seconds):
+    assert read_seconds(text) == seconds
 
 
-@pytest.mark.parametrize("text", ["abc", "10 min", "1e999", "nan"])
-def test_other_time_text_is_left_for_the_caller_to_name(text):
-    assert parse_seconds(text) == text
+@pytest.mark.parametrize("text", ["abc", "10 min", "nan", "T/2", ""])
+def test_other_text_is_not_a_time(text):
+    assert read_seconds(text) is None
 
 
 def test_not_a_string_is_a_usage_error():

@@ -2,29 +2,30 @@
 import pytest
 
 from snailctl.errors import UsageError
+from snailctl.gait.schedule import Gait
 from snailctl.model import quasistatic as model, predictions
 
-ARGS = dict(waveform="cosine-line", period_s="10", phase_text=None, amplitude_mm="29", offset_mm="113")
+GAIT = Gait("cosine-line", 10.0)
 
 
 def test_the_default_is_the_papers_model():
     phys = predictions.physics()
     assert phys.is_papers and phys.model_name == "quasi-static"
-    gait, preds = predictions.sweep_phases(ARGS, 13, phys)
-    assert [p.va_mm_s for p in preds] == [p.va_mm_s for p in model.sweep(gait, 13)]
+    preds = predictions.sweep_phases(GAIT, 13, phys)
+    assert [p.va_mm_s for p in preds] == [p.va_mm_s for p in model.sweep(GAIT, 13)]
 
 
-def test_periods_take_the_phase_relative_to_each_period_or_as_a_time():
-    gaits, preds = predictions.sweep_periods(ARGS, "2,4")
-    assert [g.phase_s for g in gaits] == [1.0, 2.0] and preds[1].va_mm_s == pytest.approx(4 * 29 / 12)
-    gaits, _ = predictions.sweep_periods(dict(ARGS, phase_text="1.5s"), "2,4")
-    assert [g.phase_s for g in gaits] == [1.5, 1.5]
-    gaits, preds = predictions.sweep_periods(ARGS, None, predictions.physics(model_name="dynamic"))
-    assert [g.period_s for g in gaits] == [0.5, 1, 2, 5, 10] and {p.model for p in preds} == {"dynamic"}
+def test_a_period_sweep_predicts_each_gait():
+    gaits = [Gait("cosine-line", p, phase_s=p / 2) for p in predictions.check_periods([2, 4])]
+    preds = predictions.sweep_periods(gaits)
+    assert preds[1].va_mm_s == pytest.approx(4 * 29 / 12)
+    gaits = [Gait("cosine-line", p) for p in predictions.DEFAULT_PERIODS_S]
+    preds = predictions.sweep_periods(gaits, predictions.physics(model_name="dynamic"))
+    assert {p.model for p in preds} == {"dynamic"}
 
 
-def test_sweeping_phases_refuses_a_phase_and_periods():
-    with pytest.raises(UsageError, match="leave --phase out"):
-        predictions.sweep_phases(dict(ARGS, phase_text="T/2"), 4)
-    with pytest.raises(UsageError, match="--periods belongs to sweep --over period."):
-        predictions.sweep_phases(ARGS, 4, periods_text="1,2")
+@pytest.mark.parametrize("periods", [[], [0.5, -1], [float("inf")], [1.0] * (predictions.PERIODS_MAX + 1), ["2"]])
+def test_the_periods_are_checked_with_their_field(periods):
+    with pytest.raises(UsageError, match="^the periods must be 1 to 1000 finite numbers of seconds above 0") as e:
+        predictions.check_periods(periods)
+    assert e.value.field == "periods"
