@@ -5,6 +5,10 @@ PROTOCOL.md tables from snailproto.toml, then the golden vectors (protocol/vecto
     .venv/bin/python protocol/generate.py          # write the generated files (`make generate`)
     .venv/bin/python protocol/generate.py --check  # exit 1 if any is stale (`make generate-check`)
 
+Before writing anything it checks every relation between the definition's values (the frame period is
+frame_ticks ticks of the timer's prescaled clock, raw frames fit COBS and the wire, two tables fit the RAM
+budget and one the EEPROM, ...) and stops with one sentence when one does not hold.
+
 The vectors are made with the checkout's own snailctl (host/), after its constants are written, so
 it needs snailctl's dependencies (numpy): the project's .venv has them.
 """
@@ -51,8 +55,116 @@ def fixed_size(fields):
     return sum(field_size(f) or 0 for f in fields)
 
 
+def derived(d):
+    """The values that follow from the definition, named as the generated files name them."""
+    p, t, e = d["protocol"], d["table"], d["eeprom"]
+    table_bytes_max = t["header_size"] + 2 * t["channels"] * t["samples_max"]   # u16 samples
+    record_size = fixed_size(e["record"])
+    return {
+        "table_bytes_max": table_bytes_max,
+        "eeprom_record_size": record_size,
+        # SAVE's writes at most (PROTOCOL.md): the magic cleared, the table, bytes 1.. of the record, the magic.
+        "eeprom_save_writes_max": 1 + table_bytes_max + (record_size - 1) + 1,
+    }
+
+
+class DefinitionError(Exception):
+    """A relation between the definition's values does not hold: str() says which, in one sentence."""
+
+
+def check(d):
+    """Every relation the firmware and the host rely on between the definition's values; DefinitionError (one
+    sentence naming the values) for the first that does not hold."""
+    p, t, e = d["protocol"], d["table"], d["eeprom"]
+    v = derived(d)
+    header = {f["name"]: f for f in t["header"]}
+
+    def bits(typ):
+        return 8 * SIZES[typ]
+
+    cobs_max = p["raw_max"] + -(-p["raw_max"] // 254) + 2   # COBS adds a byte per 254 and the frame two 0x00
+    relations = [
+        (p["tick_ns"] * p["f_cpu_hz"] == p["timer1_prescaler"] * 10**9,
+         f"protocol.tick_ns ({p['tick_ns']}) must be timer1_prescaler / f_cpu_hz "
+         f"({p['timer1_prescaler']} / {p['f_cpu_hz']} Hz = {p['timer1_prescaler'] * 1e9 / p['f_cpu_hz']:g} ns)"),
+        (p["frame_ticks"] * p["tick_ns"] == p["frame_us"] * 1000,
+         f"protocol.frame_us ({p['frame_us']}) must be frame_ticks x tick_ns "
+         f"({p['frame_ticks']} x {p['tick_ns']} ns = {p['frame_ticks'] * p['tick_ns'] / 1000:g} us)"),
+        (0 < p["frame_ticks"] - 1 <= 0xFFFF,
+         f"protocol.frame_ticks ({p['frame_ticks']}) must leave Timer1's TOP (ICR1 = frame_ticks - 1) within 16 bits"),
+        (p["raw_max"] == 2 + p["payload_max"] + 2,
+         f"protocol.raw_max ({p['raw_max']}) must be seq + msg + payload_max + crc16 ({p['payload_max'] + 4})"),
+        (cobs_max == p["frame_wire_max"],
+         f"protocol.frame_wire_max ({p['frame_wire_max']}) must be raw_max COBS-encoded between two delimiters "
+         f"({cobs_max})"),
+        (p["window_bytes"] >= p["frame_wire_max"],
+         f"protocol.window_bytes ({p['window_bytes']}) must hold a whole frame ({p['frame_wire_max']} bytes)"),
+        (p["chunk_data_max"] + 2 <= p["payload_max"],
+         f"protocol.chunk_data_max ({p['chunk_data_max']}) and CHUNK's u16 index must fit payload_max "
+         f"({p['payload_max']})"),
+        (2 * p["frame_wire_max"] * 10 * 1000 < p["reply_timeout_ms"] * p["baud"],
+         f"protocol.reply_timeout_ms ({p['reply_timeout_ms']}) must outlast a whole request and its reply on the "
+         f"wire ({2 * p['frame_wire_max'] * 10 * 1000 / p['baud']:.1f} ms at {p['baud']} baud)"),
+        (fixed_size(t["header"]) == t["header_size"],
+         f"table.header_size ({t['header_size']}) must be the size of the table.header fields "
+         f"({fixed_size(t['header'])})"),
+        (2 <= t["samples_min"] <= t["samples_max"] < 2 ** bits(header["samples"]["type"]),
+         f"table.samples_min ({t['samples_min']}) and samples_max ({t['samples_max']}) must satisfy 2 <= min <= max "
+         f"and fit the header's {header['samples']['type']} samples field"),
+        (t["samples_max"] << t["phase_frac_bits"] < 2 ** bits(header["step"]["type"]),
+         f"table.samples_max << phase_frac_bits ({t['samples_max'] << t['phase_frac_bits']}) must fit the "
+         f"{header['step']['type']} phase accumulator"),
+        (t["sample_max"] == t["pulse_max_ticks"] * t["sample_units_per_tick"] < 2 ** 16,
+         f"table.sample_max ({t['sample_max']}) must be pulse_max_ticks x sample_units_per_tick "
+         f"({t['pulse_max_ticks'] * t['sample_units_per_tick']}) and fit a u16 sample"),
+        (0 < t["pulse_min_ticks"] < t["pulse_max_ticks"] < p["frame_ticks"],
+         f"table.pulse_min_ticks ({t['pulse_min_ticks']}) and pulse_max_ticks ({t['pulse_max_ticks']}) must be "
+         f"ordered and shorter than a frame ({p['frame_ticks']} ticks)"),
+        (1 <= t["ramp_min"] <= t["ramp_max"] < 2 ** bits(header["ramp_ticks"]["type"]),
+         f"table.ramp_min ({t['ramp_min']}) and ramp_max ({t['ramp_max']}) must be ordered, from 1, within "
+         f"the header's {header['ramp_ticks']['type']}"),
+        (t["cycle_frames_max"] < 2 ** 16,
+         f"table.cycle_frames_max ({t['cycle_frames_max']}) must fit STATUS's u16 frame_in_cycle"),
+        (2 * v["table_bytes_max"] <= t["ram_budget_bytes"],
+         f"two tables of table.samples_max ({t['samples_max']}) samples x {t['channels']} channels "
+         f"({2 * v['table_bytes_max']} bytes: in use and staging) must fit table.ram_budget_bytes "
+         f"({t['ram_budget_bytes']})"),
+        (v["table_bytes_max"] < 2 ** 16,
+         f"the largest table ({v['table_bytes_max']} bytes) must fit IDENTIFY's u16 table_max_bytes"),
+        (v["eeprom_record_size"] <= e["table_offset"],
+         f"the EEPROM record ({v['eeprom_record_size']} bytes) must end before eeprom.table_offset "
+         f"({e['table_offset']})"),
+        (e["table_offset"] + v["table_bytes_max"] <= e["size"],
+         f"the largest table ({v['table_bytes_max']} bytes at eeprom.table_offset {e['table_offset']}) must fit "
+         f"the EEPROM ({e['size']} bytes)"),
+    ]
+    ids = [m["id"] for m in d["message"]] + [p["nak_msg"]]
+    relations += [
+        (len(set(ids)) == len(ids) and all(0 <= i < p["reply_flag"] for i in ids),
+         f"every message id and protocol.nak_msg must be distinct and below reply_flag (0x{p['reply_flag']:02X})"),
+        (all(fixed_size(m["request"]) <= p["payload_max"] and 1 + fixed_size(m["reply"]) <= p["payload_max"]
+             for m in d["message"]),
+         f"every request payload, and every reply's status byte and payload, must fit payload_max "
+         f"({p['payload_max']})"),
+        (fixed_size([f for f in next(m for m in d["message"] if m["name"] == "BEGIN")["request"]
+                     if f["name"] == "header"]) == t["header_size"],
+         f"BEGIN's header field must be table.header_size ({t['header_size']}) bytes"),
+    ]
+    for kind in ("status", "state", "boot"):
+        codes = [s["code"] for s in d[kind]]
+        relations.append((len(set(codes)) == len(codes) and all(0 <= c < 256 for c in codes),
+                          f"the {kind} codes must be distinct and fit a u8"))
+    fault_bits = [s["bit"] for s in d["fault"]]
+    relations.append((len(set(fault_bits)) == len(fault_bits) and all(0 <= b < 8 for b in fault_bits),
+                      "the fault bits must be distinct and fit STATUS's u8 faults"))
+    for holds, sentence in relations:
+        if not holds:
+            raise DefinitionError(f"{DEFINITION.relative_to(ROOT)}: {sentence}.")
+    return v
+
+
 def c_header(d):
-    p, t = d["protocol"], d["table"]
+    p, t, v = d["protocol"], d["table"], derived(d)
     lines = [
         "// snailfw wire protocol constants. GENERATED by protocol/generate.py from",
         "// protocol/snailproto.toml: do not edit; run `make generate`.",
@@ -68,7 +180,7 @@ def c_header(d):
 
     define("SNAIL_PROTO_VERSION", p["version"])
     define("SNAIL_MAGIC", f"0x{p['magic']:08X}UL")
-    for key in ("baud", "tick_ns", "frame_us", "frame_ticks"):
+    for key in ("baud", "f_cpu_hz", "timer1_prescaler", "tick_ns", "frame_us", "frame_ticks", "reply_timeout_ms"):
         define(f"SNAIL_{key.upper()}", f"{p[key]}UL" if p[key] > 32767 else p[key])
     for key in ("frame_wire_max", "raw_max", "payload_max", "chunk_data_max", "window_bytes"):
         define(f"SNAIL_{key.upper()}", p[key])
@@ -79,6 +191,7 @@ def c_header(d):
     for key, value in t.items():
         if isinstance(value, int):
             define(f"SNAIL_TABLE_{key.upper()}", f"{value}UL" if value > 32767 else value)
+    define("SNAIL_TABLE_BYTES_MAX", f"{v['table_bytes_max']}  // header_size + 2 * channels * samples_max")
     lines.append("")
     lines.append("// Table header field offsets (bytes from the start of the table).")
     for name, typ, offset, size in layout(t["header"]):
@@ -102,11 +215,12 @@ def c_header(d):
     lines.append("")
     lines.append("// The EEPROM record of the saved table: offsets in bytes.")
     e = d["eeprom"]
-    for key in ("size", "magic", "version", "table_offset"):
+    for key in ("size", "magic", "version", "table_offset", "byte_write_us"):
         define(f"SNAIL_EEPROM_{key.upper()}", f"0x{e[key]:02X}" if key == "magic" else e[key])
     for name, typ, offset, size in layout(e["record"]):
         define(f"SNAIL_EEPROM_REC_{name.upper()}", f"{offset}  // {typ}")
-    define("SNAIL_EEPROM_RECORD_SIZE", fixed_size(e["record"]))
+    define("SNAIL_EEPROM_RECORD_SIZE", v["eeprom_record_size"])
+    define("SNAIL_EEPROM_SAVE_WRITES_MAX", f"{v['eeprom_save_writes_max']}  // byte writes of a SAVE at most")
     lines.append("")
     lines.append("// Fault bits in STATUS.faults.")
     for s in d["fault"]:
@@ -125,7 +239,7 @@ def c_header(d):
 
 
 def py_module(d):
-    p, t = d["protocol"], d["table"]
+    p, t, v = d["protocol"], d["table"], derived(d)
     out = [
         '"""snailfw wire protocol constants. GENERATED by protocol/generate.py from protocol/snailproto.toml.',
         "",
@@ -142,7 +256,7 @@ def py_module(d):
         if isinstance(value, int):
             out.append(f"TABLE_{key.upper()} = {value}")
     e = d["eeprom"]
-    for key in ("size", "magic", "version", "table_offset"):
+    for key in ("size", "magic", "version", "table_offset", "byte_write_us"):
         out.append(f"EEPROM_{key.upper()} = {e[key]:#x}" if key == "magic" else f"EEPROM_{key.upper()} = {e[key]}")
     out.append(f"EEPROM_RECORD_FIELDS = {tuple(f['name'] for f in e['record'])!r}")
     out.append(f"EEPROM_RECORD_STRUCT = '<{''.join(STRUCT[f['type']] for f in e['record'])}'")
@@ -150,9 +264,14 @@ def py_module(d):
     out.append(f"TABLE_HEADER_FIELDS = {tuple(f['name'] for f in hdr)!r}")
     out.append(f"TABLE_HEADER_STRUCT = '<{''.join(STRUCT[f['type']] for f in hdr)}'")
     out.append("")
-    out.append("# Derived units: the host's only definitions of them.")
+    out.append("# Derived values (protocol/generate.py checks every relation between them): the only definitions.")
+    out.append(f"TABLE_BYTES_MAX = {v['table_bytes_max']}   # header_size + 2 * channels * samples_max")
+    out.append(f"EEPROM_RECORD_SIZE = {v['eeprom_record_size']}")
+    out.append(f"EEPROM_SAVE_WRITES_MAX = {v['eeprom_save_writes_max']}   # byte writes of a SAVE at most")
     out.append("FRAME_S = FRAME_US / 1e6")
     out.append("TICKS_PER_US = 1000 / TICK_NS")
+    out.append("REPLY_TIMEOUT_S = REPLY_TIMEOUT_MS / 1e3")
+    out.append("EEPROM_BYTE_WRITE_S = EEPROM_BYTE_WRITE_US / 1e6")
     out.append("")
 
     def enum(cls, items, key):
@@ -209,6 +328,8 @@ def md_tables(d):
     for key, value in t.items():
         if not isinstance(value, list):
             out.append(f"| `table.{key}` | {value} |")
+    for key, value in derived(d).items():
+        out.append(f"| {key} (derived) | {value} |")
     out += ["", "## Table header", "", "| offset | field | type | unit | meaning |", "|---|---|---|---|---|"]
     for f, (name, typ, offset, size) in zip(t["header"], layout(t["header"])):
         out.append(f"| {offset} | `{name}` | {typ} | {f.get('unit', '')} | {f.get('doc', '')} |")
@@ -239,7 +360,7 @@ def md_tables(d):
     e = d["eeprom"]
     out += ["", "## The EEPROM record", "",
             f"{e['size']} bytes; magic 0x{e['magic']:02X}, version {e['version']}, the table at byte "
-            f"{e['table_offset']}. Write order: {e['write_order']}.", "",
+            f"{e['table_offset']}, {e['byte_write_us'] / 1000:g} ms a byte write. Write order: {e['write_order']}.", "",
             "| offset | field | type | unit | meaning |", "|---|---|---|---|---|"]
     for f, (name, typ, offset, size) in zip(e["record"], layout(e["record"])):
         out.append(f"| {offset} | `{name}` | {typ} | {f.get('unit', '')} | {f.get('doc', '')} |")
@@ -262,6 +383,7 @@ def spec_text(d):
 
 def outputs():
     d = load()
+    check(d)
     return {HEADER: c_header(d), PYTHON: py_module(d), SPEC: spec_text(d)}
 
 
@@ -274,16 +396,20 @@ def vector_outputs():
 
 
 def main(argv):
-    check = "--check" in argv
+    check_only = "--check" in argv
     stale = []
-    code = outputs()
-    if not check:
+    try:
+        code = outputs()
+    except DefinitionError as e:
+        print(e, file=sys.stderr)
+        return 1
+    if not check_only:
         write_changed(code)
     for path, text in {**code, **vector_outputs()}.items():
         current = path.read_text() if path.exists() else None
         if current == text:
             continue
-        if check:
+        if check_only:
             stale.append(path.relative_to(ROOT))
         else:
             write_changed({path: text})

@@ -7,6 +7,8 @@ from enum import IntEnum
 VERSION = 1
 MAGIC = 0x464c4e53
 BAUD = 115200
+F_CPU_HZ = 16000000
+TIMER1_PRESCALER = 8
 TICK_NS = 500
 FRAME_US = 20000
 FRAME_TICKS = 40000
@@ -17,6 +19,7 @@ CHUNK_DATA_MAX = 48
 WINDOW_BYTES = 64
 REPLY_FLAG = 0x80
 NAK_MSG = 0x7f
+REPLY_TIMEOUT_MS = 200
 DELIMITER = 0
 
 TABLE_FORMAT = 1
@@ -32,18 +35,25 @@ TABLE_RAMP_MAX = 50
 TABLE_PULSE_MIN_TICKS = 1000
 TABLE_PULSE_MAX_TICKS = 5000
 TABLE_CHANNELS = 2
+TABLE_RAM_BUDGET_BYTES = 1200
 EEPROM_SIZE = 1024
 EEPROM_MAGIC = 0x5e
 EEPROM_VERSION = 1
 EEPROM_TABLE_OFFSET = 16
+EEPROM_BYTE_WRITE_US = 3300
 EEPROM_RECORD_FIELDS = ('magic', 'version', 'flags', 'reserved', 'cycles', 'length', 'table_crc32', 'record_crc16')
 EEPROM_RECORD_STRUCT = '<BBBBIHIH'
 TABLE_HEADER_FIELDS = ('format', 'samples', 'step', 'ramp_ticks', 'ch0_min_ticks', 'ch0_max_ticks', 'ch0_home_ticks', 'ch1_min_ticks', 'ch1_max_ticks', 'ch1_home_ticks')
 TABLE_HEADER_STRUCT = '<BBIHHHHHHH'
 
-# Derived units: the host's only definitions of them.
+# Derived values (protocol/generate.py checks every relation between them): the only definitions.
+TABLE_BYTES_MAX = 596   # header_size + 2 * channels * samples_max
+EEPROM_RECORD_SIZE = 16
+EEPROM_SAVE_WRITES_MAX = 613   # byte writes of a SAVE at most
 FRAME_S = FRAME_US / 1e6
 TICKS_PER_US = 1000 / TICK_NS
+REPLY_TIMEOUT_S = REPLY_TIMEOUT_MS / 1e3
+EEPROM_BYTE_WRITE_S = EEPROM_BYTE_WRITE_US / 1e6
 
 
 class Msg(IntEnum):
