@@ -28,7 +28,7 @@ WINDOWS = [("stop-and-wait", 0), ("windowed", P.WINDOW_BYTES)]
 
 
 def one(url, faults, seed, window_bytes):
-    port = serial.serial_for_url(url, timeout=0.2)
+    port = serial.serial_for_url(url, timeout=P.REPLY_TIMEOUT_S)
     try:
         link = FaultyLink(port, seed=seed, **faults)
         link.enabled = False
@@ -38,7 +38,7 @@ def one(url, faults, seed, window_bytes):
         link.enabled = True
         ok = dev.upload(table, window_bytes=window_bytes) == table.crc32
         dev.start(1)
-        port.observer.sleep((build.ramp_frames(table) + table.cycle_frames + 5) * 0.02)
+        port.observer.sleep((build.ramp_frames(table) + table.cycle_frames + 5) * P.FRAME_S)
         link.enabled = False
         s = dev.status()
         pulses = [tuple(p) for p in port.observer.pulses()]

@@ -99,7 +99,7 @@ def measure(elf):
     table = build.build_table(Gait("cosine-line", phase_s=5.0), calibration.DEFAULT)
     data, bss = static_ram(elf)
     w0 = time.monotonic()
-    port = serial.serial_for_url(f"avrsim://{elf}?isr_stats=1&stack_paint=1&emu={HARNESS}", baudrate=P.BAUD, timeout=0.2)
+    port = serial.serial_for_url(f"avrsim://{elf}?isr_stats=1&stack_paint=1&emu={HARNESS}", baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
     try:
         dev = BoardClient(port, observer=port.observer)
         dev.connect()

@@ -20,7 +20,6 @@ SNAILCTL = Path(PY).with_name("snailctl")
 ELF = ROOT / "build" / "firmware" / "snailfw.elf"
 FUZZ_BIN = ROOT / "build" / "fuzz" / "fuzz_device"
 OUT = ROOT / "build" / "bench.json"
-FRAME_S = 0.02
 
 
 def sh(*args, **kwargs):

@@ -7,9 +7,8 @@ from snailctl.board import ports
 from snailctl.board.client import BoardClient
 from snailctl.gait.schedule import Gait
 from snailctl.table import calibration, build
+from snailctl.wire import defs as P
 from snailctl.wire import eeprom as wire_eeprom
-
-BYTE_S = 0.0033
 
 
 def main():
@@ -32,7 +31,7 @@ def main():
         dev.upload(table)
         t0 = port.clock_s
         dev.save(autorun, cycles)
-        print(f"{name:<40} {len(writes):>6} {len(writes) * BYTE_S:>11.3f} {port.clock_s - t0:>7.3f}")
+        print(f"{name:<40} {len(writes):>6} {len(writes) * P.EEPROM_BYTE_WRITE_S:>11.3f} {port.clock_s - t0:>7.3f}")
     print(f"FORGET: {len(wire_eeprom.forget_writes(image))} byte")
     port.close()
 

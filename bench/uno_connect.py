@@ -27,7 +27,7 @@ EMU = ROOT / "build" / "emulator" / "snail-emu"
 
 
 def emulated_s(query):
-    port = serial.serial_for_url(f"avrsim://{ELF}?emu={EMU}{query}", baudrate=P.BAUD, timeout=0.2)
+    port = serial.serial_for_url(f"avrsim://{ELF}?emu={EMU}{query}", baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
     try:
         BoardClient(port, observer=port.observer).connect()
         boots = [e for e in port.resets() if e.__class__.__name__ == "Boot"]
@@ -44,7 +44,7 @@ def wall_s(opens, *flags):
         times = []
         for _ in range(opens):
             started = time.monotonic()
-            with serial.Serial(pty, P.BAUD, timeout=0.2) as port:
+            with serial.Serial(pty, P.BAUD, timeout=P.REPLY_TIMEOUT_S) as port:
                 BoardClient(port).connect()
                 times.append(time.monotonic() - started)
             time.sleep(0.1)

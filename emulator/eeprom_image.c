@@ -7,13 +7,12 @@
 #include <string.h>
 
 #include "avr_eeprom.h"
+#include "protocol.h"  // SNAIL_EEPROM_SIZE: the ATmega328P's E2END + 1
 #include "sim_io.h"
-
-#define EEPROM_BYTES 1024u /* ATmega328P: E2END + 1 */
 
 int eeprom_image_load(avr_t *avr, const char *path)
 {
-	uint8_t buf[EEPROM_BYTES];
+	uint8_t buf[SNAIL_EEPROM_SIZE];
 	FILE *f = fopen(path, "rb");
 	if (!f)
 		return errno == ENOENT ? 0 : -1;
@@ -28,8 +27,8 @@ int eeprom_image_load(avr_t *avr, const char *path)
 
 int eeprom_image_save(avr_t *avr, const char *path)
 {
-	uint8_t buf[EEPROM_BYTES];
-	avr_eeprom_desc_t d = { .ee = buf, .offset = 0, .size = EEPROM_BYTES };
+	uint8_t buf[SNAIL_EEPROM_SIZE];
+	avr_eeprom_desc_t d = { .ee = buf, .offset = 0, .size = SNAIL_EEPROM_SIZE };
 	avr_ioctl(avr, AVR_IOCTL_EEPROM_GET, &d);
 	size_t len = strlen(path) + 8;
 	char *tmp = malloc(len);

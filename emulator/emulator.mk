@@ -3,10 +3,10 @@ EMU_DIR := $(ROOT)/emulator
 EMU_BUILD := $(BUILD)/emulator
 EMU_SRCS := $(addprefix $(EMU_DIR)/,snail_emu.c emu_run.c timer_fix.c pty_bridge.c pin_timing.c \
               eeprom_image.c selftest_check.c isr_stats.c stack_paint.c uno_board.c watchdog_fix.c)
-EMU_HDRS := $(wildcard $(EMU_DIR)/*.h) $(EMU_DIR)/selftest/sequence.h
+EMU_HDRS := $(wildcard $(EMU_DIR)/*.h) $(EMU_DIR)/selftest/sequence.h $(ROOT)/firmware/snailfw/protocol.h
 # The $$(pkg-config ...) runs in the recipe's shell, after `make deps` has installed simavr:
 # nothing here reads the toolchain while the Makefile is parsed.
-EMU_CFLAGS = -std=gnu11 -O2 -Wall -Wextra -I$(EMU_DIR) $$(pkg-config --cflags simavr)
+EMU_CFLAGS = -std=gnu11 -O2 -Wall -Wextra -I$(EMU_DIR) -I$(ROOT)/firmware/snailfw $$(pkg-config --cflags simavr)
 EMU_LIBS = $$(pkg-config --libs simavr) -lelf -lutil
 EMU_HARNESS := $(EMU_BUILD)/snail-emu
 EMU_SELFTEST_ELF := $(EMU_BUILD)/selftest.elf
@@ -40,9 +40,9 @@ $(EMU_HARNESS): $(EMU_SRCS) $(EMU_HDRS) $(EMU_DIR)/emulator.mk
 	@mkdir -p $(EMU_BUILD)
 	$(CC) $(EMU_CFLAGS) -o $@ $(EMU_SRCS) $(EMU_LIBS)
 
-$(EMU_SELFTEST_ELF): $(EMU_DIR)/selftest/selftest.c $(EMU_DIR)/selftest/sequence.h
+$(EMU_SELFTEST_ELF): $(EMU_DIR)/selftest/selftest.c $(EMU_DIR)/selftest/sequence.h $(ROOT)/firmware/snailfw/protocol.h
 	@mkdir -p $(EMU_BUILD)
-	avr-gcc -mmcu=atmega328p -DF_CPU=16000000UL -Os -std=gnu11 -Wall -Wextra -o $@ $<
+	avr-gcc -mmcu=atmega328p -DF_CPU=16000000UL -Os -std=gnu11 -Wall -Wextra -I$(ROOT)/firmware/snailfw -o $@ $<
 
 # Passes when OCR1A/OCR1B updates reach D9/D10 exactly, and shows the unpatched simavr failing.
 harness-selftest: harness

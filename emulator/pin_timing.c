@@ -56,7 +56,7 @@ void pin_timing_attach(pin_timing_t *t, avr_t *avr, frame_sink_t sink, void *ctx
 	t->avr = avr;
 	t->sink = sink;
 	t->ctx = ctx;
-	t->frame_cycles = (uint64_t)avr->frequency / 1000000u * SERVO_FRAME_US;
+	t->frame_cycles = (uint64_t)avr->frequency / 1000000u * SNAIL_FRAME_US;
 	for (int ch = 0; ch < PIN_TIMING_CHANNELS; ch++) {
 		hooks[ch].t = t;
 		hooks[ch].ch = ch;

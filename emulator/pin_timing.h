@@ -4,10 +4,10 @@
 
 #include <stdint.h>
 
+#include "protocol.h"  // SNAIL_FRAME_US, the servo frame (firmware/snailfw, generated)
 #include "sim_avr.h"
 
 #define PIN_TIMING_CHANNELS 2
-#define SERVO_FRAME_US 20000u
 
 // Receives one finished frame: its first rising edge and each channel's high time, in cycles.
 typedef void (*frame_sink_t)(void *ctx, uint64_t start_cycle, const uint32_t high_cycles[2]);

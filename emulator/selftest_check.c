@@ -48,7 +48,7 @@ static int frame_matches(const frame_log_t *log, int j, int offset)
 
 static int check_log(const frame_log_t *log, FILE *out)
 {
-	const uint64_t period = (uint64_t)SERVO_FRAME_US * EMU_CYCLES_PER_US;
+	const uint64_t period = (uint64_t)SNAIL_FRAME_US * EMU_CYCLES_PER_US;
 	int offset;
 
 	if (log->count < SELFTEST_FRAMES) {
@@ -90,7 +90,7 @@ int selftest_run(avr_t *avr, FILE *out)
 	static frame_log_t log;
 	pin_timing_t timing;
 	const uint64_t slice = 1000u * EMU_CYCLES_PER_US;
-	const uint64_t end = (uint64_t)(SELFTEST_FRAMES + 5) * SERVO_FRAME_US * EMU_CYCLES_PER_US;
+	const uint64_t end = (uint64_t)(SELFTEST_FRAMES + 5) * SNAIL_FRAME_US * EMU_CYCLES_PER_US;
 
 	memset(&log, 0, sizeof(log));
 	pin_timing_attach(&timing, avr, store_frame, &log);

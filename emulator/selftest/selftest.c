@@ -7,6 +7,7 @@
 #include <avr/sleep.h>
 #include <stdint.h>
 
+#include "protocol.h" /* SNAIL_FRAME_TICKS (firmware/snailfw, generated) */
 #include "sequence.h"
 
 #define ECHO_RING 64u
@@ -57,7 +58,7 @@ static void servo_timer_start(void)
 	DDRB |= _BV(DDB1) | _BV(DDB2);
 	TCCR1A = _BV(COM1A1) | _BV(COM1B1) | _BV(WGM11); /* mode 14, non-inverting A and B */
 	TCCR1B = _BV(WGM13) | _BV(WGM12);                 /* clock still stopped */
-	ICR1 = 39999u;                                    /* 20 ms frame */
+	ICR1 = SNAIL_FRAME_TICKS - 1u;                    /* 20 ms frame */
 	OCR1A = selftest_pulse_ticks(0, 0) - 1u;
 	OCR1B = selftest_pulse_ticks(1, 0) - 1u;
 	TIMSK1 = _BV(TOIE1);

@@ -9,13 +9,11 @@ from snailctl.board.client import BoardClient
 from snailctl.errors import BoardError
 from snailctl.table import build
 from snailctl.wire.codec import encode_frame
-from snailctl.wire.defs import Msg, State
+from snailctl.wire.defs import FRAME_S, Msg, State
 
 from tests.support.boards import align
 from tests.support.faults import FaultyLink
 from tests.support.tables import TABLE_A, gait_table
-
-FRAME_S = 0.02
 
 
 def within_limits(pulses, table):

@@ -15,12 +15,11 @@ from snailctl.errors import BoardError
 from snailctl.gait.schedule import Gait
 from snailctl.table import build, calibration
 from snailctl.wire import defs as P
-from snailctl.wire.defs import Fault, Msg, State, Status
+from snailctl.wire.defs import FRAME_S, Fault, Msg, State, Status
 
 from tests.support.boards import align
 from tests.support.tables import hand_table
 
-FRAME_S = P.FRAME_US / 1e6
 WIDE = hand_table([4800, 4800], [1200, 1200], ramp=50)
 NARROW = hand_table([2100, 2500], [2300, 2250], ramp=25, lo=(2000, 2200), hi=(2600, 2400), home=(2300, 2300))
 

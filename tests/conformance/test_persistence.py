@@ -5,12 +5,10 @@ import contextlib
 import pytest
 
 from snailctl.table import build
-from snailctl.wire.defs import Boot, Msg, State, Status
+from snailctl.wire.defs import FRAME_S, Boot, Msg, State, Status
 
 from tests.support.boards import EMULATED, KINDS, Board, align, open_board
 from tests.support.tables import TABLE_A, gait_table
-
-FRAME_S = 0.02
 
 
 @pytest.fixture(params=KINDS)

@@ -1,12 +1,10 @@
 """Conformance, playback: exact pulses, the ramp at start, clamping, stop, cycles, no pulses before start."""
 from snailctl.table import build
 from snailctl.wire import defs as P
-from snailctl.wire.defs import Fault, State
+from snailctl.wire.defs import FRAME_S, Fault, State
 
 from tests.support.boards import align
 from tests.support.tables import TABLE_A, gait_table, hand_table
-
-FRAME_S = P.FRAME_US / 1e6
 
 
 def play(board, table, cycles, frames, held=None):

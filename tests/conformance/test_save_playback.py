@@ -5,12 +5,10 @@ writes are instant (the 2 s case of the firmware is tests/firmware/test_next_fra
 EEPROM with 3.3 ms writes)."""
 from snailctl.table import build
 from snailctl.wire import defs as P
-from snailctl.wire.defs import Msg, State, Status
+from snailctl.wire.defs import FRAME_S, Msg, State, Status
 
 from tests.support.boards import align
 from tests.support.tables import gait_table
-
-FRAME_S = P.FRAME_US / 1e6
 
 
 def test_playback_during_a_save_is_the_playback_without_it(board):

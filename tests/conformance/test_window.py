@@ -10,13 +10,11 @@ from snailctl.board.client import BoardClient
 from snailctl.table import build
 from snailctl.wire import defs as P
 from snailctl.wire.codec import encode_frame
-from snailctl.wire.defs import Fault, Msg, State
+from snailctl.wire.defs import FRAME_S, Fault, Msg, State
 
 from tests.support.boards import align
 from tests.support.faults import FaultyLink
 from tests.support.tables import TABLE_A, gait_table
-
-FRAME_S = P.FRAME_US / 1e6
 
 
 def faulty_device(board, **faults):

@@ -15,7 +15,7 @@ from tests.support.paths import EMU, SELFTEST_ELF, require
 
 def test_an_echo_gets_the_stated_time_and_the_bytes_it_sent():
     require(SELFTEST_ELF, "harness")
-    port = serial.serial_for_url(f"avrsim://{SELFTEST_ELF}?emu={EMU}", baudrate=P.BAUD, timeout=0.2)
+    port = serial.serial_for_url(f"avrsim://{SELFTEST_ELF}?emu={EMU}", baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
     try:
         with pytest.raises(BoardError) as e:
             BoardClient(port, name="the echo", observer=port.observer).connect()

@@ -15,15 +15,15 @@ from snailctl.model import chain, measure, quasistatic as model
 from snailctl.model import robot as robots
 from snailctl.table import build, calibration
 from snailctl.wire import defs as P
+from snailctl.wire.defs import FRAME_S
 from tests.support.boards import align
 from tests.support.paths import ELF, ROOT
 
-FRAME_S = P.FRAME_US / 1e6
 CAL = calibration.DEFAULT
 
 
 def play(table, cycles, frames):
-    port = serial.serial_for_url(f"avrsim://{ELF}", baudrate=P.BAUD, timeout=0.2)
+    port = serial.serial_for_url(f"avrsim://{ELF}", baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
     try:
         dev = BoardClient(port, observer=port.observer)
         dev.connect()

@@ -14,11 +14,11 @@ from snailctl.gait.schedule import Gait
 from snailctl.model import measure, quasistatic as model
 from snailctl.table import calibration, build
 from snailctl.wire import defs as P
+from snailctl.wire.defs import FRAME_S
 
 from tests.support.boards import align
 from tests.support.paths import ELF
 
-FRAME_S = P.FRAME_US / 1e6
 CAL = calibration.DEFAULT
 TWO_A = 2 * 29.0
 CASES = [("cosine-line", 0.5), ("cosine-line", 0.75), ("cosine-line", 1.0), ("cosine", 0.25)]
@@ -27,7 +27,7 @@ CASES = [("cosine-line", 0.5), ("cosine-line", 0.75), ("cosine-line", 1.0), ("co
 def run_on_firmware(table, frames, board="bare"):
     """Upload and play one cycle on snailfw in simavr (board=uno: behind optiboot, reset by the open); the
     measured frames after START."""
-    port = serial.serial_for_url(f"avrsim://{ELF}?board={board}", baudrate=P.BAUD, timeout=0.2)
+    port = serial.serial_for_url(f"avrsim://{ELF}?board={board}", baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
     try:
         dev = BoardClient(port, observer=port.observer)
         dev.connect()

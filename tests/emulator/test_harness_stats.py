@@ -24,7 +24,7 @@ FRAME_CYCLES = P.FRAME_US * CPU_HZ // 1_000_000
 def open_firmware(query):
     require(HARNESS, "harness")
     require(FIRMWARE_ELF, "firmware")
-    return serial.serial_for_url(f"avrsim://{FIRMWARE_ELF}?{query}", baudrate=P.BAUD, timeout=0.2)
+    return serial.serial_for_url(f"avrsim://{FIRMWARE_ELF}?{query}", baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
 
 
 def static_ram_bytes():

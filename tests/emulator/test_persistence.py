@@ -17,13 +17,12 @@ from snailctl.gait.schedule import Gait
 from snailctl.table import calibration, build
 from snailctl.wire import defs as P
 from snailctl.wire.codec import encode_frame
-from snailctl.wire.defs import Boot, Msg, State, Status
+from snailctl.wire.defs import FRAME_S, Boot, Msg, State, Status
 from snailctl.wire.messages import pack_request
 
 from tests.support.boards import align
 from tests.support.paths import ELF, EMU as HARNESS
 
-FRAME_S = P.FRAME_US / 1e6
 SNAPSHOT_US = 20           # emulated time between two EEPROM snapshots while timing a SAVE
 CUT_POINTS = 40
 
@@ -40,7 +39,7 @@ def tables():
 
 
 def open_board(image):
-    port = serial.serial_for_url(f"avrsim://{ELF}?eeprom={image}", baudrate=P.BAUD, timeout=0.2)
+    port = serial.serial_for_url(f"avrsim://{ELF}?eeprom={image}", baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
     dev = BoardClient(port, observer=port.observer)
     dev.connect()
     return port, dev

@@ -31,7 +31,7 @@ WATCHDOG_16MS_CYCLES = 16_000 * 16
 def uno(query=""):
     require(ELF, "firmware")
     require(EMU, "harness")
-    return serial.serial_for_url(f"avrsim://{ELF}?emu={EMU}&board=uno{query}", baudrate=P.BAUD, timeout=0.2)
+    return serial.serial_for_url(f"avrsim://{ELF}?emu={EMU}&board=uno{query}", baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
 
 
 def hex_addresses(path):
@@ -101,7 +101,7 @@ def test_a_program_page_command_in_the_window_erases_the_sketch_as_the_model_say
 @pytest.mark.parametrize("query", ["&reset_on_open=0", None])
 def test_a_board_that_does_not_reset_on_open_connects_at_once(query):
     if query is None:   # the bare chip (no UNO mode)
-        port = serial.serial_for_url(f"avrsim://{ELF}?emu={EMU}", baudrate=P.BAUD, timeout=0.2)
+        port = serial.serial_for_url(f"avrsim://{ELF}?emu={EMU}", baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
     else:
         port = uno(query)
     try:
@@ -117,18 +117,18 @@ def test_a_board_that_does_not_reset_on_open_connects_at_once(query):
 def test_each_open_of_the_pty_resets_the_uno():
     with EmulatedUno(ELF) as board:
         for _ in range(2):
-            with serial.Serial(board.pty, P.BAUD, timeout=0.2) as port:
+            with serial.Serial(board.pty, P.BAUD, timeout=P.REPLY_TIMEOUT_S) as port:
                 BoardClient(port).connect()
         assert board.resets() == ["power-on", "external", "watchdog", "external", "watchdog"]
     with EmulatedUno(ELF, "--no-reset-on-open") as board:
-        with serial.Serial(board.pty, P.BAUD, timeout=0.2) as port:
+        with serial.Serial(board.pty, P.BAUD, timeout=P.REPLY_TIMEOUT_S) as port:
             BoardClient(port).connect()
         assert board.resets() == ["power-on"]
 
 
 def test_an_empty_uno_gets_the_whole_stated_time():
     with EmulatedUno(None) as board:           # an empty flash: optiboot, then 0xFFFF up to it, again and again
-        with serial.Serial(board.pty, P.BAUD, timeout=0.2) as port:
+        with serial.Serial(board.pty, P.BAUD, timeout=P.REPLY_TIMEOUT_S) as port:
             started = time.monotonic()
             with pytest.raises(BoardError) as e:
                 BoardClient(port, name="the UNO").connect()

@@ -15,13 +15,12 @@ from snailctl.table import calibration, build
 from snailctl.urlhandler.protocol_avrsim import CPU_HZ
 from snailctl.wire import defs as P
 from snailctl.wire.codec import encode_frame
-from snailctl.wire.defs import Boot, Fault, Msg, State, Status
+from snailctl.wire.defs import FRAME_S, Boot, Fault, Msg, State, Status
 
 from tests.support.boards import align
 from tests.support.paths import ELF, EMU as HARNESS
 
 TEST_ELF = ELF.parent / "snailfw-test.elf"
-FRAME_S = P.FRAME_US / 1e6
 FRAME_CYCLES = P.FRAME_US * CPU_HZ // 1_000_000
 WATCHDOG_S = 0.256          # WDTO_250MS: 32768 cycles of the 128 kHz watchdog oscillator
 
@@ -34,7 +33,7 @@ def table():
 
 def open_board(elf, image=None):
     url = f"avrsim://{elf}" + (f"?eeprom={image}" if image else "")
-    port = serial.serial_for_url(url, baudrate=P.BAUD, timeout=0.2)
+    port = serial.serial_for_url(url, baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
     dev = BoardClient(port, observer=port.observer)
     dev.connect()
     return port, dev

@@ -105,7 +105,7 @@ def open_board(kind, eeprom=None):
         require(EMU, "harness")
     sep = "&" if "?" in URLS[kind] else "?"
     url = URLS[kind] + (f"{sep}eeprom={eeprom}" if eeprom else "")
-    return serial.serial_for_url(url, baudrate=P.BAUD, timeout=0.2)
+    return serial.serial_for_url(url, baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
 
 
 @contextlib.contextmanager

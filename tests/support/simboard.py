@@ -5,13 +5,14 @@ import serial
 
 from snailctl.board import ports  # noqa: F401  (registers the snailsim:// handler)
 from snailctl.urlhandler import protocol_snailsim
+from snailctl.wire import defs as P
 from snailctl.wire import messages
 from snailctl.wire.codec import FrameDecoder, encode_frame
 
 
 def open_sim(options="", boot=True):
     """An open snailsim:// port, past its boot delay unless boot=False."""
-    port = serial.serial_for_url("snailsim://" + (f"?{options}" if options else ""), baudrate=115200, timeout=0.2)
+    port = serial.serial_for_url("snailsim://" + (f"?{options}" if options else ""), baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
     if boot:
         port.sleep(0.5)
     return port

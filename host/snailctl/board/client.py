@@ -22,10 +22,7 @@ from snailctl.wire.codec import FrameDecoder, encode_frame
 from snailctl.errors import BoardError, ProtocolError
 from snailctl.wire.defs import Msg, Status
 
-REPLY_TIMEOUT_S = 0.2
-EEPROM_BYTE_S = 0.0033      # one EEPROM byte write on the ATmega328P
-SAVE_TIMEOUT_S = round((P.EEPROM_TABLE_OFFSET + P.TABLE_HEADER_SIZE + 4 * P.TABLE_SAMPLES_MAX)
-                       * EEPROM_BYTE_S * 1.5 + REPLY_TIMEOUT_S, 1)   # 612 bytes: 2.0 s, with margin 3.2 s
+SAVE_TIMEOUT_S = round(P.EEPROM_SAVE_WRITES_MAX * P.EEPROM_BYTE_WRITE_S * 1.5 + P.REPLY_TIMEOUT_S, 1)  # 2.0 s: 3.2 s
 TRIES = 30  # a 1% drop + 1% corrupt link (snailsim faults) loses ~70% of CHUNK round trips
 BOOT_TIMEOUT_S = 3.0
 IDENTIFY_POLL_S = 0.2
@@ -68,7 +65,7 @@ def port_name(port):
 class BoardClient:
     """The host's client of one snail board behind an open pyserial port (observer: its BoardObserver, if virtual)."""
 
-    def __init__(self, port, name=None, observer=None, tries=TRIES, reply_timeout_s=REPLY_TIMEOUT_S):
+    def __init__(self, port, name=None, observer=None, tries=TRIES, reply_timeout_s=P.REPLY_TIMEOUT_S):
         self.port = port
         self.observer = observer
         self.name = name or port_name(port)

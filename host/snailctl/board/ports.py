@@ -127,7 +127,7 @@ def open_port(url, calibration=None):
     calibration goes to a virtual board's observer, which turns its pulses into lengths."""
     url = resolve(url)
     try:
-        port = serial.serial_for_url(url, baudrate=P.BAUD, timeout=0.2, exclusive=True)
+        port = serial.serial_for_url(url, baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S, exclusive=True)
     except urlhandler.URLOptionError as e:   # a virtual board's bad option, on every scheme
         raise UsageError(f"cannot open {url}: {str(e).rstrip('.')}.") from None
     except ValueError as e:                   # pyserial's own bad URLs

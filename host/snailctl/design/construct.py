@@ -16,10 +16,9 @@ import itertools
 import numpy as np
 
 from snailctl.gait.knots import KnotGait
-from snailctl.wire.defs import FRAME_S
+from snailctl.wire.defs import FRAME_S, TABLE_SAMPLES_MAX
 
-TABLE_SAMPLES = 144
-CYCLE_FRAMES = tuple(f for f in range(2, TABLE_SAMPLES + 1) if TABLE_SAMPLES % f == 0)
+CYCLE_FRAMES = tuple(f for f in range(2, TABLE_SAMPLES_MAX + 1) if TABLE_SAMPLES_MAX % f == 0)
 
 
 def _frames(weights, total):
@@ -96,7 +95,7 @@ def build(vertices, weights, frames, order, limits, source="optimize", scale_max
         n = np.ones(frames, dtype=int)
     cycle_s = frames * FRAME_S
     lengths = k * np.vstack([np.zeros(2), np.cumsum(per_frame * (n * FRAME_S)[:, None], axis=0)])[:-1]
-    times = knot_frames * (TABLE_SAMPLES // frames) * (cycle_s / TABLE_SAMPLES)
+    times = knot_frames * (TABLE_SAMPLES_MAX // frames) * (cycle_s / TABLE_SAMPLES_MAX)
     centre = [(lo + hi) / 2 - (lengths[:, c].max() + lengths[:, c].min()) / 2
               for c, (lo, hi) in enumerate(zip(limits.lo_mm, limits.hi_mm))]
     return KnotGait(tuple(times), tuple(lengths[:, 0] + centre[0]), tuple(lengths[:, 1] + centre[1]), cycle_s,

@@ -12,7 +12,7 @@ CSV: a header `t_s,L1_mm,L2_mm` and one row a knot; the last row, at t_s = the c
 row's lengths and so gives the cycle. Lines starting with # are comments, but for one that states the
 interpolation: `# interpolation = cubic`.
 
-A built-in gait is exported as its table's own samples (TABLE_SAMPLES knots at k * cycle / TABLE_SAMPLES,
+A built-in gait is exported as its table's own samples (TABLE_SAMPLES_MAX knots at k * cycle / TABLE_SAMPLES_MAX,
 cubic), written with Python's shortest round-trip floats: read back, it builds the very same table.
 """
 import csv
@@ -25,13 +25,13 @@ from snailctl.errors import UsageError
 from snailctl.gait.knots import KnotGait
 from snailctl.gait.schedule import Gait
 from snailctl.textfile import read_text
+from snailctl.wire import defs as P
 
 try:
     import tomllib
 except ImportError:  # Python 3.10
     import tomli as tomllib
 
-TABLE_SAMPLES = 144
 FORMATS = ("toml", "csv")
 FILE_BYTES_MAX = 8 * 1024 * 1024
 TOML_KEYS = ("cycle_s", "interpolation", "t_s", "L1_mm", "L2_mm")
@@ -156,7 +156,7 @@ def to_text(gait, fmt):
     return out.getvalue()
 
 
-def export(gait, samples=TABLE_SAMPLES, source="export"):
+def export(gait, samples=P.TABLE_SAMPLES_MAX, source="export"):
     """A built-in gait (snailctl.gait.schedule.Gait) as the KnotGait of its table's samples: cubic knots at
     exactly the times build_table samples it, so that the file builds the same table."""
     if gait.waveform not in ("cosine-line", "cosine"):

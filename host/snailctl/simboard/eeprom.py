@@ -8,9 +8,8 @@ value they keep whatever is written (a worn cell, for EEPROM_FAIL tests).
 import os
 from collections import deque
 
+from snailctl.wire import defs as P
 from snailctl.wire import eeprom as record
-
-BYTE_NS = 3_300_000   # one EEPROM byte write (erase + write) on the ATmega328P: 3.3 ms
 
 
 class Eeprom:
@@ -45,10 +44,11 @@ class Eeprom:
         os.replace(tmp, path)
 
     def write(self, now_ns, writes):
-        """Schedule `writes` in order from now_ns, one BYTE_NS each; the ns when the last one lands."""
+        """Schedule `writes` in order from now_ns, one byte write (eeprom.byte_write_us) each; the ns when the last
+        one lands."""
         t = max(now_ns, self._free_ns)
         for address, value in writes:
-            t += BYTE_NS
+            t += P.EEPROM_BYTE_WRITE_US * 1000
             self._pending.append((t, address, value))
         self._free_ns = t
         return t

@@ -95,7 +95,7 @@ def table_step(cycle_s, samples):
     return step
 
 
-def build_table(gait, calibration, samples=144, ramp_ticks=20):
+def build_table(gait, calibration, samples=P.TABLE_SAMPLES_MAX, ramp_ticks=20):
     """The Table playing `gait` once per cycle; LimitError if it leaves the calibrated limits. A KnotGait's
     samples are its exact lengths (a cubic one's pre-corrected as a built-in gait's), and a table that would
     miss the gait by more than fidelity.TOLERANCE_US is refused (UsageError) rather than smoothed."""

@@ -15,7 +15,7 @@ from snailctl.wire import defs as P
 from snailctl.wire.defs import TICKS_PER_US
 
 TOLERANCE_US = 1.0
-SAMPLES_SEARCH_MAX = 144 * 2**12
+SAMPLES_SEARCH_MAX = P.TABLE_SAMPLES_MAX * 2**12
 
 
 def _exact_ticks(gait, calibration, t):
@@ -49,8 +49,9 @@ def _ideal_samples(gait, calibration, n):
 
 
 def samples_needed(gait, calibration):
-    """The fewest samples (144 times a power of two) that would play the gait within TOLERANCE_US, or None."""
-    n = 144
+    """The fewest samples (the table's samples_max times a power of two) that would play the gait within
+    TOLERANCE_US, or None."""
+    n = P.TABLE_SAMPLES_MAX
     while n <= SAMPLES_SEARCH_MAX:
         if miss_us(gait, calibration, _ideal_samples(gait, calibration, n)) <= TOLERANCE_US:
             return n

@@ -9,8 +9,9 @@ import os
 import serial
 from serial.serialutil import SerialException
 
+from snailctl.wire import defs as P
+
 PACKAGE = __name__
-EEPROM_BYTES = 1024   # the ATmega328P's EEPROM: an image file holds exactly this many bytes
 
 
 class URLOptionError(SerialException, ValueError):
@@ -30,8 +31,8 @@ def check_eeprom_file(option, path):
         raise URLOptionError(f"{option}={path} is a folder, not an EEPROM image file")
     if os.path.exists(path):
         size = os.path.getsize(path)
-        if size != EEPROM_BYTES:
-            raise URLOptionError(f"{option}={path} has {size} bytes, not the {EEPROM_BYTES} of an EEPROM image: "
+        if size != P.EEPROM_SIZE:   # an image file holds exactly the EEPROM's bytes
+            raise URLOptionError(f"{option}={path} has {size} bytes, not the {P.EEPROM_SIZE} of an EEPROM image: "
                                  "it is not one, and it would be overwritten")
         return
     folder = os.path.dirname(os.path.abspath(path))

@@ -7,6 +7,7 @@ from snailctl.board.client import BoardClient
 from snailctl.errors import BoardError, ProtocolError
 from snailctl.gait.schedule import Gait
 from snailctl.table import calibration, build
+from snailctl.wire import defs as P
 from snailctl.wire.codec import encode_frame
 from snailctl.wire.defs import Msg, State, Status
 
@@ -185,7 +186,7 @@ def test_save_the_largest_table_within_the_save_timeout_and_forget():
     t0 = port.clock_s
     assert dev.save(True, 3) == t.crc32
     assert dev.link.retransmits == 0 and dev.link.timeouts == 0      # 2 s of writes, one reply
-    assert 612 * 0.0033 < port.clock_s - t0 < client.SAVE_TIMEOUT_S
+    assert 612 * P.EEPROM_BYTE_WRITE_S < port.clock_s - t0 < client.SAVE_TIMEOUT_S
     st = dev.status()
     assert (st["saved_crc32"], st["autorun"]) == (t.crc32, 1)
     assert port.eeprom_image()[:612] == store.record_bytes(t, True, 3)

@@ -5,8 +5,8 @@ import pytest
 from snailctl.urlhandler import URLOptionError
 
 from snailctl.gait.schedule import Gait
-from snailctl.simboard.eeprom import BYTE_NS
 from snailctl.table import calibration, build
+from snailctl.wire import defs as P
 from snailctl.wire import eeprom as wire_eeprom
 from snailctl.wire.codec import encode_frame
 from snailctl.wire.defs import Boot, Fault, Msg, State, Status
@@ -100,11 +100,11 @@ def test_the_reply_comes_after_the_last_write(big):
     b.port.write(encode_frame(s, Msg.SAVE, pack_request(Msg.SAVE, autorun=0, cycles=0)))
     reply = encode_frame(s, Msg.SAVE | 0x80, bytes([Status.OK]) + t.crc32.to_bytes(4, "little"))
     t0 = b.port.clock_s
-    b.port.timeout = n * BYTE_NS / 1e9 - 0.0005
+    b.port.timeout = n * P.EEPROM_BYTE_WRITE_S - 0.0005
     assert b.port.read(64) == b""           # still writing
     b.port.timeout = 0.01
     assert b.port.read(len(reply)) == reply
-    assert b.port.clock_s - t0 == pytest.approx(n * 0.0033 + len(reply) * 10 / 115200, abs=1e-6)
+    assert b.port.clock_s - t0 == pytest.approx(n * P.EEPROM_BYTE_WRITE_S + len(reply) * 10 / P.BAUD, abs=1e-6)
 
 
 def test_playback_goes_on_while_saving():
