@@ -1,8 +1,13 @@
 """Reading the small text files a user gives (calibration, robot, gait): capped, UTF-8, one sentence if not."""
-try:
-    import tomllib
-except ImportError:  # Python 3.10
-    import tomli as tomllib
+
+
+def toml():
+    """tomllib (tomli on Python 3.10), imported when a TOML file is read rather than when a command starts."""
+    try:
+        import tomllib
+    except ImportError:  # Python 3.10
+        import tomli as tomllib
+    return tomllib
 
 
 def _size(n):
@@ -28,6 +33,7 @@ def read_text(path, what, max_bytes, error):
 def read_toml(path, what, max_bytes, error):
     """The parsed TOML of the `what` file at `path` (read_text's checks, then one sentence if it is not TOML)."""
     text = read_text(path, what, max_bytes, error)
+    tomllib = toml()
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:

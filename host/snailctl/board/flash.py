@@ -8,11 +8,8 @@ avrdude starts: a bad hex file or a virtual board sends nothing.
 import json
 import os
 import re
-import shutil
-import subprocess
 import time
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 from snailctl.board import ports
@@ -41,6 +38,7 @@ class Firmware:
 def packaged():
     """The snailfw this snailctl ships (snailctl/firmware/snailfw.hex and .json), or None if it was
     installed without one (from a checkout before `make firmware`)."""
+    from importlib import resources   # here: it costs a dry run's summary more than its whole import
     folder = resources.files("snailctl") / "firmware"
     hex_file, about = folder / "snailfw.hex", folder / "snailfw.json"
     if not (hex_file.is_file() and about.is_file()):
@@ -70,8 +68,10 @@ def firmware_to_flash(hex_path=None):
 def build_note(info):
     """One sentence when the board's snailfw build is not the one this snailctl ships, else None. Build 0 is
     no build at all (snailsim://, a firmware built outside git): nothing to compare."""
+    if info["build_id"] == 0:
+        return None
     shipped = packaged()
-    if shipped is None or info["build_id"] in (0, shipped.build_id):
+    if shipped is None or info["build_id"] == shipped.build_id:
         return None
     return (f"the board runs snailfw build {info['build_id']:08x}, this snailctl ships build "
             f"{shipped.build_id:08x}: `snailctl flash` puts it on the board")
@@ -122,6 +122,7 @@ class _ProgressReader:
 
 def _run_avrdude(args, progress):
     reader = _ProgressReader(progress)
+    import subprocess
     proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     while chunk := os.read(proc.stdout.fileno(), 256):
         reader.feed(chunk.decode("utf-8", "replace"))
@@ -147,6 +148,7 @@ def flash(url, hex_path=None, progress=None):
     if ports.scheme(url) in ports.VIRTUAL_SCHEMES:
         raise UsageError(f"{url} is a virtual board with no bootloader to write to: give the serial port of "
                          "an UNO (or of `snail-emu --uno`)")
+    import shutil
     avrdude = shutil.which(AVRDUDE)
     if avrdude is None:
         raise BoardError(INSTALL_AVRDUDE)

@@ -1,6 +1,8 @@
-"""The snailctl click group and its one error handler: every error is `Error: <sentence>` and an exit code."""
-import json
-import logging
+"""The snailctl click group and its one error handler: every error is `Error: <sentence>` and an exit code.
+
+The group is lazy: `snailctl --help` lists the commands from COMMANDS without importing one, and a command's
+module is imported when it runs (or shows its own help), so that start-up costs click and little more.
+"""
 import os
 import re
 import signal
@@ -9,19 +11,46 @@ import sys
 import click
 
 from snailctl import __version__
-from snailctl.cli.board_commands import info, ports_cmd, release, run, status, stop
-from snailctl.cli.design_commands import gait_group, optimize
-from snailctl.cli.experiment_commands import experiment
-from snailctl.cli.fit_commands import fit
-from snailctl.cli.flash_commands import flash_cmd
-from snailctl.cli.model_commands import calibration_cmd, predict, sweep
-from snailctl.cli.notebook_commands import notebook_group
-from snailctl.cli.options import source_of
-from snailctl.cli.plot_commands import plot
-from snailctl.cli.store_commands import forget, save
 from snailctl.errors import (EXIT_INTERRUPTED, EXIT_OK, EXIT_TERMINATED, EXIT_USAGE, SnailError, Terminated,
                              UsageError)
-from snailctl.wire.defs import VERSION as PROTOCOL_VERSION
+
+# Every command: its module, its attribute there, and the first paragraph of its help (the line `snailctl --help`
+# shows; tests/host/cli/test_cli.py holds each equal to the command's own).
+COMMANDS = {
+    "calibration": ("snailctl.cli.model_commands", "calibration_cmd",
+                    "Print the servo calibration in effect (from --calibration, $SNAILCTL_CALIBRATION or built in)."),
+    "experiment": ("snailctl.cli.experiment_commands", "experiment",
+                   "Run the paper's experiments (protocols of trials) and record them in the lab notebook."),
+    "fit": ("snailctl.cli.fit_commands", "fit",
+            "Fit robot and servo parameters to the measured trials of an experiment, by least squares."),
+    "flash": ("snailctl.cli.flash_commands", "flash_cmd",
+              "Write snailfw to the UNO through its bootloader (avrdude), verify it, then identify it."),
+    "forget": ("snailctl.cli.store_commands", "forget",
+               "Invalidate the table saved in the board's EEPROM: it boots with no table from then on."),
+    "gait": ("snailctl.cli.design_commands", "gait_group",
+             "Gait files: L1 and L2 at knots over one cycle (docs/gaits.md), for --gait FILE."),
+    "info": ("snailctl.cli.board_commands", "info",
+             "Identify the board: protocol version, firmware build, table capacity, timing."),
+    "notebook": ("snailctl.cli.notebook_commands", "notebook_group",
+                 "Read the lab notebook: its experiments and their trials."),
+    "optimize": ("snailctl.cli.design_commands", "optimize",
+                 "Find the fastest gait, or the most efficient one, that the servos allow, and write it as a gait "
+                 "file."),
+    "plot": ("snailctl.cli.plot_commands", "plot", "Draw the paper's figures from the model and the lab notebook."),
+    "ports": ("snailctl.cli.board_commands", "ports_cmd",
+              "List the serial ports and mark the ones whose USB ids look like an Arduino UNO."),
+    "predict": ("snailctl.cli.model_commands", "predict",
+                "Predict the motion of one gait: the quasi-static friction model, or the dynamic one."),
+    "release": ("snailctl.cli.board_commands", "release", "Stop sending pulses: the servos go limp, as after power-up."),
+    "run": ("snailctl.cli.board_commands", "run", "Plan a gait, check it, upload it, play it and summarise the motion."),
+    "save": ("snailctl.cli.store_commands", "save",
+             "Plan a gait, check it, upload it and save it in the board's EEPROM."),
+    "status": ("snailctl.cli.board_commands", "status",
+               "Show the board's state, progress, pulses, faults, saved table and link counters."),
+    "stop": ("snailctl.cli.board_commands", "stop", "Stop playing: the servos hold their current pulses."),
+    "sweep": ("snailctl.cli.model_commands", "sweep",
+              "Predict the motion at N equidistant phases over one cycle, or at several periods for one phase."),
+}
 
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 # A core error's field -> the click parameter that carries it, where their names differ.
@@ -67,6 +96,7 @@ class OneErrorHandler(click.Group):
             return super().invoke(ctx)
         except UsageError as e:
             if e.field and getattr(e, "source", None) is None:
+                from snailctl.cli.options import source_of
                 e.source = source_of(ctx, _PARAMETER_OF_FIELD.get(e.field, e.field))
             raise
 
@@ -100,35 +130,69 @@ class OneErrorHandler(click.Group):
     @staticmethod
     def _fail(sentence, exit_code, as_json):
         if as_json:
+            import json
             click.echo(json.dumps({"error": sentence, "exit_code": exit_code}))
         else:
             click.echo(f"Error: {sentence}", err=True)
         sys.exit(exit_code)
 
 
-LOG_LEVELS = {"debug": logging.DEBUG, "info": logging.INFO, "warning": logging.WARNING, "error": logging.ERROR}
+class LazyGroup(OneErrorHandler):
+    """The top group: the commands of COMMANDS, each imported the first time it is looked up."""
+
+    def list_commands(self, ctx):
+        return sorted(set(self.commands) | set(COMMANDS))
+
+    def get_command(self, ctx, name):
+        if name not in self.commands and name in COMMANDS:
+            import importlib
+            module, attribute, _ = COMMANDS[name]
+            self.add_command(getattr(importlib.import_module(module), attribute), name)
+        return self.commands.get(name)
+
+    def format_commands(self, ctx, formatter):
+        """The Commands section as click writes it, from COMMANDS' help lines: no command is imported."""
+        names = self.list_commands(ctx)
+        limit = formatter.width - 6 - max(len(name) for name in names)
+        rows = [(name, click.Command(name, help=self._help_line(name)).get_short_help_str(limit)) for name in names]
+        with formatter.section("Commands"):
+            formatter.write_dl(rows)
+
+    def _help_line(self, name):
+        if name in COMMANDS:
+            return COMMANDS[name][2]
+        return self.commands[name].help or ""
+
+
+LOG_LEVELS = ("debug", "info", "warning", "error")
 
 
 def _set_up_logging(verbose, level_name):
-    """-v: info (retransmissions), -vv: debug (every frame); SNAILCTL_LOG=debug|info|warning|error."""
-    level = LOG_LEVELS.get((level_name or "").lower())
-    if level_name and level is None:
+    """-v: info (retransmissions), -vv: debug (every frame); SNAILCTL_LOG=debug|info|warning|error. logging is
+    imported only when asked for."""
+    if level_name and level_name.lower() not in LOG_LEVELS:
         raise UsageError(f"SNAILCTL_LOG must be one of {', '.join(LOG_LEVELS)}, not {level_name!r}.")
+    if not (verbose or level_name):
+        return
+    import logging
+    level = getattr(logging, level_name.upper()) if level_name else None
     if verbose:
         level = min(level or logging.WARNING, logging.INFO if verbose == 1 else logging.DEBUG)
-    if level is not None:
-        _tear_down_logging()
-        logger = logging.getLogger("snailctl")
-        handler = logging.StreamHandler(sys.stderr)
-        handler.setFormatter(logging.Formatter("%(relativeCreated)8.1f ms %(name)s: %(message)s"))
-        handler.snailctl_cli = True
-        logger.addHandler(handler)
-        logger.setLevel(level)
-        logger.propagate = False
+    _tear_down_logging()
+    logger = logging.getLogger("snailctl")
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(relativeCreated)8.1f ms %(name)s: %(message)s"))
+    handler.snailctl_cli = True
+    logger.addHandler(handler)
+    logger.setLevel(level)
+    logger.propagate = False
 
 
 def _tear_down_logging():
     """Remove the handler -v added (a process that runs the CLI twice, a test, starts clean)."""
+    logging = sys.modules.get("logging")
+    if logging is None:
+        return
     logger = logging.getLogger("snailctl")
     for old in [h for h in logger.handlers if getattr(h, "snailctl_cli", False)]:
         logger.removeHandler(old)
@@ -136,9 +200,17 @@ def _tear_down_logging():
         logger.propagate = True
 
 
-@click.group(cls=OneErrorHandler, context_settings=CONTEXT)
-@click.version_option(__version__, prog_name="snailctl",
-                      message=f"%(prog)s %(version)s (wire protocol v{PROTOCOL_VERSION})")
+def _print_version(ctx, param, value):
+    if not value or ctx.resilient_parsing:
+        return
+    from snailctl.wire.defs import VERSION as PROTOCOL_VERSION
+    click.echo(f"snailctl {__version__} (wire protocol v{PROTOCOL_VERSION})")
+    ctx.exit()
+
+
+@click.group(cls=LazyGroup, context_settings=CONTEXT)
+@click.option("--version", is_flag=True, expose_value=False, is_eager=True, callback=_print_version,
+              help="Show the version and exit.")
 @click.option("-v", "--verbose", count=True,
               help="Log the link to stderr: -v retransmissions, -vv every frame (or SNAILCTL_LOG=debug).")
 def cli(verbose):
@@ -152,11 +224,6 @@ def cli(verbose):
       snailctl run --phase T/2 --dry-run
     """
     _set_up_logging(verbose, os.environ.get("SNAILCTL_LOG"))
-
-
-for command in (run, save, forget, predict, sweep, ports_cmd, info, status, stop, release, calibration_cmd, flash_cmd,
-                experiment, notebook_group, plot, fit, gait_group, optimize):
-    cli.add_command(command)
 
 
 def main():

@@ -123,7 +123,6 @@ def make_gait(gait_args, period_s=None):
     """The validated gait of the gait options: the KnotGait of --gait, else the built-in Gait of the others (with
     the period `period_s` in place of --period's when given, the phase text then taken relative to it);
     UsageError if a value is bad or --gait comes with another gait option."""
-    from snailctl.gait import gaitfile
     from snailctl.gait.phase import parse_phase
     from snailctl.gait.schedule import Gait
     path = gait_args.get("gait_path")
@@ -131,6 +130,7 @@ def make_gait(gait_args, period_s=None):
         given = gait_args.get("given") or ()
         if given:
             raise UsageError(f"the gait file {path} gives the whole gait: leave {given[0]} out.")
+        from snailctl.gait import gaitfile
         return gaitfile.load(path)
     waveform = gait_args.get("waveform", "cosine-line")
     if period_s is None:

@@ -78,7 +78,7 @@ def run_summary(gait, result):
         lines.append(f"saved: CRC-32 {result.table_crc32:08x}, plays {_cycles(result.cycles)} at every power-up")
     if result.interrupted:
         lines.append("the servos hold their last position")
-    if result.build_id is not None:
+    if result.build_id:   # build 0 (snailsim://, a build outside git) has nothing to compare
         from snailctl.board import flash   # loads pyserial: only when a board was asked
         note = flash.build_note({"build_id": result.build_id})
         if note:

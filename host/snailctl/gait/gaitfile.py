@@ -24,13 +24,8 @@ import numpy as np
 from snailctl.errors import UsageError
 from snailctl.gait.knots import KnotGait
 from snailctl.gait.schedule import Gait
-from snailctl.textfile import read_text
+from snailctl.textfile import read_text, toml
 from snailctl.wire import defs as P
-
-try:
-    import tomllib
-except ImportError:  # Python 3.10
-    import tomli as tomllib
 
 FORMATS = ("toml", "csv")
 FILE_BYTES_MAX = 8 * 1024 * 1024
@@ -81,8 +76,8 @@ def parse(text, fmt, source):
 
 def _parse_toml(text, source):
     try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
+        data = toml().loads(text)
+    except toml().TOMLDecodeError as e:
         raise UsageError(f"{source} is not valid TOML: {e}.") from None
     return parse_dict(data, source)
 

@@ -22,12 +22,6 @@ from snailctl.gait.schedule import cycle_of
 from snailctl.model import chain
 from snailctl.model.robot import Robot
 
-# Foot velocities (v1, v2, v3) as coefficients of (dL1, dL2) for each static foot.
-_V2_STATIC = np.array([[-1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
-_V1_STATIC = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
-_V3_STATIC = np.array([[-1.0, -1.0], [0.0, -1.0], [0.0, 0.0]])
-
-
 @dataclass(frozen=True)
 class Prediction:
     """The model's outcome for one gait: motion per cycle, mean velocity Va and mean power Pa."""
@@ -61,17 +55,13 @@ def classify(d1, d2):
     return np.where(same, 2, np.where(np.abs(d1) < np.abs(d2), 1, 3))
 
 
-def _coefficients(static_foot):
-    """(..., 3, 2) velocity coefficients for an array of static-foot numbers."""
-    s = static_foot[..., None, None]
-    return np.where(s == 2, _V2_STATIC, np.where(s == 1, _V1_STATIC, _V3_STATIC))
-
-
 def feet_steps(d1, d2):
-    """(..., 3) foot displacements for length increments d1, d2 taken as one quasi-static step."""
+    """(..., 3) foot displacements for length increments d1, d2 taken as one quasi-static step: the static foot
+    stays, the others follow the lengths (x1 = x2 - L1, x3 = x2 + L2)."""
     d1, d2 = np.asarray(d1, dtype=float), np.asarray(d2, dtype=float)
-    c = _coefficients(classify(d1, d2))
-    return c[..., 0] * d1[..., None] + c[..., 1] * d2[..., None]
+    static = classify(d1, d2)
+    x2 = np.where(static == 1, d1, np.where(static == 3, -d2, 0.0))
+    return np.stack([x2 - d1, x2, x2 + d2], axis=-1)
 
 
 def feet_from_lengths(L1, L2):

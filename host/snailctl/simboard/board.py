@@ -13,7 +13,6 @@ write. A hang (TEST_HANG with test hooks) loses the bytes that follow and stops 
 repeat the last frame); 250 ms later the watchdog
 resets the device: RAM state is lost, it boots from the EEPROM and shows fault WATCHDOG.
 """
-import random
 from collections import deque
 
 import numpy as np
@@ -33,7 +32,7 @@ class Faults:
     """Seeded byte faults: each byte is dropped with probability `drop`, else corrupted with `corrupt`."""
 
     def __init__(self, seed=0, drop=0.0, corrupt=0.0):
-        self.rng = random.Random(seed)
+        self.seed, self.rng = seed, None
         self.drop, self.corrupt = drop, corrupt
         self.dropped = self.corrupted = 0
 
@@ -41,6 +40,9 @@ class Faults:
         """The byte as it arrives, or None if it is lost."""
         if not (self.drop or self.corrupt):
             return byte
+        if self.rng is None:   # random loads hashlib and more: only once a byte can be lost
+            import random
+            self.rng = random.Random(self.seed)
         r = self.rng.random()
         if r < self.drop:
             self.dropped += 1
@@ -121,7 +123,12 @@ class SimBoard:
         return bytes(out)
 
     def ready_count(self):
-        return sum(1 for t, _ in self._to_host if t <= self.now_ns)
+        count = 0
+        for t, _ in self._to_host:   # in arrival order
+            if t > self.now_ns:
+                break
+            count += 1
+        return count
 
     def time_of_byte(self, n):
         """When the n-th (1-based) pending reply byte reaches the host, or None if none is coming."""
@@ -214,7 +221,7 @@ class SimBoard:
         self._out = tuple(int(v) for v in out[-1])
         self._next, self._next_starts_run = (tuple(int(v) for v in computed[-1]),), False
         self._pulses.append(out)
-        positions = [servo.follow_all((out[:, ch] / 2).tolist()) for ch, servo in enumerate(self.servos)]
+        positions = [servo.follow_all(out[:, ch] / 2) for ch, servo in enumerate(self.servos)]
         self.feet.add_all(*(self.calibration.us_to_mm(ch, np.array(pos)) for ch, pos in enumerate(positions)))
 
     def pulses(self):

@@ -36,11 +36,11 @@ class Servo:
             self.position_us += max(-self.max_step_us, min(self.max_step_us, error))
 
     def follow_all(self, commands_us):
-        """follow() for each pulse of a sequence, in order; the positions after each frame (a list)."""
+        """follow() for each pulse of a sequence (an array), in order; the positions after each frame (a list)."""
         position, deadband, step = self.position_us, self.deadband_us, self.max_step_us
         out = []
-        for command in commands_us:   # a recurrence: each frame starts where the last one ended
-            error = command - position
+        for command in np.asarray(commands_us, dtype=float).tolist():   # a recurrence: each frame starts where
+            error = command - position                                  # the last one ended
             if error > deadband or error < -deadband:
                 position += step if error > step else -step if error < -step else error
             out.append(position)
@@ -67,10 +67,10 @@ class Feet:
     def add_all(self, l1_mm, l2_mm):
         """Lengths after each of several more frames (arrays), as add() one frame at a time."""
         self._flush()
-        series = np.concatenate([np.array([self._last]), np.column_stack([l1_mm, l2_mm])])
-        x1, x2, x3 = model.feet_from_lengths(series[:, 0], series[:, 1])
-        self._x_mm += np.array([x1[-1] - x1[0], x2[-1] - x2[0], x3[-1] - x3[0]])
-        self._last = (float(series[-1, 0]), float(series[-1, 1]))
+        l1 = np.concatenate(([self._last[0]], l1_mm))
+        l2 = np.concatenate(([self._last[1]], l2_mm))
+        self._x_mm += model.feet_steps(np.diff(l1), np.diff(l2)).sum(axis=0)
+        self._last = (float(l1[-1]), float(l2[-1]))
 
     def _flush(self):
         if not self._pending:

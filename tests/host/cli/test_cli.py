@@ -12,9 +12,10 @@ from snailctl.table import calibration
 from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
 from snailctl.wire.codec import FrameDecoder
 from snailctl.wire.defs import Msg, State
+from tests.support.cli import subcommands
 from tests.support.paths import ROOT
 
-PHASE_FORMS = "write it like T/2, 3T/4, 0.5T, 1.25*T, T, or a time like 2.5s, 2.5 or 500ms."
+PHASE_FORMS = "write it like T/2, 3T/4, 0.5T, 1.25*T, T, or a time like 2.5s, 2.5 or 500ms"
 
 
 def invoke(*args, env=None):
@@ -26,9 +27,9 @@ def nothing_sent(sims):
 
 
 @pytest.mark.parametrize("args,message", [
-    (["--phase", "T/0"], f"cannot read the phase 'T/0' (division by zero): {PHASE_FORMS}"),
-    (["--phase", "abc"], f"cannot read the phase 'abc': {PHASE_FORMS}"),
-    (["--phase", "3T/"], f"cannot read the phase '3T/': {PHASE_FORMS}"),
+    (["--phase", "T/0"], f"cannot read the phase 'T/0' (division by zero): {PHASE_FORMS} (--phase)."),
+    (["--phase", "abc"], f"cannot read the phase 'abc': {PHASE_FORMS} (--phase)."),
+    (["--phase", "3T/"], f"cannot read the phase '3T/': {PHASE_FORMS} (--phase)."),
     (["--period", "0"], "the period must be above 0 s, not 0 s (--period)."),
     (["--period", "-2"], "the period must be above 0 s, not -2 s (--period)."),
     (["--period", "abc"], "the period must be a number, not 'abc' (--period)."),
@@ -94,7 +95,7 @@ def test_lost_board_exits_1(sims):
 
 
 def _commands():
-    return sorted(cli.commands)
+    return cli.list_commands(None)
 
 
 def test_every_command_has_help_with_an_example():
@@ -247,6 +248,23 @@ def test_help_and_version_load_neither_numpy_nor_pyserial():
     import sys
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
     assert done.stdout.splitlines()[-1] == "[]", done.stderr
+
+
+def test_the_top_help_lists_every_command_without_importing_one():
+    """The lazy group's help lines are each command's own, and its --help is click's for the loaded commands."""
+    from snailctl.cli import app
+    code = ("import sys\nfrom snailctl.cli import main\nsys.argv = ['snailctl', '--help']\ntry:\n    main()\n"
+            "except SystemExit:\n    pass\nprint(sorted(m for m in sys.modules if m.startswith('snailctl.')))")
+    import subprocess
+    import sys
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert done.stdout.splitlines()[-1] == "['snailctl.cli', 'snailctl.cli.app', 'snailctl.errors']", done.stderr
+    loaded = subcommands(cli)
+    assert sorted(loaded) == sorted(app.COMMANDS)
+    for name, command in loaded.items():
+        assert app.COMMANDS[name][2] == command.help.split("\n\n")[0].strip(), name
+    eager = click.Group(name=cli.name, commands=loaded, params=cli.params, help=cli.help, context_settings=app.CONTEXT)
+    assert invoke("--help").stdout == CliRunner().invoke(eager, ["--help"]).stdout
 
 
 def test_the_cli_default_port_is_the_core_auto():

@@ -10,6 +10,7 @@ from click.testing import CliRunner
 
 from snailctl.cli import cli
 from snailctl.experiment import notebook
+from tests.support.cli import subcommands
 from tests.support.paths import ROOT
 
 SIM = "snailsim://"
@@ -197,7 +198,7 @@ def test_reading_a_notebook_that_does_not_exist_creates_none(tmp_path, args):
 
 def test_every_new_subcommand_has_help_with_an_example():
     for group in ("experiment", "notebook", "plot"):
-        names = sorted(cli.commands[group].commands)
+        names = sorted(subcommands(cli)[group].commands)
         for name in [None] + names:
             result = invoke(group, *([name] if name else []), "--help")
             assert result.exit_code == 0 and "Example:" in result.stdout, (group, name)

@@ -64,7 +64,7 @@ def test_without_files_it_prints_the_robot_file_and_the_calibration_keys(lab):
     assert "\nset in [tail] and [head] of the calibration: jitter_us = " in text
     assert "(or --calibration-out FILE)" in text
     robot_text = text[text.index("# Fitted by `snailctl fit 1 --params jitter_us`"):]
-    assert robots.from_dict(textfile.tomllib.loads(robot_text)).feet == robots.Robot.paper().feet
+    assert robots.from_dict(textfile.toml().loads(robot_text)).feet == robots.Robot.paper().feet
 
 
 def test_the_cli_default_is_the_cores():

@@ -7,7 +7,7 @@ import pytest
 from click.testing import CliRunner
 
 from snailctl.cli import cli
-from tests.support.cli import leaf_commands
+from tests.support.cli import leaf_commands, subcommands
 from tests.support.boards import EmulatedUno
 from tests.support.paths import ROOT
 
@@ -95,8 +95,8 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
 
 def _command_path(args):
     path, group = [], cli
-    while hasattr(group, "commands") and args[len(path)] in group.commands:
-        group = group.commands[args[len(path)]]
+    while hasattr(group, "commands") and args[len(path)] in subcommands(group):
+        group = subcommands(group)[args[len(path)]]
         path.append(group.name)
     return " ".join(args[:len(path)])
 
