@@ -4,12 +4,11 @@ import json
 import click
 
 from snailctl.cli import render
+from snailctl.cli.model_commands import MODELS
 from snailctl.cli.options import calibration_option, gait_options, json_option, make_gait, option
 
-# snailctl.design.search.OBJECTIVES and snailctl.model.dynamic.MODELS (a test holds them equal): importing
-# them here would load numpy for every --help.
+# snailctl.design.search.OBJECTIVES (a test holds them equal): importing it here would load numpy for --help.
 OBJECTIVES = ("speed", "efficiency")
-MODELS = ("quasi-static", "dynamic")
 
 
 @click.group("gait")

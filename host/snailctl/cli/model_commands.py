@@ -9,7 +9,7 @@ from snailctl.cli.options import (calibration_option, gait_options, gait_options
                                   make_gait, option, speed_limit_option)
 from snailctl.errors import UsageError
 
-# snailctl.model.dynamic.MODELS and snailctl.model.predictions.DEFAULT_PERIODS_S (a test holds them equal):
+# snailctl.model.predictions.MODELS and snailctl.model.predictions.DEFAULT_PERIODS_S (a test holds them equal):
 # importing them here would load numpy for every --help.
 MODELS = ("quasi-static", "dynamic")
 DEFAULT_PERIODS = "0.5,1,2,5,10"
@@ -54,11 +54,11 @@ def model_options(fn):
 def _check_speed(gaits, calibration_path, ignore_speed_limit, phys):
     """Refuse a gait the servos cannot follow (as run and save do), unless told to ignore the limit or the
     dynamic model, which moves the servos at their own speed (--servo-speed), is to show what happens."""
-    from snailctl.table import build, calibration
+    from snailctl.table import calibration, limits
     if not ignore_speed_limit and phys.servos is None:
         cal = calibration.load(calibration_path)
         for gait in gaits:
-            build.check_speed(gait, cal)
+            limits.check_speed(gait, cal)
 
 
 def _header(phys):

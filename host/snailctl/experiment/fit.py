@@ -24,7 +24,7 @@ import numpy as np
 from snailctl.errors import UsageError
 from snailctl.experiment import fit_params
 from snailctl.gait.schedule import Gait, cycle_of, shape_at
-from snailctl.model import dynamic
+from snailctl.model import dynamic, predictions
 
 DIFF_STEP = 1e-3
 MAX_EVALUATIONS = 200
@@ -178,8 +178,8 @@ def _least_squares():
 
 def fit(book, experiment_id, params, start, model_name="dynamic"):
     """Fit `params` (fit_params.from_names) from `start` (fit_params.start) to the experiment's measured trials."""
-    if model_name not in dynamic.MODELS:
-        raise UsageError(f"unknown model {model_name!r}: use one of {', '.join(dynamic.MODELS)}.")
+    if model_name not in predictions.MODELS:
+        raise UsageError(f"unknown model {model_name!r}: use one of {', '.join(predictions.MODELS)}.")
     if model_name != "dynamic":
         raise UsageError("the quasi-static model's displacements depend only on which foot rests, a step function "
                          "of the coefficients, so it cannot be fitted: use --model dynamic.")

@@ -203,25 +203,3 @@ def sweep(gait, points, robot=None, friction_n=None, servos=Servos(), step_s=DEF
     """Dynamic Predictions at `points` equidistant phases k * cycle / points, simulated side by side."""
     points = model.check_points(points)
     return _predictions(gait, np.arange(points) * (gait.cycle_s / points), robot, friction_n, servos, step_s)
-
-
-MODELS = ("quasi-static", "dynamic")
-
-
-def servos_for(model_name, calibration, speed_mm_s=None, jitter_us=None, backlash_mm=None, seed=None):
-    """The Servos of the dynamic model from the CLI's values (None: default), or None for the quasi-static
-    model, which refuses them (UsageError)."""
-    given = [name for name, value in (("--servo-speed", speed_mm_s), ("--jitter-us", jitter_us),
-                                      ("--backlash-mm", backlash_mm), ("--seed", seed)) if value is not None]
-    if model_name not in MODELS:
-        raise UsageError(f"unknown model {model_name!r}: use one of {', '.join(MODELS)}.", "model_name")
-    if model_name == "quasi-static":
-        if given:
-            raise UsageError(f"{given[0]} belongs to the dynamic model: add --model dynamic.")
-        return None
-    # The calibration's servos, the slower and the shakier of the two, unless the CLI gives its own values.
-    channels = calibration.channels
-    speed = min(c.max_mm_s for c in channels) if speed_mm_s is None else speed_mm_s
-    jitter = max(c.jitter_us for c in channels) if jitter_us is None else jitter_us
-    backlash = max(c.backlash_mm for c in channels) if backlash_mm is None else backlash_mm
-    return Servos.from_pulses(calibration, speed, jitter, backlash, seed or 0)

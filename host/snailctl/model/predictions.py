@@ -4,9 +4,32 @@ import math
 from dataclasses import dataclass
 
 from snailctl.errors import UsageError
-from snailctl.model import dynamic, quasistatic as model
+from snailctl.model import quasistatic as model
 from snailctl.model import robot as robots
 from snailctl.table import calibration as calib
+
+MODELS = ("quasi-static", "dynamic")
+
+
+def servos_for(model_name, calibration, speed_mm_s=None, jitter_us=None, backlash_mm=None, seed=None):
+    """The Servos of the dynamic model from the CLI's values (None: default), or None for the quasi-static
+    model, which refuses them (UsageError)."""
+    given = [name for name, value in (("--servo-speed", speed_mm_s), ("--jitter-us", jitter_us),
+                                      ("--backlash-mm", backlash_mm), ("--seed", seed)) if value is not None]
+    if model_name not in MODELS:
+        raise UsageError(f"unknown model {model_name!r}: use one of {', '.join(MODELS)}.", "model_name")
+    if model_name == "quasi-static":
+        if given:
+            raise UsageError(f"{given[0]} belongs to the dynamic model: add --model dynamic.")
+        return None
+    # The calibration's servos, the slower and the shakier of the two, unless the CLI gives its own values.
+    channels = calibration.channels
+    speed = min(c.max_mm_s for c in channels) if speed_mm_s is None else speed_mm_s
+    jitter = max(c.jitter_us for c in channels) if jitter_us is None else jitter_us
+    backlash = max(c.backlash_mm for c in channels) if backlash_mm is None else backlash_mm
+    from snailctl.model import dynamic
+    return dynamic.Servos.from_pulses(calibration, speed, jitter, backlash, seed or 0)
+
 
 DEFAULT_PERIODS_S = (0.5, 1.0, 2.0, 5.0, 10.0)
 PERIODS_MAX = 1000
@@ -36,7 +59,7 @@ def physics(robot_path=None, friction_n=None, model_name="quasi-static", calibra
     """The checked Physics for the CLI's options (a robot file from its path, else the paper's robot)."""
     robot = robots.load(robot_path)
     model.robot_for(robot, friction_n)  # refuses --friction-n with a robot file
-    servos = dynamic.servos_for(model_name, calib.load(calibration_path), speed_mm_s, jitter_us, backlash_mm, seed)
+    servos = servos_for(model_name, calib.load(calibration_path), speed_mm_s, jitter_us, backlash_mm, seed)
     return Physics(robot, friction_n, servos)
 
 
@@ -44,6 +67,7 @@ def predict(gait, phys=Physics()):
     """The Prediction of `gait` under `phys`."""
     if phys.servos is None:
         return model.predict(gait, phys.friction_n, phys.robot)
+    from snailctl.model import dynamic   # numpy work of its own: only for the dynamic model
     return dynamic.predict(gait, phys.robot, phys.friction_n, phys.servos)
 
 
@@ -52,6 +76,7 @@ def sweep_phases(gait, points, phys=Physics()):
     points beyond the file's own timing)."""
     if phys.servos is None:
         return model.sweep(gait, points, phys.friction_n, phys.robot)
+    from snailctl.model import dynamic
     return dynamic.sweep(gait, points, phys.robot, phys.friction_n, phys.servos)
 
 

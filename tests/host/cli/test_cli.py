@@ -275,8 +275,8 @@ def test_the_cli_default_port_is_the_core_auto():
 
 def test_the_model_commands_constants_are_the_cores():
     from snailctl.cli import model_commands, parse
-    from snailctl.model import dynamic, predictions
-    assert model_commands.MODELS == dynamic.MODELS
+    from snailctl.model import predictions
+    assert model_commands.MODELS == predictions.MODELS
     assert parse.seconds_list(model_commands.DEFAULT_PERIODS, "periods", "periods") == predictions.DEFAULT_PERIODS_S
 
 

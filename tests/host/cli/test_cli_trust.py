@@ -14,7 +14,7 @@ from click.testing import CliRunner
 from snailctl.cli import cli, json_out, render
 from tests.support.cli import leaf_commands
 from snailctl.gait.schedule import Gait
-from snailctl.table import build
+from snailctl.table import limits
 from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
 
 
@@ -66,7 +66,7 @@ def test_overriding_the_limit_shows_what_a_slow_servo_does():
 def test_the_fastest_rate_is_the_cosines():
     gait = Gait("cosine-line", period_s=2.0)
     t = [i * 1e-4 for i in range(30000)]
-    assert max(abs(r) for r in gait.rates(t)[0]) == pytest.approx(build.fastest_rate_mm_s(gait)[0], rel=1e-6)
+    assert max(abs(r) for r in gait.rates(t)[0]) == pytest.approx(limits.fastest_rate_mm_s(gait)[0], rel=1e-6)
 
 
 # Bad files and values: one sentence, exit 2, no warnings.

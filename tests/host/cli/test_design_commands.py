@@ -99,8 +99,8 @@ def test_save_predict_and_sweep_take_a_gait_file():
 def test_the_commands_choices_are_the_cores():
     from snailctl.cli import design_commands
     from snailctl.design import search
-    from snailctl.model import dynamic
-    assert design_commands.OBJECTIVES == search.OBJECTIVES and design_commands.MODELS == dynamic.MODELS
+    from snailctl.model import predictions
+    assert design_commands.OBJECTIVES == search.OBJECTIVES and design_commands.MODELS == predictions.MODELS
 
 
 def test_only_optimize_loads_scipy(tmp_path):

@@ -9,7 +9,7 @@ import pytest
 
 from snailctl.errors import UsageError
 from snailctl.gait.schedule import Gait
-from snailctl.model import dynamic, friction, quasistatic as model
+from snailctl.model import dynamic, friction, predictions, quasistatic as model
 from snailctl.model.robot import Foot, Robot
 from snailctl.table.calibration import DEFAULT as CAL
 
@@ -152,6 +152,6 @@ def test_bad_step_and_model_options():
     with pytest.raises(UsageError, match="the time step must be a finite number of seconds above 0, not 0.0."):
         dynamic.predict(Gait("cosine"), step_s=0.0)
     with pytest.raises(UsageError, match="--jitter-us belongs to the dynamic model: add --model dynamic."):
-        dynamic.servos_for("quasi-static", CAL, jitter_us=2.0)
-    assert dynamic.servos_for("quasi-static", CAL) is None
-    assert dynamic.servos_for("dynamic", CAL, jitter_us=4.0).jitter_mm == pytest.approx(0.2)
+        predictions.servos_for("quasi-static", CAL, jitter_us=2.0)
+    assert predictions.servos_for("quasi-static", CAL) is None
+    assert predictions.servos_for("dynamic", CAL, jitter_us=4.0).jitter_mm == pytest.approx(0.2)

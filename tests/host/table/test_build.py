@@ -7,7 +7,7 @@ import pytest
 
 from snailctl.errors import LimitError, UsageError
 from snailctl.gait.schedule import Gait
-from snailctl.table import calibration, build
+from snailctl.table import calibration, build, limits
 from snailctl.table.player import Player, run_pulses
 from snailctl.wire.defs import State, Status
 from snailctl.wire.table import check_header, check_samples, parse_header
@@ -117,7 +117,7 @@ def test_predicted_pulses_are_the_players():
 
 def test_limit_error_names_channel_place_and_excess():
     with pytest.raises(LimitError) as e:
-        build.check_limits(Gait("cosine-line", amplitude_mm=35.5), CAL)
+        limits.check_limits(Gait("cosine-line", amplitude_mm=35.5), CAL)
     assert str(e.value) == ("the tail servo would need 2210 us at L1 = 148.5 mm (t = 0.00 s), "
                             "10 us above its 2200 us limit.")
     with pytest.raises(LimitError) as e:
@@ -125,13 +125,13 @@ def test_limit_error_names_channel_place_and_excess():
     assert str(e.value) == ("the head servo would need 920 us at L2 = 142 mm (t = 5.00 s), "
                             "30 us below its 950 us limit.")
     with pytest.raises(LimitError) as e:
-        build.check_limits(Gait("cosine", 10.0, phase_s=2.5), _with(CAL, 1, max_us=2000.0))
+        limits.check_limits(Gait("cosine", 10.0, phase_s=2.5), _with(CAL, 1, max_us=2000.0))
     assert str(e.value) == ("the head servo would need 2080 us at L2 = 84 mm (t = 7.50 s), "
                             "80 us above its 2000 us limit.")
 
 
 def test_exactly_at_the_limit_is_allowed():
-    build.check_limits(Gait("cosine-line", amplitude_mm=35.0), CAL)  # 2200 us and 800 us exactly
+    limits.check_limits(Gait("cosine-line", amplitude_mm=35.0), CAL)  # 2200 us and 800 us exactly
     table = build.build_table(Gait("cosine-line", amplitude_mm=35.0), CAL)
     assert max(table.ch0) <= 40000
 

@@ -119,13 +119,13 @@ def test_an_endless_file_is_read_only_up_to_its_cap(tmp_path):
 
 
 def test_the_dynamic_models_servos_come_from_the_calibration(tmp_path):
-    from snailctl.model import dynamic
+    from snailctl.model import predictions
     text = GOOD.replace("max_us = 2300\n", "max_us = 2300\nmax_mm_s = 120\njitter_us = 3\nbacklash_mm = 0.4\n")
     cal = calibration.load(_write(tmp_path, text))
-    servos = dynamic.servos_for("dynamic", cal)
+    servos = predictions.servos_for("dynamic", cal)
     assert (servos.speed_mm_s, servos.backlash_mm) == (120.0, 0.4)
     assert servos.jitter_mm == pytest.approx(3 / ((18.5 + 21.0) / 2))
-    assert dynamic.servos_for("dynamic", cal, speed_mm_s=50.0).speed_mm_s == 50.0
+    assert predictions.servos_for("dynamic", cal, speed_mm_s=50.0).speed_mm_s == 50.0
 
 
 @pytest.mark.parametrize("line, words", [("jitter_us = -1", "tail.jitter_us must be from 0 to 1000 us"),
