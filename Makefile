@@ -72,7 +72,7 @@ bench: firmware harness $(FUZZ_BIN) venv
 
 bench-all: bench-firmware bench-emulator bench-hil bench-experiment bench-fuzz bench-host bench-design
 
-# The host: snailsim:// speed, a dry run as a whole process, start-up against click alone.
+# The host: snailsim:// speed, a dry run as a whole process, the three start-up ratios (bench/startup.py).
 bench-host: venv
 	$(PY) bench/snailsim_speed.py
 

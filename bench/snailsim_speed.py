@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Print how fast snailsim:// plays: simulated seconds per wall second for 100 cycles in process (best of 3),
-the dry run of 100 cycles as a whole process, and that process against `python -c "import click"`.
+the dry run of 100 cycles as a whole process, and the three start-up ratios of bench/startup.py (--help,
+predict and that dry run, each against the bare imports it needs, side by side); the last line is JSON.
 
     .venv/bin/python bench/snailsim_speed.py
 """
@@ -10,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+import startup
 from snailctl.board import session
 from snailctl.gait.schedule import Gait
 from snailctl.table import build, calibration
@@ -42,16 +44,12 @@ def process_s(args, runs=5):
 def main():
     played_s, wall_s = in_process()
     dry_s = process_s([str(SNAILCTL), "run", "--dry-run", "--cycles", "100", "--json"])
-    click_s = process_s([sys.executable, "-c", "import click"])
-    help_s = process_s([str(SNAILCTL), "--help"])
-    predict_s = process_s([str(SNAILCTL), "predict"])
     rows = [("snailsim:// 100 cycles in process", played_s / wall_s, "x real time", 10_000),
-            ("run --dry-run --cycles 100, whole process", dry_s, "s", 0.5),
-            ("snailctl --help minus import click", help_s - click_s, "s", 0.060),
-            ("snailctl predict minus import click", predict_s - click_s, "s", 0.060)]
-    for name, value, unit, limit in rows:
-        print(f"{name:<52} {value:10.3f} {unit:<12} limit {limit:g}")
-    print(json.dumps([{"figure": n, "measured": v, "unit": u, "limit": lim} for n, v, u, lim in rows]))
+            ("run --dry-run --cycles 100, whole process", dry_s, "s", 0.5)]
+    rows = [{"figure": n, "measured": v, "unit": u, "limit": lim} for n, v, u, lim in rows] + startup.rows()
+    for r in rows:
+        print(f"{r['figure']:<72} {r['measured']:10.3f} {r['unit']:<12} limit {r['limit']:g}")
+    print(json.dumps(rows))
 
 
 if __name__ == "__main__":

@@ -140,6 +140,11 @@ class OneErrorHandler(click.Group):
 class LazyGroup(OneErrorHandler):
     """The top group: the commands of COMMANDS, each imported the first time it is looked up."""
 
+    def make_context(self, info_name, args, parent=None, **extra):
+        if parent is None and click.formatting.FORCED_WIDTH is None:   # (CliRunner forces its own)
+            extra.setdefault("terminal_width", _help_width(self.context_settings.get("max_content_width", 80)))
+        return super().make_context(info_name, args, parent, **extra)
+
     def list_commands(self, ctx):
         return sorted(set(self.commands) | set(COMMANDS))
 
@@ -162,6 +167,22 @@ class LazyGroup(OneErrorHandler):
         if name in COMMANDS:
             return COMMANDS[name][2]
         return self.commands[name].help or ""
+
+
+def _help_width(max_width):
+    """The width click's help takes (min(terminal, max_width) - 2, at least 50), found as shutil.get_terminal_size
+    finds the terminal's: $COLUMNS, else the terminal on stdout, else 80. click would import shutil for it, and
+    shutil its archive modules: a tenth of what `snailctl --help` costs beyond click."""
+    try:
+        columns = int(os.environ["COLUMNS"])
+    except (KeyError, ValueError):
+        columns = 0
+    if columns <= 0:
+        try:
+            columns = os.get_terminal_size(sys.__stdout__.fileno()).columns
+        except (AttributeError, ValueError, OSError):
+            columns = 0
+    return max(min(columns or 80, max_width) - 2, 50)
 
 
 LOG_LEVELS = ("debug", "info", "warning", "error")

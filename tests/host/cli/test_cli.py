@@ -239,7 +239,7 @@ def test_version_names_the_host_and_the_wire_protocol():
 
 def test_help_and_version_load_neither_numpy_nor_pyserial():
     """The core is imported by each command when it runs: every command's --help, and --version, start with click
-    alone, none of numpy, scipy, pyserial or matplotlib (bench/snailsim_speed.py measures the start-up)."""
+    alone, none of numpy, scipy, pyserial or matplotlib (bench/startup.py measures the start-up)."""
     code = ("import sys\nfrom snailctl.cli import cli\nfrom tests.support.cli import leaf_commands\n"
             "for args in [['--help'], ['--version']] + [[*path, '--help'] for path, _ in leaf_commands(cli)]:\n"
             "    try:\n        cli.main(args, prog_name='snailctl')\n    except SystemExit:\n        pass\n"
