@@ -6,7 +6,7 @@ import click
 
 from click.core import ParameterSource
 
-from snailctl.cli import json_out, render
+from snailctl.cli import render
 from snailctl.cli.options import (calibration_option, gait_options, json_option, make_gait, option, port_option,
                                   speed_limit_option)
 from snailctl.cli.progress import ProgressDisplay
@@ -53,11 +53,17 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
         with ProgressDisplay() as progress:
             result = session.run(the_plan, url, progress=progress, autorun=autorun)
     if as_json:
-        click.echo(json.dumps(json_out.run(gait, result)))
+        click.echo(json.dumps(_json_out().run(gait, result)))
     else:
         click.echo(render.run_summary(gait, result))
     if result.interrupted:
         sys.exit(EXIT_TERMINATED if result.terminated else EXIT_INTERRUPTED)
+
+
+def _json_out():
+    """snailctl.cli.json_out, imported for --json only (a text run does without it)."""
+    from snailctl.cli import json_out
+    return json_out
 
 
 def _dry_run_url(ctx, port_url):
@@ -83,7 +89,7 @@ def info(port_url, as_json):
     """
     from snailctl.board import session
     fields = session.identify(port_url)
-    click.echo(json.dumps(json_out.info(fields)) if as_json else render.info(fields))
+    click.echo(json.dumps(_json_out().info(fields)) if as_json else render.info(fields))
 
 
 @click.command()
@@ -101,7 +107,7 @@ def status(port_url, as_json):
     """
     from snailctl.board import session
     fields = session.status(port_url)
-    click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))
+    click.echo(json.dumps(_json_out().status(fields)) if as_json else render.status(fields))
 
 
 @click.command()
@@ -116,7 +122,7 @@ def stop(port_url, as_json):
     """
     from snailctl.board import session
     fields = session.stop(port_url)
-    click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))
+    click.echo(json.dumps(_json_out().status(fields)) if as_json else render.status(fields))
 
 
 @click.command()
@@ -134,7 +140,7 @@ def release(port_url, as_json):
     """
     from snailctl.board import session
     fields = session.release(port_url)
-    click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))
+    click.echo(json.dumps(_json_out().status(fields)) if as_json else render.status(fields))
 
 
 @click.command("ports")
@@ -148,4 +154,4 @@ def ports_cmd(as_json):
     """
     from snailctl.board import ports
     infos = ports.list_ports()
-    click.echo(json.dumps(json_out.ports(infos)) if as_json else render.ports(infos))
+    click.echo(json.dumps(_json_out().ports(infos)) if as_json else render.ports(infos))

@@ -10,7 +10,7 @@ each frame), so a dry run shows the slip.
 """
 import numpy as np
 
-from snailctl.model import dynamic, quasistatic as model
+from snailctl.model import quasistatic as model
 from snailctl.wire.defs import FRAME_S
 
 US_PER_DEGREE = 10.0
@@ -94,6 +94,7 @@ class DynamicFeet:
 
     def __init__(self, robot, l1_mm, l2_mm):
         self._last = np.array([[float(l1_mm), float(l2_mm)]])
+        from snailctl.model import dynamic   # only a robot file's feet need it
         self._chain = dynamic.Chain(robot, self._last, FRAME_S / self.SUBSTEPS)
 
     def add(self, l1_mm, l2_mm):
