@@ -46,7 +46,7 @@ def main():
     dry_s = process_s([str(SNAILCTL), "run", "--dry-run", "--cycles", "100", "--json"])
     rows = [("snailsim:// 100 cycles in process", played_s / wall_s, "x real time", 10_000),
             ("run --dry-run --cycles 100, whole process", dry_s, "s", 0.5)]
-    rows = [{"figure": n, "measured": v, "unit": u, "limit": lim} for n, v, u, lim in rows] + startup.rows()
+    rows = [{"figure": n, "measured": v, "unit": u, "limit": lim} for n, v, u, lim in rows] + startup.rows(pairs=11)
     for r in rows:
         print(f"{r['figure']:<72} {r['measured']:10.3f} {r['unit']:<12} limit {r['limit']:g}")
     print(json.dumps(rows))

@@ -249,4 +249,8 @@ def cli(verbose):
 
 def main():
     """Console entry point: errors print `Error: <sentence>` and exit 1 (board) or 2 (usage)."""
+    # numpy's OpenBLAS starts a thread per core when it loads, each spinning a while before it sleeps: CPU
+    # (on a 2-core machine, a whole core for the first ~0.1 s) that snailctl's small arrays never use. A
+    # user's own setting wins; the variable is read when numpy loads, which every command does after this.
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     cli.main(prog_name="snailctl")

@@ -187,7 +187,3 @@ class KnotGait:
         """JSON-ready: the knots, the cycle, the interpolation and where they came from."""
         return {"cycle_s": self.cycle_s, "interpolation": self.interpolation, "source": self.source,
                 "t_s": list(self.times_s), "L1_mm": list(self.l1_mm), "L2_mm": list(self.l2_mm)}
-
-
-def is_knot_gait(gait):
-    return isinstance(gait, KnotGait)

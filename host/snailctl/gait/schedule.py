@@ -114,3 +114,9 @@ class Gait:
         """(dL1/dt, dL2/dt) in mm/s at times t in seconds."""
         t = np.asarray(t, dtype=float)
         return self._shape(t)[1], self._shape(t - self.phase_s)[1]
+
+
+def is_knot_gait(gait):
+    """True for a gait from knots (snailctl.gait.knots.KnotGait), False for a built-in Gait: the two kinds of
+    gait (decided here, so that a module that only asks does not load the knots)."""
+    return not isinstance(gait, Gait)

@@ -20,8 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import UsageError
-from snailctl.gait.knots import is_knot_gait
-from snailctl.gait.schedule import cycle_of, shape_at
+from snailctl.gait.schedule import cycle_of, is_knot_gait, shape_at
 from snailctl.model import quasistatic as model
 from snailctl.model.friction import balance, relative_velocities
 from snailctl.table import calibration as calib

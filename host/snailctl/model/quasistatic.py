@@ -17,8 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import UsageError
-from snailctl.gait.knots import is_knot_gait
-from snailctl.gait.schedule import cycle_of
+from snailctl.gait.schedule import cycle_of, is_knot_gait
 from snailctl.model import chain
 from snailctl.model.robot import Robot
 

@@ -9,9 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import UsageError
-from snailctl.gait.knots import is_knot_gait
-from snailctl.gait.schedule import Gait
-from snailctl.table import fidelity
+from snailctl.gait.schedule import Gait, is_knot_gait
 from snailctl.table.limits import check_limits, check_speed
 from snailctl.table.player import pulse_at, run_pulses
 from snailctl.table.sampling import exact_ticks, knots
@@ -58,6 +56,7 @@ def build_table(gait, calibration, samples=P.TABLE_SAMPLES_MAX, ramp_ticks=20):
     table = Table(step=step, ramp_ticks=ramp_ticks, min_ticks=tuple(lo), max_ticks=tuple(hi),
                  home_ticks=tuple(home), ch0=knots(ticks0, corrected), ch1=knots(ticks1, corrected))
     if is_knot_gait(gait):
+        from snailctl.table import fidelity   # a built-in gait's table needs no such check
         fidelity.check_fidelity(gait, calibration, table)
     return table
 

@@ -6,7 +6,7 @@ Apart from snailctl.table.build so that `predict`, which checks the speed, loads
 import math
 
 from snailctl.errors import LimitError
-from snailctl.gait.knots import is_knot_gait
+from snailctl.gait.schedule import is_knot_gait
 
 _TOLERANCE_US = 1e-9
 
