@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Start-up as ratios on this machine: each snailctl command against the bare imports it cannot do without,
-measured side by side (A B A B ...: a drift of the machine's speed moves both), as the median of the
-pairs' ratios of CPU time (user + system: on a shared machine, wall time also counts the other processes'
-turns; the wall ratio is printed beside it, and the ratio against the same imports with one OpenBLAS
-thread: snailctl asks numpy for one, and a bare `import numpy` starts one a core, which spin a while).
+measured side by side (A B A B ...: a drift of the machine's speed moves both), as the median of the pairs'
+ratios of wall time. Beside it: the CPU-time ratio (user + system), and the wall ratio against the same
+imports with one OpenBLAS thread, as snailctl runs numpy (a bare `import numpy` starts one thread a core,
+which spin a while: CPU the bare imports spend on the second core, so their CPU time flatters snailctl).
 
     snailctl --help                                    vs  python -c "import click"                 limit 1.3
     snailctl predict                                   vs  python -c "import numpy, click"          limit 1.3
@@ -53,31 +53,32 @@ def _once(args, env):
 
 def side_by_side(a, b, pairs, warmup=2):
     """A against B, and against B with one OpenBLAS thread (as snailctl runs numpy), run in turn `pairs` times:
-    {"cpu", "wall", "cpu_one_thread"}: the medians of the runs' ratios of A's time over B's; "a_cpu_s", "b_cpu_s"."""
+    the medians of the runs' ratios of A's time over B's: {"wall", "cpu", "wall_one_thread"}, and of A's and B's
+    wall times."""
     env = _env()
     env_one = dict(env, OPENBLAS_NUM_THREADS="1")
     for _ in range(warmup):
         _once(a, env)
         _once(b, env)
     runs = [(_once(a, env), _once(b, env), _once(b, env_one)) for _ in range(pairs)]
-    return {"cpu": statistics.median(ra[1] / rb[1] for ra, rb, _ in runs),
-            "wall": statistics.median(ra[0] / rb[0] for ra, rb, _ in runs),
-            "cpu_one_thread": statistics.median(ra[1] / r1[1] for ra, _, r1 in runs),
-            "a_cpu_s": statistics.median(ra[1] for ra, _, _ in runs),
-            "b_cpu_s": statistics.median(rb[1] for _, rb, _ in runs)}
+    return {"wall": statistics.median(ra[0] / rb[0] for ra, rb, _ in runs),
+            "cpu": statistics.median(ra[1] / rb[1] for ra, rb, _ in runs),
+            "wall_one_thread": statistics.median(ra[0] / r1[0] for ra, _, r1 in runs),
+            "a_wall_s": statistics.median(ra[0] for ra, _, _ in runs),
+            "b_wall_s": statistics.median(rb[0] for _, rb, _ in runs)}
 
 
 def rows(python=sys.executable, pairs=15):
-    """The three ratios as bench rows {"figure", "measured", "unit", "limit"} (with the wall ratio, and the ratio
-    against the imports with one OpenBLAS thread: snailctl asks for one, the bare `python -c` starts one a core)."""
+    """The three ratios as bench rows {"figure", "measured", "unit", "limit"} (and the CPU ratio, the ratio
+    against the imports with one OpenBLAS thread, and the median wall times)."""
     snailctl = str(Path(python).with_name("snailctl"))
     out = []
     for figure, args, imports, limit in CASES:
         r = side_by_side([snailctl, *args], [python, "-c", imports], pairs)
-        out.append({"figure": f"start-up: {figure}", "measured": round(r["cpu"], 3), "unit": "x (CPU)",
-                    "limit": limit, "wall_ratio": round(r["wall"], 3),
-                    "one_thread_ratio": round(r["cpu_one_thread"], 3), "a_cpu_s": round(r["a_cpu_s"], 4),
-                    "b_cpu_s": round(r["b_cpu_s"], 4)})
+        out.append({"figure": f"start-up: {figure}", "measured": round(r["wall"], 3), "unit": "x (wall)",
+                    "limit": limit, "cpu_ratio": round(r["cpu"], 3),
+                    "one_thread_ratio": round(r["wall_one_thread"], 3), "a_wall_s": round(r["a_wall_s"], 4),
+                    "b_wall_s": round(r["b_wall_s"], 4)})
     return out
 
 
@@ -89,9 +90,9 @@ def main(argv=None):
     python = str(args.venv / "bin" / "python") if args.venv else sys.executable
     result = rows(python, args.pairs)
     for r in result:
-        print(f"{r['figure']:<72} {r['measured']:6.2f}x CPU ({r['wall_ratio']:.2f}x wall, "
-              f"{r['one_thread_ratio']:.2f}x against one OpenBLAS thread; {r['a_cpu_s'] * 1000:.0f} vs "
-              f"{r['b_cpu_s'] * 1000:.0f} ms)  limit {r['limit']:g}x")
+        print(f"{r['figure']:<72} {r['measured']:5.2f}x wall ({r['cpu_ratio']:.2f}x CPU, "
+              f"{r['one_thread_ratio']:.2f}x against one OpenBLAS thread; {r['a_wall_s'] * 1000:.0f} vs "
+              f"{r['b_wall_s'] * 1000:.0f} ms)  limit {r['limit']:g}x")
     print(json.dumps(result))
 
 
