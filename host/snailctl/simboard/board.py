@@ -26,6 +26,7 @@ from snailctl.wire.defs import Fault, State
 
 FRAME_NS = P.FRAME_US * 1000
 WATCHDOG_NS = 250_000_000
+FOLLOW_FRAMES_MAX = 1 << 18   # frames the servos may lag behind the pulses (about 1.5 h of board time)
 
 
 class Faults:
@@ -100,6 +101,7 @@ class SimBoard:
         """Use `calibration` for lengths; the servos rest at its us0 (done before any motion)."""
         self.calibration = calibration
         self.servos = [Servo(c.us0, *self._servo_args) for c in calibration.channels]
+        self._unfollowed, self._unfollowed_frames = [], 0   # _tick_all's batches the servos have not followed yet
         self.feet = make_feet(self.robot, *self._lengths_mm())
 
     def _lengths_mm(self):
@@ -196,6 +198,7 @@ class SimBoard:
         pulses = self._out
         if pulses is not None:
             self._pulses.append(pulses)
+        self._follow()
         for servo, ticks in zip(self.servos, pulses or (None, None)):
             servo.follow(None if ticks is None else ticks / 2)
         self.feet.add(*self._lengths_mm())
@@ -214,13 +217,26 @@ class SimBoard:
         return max(1, (until - self._next_tick_ns) // FRAME_NS + 1)
 
     def _tick_all(self, frames):
-        """_tick() `frames` times at once: the same pulses, servo positions and feet, in numpy."""
+        """_tick() `frames` times at once: the same pulses, in numpy; the servos and feet follow them when next
+        asked (_follow), all the batches since in one go."""
         (first,), self._next = self._next, None
         computed = self.player.run(frames)                 # the main loop's refills, one frame ahead
         out = np.concatenate([np.array([first], dtype=np.int64), computed[:-1]])
         self._out = tuple(int(v) for v in out[-1])
         self._next, self._next_starts_run = (tuple(int(v) for v in computed[-1]),), False
         self._pulses.append(out)
+        self._unfollowed.append(out)
+        self._unfollowed_frames += frames
+        if self._unfollowed_frames >= FOLLOW_FRAMES_MAX:
+            self._follow()
+
+    def _follow(self):
+        """The servos and the feet through the frames _tick_all has played since they last moved: the same
+        positions as frame by frame, at the cost of one batch for a whole run rather than one a STATUS poll."""
+        if not self._unfollowed:
+            return
+        out = np.concatenate(self._unfollowed) if len(self._unfollowed) > 1 else self._unfollowed[0]
+        self._unfollowed, self._unfollowed_frames = [], 0
         positions = [servo.follow_all(out[:, ch] / 2) for ch, servo in enumerate(self.servos)]
         self.feet.add_all(*(self.calibration.us_to_mm(ch, np.array(pos)) for ch, pos in enumerate(positions)))
 
@@ -242,6 +258,7 @@ class SimBoard:
             self.eeprom.drop_pending()
 
     def feet_mm(self):
+        self._follow()
         return self.feet.positions_mm()
 
     def playback_start_feet_mm(self):
