@@ -196,13 +196,12 @@ class SimBoard:
             (self._out,), self._next = self._next, None
             starts_run = self._next_starts_run
         pulses = self._out
-        if pulses is not None:
+        if pulses is not None:   # the servos follow it with the frames before and after (_follow)
             self._pulses.append(pulses)
-        self._follow()
-        for servo, ticks in zip(self.servos, pulses or (None, None)):
-            servo.follow(None if ticks is None else ticks / 2)
-        self.feet.add(*self._lengths_mm())
+            self._unfollowed.append(pulses)
+            self._unfollowed_frames += 1
         if starts_run:
+            self._follow()
             self._run_start_feet = self.feet.positions_mm()
         if not self.link.hung:
             self._refill()
@@ -231,11 +230,12 @@ class SimBoard:
             self._follow()
 
     def _follow(self):
-        """The servos and the feet through the frames _tick_all has played since they last moved: the same
-        positions as frame by frame, at the cost of one batch for a whole run rather than one a STATUS poll."""
+        """The servos and the feet through the frames played since they last moved (frames without pulses move
+        nothing): the same positions as frame by frame, at the cost of one batch for a whole run rather than
+        one a STATUS poll."""
         if not self._unfollowed:
             return
-        out = np.concatenate(self._unfollowed) if len(self._unfollowed) > 1 else self._unfollowed[0]
+        out = np.concatenate([np.asarray(p, dtype=np.int64).reshape(-1, 2) for p in self._unfollowed])
         self._unfollowed, self._unfollowed_frames = [], 0
         positions = [servo.follow_all(out[:, ch] / 2) for ch, servo in enumerate(self.servos)]
         self.feet.add_all(*(self.calibration.us_to_mm(ch, np.array(pos)) for ch, pos in enumerate(positions)))
