@@ -1,5 +1,4 @@
 """snailctl commands that talk to a board: run, info, status, stop, release, ports."""
-import json
 import sys
 
 import click
@@ -7,8 +6,8 @@ import click
 from click.core import ParameterSource
 
 from snailctl.cli import render
-from snailctl.cli.options import (calibration_option, gait_options, json_option, make_gait, option, port_option,
-                                  speed_limit_option)
+from snailctl.cli.options import (calibration_option, gait_options, json_option, json_text, make_gait, option,
+                                  port_option, speed_limit_option)
 from snailctl.cli.progress import ProgressDisplay
 from snailctl.errors import EXIT_INTERRUPTED, EXIT_TERMINATED, UsageError
 
@@ -53,7 +52,7 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
         with ProgressDisplay() as progress:
             result = session.run(the_plan, url, progress=progress, autorun=autorun)
     if as_json:
-        click.echo(json.dumps(_json_out().run(gait, result)))
+        click.echo(json_text(_json_out().run(gait, result)))
     else:
         click.echo(render.run_summary(gait, result))
     if result.interrupted:
@@ -89,7 +88,7 @@ def info(port_url, as_json):
     """
     from snailctl.board import session
     fields = session.identify(port_url)
-    click.echo(json.dumps(_json_out().info(fields)) if as_json else render.info(fields))
+    click.echo(json_text(_json_out().info(fields)) if as_json else render.info(fields))
 
 
 @click.command()
@@ -107,7 +106,7 @@ def status(port_url, as_json):
     """
     from snailctl.board import session
     fields = session.status(port_url)
-    click.echo(json.dumps(_json_out().status(fields)) if as_json else render.status(fields))
+    click.echo(json_text(_json_out().status(fields)) if as_json else render.status(fields))
 
 
 @click.command()
@@ -122,7 +121,7 @@ def stop(port_url, as_json):
     """
     from snailctl.board import session
     fields = session.stop(port_url)
-    click.echo(json.dumps(_json_out().status(fields)) if as_json else render.status(fields))
+    click.echo(json_text(_json_out().status(fields)) if as_json else render.status(fields))
 
 
 @click.command()
@@ -140,7 +139,7 @@ def release(port_url, as_json):
     """
     from snailctl.board import session
     fields = session.release(port_url)
-    click.echo(json.dumps(_json_out().status(fields)) if as_json else render.status(fields))
+    click.echo(json_text(_json_out().status(fields)) if as_json else render.status(fields))
 
 
 @click.command("ports")
@@ -154,4 +153,4 @@ def ports_cmd(as_json):
     """
     from snailctl.board import ports
     infos = ports.list_ports()
-    click.echo(json.dumps(_json_out().ports(infos)) if as_json else render.ports(infos))
+    click.echo(json_text(_json_out().ports(infos)) if as_json else render.ports(infos))

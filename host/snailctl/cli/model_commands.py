@@ -1,12 +1,11 @@
 """snailctl commands that need no board: predict, sweep, calibration."""
 import functools
-import json
 
 import click
 
 from snailctl.cli import json_out, parse, render
 from snailctl.cli.options import (calibration_option, gait_options, gait_options_optional_phase, json_option,
-                                  make_gait, option, speed_limit_option)
+                                  json_text, make_gait, option, speed_limit_option)
 from snailctl.errors import UsageError
 
 # snailctl.model.predictions.MODELS and snailctl.model.predictions.DEFAULT_PERIODS_S (a test holds them equal):
@@ -88,7 +87,7 @@ def predict(gait_args, phys, calibration_path, ignore_speed_limit, as_json):
     _check_speed([gait], calibration_path, ignore_speed_limit, phys)
     pred = predictions.predict(gait, phys)
     if as_json:
-        click.echo(json.dumps(json_out.predict(gait, pred, phys.friction_n)))
+        click.echo(json_text(json_out.predict(gait, pred, phys.friction_n)))
     elif phys.is_papers:
         click.echo(render.prediction(gait, pred, phys.friction_n or 1.0))
     else:
@@ -138,7 +137,7 @@ def sweep(over, points, periods_text, gait_args, phys, calibration_path, ignore_
         doc = json_out.period_sweep(gaits, preds, phys.friction_n)
         text = "\n".join([render.model_line(phys.model_name, phys.robot, phys.servos),
                           render.period_sweep(gaits[0], gait_args["phase_text"] or "T/2", preds)])
-    click.echo(json.dumps(doc) if as_json else text)
+    click.echo(json_text(doc) if as_json else text)
 
 
 @click.command("calibration")
@@ -154,4 +153,4 @@ def calibration_cmd(calibration_path, as_json):
     from snailctl.table import calibration
     cal = calibration.load(calibration_path)
     source = calibration_path or "built-in defaults"
-    click.echo(json.dumps(json_out.calibration(cal, source)) if as_json else render.calibration(cal, source))
+    click.echo(json_text(json_out.calibration(cal, source)) if as_json else render.calibration(cal, source))

@@ -161,3 +161,9 @@ friction_option = option(
     help="Kinetic friction on each moving foot, in N (scales Pa).")
 
 json_option = option("--json", "as_json", is_flag=True, help="Print JSON instead of text (docs/json.md).")
+
+
+def json_text(doc):
+    """A --json document as its text (json is imported for --json only)."""
+    import json
+    return json.dumps(doc)
