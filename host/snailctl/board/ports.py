@@ -130,7 +130,7 @@ def open_port(url, calibration=None):
     url = resolve(url)
     servos = {"calibration": calibration} if calibration is not None and scheme(url) in SERVO_SCHEMES else {}
     try:
-        port = serial.serial_for_url(url, baudrate=P.BAUD, timeout=0.2, exclusive=True, **servos)
+        port = serial.serial_for_url(url, baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S, exclusive=True, **servos)
     except urlhandler.URLOptionError as e:   # a virtual board's bad option, on every scheme
         raise UsageError(f"cannot open {url}: {str(e).rstrip('.')}.") from None
     except ValueError as e:                   # pyserial's own bad URLs

@@ -1,14 +1,14 @@
 """snailctl commands that need no board: predict, sweep, calibration."""
 import functools
-import json
 
 import click
 
-from snailctl.cli import json_out, render
+from snailctl.cli import json_out, parse, render
 from snailctl.cli.options import (calibration_option, gait_options, gait_options_optional_phase, json_option,
-                                  make_gait, option, speed_limit_option)
+                                  json_text, make_gait, option, speed_limit_option)
+from snailctl.errors import UsageError
 
-# snailctl.model.dynamic.MODELS and snailctl.model.predictions.DEFAULT_PERIODS (a test holds them equal):
+# snailctl.model.predictions.MODELS and snailctl.model.predictions.DEFAULT_PERIODS_S (a test holds them equal):
 # importing them here would load numpy for every --help.
 MODELS = ("quasi-static", "dynamic")
 DEFAULT_PERIODS = "0.5,1,2,5,10"
@@ -53,11 +53,11 @@ def model_options(fn):
 def _check_speed(gaits, calibration_path, ignore_speed_limit, phys):
     """Refuse a gait the servos cannot follow (as run and save do), unless told to ignore the limit or the
     dynamic model, which moves the servos at their own speed (--servo-speed), is to show what happens."""
-    from snailctl.table import build, calibration
+    from snailctl.table import calibration, limits
     if not ignore_speed_limit and phys.servos is None:
         cal = calibration.load(calibration_path)
         for gait in gaits:
-            build.check_speed(gait, cal)
+            limits.check_speed(gait, cal)
 
 
 def _header(phys):
@@ -87,7 +87,7 @@ def predict(gait_args, phys, calibration_path, ignore_speed_limit, as_json):
     _check_speed([gait], calibration_path, ignore_speed_limit, phys)
     pred = predictions.predict(gait, phys)
     if as_json:
-        click.echo(json.dumps(json_out.predict(gait, pred, phys.friction_n)))
+        click.echo(json_text(json_out.predict(gait, pred, phys.friction_n)))
     elif phys.is_papers:
         click.echo(render.prediction(gait, pred, phys.friction_n or 1.0))
     else:
@@ -114,18 +114,30 @@ def sweep(over, points, periods_text, gait_args, phys, calibration_path, ignore_
     """
     from snailctl.model import predictions
     if over == "phase":
-        if gait_args.get("phase_text") is None:
-            _check_speed([make_gait(gait_args)], calibration_path, ignore_speed_limit, phys)
-        gait, preds = predictions.sweep_phases(gait_args, points, phys, periods_text)
+        if gait_args.get("phase_text") is not None:
+            raise UsageError("this command goes through every phase: leave --phase out.")
+        if periods_text is not None:
+            raise UsageError("--periods belongs to sweep --over period.")
+        gait = make_gait(gait_args)
+        _check_speed([gait], calibration_path, ignore_speed_limit, phys)
+        preds = predictions.sweep_phases(gait, points, phys)
         doc = json_out.sweep(gait, preds, phys.friction_n)
         text = "\n".join(_header(phys) + [render.sweep(gait, preds)])
     else:
-        gaits, preds = predictions.sweep_periods(gait_args, periods_text, phys, check=lambda gs: _check_speed(
-            gs, calibration_path, ignore_speed_limit, phys))
+        periods_text = DEFAULT_PERIODS if periods_text is None else periods_text
+        periods = predictions.check_periods(parse.seconds_list(periods_text, "periods", "periods"), periods_text)
+        if gait_args.get("gait_path") is not None:   # a gait file: each period is the cycle of its knots
+            gait = make_gait(gait_args)
+            gaits = [gait.with_cycle(period_s) for period_s in periods]
+        else:   # the phase (default T/2) taken relative to each period
+            gaits = [make_gait(dict(gait_args, phase_text=gait_args["phase_text"] or "T/2"), period_s)
+                     for period_s in periods]
+        _check_speed(gaits, calibration_path, ignore_speed_limit, phys)
+        preds = predictions.sweep_periods(gaits, phys)
         doc = json_out.period_sweep(gaits, preds, phys.friction_n)
         text = "\n".join([render.model_line(phys.model_name, phys.robot, phys.servos),
                           render.period_sweep(gaits[0], gait_args["phase_text"] or "T/2", preds)])
-    click.echo(json.dumps(doc) if as_json else text)
+    click.echo(json_text(doc) if as_json else text)
 
 
 @click.command("calibration")
@@ -141,4 +153,4 @@ def calibration_cmd(calibration_path, as_json):
     from snailctl.table import calibration
     cal = calibration.load(calibration_path)
     source = calibration_path or "built-in defaults"
-    click.echo(json.dumps(json_out.calibration(cal, source)) if as_json else render.calibration(cal, source))
+    click.echo(json_text(json_out.calibration(cal, source)) if as_json else render.calibration(cal, source))

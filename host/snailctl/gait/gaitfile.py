@@ -12,7 +12,7 @@ CSV: a header `t_s,L1_mm,L2_mm` and one row a knot; the last row, at t_s = the c
 row's lengths and so gives the cycle. Lines starting with # are comments, but for one that states the
 interpolation: `# interpolation = cubic`.
 
-A built-in gait is exported as its table's own samples (TABLE_SAMPLES knots at k * cycle / TABLE_SAMPLES,
+A built-in gait is exported as its table's own samples (TABLE_SAMPLES_MAX knots at k * cycle / TABLE_SAMPLES_MAX,
 cubic), written with Python's shortest round-trip floats: read back, it builds the very same table.
 """
 import csv
@@ -24,34 +24,14 @@ import numpy as np
 from snailctl.errors import UsageError
 from snailctl.gait.knots import KnotGait
 from snailctl.gait.schedule import Gait
-from snailctl.textfile import read_text
+from snailctl.textfile import read_text, toml
+from snailctl.wire import defs as P
 
-try:
-    import tomllib
-except ImportError:  # Python 3.10
-    import tomli as tomllib
-
-TABLE_SAMPLES = 144
 FORMATS = ("toml", "csv")
 FILE_BYTES_MAX = 8 * 1024 * 1024
 TOML_KEYS = ("cycle_s", "interpolation", "t_s", "L1_mm", "L2_mm")
 CSV_HEADER = ("t_s", "L1_mm", "L2_mm")
 _INTERPOLATION_COMMENT = re.compile(r"#\s*interpolation\s*[=:]\s*(\S+)\s*$")
-
-
-GAIT_ARGS = ("waveform", "period_s", "phase_text", "amplitude_mm", "offset_mm")
-
-
-def from_args(gait_args):
-    """The gait of the command line's gait options: the file of gait_args['gait_path'] (a KnotGait), or the
-    built-in Gait of the others; UsageError if both are given (gait_args['given']: the options set)."""
-    path = gait_args.get("gait_path")
-    if path is None:
-        return Gait.from_text(**{k: gait_args[k] for k in GAIT_ARGS if k in gait_args})
-    given = gait_args.get("given") or ()
-    if given:
-        raise UsageError(f"the gait file {path} gives the whole gait: leave {given[0]} out.")
-    return load(path)
 
 
 def format_of(path):
@@ -96,8 +76,8 @@ def parse(text, fmt, source):
 
 def _parse_toml(text, source):
     try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
+        data = toml().loads(text)
+    except toml().TOMLDecodeError as e:
         raise UsageError(f"{source} is not valid TOML: {e}.") from None
     return parse_dict(data, source)
 
@@ -171,7 +151,7 @@ def to_text(gait, fmt):
     return out.getvalue()
 
 
-def export(gait, samples=TABLE_SAMPLES, source="export"):
+def export(gait, samples=P.TABLE_SAMPLES_MAX, source="export"):
     """A built-in gait (snailctl.gait.schedule.Gait) as the KnotGait of its table's samples: cubic knots at
     exactly the times build_table samples it, so that the file builds the same table."""
     if gait.waveform not in ("cosine-line", "cosine"):

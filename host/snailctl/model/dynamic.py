@@ -20,8 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import UsageError
-from snailctl.gait.knots import is_knot_gait
-from snailctl.gait.schedule import cycle_of, shape_at
+from snailctl.gait.schedule import cycle_of, is_knot_gait, shape_at
 from snailctl.model import quasistatic as model
 from snailctl.model.friction import balance, relative_velocities
 from snailctl.table import calibration as calib
@@ -45,18 +44,19 @@ class Servos:
     seed: int = 0
 
     def __post_init__(self):
-        for name, value, top in (("servo speed", self.speed_mm_s, math.inf), ("jitter", self.jitter_mm, 1e3),
-                                 ("backlash", self.backlash_mm, 1e3)):
+        for name, field, value, top in (("servo speed", "speed_mm_s", self.speed_mm_s, math.inf),
+                                        ("jitter", "jitter_mm", self.jitter_mm, 1e3),
+                                        ("backlash", "backlash_mm", self.backlash_mm, 1e3)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= top \
                     or (name == "servo speed" and value == 0):
                 raise UsageError(f"the {name} must be a number {'above 0' if top == math.inf else 'from 0 to 1000'}"
-                                 f", not {value!r}.")
+                                 f", not {value!r}.", field)
 
     @classmethod
     def from_pulses(cls, calibration, speed_mm_s=DEFAULT_SPEED_MM_S, jitter_us=0.0, backlash_mm=0.0, seed=0):
         """Servos whose jitter is given in us of pulse, turned into mm by the calibration's mean |us_per_mm|."""
         if isinstance(jitter_us, bool) or not isinstance(jitter_us, (int, float)) or not 0 <= jitter_us <= 1e3:
-            raise UsageError(f"the jitter must be from 0 to 1000 us, not {jitter_us!r}.")
+            raise UsageError(f"the jitter must be from 0 to 1000 us, not {jitter_us!r}.", "jitter_us")
         us_per_mm = np.mean([abs(c.us_per_mm) for c in calibration.channels])
         return cls(speed_mm_s, float(jitter_us) / us_per_mm, backlash_mm, seed)
 
@@ -202,25 +202,3 @@ def sweep(gait, points, robot=None, friction_n=None, servos=Servos(), step_s=DEF
     """Dynamic Predictions at `points` equidistant phases k * cycle / points, simulated side by side."""
     points = model.check_points(points)
     return _predictions(gait, np.arange(points) * (gait.cycle_s / points), robot, friction_n, servos, step_s)
-
-
-MODELS = ("quasi-static", "dynamic")
-
-
-def servos_for(model_name, calibration, speed_mm_s=None, jitter_us=None, backlash_mm=None, seed=None):
-    """The Servos of the dynamic model from the CLI's values (None: default), or None for the quasi-static
-    model, which refuses them (UsageError)."""
-    given = [name for name, value in (("--servo-speed", speed_mm_s), ("--jitter-us", jitter_us),
-                                      ("--backlash-mm", backlash_mm), ("--seed", seed)) if value is not None]
-    if model_name not in MODELS:
-        raise UsageError(f"unknown model {model_name!r}: use one of {', '.join(MODELS)}.")
-    if model_name == "quasi-static":
-        if given:
-            raise UsageError(f"{given[0]} belongs to the dynamic model: add --model dynamic.")
-        return None
-    # The calibration's servos, the slower and the shakier of the two, unless the CLI gives its own values.
-    channels = calibration.channels
-    speed = min(c.max_mm_s for c in channels) if speed_mm_s is None else speed_mm_s
-    jitter = max(c.jitter_us for c in channels) if jitter_us is None else jitter_us
-    backlash = max(c.backlash_mm for c in channels) if backlash_mm is None else backlash_mm
-    return Servos.from_pulses(calibration, speed, jitter, backlash, seed or 0)

@@ -1,15 +1,38 @@
 """One entry for predict and sweep: which model (quasi-static or dynamic), which robot, which servos,
 and the sweeps over phase or period; every value checked here, with one sentence when bad."""
+import math
 from dataclasses import dataclass
 
 from snailctl.errors import UsageError
-from snailctl.gait import gaitfile
-from snailctl.gait.schedule import Gait
-from snailctl.model import dynamic, quasistatic as model
+from snailctl.model import quasistatic as model
 from snailctl.model import robot as robots
 from snailctl.table import calibration as calib
 
-DEFAULT_PERIODS = "0.5,1,2,5,10"
+MODELS = ("quasi-static", "dynamic")
+
+
+def servos_for(model_name, calibration, speed_mm_s=None, jitter_us=None, backlash_mm=None, seed=None):
+    """The Servos of the dynamic model from the CLI's values (None: default), or None for the quasi-static
+    model, which refuses them (UsageError)."""
+    given = [name for name, value in (("--servo-speed", speed_mm_s), ("--jitter-us", jitter_us),
+                                      ("--backlash-mm", backlash_mm), ("--seed", seed)) if value is not None]
+    if model_name not in MODELS:
+        raise UsageError(f"unknown model {model_name!r}: use one of {', '.join(MODELS)}.", "model_name")
+    if model_name == "quasi-static":
+        if given:
+            raise UsageError(f"{given[0]} belongs to the dynamic model: add --model dynamic.")
+        return None
+    # The calibration's servos, the slower and the shakier of the two, unless the CLI gives its own values.
+    channels = calibration.channels
+    speed = min(c.max_mm_s for c in channels) if speed_mm_s is None else speed_mm_s
+    jitter = max(c.jitter_us for c in channels) if jitter_us is None else jitter_us
+    backlash = max(c.backlash_mm for c in channels) if backlash_mm is None else backlash_mm
+    from snailctl.model import dynamic
+    return dynamic.Servos.from_pulses(calibration, speed, jitter, backlash, seed or 0)
+
+
+DEFAULT_PERIODS_S = (0.5, 1.0, 2.0, 5.0, 10.0)
+PERIODS_MAX = 1000
 
 
 @dataclass(frozen=True)
@@ -36,7 +59,7 @@ def physics(robot_path=None, friction_n=None, model_name="quasi-static", calibra
     """The checked Physics for the CLI's options (a robot file from its path, else the paper's robot)."""
     robot = robots.load(robot_path)
     model.robot_for(robot, friction_n)  # refuses --friction-n with a robot file
-    servos = dynamic.servos_for(model_name, calib.load(calibration_path), speed_mm_s, jitter_us, backlash_mm, seed)
+    servos = servos_for(model_name, calib.load(calibration_path), speed_mm_s, jitter_us, backlash_mm, seed)
     return Physics(robot, friction_n, servos)
 
 
@@ -44,33 +67,31 @@ def predict(gait, phys=Physics()):
     """The Prediction of `gait` under `phys`."""
     if phys.servos is None:
         return model.predict(gait, phys.friction_n, phys.robot)
+    from snailctl.model import dynamic   # numpy work of its own: only for the dynamic model
     return dynamic.predict(gait, phys.robot, phys.friction_n, phys.servos)
 
 
-def sweep_phases(gait_args, points, phys=Physics(), periods_text=None):
-    """(gait, predictions at `points` phases) for the gait options without a phase (a gait file: L2 delayed
-    by k * cycle / points beyond the file's own timing)."""
-    if gait_args.get("phase_text") is not None:
-        raise UsageError("this command goes through every phase: leave --phase out.")
-    if periods_text is not None:
-        raise UsageError("--periods belongs to sweep --over period.")
-    gait = gaitfile.from_args(gait_args)
+def sweep_phases(gait, points, phys=Physics()):
+    """The predictions at `points` phases k * cycle / points of `gait` (a gait file: L2 delayed by k * cycle /
+    points beyond the file's own timing)."""
     if phys.servos is None:
-        return gait, model.sweep(gait, points, phys.friction_n, phys.robot)
-    return gait, dynamic.sweep(gait, points, phys.robot, phys.friction_n, phys.servos)
+        return model.sweep(gait, points, phys.friction_n, phys.robot)
+    from snailctl.model import dynamic
+    return dynamic.sweep(gait, points, phys.robot, phys.friction_n, phys.servos)
 
 
-def sweep_periods(gait_args, periods_text=None, phys=Physics(), check=None):
-    """(gaits, predictions) at each period of `periods_text` ('0.5,1,2'), the phase text (default T/2)
-    taken relative to each period (a gait file: its knots played over each period as the cycle); `check(gaits)` may refuse them (the servos' speed) before any is predicted."""
-    periods = model.periods_from_text(DEFAULT_PERIODS if periods_text is None else periods_text)
-    if gait_args.get("gait_path") is not None:   # a gait file: each period is its cycle
-        gait = gaitfile.from_args(gait_args)
-        gaits = [gait.with_cycle(period_s) for period_s in periods]
-    else:
-        args = {k: gait_args.get(k) for k in gaitfile.GAIT_ARGS}
-        args["phase_text"] = args["phase_text"] or "T/2"
-        gaits = [Gait.from_text(**dict(args, period_s=period_s)) for period_s in periods]
-    if check is not None:
-        check(gaits)
-    return gaits, [predict(g, phys) for g in gaits]
+def check_periods(periods_s, written=None):
+    """The periods of a period sweep: 1 to PERIODS_MAX finite numbers of seconds above 0, else UsageError
+    quoting them as `written` (the text they were read from) when given."""
+    periods = tuple(periods_s)
+    if not 1 <= len(periods) <= PERIODS_MAX or not all(
+            isinstance(p, (int, float)) and not isinstance(p, bool) and 0 < p < math.inf for p in periods):
+        shown = repr(written) if written is not None else ", ".join(map(repr, periods)) or "none"
+        raise UsageError(f"the periods must be 1 to {PERIODS_MAX} finite numbers of seconds above 0, not {shown}.",
+                         "periods")
+    return tuple(float(p) for p in periods)
+
+
+def sweep_periods(gaits, phys=Physics()):
+    """The prediction of each gait of a period sweep (one a period of check_periods)."""
+    return [predict(g, phys) for g in gaits]

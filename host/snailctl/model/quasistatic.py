@@ -17,16 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import UsageError
-from snailctl.gait.knots import is_knot_gait
-from snailctl.gait.schedule import cycle_of
+from snailctl.gait.schedule import cycle_of, is_knot_gait
 from snailctl.model import chain
 from snailctl.model.robot import Robot
-
-# Foot velocities (v1, v2, v3) as coefficients of (dL1, dL2) for each static foot.
-_V2_STATIC = np.array([[-1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
-_V1_STATIC = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
-_V3_STATIC = np.array([[-1.0, -1.0], [0.0, -1.0], [0.0, 0.0]])
-
 
 @dataclass(frozen=True)
 class Prediction:
@@ -61,17 +54,13 @@ def classify(d1, d2):
     return np.where(same, 2, np.where(np.abs(d1) < np.abs(d2), 1, 3))
 
 
-def _coefficients(static_foot):
-    """(..., 3, 2) velocity coefficients for an array of static-foot numbers."""
-    s = static_foot[..., None, None]
-    return np.where(s == 2, _V2_STATIC, np.where(s == 1, _V1_STATIC, _V3_STATIC))
-
-
 def feet_steps(d1, d2):
-    """(..., 3) foot displacements for length increments d1, d2 taken as one quasi-static step."""
+    """(..., 3) foot displacements for length increments d1, d2 taken as one quasi-static step: the static foot
+    stays, the others follow the lengths (x1 = x2 - L1, x3 = x2 + L2)."""
     d1, d2 = np.asarray(d1, dtype=float), np.asarray(d2, dtype=float)
-    c = _coefficients(classify(d1, d2))
-    return c[..., 0] * d1[..., None] + c[..., 1] * d2[..., None]
+    static = classify(d1, d2)
+    x2 = np.where(static == 1, d1, np.where(static == 3, -d2, 0.0))
+    return np.stack([x2 - d1, x2, x2 + d2], axis=-1)
 
 
 def feet_from_lengths(L1, L2):
@@ -164,17 +153,3 @@ def predict_chain(robot, waveform, period_s, amplitude_mm, offset_mm, phases_s):
     shape = phases.shape[:-1]
     return (feet.reshape(shape + (-1,)), feet.mean(axis=1).reshape(shape) / cycle_s,
             work.reshape(shape) / cycle_s, back.reshape(shape + (-1,)))
-
-
-PERIODS_MAX = 1000
-
-
-def periods_from_text(text):
-    """The periods of `sweep --over period` from text such as '0.5,1,2,5,10' (s, each above 0)."""
-    try:
-        periods = tuple(float(p) for p in str(text).split(","))
-    except ValueError:
-        raise UsageError(f"the periods must be numbers of seconds separated by commas, not {text!r}.") from None
-    if not 1 <= len(periods) <= PERIODS_MAX or not all(0 < p < math.inf for p in periods):
-        raise UsageError(f"the periods must be 1 to {PERIODS_MAX} finite numbers of seconds above 0, not {text!r}.")
-    return periods

@@ -13,7 +13,6 @@ write. A hang (TEST_HANG with test hooks) loses the bytes that follow and stops 
 repeat the last frame: an underrun, which the reset's RAM loss hides from STATUS); 250 ms later the watchdog
 resets the device: RAM state is lost, it boots from the EEPROM and shows fault WATCHDOG.
 """
-import random
 from collections import deque
 
 import numpy as np
@@ -27,13 +26,14 @@ from snailctl.wire.defs import Fault, State
 
 FRAME_NS = P.FRAME_US * 1000
 WATCHDOG_NS = 250_000_000
+FOLLOW_FRAMES_MAX = 1 << 18   # frames the servos may lag behind the pulses (about 1.5 h of board time)
 
 
 class Faults:
     """Seeded byte faults: each byte is dropped with probability `drop`, else corrupted with `corrupt`."""
 
     def __init__(self, seed=0, drop=0.0, corrupt=0.0):
-        self.rng = random.Random(seed)
+        self.seed, self.rng = seed, None
         self.drop, self.corrupt = drop, corrupt
         self.dropped = self.corrupted = 0
 
@@ -41,6 +41,9 @@ class Faults:
         """The byte as it arrives, or None if it is lost."""
         if not (self.drop or self.corrupt):
             return byte
+        if self.rng is None:   # random loads hashlib and more: only once a byte can be lost
+            import random
+            self.rng = random.Random(self.seed)
         r = self.rng.random()
         if r < self.drop:
             self.dropped += 1
@@ -99,6 +102,7 @@ class SimBoard:
         """Use `calibration` for lengths; the servos rest at its us0 (done before any motion)."""
         self.calibration = calibration
         self.servos = [Servo(c.us0, *self._servo_args) for c in calibration.channels]
+        self._unfollowed, self._unfollowed_frames = [], 0   # _tick_all's batches the servos have not followed yet
         self.feet = make_feet(self.robot, *self._lengths_mm())
 
     def _lengths_mm(self):
@@ -122,7 +126,12 @@ class SimBoard:
         return bytes(out)
 
     def ready_count(self):
-        return sum(1 for t, _ in self._to_host if t <= self.now_ns)
+        count = 0
+        for t, _ in self._to_host:   # in arrival order
+            if t > self.now_ns:
+                break
+            count += 1
+        return count
 
     def time_of_byte(self, n):
         """When the n-th (1-based) pending reply byte reaches the host, or None if none is coming."""
@@ -193,12 +202,12 @@ class SimBoard:
         else:
             self._underrun = True
         pulses = self._out
-        if pulses is not None:
+        if pulses is not None:   # the servos follow it with the frames before and after (_follow)
             self._pulses.append(pulses)
-        for servo, ticks in zip(self.servos, pulses or (None, None)):
-            servo.follow(None if ticks is None else ticks / 2)
-        self.feet.add(*self._lengths_mm())
+            self._unfollowed.append(pulses)
+            self._unfollowed_frames += 1
         if starts_run:
+            self._follow()
             self._run_start_feet = self.feet.positions_mm()
         if not self.link.hung:
             self._refill()
@@ -213,14 +222,28 @@ class SimBoard:
         return max(1, (until - self._next_tick_ns) // FRAME_NS + 1)
 
     def _tick_all(self, frames):
-        """_tick() `frames` times at once: the same pulses, servo positions and feet, in numpy."""
+        """_tick() `frames` times at once: the same pulses, in numpy; the servos and feet follow them when next
+        asked (_follow), all the batches since in one go."""
         (first,), self._next = self._next, None
         computed = self.player.run(frames)                 # the main loop's refills, one frame ahead
         out = np.concatenate([np.array([first], dtype=np.int64), computed[:-1]])
         self._out = tuple(int(v) for v in out[-1])
         self._next, self._next_starts_run = (tuple(int(v) for v in computed[-1]),), False
         self._pulses.append(out)
-        positions = [servo.follow_all((out[:, ch] / 2).tolist()) for ch, servo in enumerate(self.servos)]
+        self._unfollowed.append(out)
+        self._unfollowed_frames += frames
+        if self._unfollowed_frames >= FOLLOW_FRAMES_MAX:
+            self._follow()
+
+    def _follow(self):
+        """The servos and the feet through the frames played since they last moved (frames without pulses move
+        nothing): the same positions as frame by frame, at the cost of one batch for a whole run rather than
+        one a STATUS poll."""
+        if not self._unfollowed:
+            return
+        out = np.concatenate([np.asarray(p, dtype=np.int64).reshape(-1, 2) for p in self._unfollowed])
+        self._unfollowed, self._unfollowed_frames = [], 0
+        positions = [servo.follow_all(out[:, ch] / 2) for ch, servo in enumerate(self.servos)]
         self.feet.add_all(*(self.calibration.us_to_mm(ch, np.array(pos)) for ch, pos in enumerate(positions)))
 
     def pulses(self):
@@ -241,6 +264,7 @@ class SimBoard:
             self.eeprom.drop_pending()
 
     def feet_mm(self):
+        self._follow()
         return self.feet.positions_mm()
 
     def playback_start_feet_mm(self):

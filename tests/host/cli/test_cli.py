@@ -12,9 +12,10 @@ from snailctl.table import calibration
 from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
 from snailctl.wire.codec import FrameDecoder
 from snailctl.wire.defs import Msg, State
+from tests.support.cli import subcommands
 from tests.support.paths import ROOT
 
-PHASE_FORMS = "write it like T/2, 3T/4, 0.5T, 1.25*T, T, or a time like 2.5s, 2.5 or 500ms."
+PHASE_FORMS = "write it like T/2, 3T/4, 0.5T, 1.25*T, T, or a time like 2.5s, 2.5 or 500ms"
 
 
 def invoke(*args, env=None):
@@ -26,17 +27,17 @@ def nothing_sent(sims):
 
 
 @pytest.mark.parametrize("args,message", [
-    (["--phase", "T/0"], f"cannot read the phase 'T/0' (division by zero): {PHASE_FORMS}"),
-    (["--phase", "abc"], f"cannot read the phase 'abc': {PHASE_FORMS}"),
-    (["--phase", "3T/"], f"cannot read the phase '3T/': {PHASE_FORMS}"),
-    (["--period", "0"], "the period must be above 0 s, not 0 s."),
-    (["--period", "-2"], "the period must be above 0 s, not -2 s."),
-    (["--period", "abc"], "the period must be a number, not 'abc'."),
+    (["--phase", "T/0"], f"cannot read the phase 'T/0' (division by zero): {PHASE_FORMS} (--phase)."),
+    (["--phase", "abc"], f"cannot read the phase 'abc': {PHASE_FORMS} (--phase)."),
+    (["--phase", "3T/"], f"cannot read the phase '3T/': {PHASE_FORMS} (--phase)."),
+    (["--period", "0"], "the period must be above 0 s, not 0 s (--period)."),
+    (["--period", "-2"], "the period must be above 0 s, not -2 s (--period)."),
+    (["--period", "abc"], "the period must be a number, not 'abc' (--period)."),
     (["--waveform", "sine"], "Invalid value for '--waveform': 'sine' is not one of 'cosine-line', 'cosine'."),
     (["--amplitude", "40"],
      "the tail servo would need 2300 us at L1 = 153 mm (t = 0.00 s), 100 us above its 2200 us limit."),
-    (["--cycles", "0"], "the number of cycles must be a whole number from 1 to 4294967295, not 0."),
-    (["--cycles", "-1"], "the number of cycles must be a whole number from 1 to 4294967295, not -1."),
+    (["--cycles", "0"], "the number of cycles must be a whole number from 1 to 4294967295, not 0 (--cycles)."),
+    (["--cycles", "-1"], "the number of cycles must be a whole number from 1 to 4294967295, not -1 (--cycles)."),
     (["--cycles", "two"], "Invalid value for '--cycles': 'two' is not a valid integer."),
 ])
 def test_bad_run_input_exits_2_and_sends_nothing(sims, args, message):
@@ -94,7 +95,7 @@ def test_lost_board_exits_1(sims):
 
 
 def _commands():
-    return sorted(cli.commands)
+    return cli.list_commands(None)
 
 
 def test_every_command_has_help_with_an_example():
@@ -194,7 +195,7 @@ def test_predict_json_and_text():
     text = invoke("predict", "--phase", "3T/4", "--friction-n", "2").stdout
     assert "net displacement: 0.00 mm per cycle" in text and "kinetic friction 2 N" in text
     bad = invoke("predict", "--friction-n", "-1")
-    assert bad.exit_code == 2 and bad.stderr == "Error: the friction must be a finite force above 0 N, not -1 N.\n"
+    assert bad.exit_code == 2 and bad.stderr == "Error: the friction must be a finite force above 0 N, not -1 N (--friction-n).\n"
 
 
 def test_sweep_json_and_table():
@@ -245,7 +246,7 @@ def test_version_names_the_host_and_the_wire_protocol():
 
 def test_help_and_version_load_neither_numpy_nor_pyserial():
     """The core is imported by each command when it runs: every command's --help, and --version, start with click
-    alone, none of numpy, scipy, pyserial or matplotlib (bench/snailsim_speed.py measures the start-up)."""
+    alone, none of numpy, scipy, pyserial or matplotlib (bench/startup.py measures the start-up)."""
     code = ("import sys\nfrom snailctl.cli import cli\nfrom tests.support.cli import leaf_commands\n"
             "for args in [['--help'], ['--version']] + [[*path, '--help'] for path, _ in leaf_commands(cli)]:\n"
             "    try:\n        cli.main(args, prog_name='snailctl')\n    except SystemExit:\n        pass\n"
@@ -256,6 +257,23 @@ def test_help_and_version_load_neither_numpy_nor_pyserial():
     assert done.stdout.splitlines()[-1] == "[]", done.stderr
 
 
+def test_the_top_help_lists_every_command_without_importing_one():
+    """The lazy group's help lines are each command's own, and its --help is click's for the loaded commands."""
+    from snailctl.cli import app
+    code = ("import sys\nfrom snailctl.cli import main\nsys.argv = ['snailctl', '--help']\ntry:\n    main()\n"
+            "except SystemExit:\n    pass\nprint(sorted(m for m in sys.modules if m.startswith('snailctl.')))")
+    import subprocess
+    import sys
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert done.stdout.splitlines()[-1] == "['snailctl.cli', 'snailctl.cli.app', 'snailctl.errors']", done.stderr
+    loaded = subcommands(cli)
+    assert sorted(loaded) == sorted(app.COMMANDS)
+    for name, command in loaded.items():
+        assert app.COMMANDS[name][2] == command.help.split("\n\n")[0].strip(), name
+    eager = click.Group(name=cli.name, commands=loaded, params=cli.params, help=cli.help, context_settings=app.CONTEXT)
+    assert invoke("--help").stdout == CliRunner().invoke(eager, ["--help"]).stdout
+
+
 def test_the_cli_default_port_is_the_core_auto():
     from snailctl.board import ports
     from snailctl.cli import options
@@ -263,10 +281,10 @@ def test_the_cli_default_port_is_the_core_auto():
 
 
 def test_the_model_commands_constants_are_the_cores():
-    from snailctl.cli import model_commands
-    from snailctl.model import dynamic, predictions
-    assert model_commands.MODELS == dynamic.MODELS
-    assert model_commands.DEFAULT_PERIODS == predictions.DEFAULT_PERIODS
+    from snailctl.cli import model_commands, parse
+    from snailctl.model import predictions
+    assert model_commands.MODELS == predictions.MODELS
+    assert parse.seconds_list(model_commands.DEFAULT_PERIODS, "periods", "periods") == predictions.DEFAULT_PERIODS_S
 
 
 def test_run_notes_a_board_build_other_than_the_shipped_one(monkeypatch):

@@ -12,7 +12,7 @@ from snailctl.cli import cli, json_out, render
 from tests.support import signal_at
 from tests.support.cli import leaf_commands
 from snailctl.gait.schedule import Gait
-from snailctl.table import build
+from snailctl.table import limits
 from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
 
 
@@ -64,7 +64,7 @@ def test_overriding_the_limit_shows_what_a_slow_servo_does():
 def test_the_fastest_rate_is_the_cosines():
     gait = Gait("cosine-line", period_s=2.0)
     t = [i * 1e-4 for i in range(30000)]
-    assert max(abs(r) for r in gait.rates(t)[0]) == pytest.approx(build.fastest_rate_mm_s(gait)[0], rel=1e-6)
+    assert max(abs(r) for r in gait.rates(t)[0]) == pytest.approx(limits.fastest_rate_mm_s(gait)[0], rel=1e-6)
 
 
 # Bad files and values: one sentence, exit 2, no warnings.
@@ -94,7 +94,7 @@ def test_an_endless_calibration_file():
 
 def test_huge_gait_numbers_are_short_sentences():
     result = invoke("predict", "--offset", "1e308")
-    assert result.exit_code == 2 and result.stderr == "Error: the offset must be at most 10000 mm, not 1e+308 mm.\n"
+    assert result.exit_code == 2 and result.stderr == "Error: the offset must be at most 10000 mm, not 1e+308 mm (--offset).\n"
 
 
 def test_an_unknown_state_from_a_newer_board_is_shown_not_a_crash():

@@ -8,7 +8,7 @@ from click.testing import CliRunner
 
 from snailctl.cli import cli
 from tests.support import stubs
-from tests.support.cli import leaf_commands
+from tests.support.cli import leaf_commands, subcommands
 from tests.support.boards import EmulatedUno
 from tests.support.paths import ROOT
 
@@ -105,8 +105,8 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
 
 def _command_path(args):
     path, group = [], cli
-    while hasattr(group, "commands") and args[len(path)] in group.commands:
-        group = group.commands[args[len(path)]]
+    while hasattr(group, "commands") and args[len(path)] in subcommands(group):
+        group = subcommands(group)[args[len(path)]]
         path.append(group.name)
     return " ".join(args[:len(path)])
 
@@ -123,7 +123,7 @@ def test_a_run_on_the_simulated_board_fills_simulated_and_nulls_measured():
 
 
 @pytest.mark.parametrize("args, code, sentence", [
-    (["predict", "--period", "0"], 2, "the period must be above 0 s, not 0 s."),
+    (["predict", "--period", "0"], 2, "the period must be above 0 s, not 0 s (--period)."),
     (["run", "--cycles", "two"], 2, "Invalid value for '--cycles': 'two' is not a valid integer."),
     (["info", "--port", "snailsim://?boot_ms=9000"], 1,
      "no answer from a board on snailsim://?boot_ms=9000 within 3 s: is it an UNO running snailfw (`snailctl flash`)?"),
