@@ -60,8 +60,8 @@ _PARAMETER_OF_FIELD = {"phase_s": "phase_text", "periods": "periods_text", "para
 
 # The signals that end snailctl as Ctrl-C does: the board is stopped (the servos hold), then exit 128 + the
 # signal. SIGHUP is a closed terminal or a dropped SSH session; SIGQUIT is Ctrl-\\.
-STOPPING_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT")
-                         if hasattr(signal, name))
+STOPPING_SIGNALS = tuple(signal.Signals[name] for name in ("SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT")
+                         if name in signal.Signals.__members__)   # Windows has neither SIGHUP nor SIGQUIT
 _stopping = []   # the signal being handled: a second one must not cut the board's STOP short
 
 
