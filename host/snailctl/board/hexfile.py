@@ -9,6 +9,7 @@ takes a file without an EOF record and ignores what follows one, the two faults 
 from dataclasses import dataclass
 
 from snailctl.errors import UsageError
+from snailctl.textfile import check_path
 
 FLASH_BYTES = 32 * 1024                     # the ATmega328P's flash
 BOOT_SECTION_BYTES = 512                    # optiboot on an UNO (BOOTSZ = 11)
@@ -45,6 +46,7 @@ def _record(line, n, path):
 
 
 def _read(path):
+    check_path(path, "hex file", "hex_path")
     try:
         with open(path, "rb") as f:
             raw = f.read(MAX_TEXT_BYTES + 1)

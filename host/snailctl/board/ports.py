@@ -16,6 +16,7 @@ import serial.tools.list_ports
 
 from snailctl import urlhandler
 from snailctl.errors import BoardError, UsageError
+from snailctl.textfile import check_path, shown_path
 from snailctl.wire import defs as P
 
 urlhandler.register()
@@ -115,7 +116,12 @@ class OpenPort:
     observer: object = None
 
     def close(self):
-        self.serial.close()
+        """Close the port; BoardError (one sentence) if closing fails: a simulated board that cannot write its
+        EEPROM image (snailsim:// eeprom= on a full disk)."""
+        try:
+            self.serial.close()
+        except (serial.SerialException, OSError) as e:
+            raise BoardError(str(e).rstrip(".")) from None
 
 
 def scheme(url):
@@ -124,17 +130,32 @@ def scheme(url):
     return head.lower() if sep else ""
 
 
+URL_BYTES_MAX = 16 * 1024   # a port's URL: a device path, or a virtual board's with up to three file paths
+
+
+def check_url(url):
+    """`url` if it is within bounds: at most URL_BYTES_MAX bytes, and a device path (no scheme) within
+    snailctl.textfile.check_path's; UsageError (naming --port) otherwise."""
+    size = len(url.encode("utf-8", "surrogateescape"))
+    if size > URL_BYTES_MAX:
+        raise UsageError(f"the port {shown_path(url)} is {size} bytes long: a port or URL is at most {URL_BYTES_MAX} "
+                         "bytes.", "port_url")
+    if not scheme(url):
+        check_path(url, "serial port", "port_url")
+    return url
+
+
 def open_port(url, calibration=None):
     """The OpenPort for `url` (8N1 at the protocol's baud rate, exclusive where the OS can). A board whose
     servos are simulated is built with `calibration` (when not None) for them, unless its URL names its own."""
-    url = resolve(url)
+    url = check_url(resolve(check_url(url)))
     servos = {"calibration": calibration} if calibration is not None and scheme(url) in SERVO_SCHEMES else {}
     try:
         port = serial.serial_for_url(url, baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S, exclusive=True, **servos)
     except urlhandler.URLOptionError as e:   # a virtual board's bad option, on every scheme
-        raise UsageError(f"cannot open {url}: {str(e).rstrip('.')}.") from None
+        raise UsageError(f"cannot open {shown_path(url, 300)}: {str(e).rstrip('.')}.") from None
     except ValueError as e:                   # pyserial's own bad URLs
-        raise UsageError(f"cannot open the port {url!r}: {str(e).rstrip('.')}.") from None
+        raise UsageError(f"cannot open the port {shown_path(repr(url), 300)}: {str(e).rstrip('.')}.") from None
     except serial.SerialException as e:
         raise open_error(url, e) from None
     except OSError as e:

@@ -44,6 +44,7 @@ def fit(experiment_id, params_text, notebook_path, robot_path, model_name, seed,
     """
     from snailctl.experiment import fit as fitting
     from snailctl.experiment import fit_params, notebook, runner
+    fit_params.check_outputs(output_path=output_path, calibration_out=calibration_out)
     with notebook.open_notebook(notebook_path, create=False) as book:
         row = book.experiment(experiment_id)
         params = fit_params.from_names(parse.names(params_text))
@@ -54,10 +55,10 @@ def fit(experiment_id, params_text, notebook_path, robot_path, model_name, seed,
                f"residual RMS {result.rms_before_mm:.4g} -> {result.rms_after_mm:.4g} mm.")
     robot_text = fit_params.robot_toml(result.tables, comment)
     if output_path is not None:
-        fit_params.write(output_path, robot_text, "robot file")
+        fit_params.write(output_path, robot_text, "robot file", "output_path")
     if calibration_out is not None:
         fit_params.write(calibration_out, fit_params.calibration_toml(start.calibration, result.servo_values, comment),
-                         "calibration file")
+                         "calibration file", "calibration_out")
     if as_json:
         click.echo(json.dumps(_json(result, output_path, calibration_out)))
     else:

@@ -8,6 +8,12 @@ import math
 
 from snailctl.errors import UsageError
 from snailctl.gait.phase import read_seconds
+from snailctl.textfile import shown_path
+
+
+def _shown(text):
+    """Text as a sentence quotes it: its repr, shortened when long."""
+    return shown_path(repr(text))
 
 
 def number(text, name, field):
@@ -18,9 +24,9 @@ def number(text, name, field):
     try:
         value = float(text)
     except ValueError:
-        raise UsageError(f"the {name} must be a number, not {text!r}.", field) from None
+        raise UsageError(f"the {name} must be a number, not {_shown(text)}.", field) from None
     if not math.isfinite(value):
-        raise UsageError(f"the {name} must be a finite number, not {text!r}.", field)
+        raise UsageError(f"the {name} must be a finite number, not {_shown(text)}.", field)
     return value
 
 
@@ -42,9 +48,9 @@ def seconds(text, name, field):
         return text
     value = _seconds(text)
     if value is None:
-        raise UsageError(f"the {name} must be a number, not {text!r}.", field)
+        raise UsageError(f"the {name} must be a number, not {_shown(text)}.", field)
     if not math.isfinite(value):
-        raise UsageError(f"the {name} must be a finite number, not {text!r}.", field)
+        raise UsageError(f"the {name} must be a finite number, not {_shown(text)}.", field)
     return value
 
 
@@ -53,7 +59,7 @@ def seconds_list(text, name, field):
     their values); UsageError if an item is not a time."""
     values = tuple(_seconds(item) for item in str(text).split(","))
     if None in values:
-        raise UsageError(f"the {name} must be numbers of seconds separated by commas, not {text!r}.", field)
+        raise UsageError(f"the {name} must be numbers of seconds separated by commas, not {_shown(text)}.", field)
     return values
 
 

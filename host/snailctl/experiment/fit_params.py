@@ -14,6 +14,7 @@ from snailctl.errors import UsageError
 from snailctl.model import dynamic
 from snailctl.model import robot as robots
 from snailctl.table import calibration as calib
+from snailctl.textfile import check_path
 
 try:
     import tomllib
@@ -171,8 +172,20 @@ def calibration_toml(calibration, servo_values, comment):
     return "\n".join(lines) + "\n"
 
 
-def write(path, text, what):
-    """Write a file the fit made; UsageError (one sentence) if it cannot be written."""
+OUTPUTS = (("output_path", "robot file"), ("calibration_out", "calibration file"))
+
+
+def check_outputs(**paths):
+    """The fit's output paths (output_path, calibration_out: None when not asked for) within textfile.check_path's
+    bounds, checked before the fit runs; UsageError naming the option otherwise."""
+    for field, what in OUTPUTS:
+        if paths.get(field) is not None:
+            check_path(paths[field], what, field)
+
+
+def write(path, text, what, field=None):
+    """Write a file the fit made; UsageError (one sentence, naming `field`) if it cannot be written."""
+    check_path(path, what, field)
     try:
         with open(path, "w", encoding="utf-8") as f:
             f.write(text)

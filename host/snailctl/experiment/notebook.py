@@ -16,6 +16,7 @@ import time
 from dataclasses import dataclass
 
 from snailctl.errors import UsageError
+from snailctl.textfile import check_path
 
 ENV_VAR = "SNAILCTL_NOTEBOOK"
 APPLICATION_ID = 0x534E4C42   # "SNLB"
@@ -283,6 +284,7 @@ def _id(value, what="experiment"):
 def open_notebook(path=None, create=True):
     """The Notebook at `path`, else at default_path(); without `create`, UsageError if there is none yet."""
     path = default_path() if path is None else pathlib.Path(path)
+    check_path(path, "notebook", "notebook_path")   # the bound on every path (snailctl.textfile)
     if not create and not path.exists():
         raise UsageError(f"there is no notebook {path} yet: `snailctl experiment run` starts one.")
     return Notebook(path)

@@ -124,5 +124,5 @@ def load(path=None, feet=3):
     """The Robot from `path`, or None (the paper's robot) for None; UsageError if bad."""
     if path is None:
         return None
-    data = read_toml(path, "robot file", FILE_BYTES_MAX, UsageError)
+    data = read_toml(path, "robot file", FILE_BYTES_MAX, UsageError, "robot_path")
     return from_dict(data, where=str(path), feet=feet)

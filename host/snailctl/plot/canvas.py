@@ -5,6 +5,7 @@ Figures are plain matplotlib.figure.Figure objects (no pyplot, no GUI) until --s
 import pathlib
 
 from snailctl.errors import UsageError
+from snailctl.textfile import check_path
 
 FORMATS = (".png", ".svg", ".pdf")
 FEET_COLOURS = ("red", "green", "blue")      # foot 1 (tail), foot 2 (middle), foot 3 (head), as the paper
@@ -26,7 +27,7 @@ def check_output(path, show):
         if not show:
             raise UsageError("say where the figure goes with -o FILE (.png, .svg or .pdf), or add --show.")
         return None
-    path = pathlib.Path(path)
+    path = pathlib.Path(check_path(path, "figure file", "output_path"))
     if path.suffix.lower() not in FORMATS:
         raise UsageError(f"the figure file {path} must end in .png, .svg or .pdf.")
     if path.parent and not path.parent.is_dir():

@@ -174,5 +174,5 @@ def load(path=None):
     """The calibration from the TOML file `path`, or DEFAULT for None."""
     if path is None:
         return DEFAULT
-    data = read_toml(path, "calibration file", FILE_BYTES_MAX, CalibrationError)
+    data = read_toml(path, "calibration file", FILE_BYTES_MAX, CalibrationError, "calibration_path")
     return from_dict(data, where=str(path))

@@ -9,6 +9,8 @@ import os
 import serial
 from serial.serialutil import SerialException
 
+from snailctl.errors import UsageError
+from snailctl.textfile import check_path
 from snailctl.wire import defs as P
 
 PACKAGE = __name__
@@ -25,8 +27,15 @@ def register():
 
 
 def check_eeprom_file(option, path):
-    """Refuse (URLOptionError) an eeprom= file the board could not keep its EEPROM in: a folder, a file that is
-    not an EEPROM image (it would be overwritten at close), or one in a folder that does not exist."""
+    """Refuse (URLOptionError) an eeprom= file the board could not keep its EEPROM in: a path out of bounds
+    (snailctl.textfile.check_path), a folder, a file that is not an EEPROM image (it would be overwritten at
+    close), or one in a folder that does not exist or cannot be written (the image is saved as a new file
+    beside it that then replaces it: a read-only folder or file system refuses that, even for an existing
+    image)."""
+    try:
+        check_path(path, f"{option}= file")
+    except UsageError as e:
+        raise URLOptionError(str(e).rstrip(".")) from None
     if os.path.isdir(path):
         raise URLOptionError(f"{option}={path} is a folder, not an EEPROM image file")
     if os.path.exists(path):
@@ -34,7 +43,6 @@ def check_eeprom_file(option, path):
         if size != P.EEPROM_SIZE:   # an image file holds exactly the EEPROM's bytes
             raise URLOptionError(f"{option}={path} has {size} bytes, not the {P.EEPROM_SIZE} of an EEPROM image: "
                                  "it is not one, and it would be overwritten")
-        return
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise URLOptionError(f"{option}={path}: the folder {folder} does not exist")

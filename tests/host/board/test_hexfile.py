@@ -6,6 +6,7 @@ import stat
 import pytest
 
 from snailctl.board import flash, hexfile
+from snailctl import textfile
 from snailctl.errors import BoardError, UsageError
 from tests.support.paths import BUILD
 
@@ -130,9 +131,9 @@ def test_snailctl_flash_refuses_a_bad_hex_before_avrdude_starts(tmp_path, monkey
 
 @pytest.mark.parametrize("name, says", [
     ("missing.hex", "there is no hex file {path}."),
-    ("a" * 5000, "cannot read the hex file {path}: File name too long."),
+    ("a" * 5000, "the hex file path {shown} is {size} bytes long: a path is at most 4095 bytes."),
     ("", "cannot read the hex file {path}: Is a directory."),
 ])
 def test_a_path_that_cannot_be_read_is_one_sentence(tmp_path, name, says):
     path = tmp_path / name
-    assert refusal(path) == says.format(path=path)
+    assert refusal(path) == says.format(path=path, shown=textfile.shown_path(path), size=len(str(path)))
