@@ -73,9 +73,11 @@ def optimize(objective, speed_mm_s, robot_path, model_name, friction_n, accel_mm
     from snailctl.cli import design_render
     from snailctl.design import search
     from snailctl.gait import gaitfile
+    output_path = output_path or f"{objective}-gait.toml"
+    gaitfile.check_output(output_path)   # before the search
     result, phys, limits = search.design(objective, robot_path, model_name, calibration_path, friction_n,
                                          accel_mm_s2, speed_mm_s)
-    written = gaitfile.save(result.gait, output_path or f"{objective}-gait.toml")
+    written = gaitfile.save(result.gait, output_path)
     if as_json:
         click.echo(json.dumps(design_render.as_dict(result, phys, written)))
     else:

@@ -125,7 +125,9 @@ def sweep(over, points, periods_text, gait_args, phys, calibration_path, ignore_
         text = "\n".join(_header(phys) + [render.sweep(gait, preds)])
     else:
         periods_text = DEFAULT_PERIODS if periods_text is None else periods_text
-        periods = predictions.check_periods(parse.seconds_list(periods_text, "periods", "periods"), periods_text)
+        waveform = "file" if gait_args.get("gait_path") is not None else gait_args["waveform"]
+        periods = predictions.check_periods(parse.seconds_list(periods_text, "periods", "periods"), periods_text,
+                                            waveform)
         if gait_args.get("gait_path") is not None:   # a gait file: each period is the cycle of its knots
             gait = make_gait(gait_args)
             gaits = [gait.with_cycle(period_s) for period_s in periods]

@@ -1,11 +1,11 @@
 """What a designed gait must respect: each servo's length range (the calibration's pulse limits), speed
 (max_mm_s) and, if given, acceleration."""
-import math
 from dataclasses import dataclass
 
 from snailctl.errors import UsageError
 
 MARGIN_US = 1.0   # kept from each pulse limit: a built-in table's pre-correction reaches 0.2 us past its extremes
+ACCEL_RANGE_MM_S2 = (0.01, 1e7)   # the cosine-line's own A (2 pi / T)^2 spans 0.0015 (T = 874 s) to 1.6e6 (T = 27 ms)
 
 
 @dataclass(frozen=True)
@@ -26,9 +26,11 @@ def check_accel(accel_mm_s2):
     """The acceleration limit in mm/s^2: None, or a finite number above 0 (UsageError otherwise)."""
     if accel_mm_s2 is None:
         return None
+    lo, hi = ACCEL_RANGE_MM_S2
     if isinstance(accel_mm_s2, bool) or not isinstance(accel_mm_s2, (int, float)) \
-            or not 0 < accel_mm_s2 < math.inf:
-        raise UsageError(f"the acceleration limit must be a finite number of mm/s^2 above 0, not {accel_mm_s2!r}.", "accel_mm_s2")
+            or not lo <= accel_mm_s2 <= hi:
+        raise UsageError(f"the acceleration limit must be a number from {lo:g} to {hi:g} mm/s^2, not {accel_mm_s2!r}.",
+                         "accel_mm_s2")
     return float(accel_mm_s2)
 
 

@@ -24,7 +24,7 @@ import numpy as np
 from snailctl.errors import UsageError
 from snailctl.gait.knots import KnotGait
 from snailctl.gait.schedule import Gait
-from snailctl.textfile import read_text, toml
+from snailctl.textfile import check_path, csv_error, loads_toml, read_text
 from snailctl.wire import defs as P
 
 FORMATS = ("toml", "csv")
@@ -43,10 +43,12 @@ def format_of(path):
     raise UsageError(f"a gait file is .toml or .csv, not {path}.")
 
 
-def load(path):
-    """The KnotGait in the gait file at `path` (.toml or .csv); UsageError with one sentence if it cannot."""
+def load(path, field="gait_path"):
+    """The KnotGait in the gait file at `path` (.toml or .csv); UsageError with one sentence (naming `field`,
+    the parameter the path came from) if it cannot."""
+    check_path(path, "gait file", field)
     fmt = format_of(path)
-    text = read_text(path, "gait file", FILE_BYTES_MAX, UsageError)
+    text = read_text(path, "gait file", FILE_BYTES_MAX, UsageError, field)
     return parse(text, fmt, str(path))
 
 
@@ -57,10 +59,17 @@ def from_json(stored):
     return Gait(**stored)
 
 
-def save(gait, path):
-    """Write `gait` (a KnotGait) to `path` in the format of its extension; UsageError if it cannot. Returns
-    the gait as read back from there (its source the path)."""
-    text = to_text(gait, format_of(path))
+def check_output(path, field="output_path"):
+    """The format ('toml' or 'csv') of the gait file to write at `path`; UsageError (naming `field`) if the path
+    is out of bounds (snailctl.textfile.check_path) or its extension is neither: checked before the work."""
+    check_path(path, "gait file", field)
+    return format_of(path)
+
+
+def save(gait, path, field="output_path"):
+    """Write `gait` (a KnotGait) to `path` in the format of its extension; UsageError (naming `field`) if it
+    cannot. Returns the gait as read back from there (its source the path)."""
+    text = to_text(gait, check_output(path, field))
     try:
         with open(path, "w", encoding="utf-8") as f:
             f.write(text)
@@ -75,23 +84,36 @@ def parse(text, fmt, source):
 
 
 def _parse_toml(text, source):
-    try:
-        data = toml().loads(text)
-    except toml().TOMLDecodeError as e:
-        raise UsageError(f"{source} is not valid TOML: {e}.") from None
-    return parse_dict(data, source)
+    return parse_dict(loads_toml(text, source, UsageError), source)
+
+
+def check_spacing(gait):
+    """`gait` (a KnotGait from a file) if no two knots are closer than the board resolves: a frame (20 ms), or
+    for a cycle under TABLE_SAMPLES_MAX frames the table's sample spacing (cycle / TABLE_SAMPLES_MAX); else
+    UsageError. Closer knots are a typo, and a cubic through them overshoots without bound (NaN at 5e-324 s)."""
+    t = np.append(np.array(gait.times_s), gait.cycle_s)
+    gaps = np.diff(t)
+    least_s = min(P.FRAME_S, gait.cycle_s / P.TABLE_SAMPLES_MAX)
+    k = int(np.argmin(gaps))
+    if gaps[k] < least_s * (1 - 1e-9):
+        where = f"{gait.times_s[k]:g} s and {t[k + 1]:g} s" + (" (the cycle's end)" if k + 1 == len(gait.times_s) else "")
+        raise UsageError(f"{gait.source}: the knots at {where} are {gaps[k]:.3g} s apart: knots are at least "
+                         f"{least_s:.4g} s apart (a {P.FRAME_S * 1000:g} ms frame, or for a cycle under "
+                         f"{P.TABLE_SAMPLES_MAX * P.FRAME_S:g} s a {P.TABLE_SAMPLES_MAX}th of it: what the board "
+                         "resolves).")
+    return gait
 
 
 def parse_dict(data, source):
-    """The KnotGait of a gait file's keys (parsed TOML, or a protocol's inline table)."""
+    """The KnotGait of a gait file's keys (parsed TOML, or a protocol's inline table), its knots' spacing checked."""
     unknown = sorted(set(data) - set(TOML_KEYS))
     if unknown:
         raise UsageError(f"{source}: unknown key {unknown[0]!r}: a gait file has {', '.join(TOML_KEYS)}.")
     missing = [k for k in ("cycle_s", "t_s", "L1_mm", "L2_mm") if k not in data]
     if missing:
         raise UsageError(f"{source}: {missing[0]} is missing.")
-    return KnotGait(data["t_s"], data["L1_mm"], data["L2_mm"], data["cycle_s"],
-                    data.get("interpolation", "linear"), source)
+    return check_spacing(KnotGait(data["t_s"], data["L1_mm"], data["L2_mm"], data["cycle_s"],
+                                  data.get("interpolation", "linear"), source))
 
 
 def _number(cell, source, line):
@@ -112,7 +134,10 @@ def _parse_csv(text, source):
             if match:
                 interpolation = match[1]
             continue
-        cells = next(csv.reader([stripped]))
+        try:
+            cells = next(csv.reader([stripped]))
+        except csv.Error as e:   # a cell over csv's field limit
+            raise UsageError(csv_error(source, line, e)) from None
         if header is None:
             header = tuple(c.strip() for c in cells)
             if header != CSV_HEADER:
@@ -129,7 +154,7 @@ def _parse_csv(text, source):
         raise UsageError(f"{source}: the last row (t_s = {end[0]:g}, the cycle's end) must repeat the first "
                          "row's lengths.")
     t, L1, L2 = zip(*knots)
-    return KnotGait(t, L1, L2, end[0], interpolation, source)
+    return check_spacing(KnotGait(t, L1, L2, end[0], interpolation, source))
 
 
 def _floats(values):

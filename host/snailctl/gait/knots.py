@@ -15,14 +15,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from snailctl.errors import UsageError
-from snailctl.gait.schedule import LENGTH_MAX_MM, PERIOD_MAX_S
-from snailctl.wire.defs import FRAME_S
+from snailctl.gait.schedule import CYCLE_MAX_S, CYCLE_MIN_S, LENGTH_MAX_MM
+from snailctl.wire.defs import FRAME_S, TABLE_SAMPLES_MAX
 
 INTERPOLATIONS = ("linear", "cubic")
 KNOTS_MAX = 100_000
 CUBIC_SUBSTEPS = 64
 KNOT_MERGE = 1e-9   # knots of a delayed gait closer than this fraction of the cycle are one knot
 WAVEFORM = "file"
+
+
+def _shown(value):
+    """A value for a sentence: a number as %g, anything else as its (shortened) repr."""
+    if isinstance(value, (int, float, np.floating)) and not isinstance(value, bool):
+        return f"{float(value):g} s" if abs(value) < 1e300 else repr(value)[:40]
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _column(name, values, where):
@@ -54,9 +62,10 @@ class KnotGait:
             raise UsageError(f"{where}: the interpolation must be {' or '.join(INTERPOLATIONS)}, "
                              f"not {self.interpolation!r}.")
         if isinstance(self.cycle_s, bool) or not isinstance(self.cycle_s, (int, float, np.floating)) \
-                or not 0 < self.cycle_s <= PERIOD_MAX_S:
-            raise UsageError(f"{where}: the cycle must be above 0 s and at most {PERIOD_MAX_S:g} s, "
-                             f"not {self.cycle_s!r}.")
+                or not CYCLE_MIN_S * (1 - 1e-12) <= self.cycle_s <= CYCLE_MAX_S * (1 + 1e-12):
+            raise UsageError(f"{where}: the cycle must be from {CYCLE_MIN_S:g} s to {CYCLE_MAX_S:g} s (2 to "
+                             f"{round(CYCLE_MAX_S / FRAME_S)} frames of {FRAME_S * 1000:g} ms, what the board plays), "
+                             f"not {_shown(self.cycle_s)}.")
         t = _column("the times", self.times_s, where)
         l1, l2 = _column("L1", self.l1_mm, where), _column("L2", self.l2_mm, where)
         if not 2 <= len(t) <= KNOTS_MAX:

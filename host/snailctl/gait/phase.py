@@ -19,6 +19,7 @@ _SECONDS_FORM = re.compile(rf"(?P<sign>[+-]?)(?P<x>{_NUMBER})(?P<unit>s|ms)?")
 _UNIT_S = {None: 1.0, "s": 1.0, "ms": 1e-3}
 
 FORMS = "T/2, 3T/4, 0.5T, 1.25*T, T, or a time like 2.5s, 2.5 or 500ms"
+TEXT_CHARS_MAX = 100   # a phase as written: "1.25*T" is 6 characters
 
 
 def read_seconds(text):
@@ -31,13 +32,16 @@ def read_seconds(text):
 
 
 def _bad(text, why=""):
-    return UsageError(f"cannot read the phase {text!r}{why}: write it like {FORMS}.", "phase_s")
+    shown = repr(text) if len(text) <= TEXT_CHARS_MAX else repr(text[:40]) + "..."
+    return UsageError(f"cannot read the phase {shown}{why}: write it like {FORMS}.", "phase_s")
 
 
 def parse_phase(text: str, period_s: float) -> float:
     """The phase in seconds (unwrapped) for `text`, with period T = period_s; UsageError otherwise."""
     if not isinstance(text, str):
         raise _bad(str(text))
+    if len(text) > TEXT_CHARS_MAX:
+        raise _bad(text, f" ({len(text)} characters: a phase is at most {TEXT_CHARS_MAX})")
     compact = re.sub(r"\s+", "", text)
     period = _PERIOD_FORM.fullmatch(compact)
     if period:

@@ -13,14 +13,39 @@ import numpy as np
 
 from snailctl.errors import UsageError
 from snailctl.gait.waveforms import WAVEFORMS
+from snailctl.wire.defs import FRAME_S, TABLE_CYCLE_FRAMES_MAX
 
-PERIOD_MAX_S = 1e6            # about 11 days: longer is a typo
+# What the board plays: a cycle of 2 to TABLE_CYCLE_FRAMES_MAX frames (the table's phase step per frame), 40 ms
+# to 1310.7 s. Every gait's cycle lies there, built-in or from knots, played or only predicted: a period
+# outside it is a typo (1e-320 s, 1e6 s), and the model's figures (Va = D / cycle) would leave the floats.
+CYCLE_MIN_S = 2 * FRAME_S
+CYCLE_MAX_S = TABLE_CYCLE_FRAMES_MAX * FRAME_S
 LENGTH_MAX_MM = 10_000.0      # an amplitude or offset of 10 m is a typo
 
 
 def cycle_of(waveform, period_s):
-    """The schedule's cycle in seconds: 3T/2 for cosine-line, T for pure cosine."""
+    """The schedule's cycle in seconds: 3T/2 for cosine-line, T for pure cosine (and a gait file's own)."""
     return 1.5 * period_s if waveform == "cosine-line" else period_s
+
+
+def period_range_s(waveform):
+    """(shortest, longest) period T of `waveform` ("file": a gait file's cycle) whose cycle the board plays."""
+    per_period = cycle_of(waveform, 1.0)
+    return CYCLE_MIN_S / per_period, CYCLE_MAX_S / per_period
+
+
+def check_period(period_s, waveform, name="period", field="period_s"):
+    """`period_s` (a finite float) if the cycle it gives `waveform` lasts CYCLE_MIN_S to CYCLE_MAX_S, else
+    UsageError: "the <name> must be ...", naming `field`."""
+    if period_s <= 0:
+        raise UsageError(f"the {name} must be above 0 s, not {period_s:g} s.", field)
+    lo, hi = period_range_s(waveform)
+    if not lo * (1 - 1e-12) <= period_s <= hi * (1 + 1e-12):
+        cycle = "" if waveform not in ("cosine-line", "cosine") else \
+            f" ({'3T/2' if waveform == 'cosine-line' else 'T'}, the {waveform} cycle)"
+        raise UsageError(f"the {name} must be from {lo:.4g} s to {hi:.6g} s, not {period_s:.4g} s: the board plays "
+                         f"a cycle{cycle} of 2 to {TABLE_CYCLE_FRAMES_MAX} frames of {FRAME_S * 1000:g} ms.", field)
+    return period_s
 
 
 def shape_at(waveform, period_s, amplitude_mm, offset_mm, t):
@@ -66,11 +91,7 @@ class Gait:
     def __post_init__(self):
         if self.waveform not in WAVEFORMS:
             raise UsageError(f"unknown waveform {self.waveform!r}: use one of {', '.join(WAVEFORMS)}.", "waveform")
-        period_s = _number("period", self.period_s)
-        if period_s <= 0:
-            raise UsageError(f"the period must be above 0 s, not {period_s:g} s.", "period_s")
-        if period_s > PERIOD_MAX_S:
-            raise UsageError(f"the period must be at most {PERIOD_MAX_S:g} s, not {period_s:g} s.", "period_s")
+        period_s = check_period(_number("period", self.period_s), self.waveform)
         amplitude_mm = _number("amplitude", self.amplitude_mm)
         if amplitude_mm < 0:
             raise UsageError(f"the amplitude must be 0 mm or more, not {amplitude_mm:g} mm.", "amplitude_mm")

@@ -32,6 +32,8 @@ STEPS_MAX = 2_000_000
 STEPS_PER_CYCLE_MIN = 200   # short periods: never fewer steps a cycle
 COMMAND_BLOCK = 512
 WARMUP_CYCLES = 2          # from rest, stick-slip can take more than one cycle to settle
+SPEED_RANGE_MM_S = (1e-3, calib.MAX_MM_S_MAX)   # a servo's speed: as a calibration's max_mm_s (and the fit's)
+SEED_MAX = 2**32 - 1       # the jitter's seed: numpy takes any whole number from 0; 32 bits are plenty
 
 
 @dataclass(frozen=True)
@@ -44,17 +46,23 @@ class Servos:
     seed: int = 0
 
     def __post_init__(self):
-        for name, field, value, top in (("servo speed", "speed_mm_s", self.speed_mm_s, math.inf),
-                                        ("jitter", "jitter_mm", self.jitter_mm, 1e3),
-                                        ("backlash", "backlash_mm", self.backlash_mm, 1e3)):
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= top \
-                    or (name == "servo speed" and value == 0):
-                raise UsageError(f"the {name} must be a number {'above 0' if top == math.inf else 'from 0 to 1000'}"
-                                 f", not {value!r}.", field)
+        if isinstance(self.speed_mm_s, bool) or not isinstance(self.speed_mm_s, (int, float)) \
+                or not 0 < self.speed_mm_s <= math.inf:   # inf: instant servos (the quasi-static limit), for tests
+            raise UsageError(f"the servo speed must be a number above 0, not {self.speed_mm_s!r}.", "speed_mm_s")
+        for name, field, value in (("jitter", "jitter_mm", self.jitter_mm), ("backlash", "backlash_mm", self.backlash_mm)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= 1e3:
+                raise UsageError(f"the {name} must be a number from 0 to 1000, not {value!r}.", field)
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or not 0 <= self.seed <= SEED_MAX:
+            raise UsageError(f"the seed must be a whole number from 0 to {SEED_MAX}, not {self.seed!r}.", "seed")
 
     @classmethod
     def from_pulses(cls, calibration, speed_mm_s=DEFAULT_SPEED_MM_S, jitter_us=0.0, backlash_mm=0.0, seed=0):
-        """Servos whose jitter is given in us of pulse, turned into mm by the calibration's mean |us_per_mm|."""
+        """Servos whose jitter is given in us of pulse, turned into mm by the calibration's mean |us_per_mm|, and
+        whose speed, as a user gives it, lies within SPEED_RANGE_MM_S."""
+        lo, hi = SPEED_RANGE_MM_S
+        if isinstance(speed_mm_s, bool) or not isinstance(speed_mm_s, (int, float)) or not lo <= speed_mm_s <= hi:
+            raise UsageError(f"the servo speed must be a number from {lo:g} to {hi:g} mm/s, not {speed_mm_s!r}.",
+                             "speed_mm_s")
         if isinstance(jitter_us, bool) or not isinstance(jitter_us, (int, float)) or not 0 <= jitter_us <= 1e3:
             raise UsageError(f"the jitter must be from 0 to 1000 us, not {jitter_us!r}.", "jitter_us")
         us_per_mm = np.mean([abs(c.us_per_mm) for c in calibration.channels])
@@ -185,11 +193,11 @@ def _predictions(gait, phases_s, robot, friction_n, servos, step_s):
         feet, work, back = simulate(robot, gait.waveform, gait.period_s, gait.amplitude_mm, gait.offset_mm,
                                     np.stack([0 * phases, phases], axis=1), servos, step_s)
     cycle_s = gait.cycle_s
-    return [model.Prediction(
+    return model.check_finite([model.Prediction(
         phase_s=float(phase), period_s=gait.period_s, cycle_s=cycle_s, net_mm_per_cycle=float(f.mean()),
         va_mm_s=float(f.mean()) / cycle_s, pa_mw=float(w / cycle_s), feet_mm_per_cycle=tuple(float(x) for x in f),
         model="dynamic", slip_mm_per_cycle=tuple(float(x) for x in b))
-        for phase, f, w, b in zip(phases, feet, work, back)]
+        for phase, f, w, b in zip(phases, feet, work, back)], gait)
 
 
 def predict(gait, robot=None, friction_n=None, servos=Servos(), step_s=DEFAULT_STEP_S):

@@ -4,6 +4,8 @@ import math
 from dataclasses import dataclass
 
 from snailctl.errors import UsageError
+from snailctl.gait.schedule import check_period
+from snailctl.textfile import shown_path
 from snailctl.model import quasistatic as model
 from snailctl.model import robot as robots
 from snailctl.table import calibration as calib
@@ -80,15 +82,19 @@ def sweep_phases(gait, points, phys=Physics()):
     return dynamic.sweep(gait, points, phys.robot, phys.friction_n, phys.servos)
 
 
-def check_periods(periods_s, written=None):
-    """The periods of a period sweep: 1 to PERIODS_MAX finite numbers of seconds above 0, else UsageError
-    quoting them as `written` (the text they were read from) when given."""
+def check_periods(periods_s, written=None, waveform=None):
+    """The periods of a period sweep: 1 to PERIODS_MAX finite numbers of seconds above 0, each (given the
+    `waveform`, "file" for a gait file's cycle) one whose cycle the board plays (schedule.check_period); else
+    UsageError quoting them as `written` (the text they were read from) when given."""
     periods = tuple(periods_s)
     if not 1 <= len(periods) <= PERIODS_MAX or not all(
             isinstance(p, (int, float)) and not isinstance(p, bool) and 0 < p < math.inf for p in periods):
         shown = repr(written) if written is not None else ", ".join(map(repr, periods)) or "none"
-        raise UsageError(f"the periods must be 1 to {PERIODS_MAX} finite numbers of seconds above 0, not {shown}.",
-                         "periods")
+        raise UsageError(f"the periods must be 1 to {PERIODS_MAX} finite numbers of seconds above 0, not "
+                         f"{shown_path(shown)}.", "periods")
+    if waveform is not None:
+        for p in periods:
+            check_period(float(p), waveform, "period" if waveform != "file" else "cycle", "periods")
     return tuple(float(p) for p in periods)
 
 

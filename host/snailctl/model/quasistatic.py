@@ -72,15 +72,18 @@ def feet_from_lengths(L1, L2):
     return x[:, 0], x[:, 1], x[:, 2]
 
 
-SWEEP_POINTS_MAX = 100_000
+SWEEP_POINTS_MAX = 1000        # phases of a sweep: a thousandth of the cycle, finer than any figure needs
+FRICTION_RANGE_N = (1e-6, 1e6)  # a micronewton to a meganewton (a 100-tonne robot): the rest is a typo, and
+                                # 1e308 N makes the power (N * mm/s) Infinity
 
 
 def check_friction(friction_n):
-    """The kinetic friction on each moving foot in N: a finite force above 0 (UsageError otherwise)."""
+    """The kinetic friction on each moving foot in N: within FRICTION_RANGE_N (UsageError otherwise)."""
+    lo, hi = FRICTION_RANGE_N
     if isinstance(friction_n, bool) or not isinstance(friction_n, (int, float, np.floating)) \
-            or not 0 < friction_n < math.inf:
+            or not lo <= friction_n <= hi:
         shown = f"{friction_n:g} N" if isinstance(friction_n, (int, float)) else repr(friction_n)
-        raise UsageError(f"the friction must be a finite force above 0 N, not {shown}.", "friction_n")
+        raise UsageError(f"the friction must be a force from {lo:g} N to {hi:g} N, not {shown}.", "friction_n")
     return float(friction_n)
 
 
@@ -122,9 +125,23 @@ def _predictions(gait, phases_s, friction_n, robot):
         feet, work, _ = chain.integrate(gait.waveform, gait.period_s, gait.amplitude_mm, gait.offset_mm,
                                         np.stack([0 * phases, phases], axis=1), *robot.kinetic_n())
     cycle_s = gait.cycle_s
-    return [Prediction(phase_s=phase, period_s=gait.period_s, cycle_s=cycle_s, net_mm_per_cycle=net,
-                       va_mm_s=net / cycle_s, pa_mw=w / cycle_s, feet_mm_per_cycle=tuple(f))
-            for phase, f, w, net in zip(phases.tolist(), feet.tolist(), work.tolist(), feet.mean(axis=1).tolist())]
+    return check_finite([Prediction(phase_s=phase, period_s=gait.period_s, cycle_s=cycle_s, net_mm_per_cycle=net,
+                                    va_mm_s=net / cycle_s, pa_mw=w / cycle_s, feet_mm_per_cycle=tuple(f))
+                         for phase, f, w, net in zip(phases.tolist(), feet.tolist(), work.tolist(),
+                                                     feet.mean(axis=1).tolist())], gait)
+
+
+def check_finite(predictions, gait):
+    """`predictions` if every figure in them is a finite number; else UsageError. The bounds on every input (a
+    gait's lengths, cycle and knot spacing, the friction, a robot's feet) keep them so: this is the last check
+    before a figure could reach a document as NaN or Infinity."""
+    for p in predictions:
+        figures = (p.net_mm_per_cycle, p.va_mm_s, p.pa_mw, *p.feet_mm_per_cycle, *(p.slip_mm_per_cycle or ()))
+        if not all(math.isfinite(x) for x in figures):
+            what = gait.source if is_knot_gait(gait) else f"the {gait.waveform} gait"
+            raise UsageError(f"the model gives no finite motion for {what} at the phase {p.phase_s:g} s: "
+                             "are its lengths and times what you meant?")
+    return predictions
 
 
 def predict(gait, friction_n=None, robot=None):
@@ -134,9 +151,25 @@ def predict(gait, friction_n=None, robot=None):
     return _predictions(gait, [gait.phase_s], friction_n, robot)[0]
 
 
+SWEEP_SEGMENTS_MAX = 1_000_000   # a gait file's phase sweep: points x the segments of its polyline (a few s)
+
+
+def check_sweep(gait, points):
+    """The number of phases of a sweep of `gait`: check_points', and for a gait from knots (integrated phase by
+    phase, each its polyline with L2 delayed) at most SWEEP_SEGMENTS_MAX segments in all; UsageError otherwise."""
+    points = check_points(points)
+    if is_knot_gait(gait):
+        segments = len(gait.polyline()[0]) - 1
+        if points * segments > SWEEP_SEGMENTS_MAX:
+            raise UsageError(f"{points} phases of {gait.source}, a polyline of {segments} segments, are "
+                             f"{points * segments} segments to integrate: at most {SWEEP_SEGMENTS_MAX}, so at most "
+                             f"{max(1, SWEEP_SEGMENTS_MAX // segments)} points.", "points")
+    return points
+
+
 def sweep(gait, points, friction_n=None, robot=None):
     """Predictions at `points` equidistant phases k * cycle / points, computed in one numpy pass."""
-    points = check_points(points)
+    points = check_sweep(gait, points)
     phases_s = np.arange(points) * (gait.cycle_s / points)
     return _predictions(gait, phases_s, friction_n, robot)
 

@@ -32,6 +32,9 @@ def check_limits(gait, calibration):
         c = calibration.channel(ch)
         for length_mm, t_s in points:
             us = float(calibration.mm_to_us(ch, length_mm))
+            if not math.isfinite(us):   # the bounds on a gait keep its lengths finite: the last check
+                raise LimitError(f"the {c.name} servo would need a pulse for L{ch + 1} = {length_mm:g} mm, which is "
+                                 "not a finite length.")
             for excess, side, limit in ((us - c.max_us, "above", c.max_us), (c.min_us - us, "below", c.min_us)):
                 if excess > _TOLERANCE_US and (worst is None or excess > worst[0]):
                     worst = (excess, c.name, us, ch, length_mm, t_s, side, limit)

@@ -195,7 +195,7 @@ def test_predict_json_and_text():
     text = invoke("predict", "--phase", "3T/4", "--friction-n", "2").stdout
     assert "net displacement: 0.00 mm per cycle" in text and "kinetic friction 2 N" in text
     bad = invoke("predict", "--friction-n", "-1")
-    assert bad.exit_code == 2 and bad.stderr == "Error: the friction must be a finite force above 0 N, not -1 N (--friction-n).\n"
+    assert bad.exit_code == 2 and bad.stderr == "Error: the friction must be a force from 1e-06 N to 1e+06 N, not -1 N (--friction-n).\n"
 
 
 def test_sweep_json_and_table():

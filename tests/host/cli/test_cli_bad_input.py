@@ -85,14 +85,14 @@ CYCLES_ROWS = [
     ("cycles_fraction", ["--cycles", "1.5"], "Invalid value for '--cycles': '1.5' is not a valid integer."),
 ]
 FRICTION_ROWS = [
-    ("friction_negative", ["--friction-n", "-1"], "the friction must be a finite force above 0 N, not -1 N (--friction-n)."),
-    ("friction_0", ["--friction-n", "0"], "the friction must be a finite force above 0 N, not 0 N (--friction-n)."),
-    ("friction_inf", ["--friction-n", "inf"], "the friction must be a finite force above 0 N, not inf N (--friction-n)."),
+    ("friction_negative", ["--friction-n", "-1"], "the friction must be a force from 1e-06 N to 1e+06 N, not -1 N (--friction-n)."),
+    ("friction_0", ["--friction-n", "0"], "the friction must be a force from 1e-06 N to 1e+06 N, not 0 N (--friction-n)."),
+    ("friction_inf", ["--friction-n", "inf"], "the friction must be a force from 1e-06 N to 1e+06 N, not inf N (--friction-n)."),
     ("friction_abc", ["--friction-n", "abc"], "Invalid value for '--friction-n': 'abc' is not a valid float."),
 ]
 SWEEP_ROWS = [
-    ("points_0", ["--points", "0"], "the number of points must be from 1 to 100000, not 0 (--points)."),
-    ("points_many", ["--points", "100001"], "the number of points must be from 1 to 100000, not 100001 (--points)."),
+    ("points_0", ["--points", "0"], "the number of points must be from 1 to 1000, not 0 (--points)."),
+    ("points_many", ["--points", "1001"], "the number of points must be from 1 to 1000, not 1001 (--points)."),
     ("points_abc", ["--points", "abc"], "Invalid value for '--points': 'abc' is not a valid integer."),
 ]
 SAVE_ROWS = [
@@ -232,9 +232,9 @@ NAMING_ROWS = [
     (["predict"], {"SNAILCTL_PERIOD": "-1"}, "Error: the period must be above 0 s, not -1 s (from $SNAILCTL_PERIOD)."),
     (["predict", "--phase", "T/0"], {}, "Error: cannot read the phase 'T/0' (division by zero): write it like T/2, "
      "3T/4, 0.5T, 1.25*T, T, or a time like 2.5s, 2.5 or 500ms (--phase)."),
-    (["sweep", "--points", "0"], {}, "Error: the number of points must be from 1 to 100000, not 0 (--points)."),
+    (["sweep", "--points", "0"], {}, "Error: the number of points must be from 1 to 1000, not 0 (--points)."),
     (["predict", "--model", "dynamic", "--servo-speed", "-1"], {},
-     "Error: the servo speed must be a number above 0, not -1.0 (--servo-speed)."),
+     "Error: the servo speed must be a number from 0.001 to 100000 mm/s, not -1.0 (--servo-speed)."),
     (["sweep", "--over", "period", "--periods", "1,0"], {},
      "Error: the periods must be 1 to 1000 finite numbers of seconds above 0, not '1,0' (--periods)."),
     # a sentence that names its option already gets no second mention

@@ -82,7 +82,7 @@ def test_sweep_over_period(slippy_file):
 @pytest.mark.parametrize("args,sentence", [
     (["predict", "--jitter-us", "2"], "--jitter-us belongs to the dynamic model: add --model dynamic."),
     (["sweep", "--backlash-mm", "1"], "--backlash-mm belongs to the dynamic model: add --model dynamic."),
-    (["predict", "--model", "dynamic", "--servo-speed", "0"], "the servo speed must be a number above 0, not 0.0 (--servo-speed)."),
+    (["predict", "--model", "dynamic", "--servo-speed", "0"], "the servo speed must be a number from 0.001 to 100000 mm/s, not 0.0 (--servo-speed)."),
     (["predict", "--model", "dynamic", "--jitter-us", "-1"], "the jitter must be from 0 to 1000 us, not -1.0 (--jitter-us)."),
     (["predict", "--model", "dynamic", "--backlash-mm", "nan"], "the backlash must be a number from 0 to 1000, not nan (--backlash-mm)."),
     (["predict", "--robot", "/nonexistent.toml"],

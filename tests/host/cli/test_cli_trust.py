@@ -39,7 +39,7 @@ def test_a_gait_too_fast_for_the_servos_is_refused_before_anything_is_sent(sims)
 
 @pytest.mark.parametrize("command", ["predict", "sweep", "save"])
 def test_every_gait_command_checks_the_speed(command):
-    args = [command, "--period", "0.001"] + (["--port", "snailsim://"] if command == "save" else [])
+    args = [command, "--period", "0.1"] + (["--port", "snailsim://"] if command == "save" else [])
     result = invoke(*args)
     assert result.exit_code == 2 and "faster than its 200 mm/s limit" in error_line(result)
 

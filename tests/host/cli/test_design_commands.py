@@ -51,7 +51,7 @@ def test_optimize_json_gives_both_gaits_numbers(tmp_path):
     (["optimize", "--objective", "efficiency", "--speed", "80"],
      "Error: no gait within the servos' limits walks forward at 80 mm/s: the fastest walks at 66.67 mm/s "
      "(give --speed above 0 and at most that)."),
-    (["optimize", "--max-accel", "-1"], "Error: the acceleration limit must be a finite number of mm/s^2 above 0, not -1.0 (--max-accel)."),
+    (["optimize", "--max-accel", "-1"], "Error: the acceleration limit must be a number from 0.01 to 1e+07 mm/s^2, not -1.0 (--max-accel)."),
     (["optimize", "--objective", "fast"], "Error: Invalid value for '--objective': 'fast' is not one of 'speed', 'efficiency'."),
     (["optimize", "--robot", "nope.toml"], "Error: cannot read the robot file nope.toml: No such file or directory."),
     (["optimize", "-o", "gait.json"], "Error: a gait file is .toml or .csv, not gait.json."),

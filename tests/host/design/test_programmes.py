@@ -8,6 +8,7 @@ import pytest
 from snailctl.design import programmes, rates, search
 from snailctl.errors import UsageError
 from snailctl.gait.knots import KnotGait
+from snailctl.gait.schedule import CYCLE_MAX_S, CYCLE_MIN_S
 from snailctl.model import quasistatic as model
 from snailctl.model import robot as robots
 from tests.support.paths import ROOT
@@ -104,6 +105,8 @@ def test_no_random_gait_beats_the_optimum_or_the_bound(name):
         closed = np.vstack([L, L[:1]])
         dt = np.diff(np.append(t, 1.0))
         cycle = float(np.max(np.abs(np.diff(closed, axis=0)) / dt[:, None]) / s) * 1.0000001   # at the speed limit
+        if not CYCLE_MIN_S <= cycle <= CYCLE_MAX_S:   # knots so close that no board plays the cycle: not a gait
+            continue
         gait = KnotGait(tuple(t * cycle), tuple(L[:, 0]), tuple(L[:, 1]), cycle)
         pred = model.predict(gait, robot=None if name == "paper" else robot)
         assert pred.va_mm_s <= top * (1 + 1e-9)

@@ -59,8 +59,10 @@ BAD = [
     ('waveform = "cosine"\nperiods_s = [10]\nphases = 3\nspeed = 2', "unknown key 'speed'"),
     ('waveform = "cosine"\nperiods_s = [10]\nphases = 3\noffset_mm = "x"', "offset_mm must be a number"),
     ('waveform = "cosine"\nperiods_s = [10]\nphases = ["T/0"]', "cannot read the phase 'T/0'"),
-    ('waveform = "cosine"\nperiods_s = [10, 0.01]\nphases = 2', "trial 3 (cosine, T = 0.01 s, phi = 0): the tail "
-                                                                "servo would have to move L1 at 18221.2 mm/s"),
+    ('waveform = "cosine"\nperiods_s = [10, 0.1]\nphases = 2', "trial 3 (cosine, T = 0.1 s, phi = 0): the tail "
+                                                               "servo would have to move L1 at 1822.1 mm/s"),
+    ('waveform = "cosine"\nperiods_s = [10, 0.01]\nphases = 2', "trial 3 (cosine, T = 0.01 s, phi = 0): the period "
+                                                                "must be from 0.04 s to 1310.7 s, not 0.01 s"),
     ('waveform = "cosine"\nperiods_s = [10]\nphases = 2\namplitude_mm = 40',
      "trial 1 (cosine, T = 10 s, phi = 0): the tail servo would need 2300 us"),
     ("this is [not toml", "is not valid TOML"),

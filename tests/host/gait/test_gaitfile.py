@@ -54,7 +54,7 @@ BAD_TOML = [
     ("cycle_s = 1\nt_s = [0, 0.5, 0.4]\nL1_mm = [80, 90, 80]\nL2_mm = [80, 90, 80]\n",
      "g.toml: the knots' times must increase from 0 s and stay below the cycle (1 s)."),
     ("cycle_s = 1\nt_s = [0, 1]\nL1_mm = [80, 90]\nL2_mm = [80, 90]\n", "stay below the cycle (1 s)."),
-    ("cycle_s = 0\nt_s = [0, 0.5]\nL1_mm = [80, 90]\nL2_mm = [80, 90]\n", "g.toml: the cycle must be above 0 s"),
+    ("cycle_s = 0\nt_s = [0, 0.5]\nL1_mm = [80, 90]\nL2_mm = [80, 90]\n", "g.toml: the cycle must be from 0.04 s to 1310.7 s"),
     ("cycle_s = 1\nt_s = [0, 0.5]\nL1_mm = [80, -90]\nL2_mm = [80, 90]\n",
      "g.toml: L1 must lie above 0 mm and at most 10000 mm, not -90 mm at 0.5 s."),
     ("cycle_s = 1\nt_s = [0, 0.5]\nL1_mm = [80, 'x']\nL2_mm = [80, 90]\n", "g.toml: L1 must be numbers."),

@@ -156,7 +156,7 @@ def test_plot_commands_write_files_that_open_as_images(book, tmp_path, args, suf
     (["trajectory", "99", "-o", "{tmp}/f.png"], "the notebook {nb} has no trial 99."),
     (["schedule", "--phase", "x", "-o", "{tmp}/f.png"], "cannot read the phase 'x'"),
     (["schedule", "--cycles", "0", "-o", "{tmp}/f.png"], "the number of cycles to draw must be from 1 to 100, not 0 (--cycles)."),
-    (["polar", "--friction-n", "0", "-o", "{tmp}/f.png"], "the friction must be a finite force above 0 N, not 0 N (--friction-n)."),
+    (["polar", "--friction-n", "0", "-o", "{tmp}/f.png"], "the friction must be a force from 1e-06 N to 1e+06 N, not 0 N (--friction-n)."),
     (["polar", "--phase", "T", "-o", "{tmp}/f.png"], "this command goes through every phase: leave --phase out."),
 ])
 def test_bad_plot_input_is_one_sentence(book, tmp_path, args, sentence):

@@ -10,7 +10,7 @@ from snailctl.gait.schedule import Gait
 from snailctl.table import calibration, build, limits
 from snailctl.table.player import Player, run_pulses
 from snailctl.wire.defs import State, Status
-from snailctl.wire.table import check_header, check_samples, parse_header
+from snailctl.wire.table import check_header, check_samples, parse_header, step_min
 
 CAL = calibration.DEFAULT
 MATRIX = [(w, T, q) for w in ("cosine-line", "cosine") for T in (2.0, 3.7, 5.0, 10.0, 20.0)
@@ -154,7 +154,10 @@ def test_bad_table_options(kwargs):
 
 def test_cycles_the_player_cannot_play():
     with pytest.raises(UsageError, match="cannot be played"):
-        build.build_table(Gait("cosine-line", 1000.0), CAL)  # 1500 s > 65535 frames
+        build.table_step(1500.0, 144)  # 1500 s > 65535 frames
     with pytest.raises(UsageError, match="cannot be played"):
-        build.build_table(Gait("cosine", 0.03), CAL)  # under 2 frames
+        build.table_step(0.03, 144)  # under 2 frames
+    with pytest.raises(UsageError, match="the period must be from 0.02667 s to 873.8 s, not 1000 s"):
+        Gait("cosine-line", 1000.0)   # no gait has such a cycle: what the player plays bounds every period
+    assert build.table_step(65535 * 0.02, 144) == step_min(144)
     assert build.build_table(Gait("cosine", 0.04), CAL).cycle_frames == 2.0
