@@ -21,12 +21,13 @@ from snailctl.gait.schedule import WAVEFORMS, Gait, cycle_of
 from snailctl.model import quasistatic
 from snailctl.table import build
 
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib
+from snailctl.textfile import read_toml, shown_path
 
-PHASES_MAX = 1000
+FILE_BYTES_MAX = 1024 * 1024   # a protocol is a few lines; an inline gait of knots some KiB
+PHASES_MAX = 1000              # phases of a protocol: a count or a list, at most this many
+PERIODS_MAX = 100              # periods of a protocol's list
+TRIALS_MAX = 1000              # periods x phases: every trial is planned (a table built) before the first plays
+NAME_CHARS_MAX = 200
 KEYS = ("name", "waveform", "periods_s", "phases", "cycles", "amplitude_mm", "offset_mm", "gait")
 
 
@@ -134,11 +135,15 @@ def from_dict(data, where="protocol", folder=None):
     periods = [periods] if isinstance(periods, (int, float)) and not isinstance(periods, bool) else periods
     if not isinstance(periods, list) or not periods:
         raise _bad(where, "periods_s must be a number or a non-empty list of numbers")
+    if len(periods) > PERIODS_MAX:
+        raise _bad(where, f"periods_s lists {len(periods)} periods: at most {PERIODS_MAX}")
     periods = tuple(_positive(where, "periods_s", p) for p in periods)
     phases = data["phases"]
     if isinstance(phases, int) and not isinstance(phases, bool):
         if not 1 <= phases <= PHASES_MAX:
             raise _bad(where, f"phases must be a count from 1 to {PHASES_MAX} or a list, not {phases}")
+    elif isinstance(phases, list) and len(phases) > PHASES_MAX:
+        raise _bad(where, f"phases lists {len(phases)} phases: at most {PHASES_MAX}")
     elif isinstance(phases, list) and phases and all(
             isinstance(p, (str, int, float)) and not isinstance(p, bool) for p in phases):
         phases = tuple(phases)
@@ -153,9 +158,15 @@ def from_dict(data, where="protocol", folder=None):
     cycles = data.get("cycles", 2)
     if isinstance(cycles, bool) or not isinstance(cycles, int) or not 1 <= cycles <= 1000:
         raise _bad(where, f"cycles must be a whole number from 1 to 1000, not {cycles!r}")
+    trials = len(periods) * (phases if isinstance(phases, int) else len(phases))
+    if trials > TRIALS_MAX:
+        raise _bad(where, f"{len(periods)} periods times {trials // len(periods)} phases is {trials} trials: a protocol "
+                          f"has at most {TRIALS_MAX}")
     name = data.get("name", where)
     if not isinstance(name, str):
-        raise _bad(where, f"name must be text, not {name!r}")
+        raise _bad(where, f"name must be text, not {shown_path(repr(name))}")
+    if len(name) > NAME_CHARS_MAX:
+        raise _bad(where, f"name is {len(name)} characters long: at most {NAME_CHARS_MAX}")
     if knot_gait is not None:
         return Protocol(name, "file", periods, phases, cycles, knot_gait=knot_gait)
     return Protocol(name, waveform, periods, phases, cycles,
@@ -168,14 +179,9 @@ def load(name_or_path):
     if name_or_path in BUILT_IN:
         return BUILT_IN[name_or_path]
     if not str(name_or_path).endswith(".toml"):
-        raise UsageError(f"unknown protocol {name_or_path!r}: use one of {', '.join(BUILT_IN)} or a .toml file.")
-    try:
-        with open(name_or_path, "rb") as f:
-            data = tomllib.load(f)
-    except OSError as e:
-        raise UsageError(f"cannot read the protocol file {name_or_path}: {e.strerror or e}.") from None
-    except tomllib.TOMLDecodeError as e:
-        raise UsageError(f"the protocol file {name_or_path} is not valid TOML: {e}.") from None
+        raise UsageError(f"unknown protocol {shown_path(repr(name_or_path))}: use one of {', '.join(BUILT_IN)} or a "
+                         ".toml file.")
+    data = read_toml(name_or_path, "protocol file", FILE_BYTES_MAX, UsageError)
     return from_dict(data, where=str(name_or_path), folder=os.path.dirname(str(name_or_path)))
 
 

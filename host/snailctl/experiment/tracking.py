@@ -9,13 +9,18 @@ the head (foot 3), as the robot's forward direction (--reverse flips a video fil
 """
 import csv
 import io
+import itertools
 import math
 from dataclasses import dataclass
 
 from snailctl.errors import UsageError
+from snailctl.textfile import csv_error, read_text
 
 LENGTH_UNITS_MM = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4}
 TIME_UNITS_S = {"s": 1.0, "ms": 0.001}
+FILE_BYTES_MAX = 16 * 1024 * 1024   # read no more: 100,000 rows of a dozen columns
+ROWS_MAX = 100_000                  # rows read, the header's included: 55 min at 30 frames/s, 7 min at 240
+CELL_CHARS_MAX = csv.field_size_limit()   # Python's csv limit (131,072): a cell of a number is a few characters
 
 
 @dataclass
@@ -75,12 +80,11 @@ def parse(text, source_name, time_column="t", foot_columns=None, unit="mm", time
     if time_unit not in TIME_UNITS_S:
         raise UsageError(f"unknown time unit {time_unit!r}: use one of {', '.join(TIME_UNITS_S)}.", "time_unit")
     delimiter, decimal_comma = _dialect(text)
-    rows = list(csv.reader(io.StringIO(text), delimiter=delimiter))
-    stripped = [[c.strip() for c in r] for r in rows]
-    header_at = next((i for i, r in enumerate(stripped) if time_column in r), None)
+    rows = _rows(text, delimiter, source_name)
+    header_at = next((i for i, r in enumerate(rows) if time_column in (c.strip() for c in r)), None)
     if header_at is None:
         raise UsageError(f"{source_name} has no column {time_column!r} (choose the time column with --time).")
-    header = stripped[header_at]
+    header = [c.strip() for c in rows[header_at]]
     index = {}
     for foot, column in sorted(foot_columns.items()):
         if column not in header:
@@ -112,6 +116,20 @@ def parse(text, source_name, time_column="t", foot_columns=None, unit="mm", time
     return Trajectory(source_name, text, columns, t_s, x_mm)
 
 
+def _rows(text, delimiter, source_name):
+    """The CSV rows of `text`, at most ROWS_MAX of them with cells of at most CELL_CHARS_MAX characters; else
+    UsageError (one sentence: the row, or the bound)."""
+    reader = csv.reader(io.StringIO(text), delimiter=delimiter)
+    try:
+        rows = list(itertools.islice(reader, ROWS_MAX + 1))
+    except csv.Error as e:   # a cell over csv's field limit, a NUL byte, ...
+        raise UsageError(csv_error(source_name, reader.line_num, e)) from None
+    if len(rows) > ROWS_MAX:
+        raise UsageError(f"{source_name} has more than {ROWS_MAX} rows: a tracking file is at most {ROWS_MAX} "
+                         "(55 min at 30 frames/s).")
+    return rows
+
+
 def _check_order(source_name, x_mm):
     """Feet tracked together in the first frame must lie tail to head (x1 < x2 < x3)."""
     first = {f: next((x for x in xs if x is not None), None) for f, xs in x_mm.items()}
@@ -123,12 +141,7 @@ def _check_order(source_name, x_mm):
 
 
 def load(path, **options):
-    """The Trajectory in the tracking CSV file at `path` (options as for parse())."""
-    try:
-        with open(path, encoding="utf-8-sig", newline="") as f:
-            text = f.read()
-    except OSError as e:
-        raise UsageError(f"cannot read the tracking file {path}: {e.strerror or e}.") from None
-    except UnicodeDecodeError:
-        raise UsageError(f"the tracking file {path} is not text (UTF-8 CSV).") from None
-    return parse(text, str(path), **options)
+    """The Trajectory in the tracking CSV file at `path` (options as for parse()): at most FILE_BYTES_MAX bytes of
+    UTF-8 (a byte-order mark allowed), read as it is (csv takes its own line ends)."""
+    text = read_text(path, "tracking file", FILE_BYTES_MAX, UsageError)
+    return parse(text.removeprefix("\ufeff"), str(path), **options)

@@ -77,5 +77,5 @@ def test_a_missing_or_binary_file(tmp_path):
     with pytest.raises(UsageError, match="cannot read the tracking file /nonexistent.csv"):
         tracking.load("/nonexistent.csv", foot_columns=FEET)
     (tmp_path / "b.csv").write_bytes(b"\xff\xfe\x00\x81")
-    with pytest.raises(UsageError, match="is not text"):
+    with pytest.raises(UsageError, match="is not UTF-8 text"):
         tracking.load(tmp_path / "b.csv", foot_columns=FEET)
