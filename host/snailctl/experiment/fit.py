@@ -23,7 +23,8 @@ import numpy as np
 
 from snailctl.errors import UsageError
 from snailctl.experiment import fit_params
-from snailctl.gait.schedule import Gait, cycle_of, shape_at
+from snailctl.gait import gaitfile
+from snailctl.gait.schedule import Gait, cycle_of, is_knot_gait, shape_at
 from snailctl.model import dynamic, predictions
 
 DIFF_STEP = 1e-3
@@ -53,7 +54,7 @@ def observations(book, experiment_id):
     """(Observations of the measured trials, ids of the trials left out) of an experiment."""
     found, left_out = [], []
     for trial in book.trials(experiment_id):
-        gait = Gait(**json.loads(trial.gait_json))
+        gait = gaitfile.from_json(json.loads(trial.gait_json))   # a built-in Gait, or a gait file's KnotGait
         points = book.trajectory_points(trial.id)
         obs = Observation(trial.id, gait, trial.cycles, trial.measured_mm)
         for foot in (1, 2, 3):
@@ -72,15 +73,30 @@ def trial_motion(robot, servos, gait_key, phases_s, cycles, step_s=dynamic.DEFAU
     """The dynamic model from rest for `cycles` cycles of the gait (waveform, period_s, amplitude_mm,
     offset_mm) at each phase: (t_s (K,), foot displacements since the start (K, B, 3))."""
     waveform, period_s, amplitude_mm, offset_mm = gait_key
-    cycle_s = cycle_of(waveform, period_s)
+    phases = np.asarray(phases_s, dtype=float)
+    phases = np.stack([0 * phases, phases], axis=1)
+    command = lambda t: shape_at(waveform, period_s, amplitude_mm, offset_mm, t - phases)[0]  # noqa: E731
+    return _motion(robot, servos, command, cycle_of(waveform, period_s), cycles, step_s)
+
+
+def knot_trial_motion(robot, servos, gait, cycles, step_s=dynamic.DEFAULT_STEP_S):
+    """trial_motion for a gait from knots (a KnotGait, L2's delay already in its knots): (t_s (K,), foot
+    displacements since the start (K, 1, 3))."""
+    def command(t):
+        t = np.asarray(t, dtype=float)
+        lengths = np.stack(gait.lengths(t[..., 0] if t.ndim else t), axis=-1)
+        return lengths if t.ndim else lengths[None, :]
+    return _motion(robot, servos, command, gait.cycle_s, cycles, step_s)
+
+
+def _motion(robot, servos, command, cycle_s, cycles, step_s):
+    """The dynamic model from rest on command(t) ((B, 2) lengths at a time, (K, B, 2) at times (K, 1, 1)) for
+    `cycles` cycles of cycle_s: (t_s (K,), foot displacements since the start (K, B, 3))."""
     n = max(dynamic.STEPS_PER_CYCLE_MIN, round(cycle_s / step_s))
     if n * cycles > dynamic.STEPS_MAX:
         raise UsageError(f"the dynamic model would take {n * cycles} steps for {cycles} cycles of {cycle_s:g} s, "
                          f"more than {dynamic.STEPS_MAX}.")
     h = cycle_s / n
-    phases = np.asarray(phases_s, dtype=float)
-    phases = np.stack([0 * phases, phases], axis=1)
-    command = lambda t: shape_at(waveform, period_s, amplitude_mm, offset_mm, t - phases)[0]  # noqa: E731
     servo = dynamic.ServoChain(servos, command(np.array(0.0)), h)
     chain = dynamic.Chain(robot, command(np.array(0.0)), h)
     start = chain.positions_mm()
@@ -94,11 +110,13 @@ def trial_motion(robot, servos, gait_key, phases_s, cycles, step_s=dynamic.DEFAU
 
 
 def _groups(found):
-    """{(gait key, cycles): [observation, ...]}: the trials simulated side by side."""
+    """{(gait key, cycles): [observation, ...]}: the trials simulated side by side (a built-in gait's of one
+    waveform, period, amplitude and offset; a gait from knots its own, keyed by its trial)."""
     groups = {}
     for obs in found:
         g = obs.gait
-        groups.setdefault(((g.waveform, g.period_s, g.amplitude_mm, g.offset_mm), obs.cycles), []).append(obs)
+        key = ("trial", obs.trial_id) if is_knot_gait(g) else (g.waveform, g.period_s, g.amplitude_mm, g.offset_mm)
+        groups.setdefault((key, obs.cycles), []).append(obs)
     return groups
 
 
@@ -106,7 +124,10 @@ def residuals(found, robot, servos):
     """Model minus measured, in mm: one a hand-measured trial, one a tracked frame of each tracked foot."""
     out = {}
     for (gait_key, cycles), members in _groups(found).items():
-        t, moved = trial_motion(robot, servos, gait_key, [o.gait.phase_s for o in members], cycles)
+        if gait_key[0] == "trial":
+            t, moved = knot_trial_motion(robot, servos, members[0].gait, cycles)
+        else:
+            t, moved = trial_motion(robot, servos, gait_key, [o.gait.phase_s for o in members], cycles)
         for b, obs in enumerate(members):
             if obs.feet:
                 gaps = [np.interp(tf, t, moved[:, b, foot - 1]) - xf for foot, (tf, xf) in sorted(obs.feet.items())]
