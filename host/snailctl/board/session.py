@@ -15,11 +15,13 @@ from dataclasses import dataclass
 
 from snailctl.board import ports
 from snailctl.board.client import BoardClient
-from snailctl.errors import BoardError, Terminated, stopped_by
+from snailctl.errors import BoardError, Terminated, UsageError, stopped_by
 from snailctl.table.build import ramp_frames as build_ramp_frames
 from snailctl.wire.defs import FRAME_S, State
 
 POLL_S = 0.5
+VIRTUAL_FRAMES_MAX = 1_000_000   # a run on a virtual board: 5.6 h of board time, simulated (or emulated) frame by
+                                 # frame and every frame's pulses kept: about 1 s and 100 MB on snailsim://
 PHASES = ("connecting", "uploading", "ramping", "playing")
 
 
@@ -82,8 +84,11 @@ def connected(url, calibration=None, progress=None):
         _report(progress, "connecting")
         board.connect()
         yield board
-    finally:
-        port.close()
+    except BaseException:
+        with contextlib.suppress(BoardError):   # the error in flight says more than a port that closed badly
+            port.close()
+        raise
+    port.close()
 
 
 def _wait(board, the_plan, progress, poll_s):
@@ -169,11 +174,27 @@ def _save_verified(board, table, autorun, cycles):
     return st
 
 
+def check_run(url, the_plan):
+    """UsageError (naming --cycles) if `the_plan` is to play on the virtual board of `url` (snailsim://,
+    avrsim://) for more than VIRTUAL_FRAMES_MAX frames; a real board plays as long as asked. Before the port opens."""
+    if ports.scheme(url) in ports.VIRTUAL_SCHEMES:
+        _check_virtual_frames(the_plan, url)
+
+
+def _check_virtual_frames(the_plan, name):
+    if the_plan.frames_total > VIRTUAL_FRAMES_MAX:
+        raise UsageError(f"{the_plan.cycles} cycles and the ramp are {the_plan.frames_total:.0f} frames: a run on a virtual board ({ports.scheme(name)}://) plays at most {VIRTUAL_FRAMES_MAX}, each "
+                         "simulated and kept: use fewer cycles.", "cycles")
+
+
 def run(board, the_plan, progress=None, poll_s=POLL_S, autorun=False):
     """Upload, verify and play the plan's cycles on the connected `board`; what it did (RunRecord). Ctrl-C
     sends STOP (the servos hold) and ends the run as interrupted.
 
-    With autorun, the table is also saved (before playing) to play the same cycles at every power-up."""
+    With autorun, the table is also saved (before playing) to play the same cycles at every power-up. On a virtual
+    board (one with an observer) a run longer than VIRTUAL_FRAMES_MAX frames is refused before anything is sent."""
+    if board.observer is not None:
+        _check_virtual_frames(the_plan, board.name)
     crc = _upload_verified(board, the_plan.table, progress, to_start=True)
     if autorun:
         _save_verified(board, the_plan.table, True, the_plan.cycles)

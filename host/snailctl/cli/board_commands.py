@@ -48,6 +48,7 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
     cal = calibration.load(calibration_path)
     the_plan = build.make_plan(gait, cal, cycles, ignore_speed_limit=ignore_speed_limit)
     url = _dry_run_url(ctx, port_url) if dry_run else port_url
+    session.check_run(url, the_plan)
     with contextlib.ExitStack() as stack:
         progress = None if as_json else stack.enter_context(ProgressDisplay())
         board = stack.enter_context(session.connected(url, cal, progress))

@@ -37,11 +37,16 @@ class Eeprom:
         """Write the cells (the writes that have landed) to `path`, atomically: a crash leaves the old image or
         the new one, never a part."""
         tmp = f"{path}.tmp-{os.getpid()}"
-        with open(tmp, "wb") as f:
-            f.write(bytes(self.cells))
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
+        try:
+            with open(tmp, "wb") as f:
+                f.write(bytes(self.cells))
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, path)
+        except BaseException:   # a full or read-only file system: the old image stays, and no stray file
+            if os.path.exists(tmp):
+                os.remove(tmp)
+            raise
 
     def write(self, now_ns, writes):
         """Schedule `writes` in order from now_ns, one byte write (eeprom.byte_write_us) each; the ns when the last

@@ -106,12 +106,14 @@ class Serial(SerialBase):
         self.is_open = True
 
     def close(self):
-        """Close the port; the board runs on (EEPROM writes in flight complete) and its image is saved."""
-        if self.is_open:
-            self.board.power_off(keep_pending=True)
-            if self.options["eeprom"]:
-                self.board.eeprom.save_file(self.options["eeprom"])
+        """Close the port; the board runs on (EEPROM writes in flight complete) and its image is saved.
+        EepromSaveError (the port closed all the same) if the image cannot be written: a full disk."""
+        if not self.is_open:
+            return
         self.is_open = False
+        self.board.power_off(keep_pending=True)
+        if self.options["eeprom"]:
+            _save(self.board.eeprom, self.options["eeprom"])
 
     def _reconfigure_port(self):
         pass
@@ -223,12 +225,25 @@ class Serial(SerialBase):
         if not self.options["eeprom"]:
             raise SerialException("save_eeprom() needs the snailsim:// option eeprom=<file>")
         self._board().eeprom.settle(self.board.now_ns)
-        self.board.eeprom.save_file(self.options["eeprom"])
+        _save(self.board.eeprom, self.options["eeprom"])
 
     def power_cut(self):
         """Cut the power now: writes in flight are lost and the EEPROM file is not saved (as avrsim://)."""
         self._board().power_off(keep_pending=False)
         self.is_open = False
+
+
+class EepromSaveError(SerialException):
+    """The simulated board's EEPROM image could not be written to its eeprom= file (a full disk, a file system
+    made read-only): str() is the sentence."""
+
+
+def _save(eeprom, path):
+    try:
+        eeprom.save_file(path)
+    except OSError as e:
+        raise EepromSaveError(f"the simulated board could not keep its EEPROM in {path}: "
+                              f"{e.strerror or e} (the image there is the one from before this command)") from None
 
 
 class SimObserver(PortObserver):
