@@ -27,6 +27,7 @@ FILE_BYTES_MAX = 1024 * 1024   # a protocol is a few lines; an inline gait of kn
 PHASES_MAX = 1000              # phases of a protocol: a count or a list, at most this many
 PERIODS_MAX = 100              # periods of a protocol's list
 TRIALS_MAX = 1000              # periods x phases: every trial is planned (a table built) before the first plays
+SEGMENTS_MAX = 2_000_000       # a gait file's trials x the segments of its polyline: about 15 s of planning
 NAME_CHARS_MAX = 200
 KEYS = ("name", "waveform", "periods_s", "phases", "cycles", "amplitude_mm", "offset_mm", "gait")
 
@@ -162,6 +163,12 @@ def from_dict(data, where="protocol", folder=None):
     if trials > TRIALS_MAX:
         raise _bad(where, f"{len(periods)} periods times {trials // len(periods)} phases is {trials} trials: a protocol "
                           f"has at most {TRIALS_MAX}")
+    if knot_gait is not None:
+        segments = len(knot_gait.polyline()[0]) - 1
+        if trials * segments > SEGMENTS_MAX:
+            raise _bad(where, f"{trials} trials of a gait of {segments} segments (its polyline) are {trials * segments} "
+                              f"segments to plan: at most {SEGMENTS_MAX}, so at most {max(1, SEGMENTS_MAX // segments)} "
+                              "trials")
     name = data.get("name", where)
     if not isinstance(name, str):
         raise _bad(where, f"name must be text, not {shown_path(repr(name))}")

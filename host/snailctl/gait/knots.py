@@ -19,7 +19,7 @@ from snailctl.gait.schedule import CYCLE_MAX_S, CYCLE_MIN_S, LENGTH_MAX_MM
 from snailctl.wire.defs import FRAME_S, TABLE_SAMPLES_MAX
 
 INTERPOLATIONS = ("linear", "cubic")
-KNOTS_MAX = 100_000
+KNOTS_MAX = 10_000   # a cubic of 10^4 knots is a polyline of 640,000 segments: a second to predict, 0.2 GB
 CUBIC_SUBSTEPS = 64
 KNOT_MERGE = 1e-9   # knots of a delayed gait closer than this fraction of the cycle are one knot
 WAVEFORM = "file"

@@ -104,6 +104,9 @@ def test_a_protocol_is_read_as_capped_utf8_and_its_lists_are_bounded(sims, tmp_p
             ('waveform = "cosine"\nperiods_s = [' + "10," * 50 + ']\nphases = 100\n',
              "50 periods times 100 phases is 5000 trials: a protocol has at most 1000."),
             ('waveform = "cosine"\nperiods_s = [1e-320]\nphases = 3\n', "the period must be from 0.04 s to 1310.7 s"),
+            (f'gait = "{ROOT / "docs" / "gaits" / "cosine-line-half-period.toml"}"\nphases = 300\n',
+             "300 trials of a gait of 9216 segments (its polyline) are 2764800 segments to plan: at most 2000000, so "
+             "at most 217 trials."),
             ('waveform = "cosine"\nperiods_s = [10]\nphases = 3\nx = ' + "[" * 2000 + "]" * 2000 + "\n",
              "nests arrays or tables too deeply: at most 100 levels."),
             ('waveform = "cosine"\nperiods_s = [10]\nphases = 3\n' + "#" * (1024 * 1024) + "\n", "is over 1 MiB")]:

@@ -59,7 +59,7 @@ BAD_TOML = [
      "g.toml: L1 must lie above 0 mm and at most 10000 mm, not -90 mm at 0.5 s."),
     ("cycle_s = 1\nt_s = [0, 0.5]\nL1_mm = [80, 'x']\nL2_mm = [80, 90]\n", "g.toml: L1 must be numbers."),
     ("cycle_s = 1\nt_s = [0, 0.5]\nL1_mm = [80, nan]\nL2_mm = [80, 90]\n", "g.toml: L1 must be finite numbers."),
-    ("cycle_s = 1\nt_s = [0]\nL1_mm = [80]\nL2_mm = [80]\n", "g.toml: a gait needs 2 to 100000 knots, not 1."),
+    ("cycle_s = 1\nt_s = [0]\nL1_mm = [80]\nL2_mm = [80]\n", "g.toml: a gait needs 2 to 10000 knots, not 1."),
     ("cycle_s = 1\ninterpolation = 'spline'\nt_s = [0, 0.5]\nL1_mm = [80, 90]\nL2_mm = [80, 90]\n",
      "g.toml: the interpolation must be linear or cubic, not 'spline'."),
     ("cycle_s = 1\nphase = 2\nt_s = [0, 0.5]\nL1_mm = [80, 90]\nL2_mm = [80, 90]\n", "g.toml: unknown key 'phase'"),
