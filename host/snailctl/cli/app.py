@@ -122,6 +122,7 @@ class OneErrorHandler(click.Group):
         args = sys.argv[1:] if args is None else list(args)
         as_json = "--json" in args or os.environ.get("SNAILCTL_JSON", "").lower() in ("1", "true", "yes")
         kwargs["standalone_mode"] = False
+        _bytes_as_given(sys.stdout)
         _stopping.clear()
         previous = {signum: signal.signal(signum, _on_signal) for signum in STOPPING_SIGNALS}
         try:
@@ -186,6 +187,17 @@ class LazyGroup(OneErrorHandler):
         if name in COMMANDS:
             return COMMANDS[name][2]
         return self.commands[name].help or ""
+
+
+def _bytes_as_given(stream):
+    """Let `stream` (stdout) write a path's bytes back as they were given: a file name that is not UTF-8 reaches
+    Python as lone surrogates (surrogateescape), which a strict stream refuses with a UnicodeEncodeError; stderr
+    already writes them escaped."""
+    if getattr(stream, "errors", None) == "strict" and hasattr(stream, "reconfigure"):
+        try:
+            stream.reconfigure(errors="surrogateescape")
+        except (ValueError, OSError):   # a closed or detached stream: leave it be
+            pass
 
 
 def _help_width(max_width):

@@ -39,6 +39,10 @@ from snailctl.urlhandler import URLOptionError, check_eeprom_file
 _FLOAT_OPTIONS = {"boot_ms": 300.0, "speed": 0.1, "deadband_us": 0.0, "drop": 0.0, "corrupt": 0.0}
 _INT_OPTIONS = {"seed": 0, "realtime": 0, "test_hooks": 0}
 _TEXT_OPTIONS = {"eeprom": None, "robot": None, "calibration": None}
+# Each number's bound (from 0): a minute's boot, a servo slower than 10 s per 60 degrees, a deadband of the whole
+# pulse range, probabilities, a 32-bit seed, the flags.
+_MAXIMA = {"boot_ms": 60_000, "speed": 10, "deadband_us": 2000, "drop": 1, "corrupt": 1, "seed": 2**32 - 1,
+           "realtime": 1, "test_hooks": 1}
 
 
 def parse_options(url):
@@ -60,8 +64,9 @@ def parse_options(url):
             value = (float if key in _FLOAT_OPTIONS else int)(values[-1])
         except ValueError:
             raise URLOptionError(f"snailsim:// option {key} needs a number, not {values[-1]!r}") from None
-        if value < 0 or value != value or value == float("inf"):
-            raise URLOptionError(f"snailsim:// option {key} must be a finite number >= 0")
+        if not 0 <= value <= _MAXIMA[key]:   # NaN too
+            raise URLOptionError(f"snailsim:// option {key} must be a number from 0 to {_MAXIMA[key]:g}, not "
+                                 f"{values[-1][:40]!r}")
         options[key] = value
     if options["drop"] + options["corrupt"] > 1:
         raise URLOptionError("snailsim:// options drop + corrupt must not exceed 1")

@@ -253,3 +253,19 @@ def test_a_dry_run_is_bounded_in_frames(sims):
 ])
 def test_the_other_numbers_are_bounded(args, fragment):
     one_line_error(invoke(*args), 2, fragment)
+
+
+# Found by the hypothesis sweep (tests/host/cli/test_cli_sweep.py).
+@pytest.mark.parametrize("option", ["boot_ms=1e308", "speed=1e308", "deadband_us=1e308", "seed=99999999999999999999999",
+                                    "drop=nan", "realtime=2"])
+def test_every_snailsim_option_is_bounded(sims, option):
+    one_line_error(invoke("status", "--port", f"{SIM}?{option}"), 2, f"snailsim:// option {option.split('=')[0]} must "
+                                                                      "be a number from 0 to ")
+    assert sims() == []
+
+
+def test_a_file_name_that_is_not_utf8_is_written_back_as_given(tmp_path):
+    out = tmp_path / "\udcff.csv"   # the byte 0xff, as Python reads it from the command line
+    result = invoke("gait", "export", "-o", out)
+    assert result.exit_code == 0, result.output
+    assert result.stdout_bytes.startswith(b"wrote gait file " + bytes(tmp_path) + b"/\xff.csv: ")
