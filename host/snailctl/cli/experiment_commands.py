@@ -46,14 +46,21 @@ def _asker(mode):
     if mode == "never" or (mode == "auto" and not sys.stdin.isatty()):
         return None
 
+    closed = []   # stdin ended: no more prompts, every trial left unmeasured as Enter leaves it
+
     def ask(trial, record):
-        if mode == "auto" and trial.device_mm is not None:
+        if mode == "auto" and trial.device_mm is not None or closed:
             return None
         while True:
             try:
                 text = click.prompt(f"\nmeasured displacement of trial {trial.id} in mm (Enter to skip)",
                                     default="", show_default=False, err=True).strip()
             except click.Abort as e:    # Ctrl-C or a signal at the prompt: end the experiment as during a trial
+                if isinstance(e.__context__, EOFError):   # not Ctrl-C: the input ran out (< /dev/null, a pipe)
+                    click.echo("\nno more input: the trials are left unmeasured (`snailctl experiment measure` "
+                               "records them later).", err=True)
+                    closed.append(True)
+                    return None
                 raise (e.__context__ if isinstance(e.__context__, KeyboardInterrupt) else KeyboardInterrupt()) from None
             if not text:
                 return None

@@ -269,3 +269,12 @@ def test_a_file_name_that_is_not_utf8_is_written_back_as_given(tmp_path):
     result = invoke("gait", "export", "-o", out)
     assert result.exit_code == 0, result.output
     assert result.stdout_bytes.startswith(b"wrote gait file " + bytes(tmp_path) + b"/\xff.csv: ")
+
+
+def test_the_measure_prompt_at_the_end_of_its_input_leaves_the_trials_unmeasured(tmp_path):
+    """stdin ends (< /dev/null, a pipe): not Ctrl-C (exit 130, "stopped by Ctrl-C"), but no more prompts."""
+    result = invoke("experiment", "run", "fig7", "--port", SIM, "--measure", "always", "--notebook", tmp_path / "nb",
+                    "--json")
+    assert result.exit_code == 0, result.output
+    assert [t["measured_mm"] for t in strict_json(result.stdout)["trials"]] == [None, None]
+    assert result.stderr.count("measured displacement of trial") == 1 and "no more input" in result.stderr
