@@ -1,5 +1,6 @@
 """snailctl experiment: run a protocol of trials, record what was measured, import tracked trajectories."""
 import json
+import math
 import sys
 
 import click
@@ -65,9 +66,12 @@ def _asker(mode):
             if not text:
                 return None
             try:
-                return float(text)
+                value = float(text)
             except ValueError:
-                click.echo(f"{text!r} is not a number of mm", err=True)
+                value = None
+            if value is not None and math.isfinite(value):   # as `experiment measure --mm` takes it
+                return value
+            click.echo(f"{text[:40]!r} is not a {'' if value is None else 'finite '}number of mm", err=True)
     return ask
 
 

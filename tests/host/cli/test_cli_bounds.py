@@ -20,8 +20,8 @@ PATH_BYTES_MAX = 4095   # snailctl.textfile's: Linux's PATH_MAX less its NUL
 FASTEST = ROOT / "docs" / "gaits" / "fastest.csv"
 
 
-def invoke(*args, env=None):
-    return CliRunner().invoke(cli, [str(a) for a in args],
+def invoke(*args, env=None, input=None):
+    return CliRunner().invoke(cli, [str(a) for a in args], input=input,
                               env=dict({"SNAILCTL_PORT": None, "SNAILCTL_NOTEBOOK": None, **(env or {})}))
 
 
@@ -278,3 +278,12 @@ def test_the_measure_prompt_at_the_end_of_its_input_leaves_the_trials_unmeasured
     assert result.exit_code == 0, result.output
     assert [t["measured_mm"] for t in strict_json(result.stdout)["trials"]] == [None, None]
     assert result.stderr.count("measured displacement of trial") == 1 and "no more input" in result.stderr
+
+
+def test_the_measure_prompt_takes_finite_numbers_only(tmp_path):
+    """As `experiment measure --mm` does: inf would reach the notebook and its JSON export as Infinity."""
+    result = invoke("experiment", "run", "fig7", "--port", SIM, "--measure", "always", "--notebook", tmp_path / "nb",
+                    "--json", input="inf\nnan\n1e999\n57.2\n\n")
+    assert result.exit_code == 0, result.output
+    assert result.stderr.count("is not a finite number of mm") == 3
+    assert [t["measured_mm"] for t in strict_json(result.stdout)["trials"]] == [57.2, None]
