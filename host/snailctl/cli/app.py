@@ -3,6 +3,7 @@
 The group is lazy: `snailctl --help` lists the commands from COMMANDS without importing one, and a command's
 module is imported when it runs (or shows its own help), so that start-up costs click and little more.
 """
+import io
 import os
 import re
 import signal
@@ -193,7 +194,7 @@ def _bytes_as_given(stream):
     """Let `stream` (stdout) write a path's bytes back as they were given: a file name that is not UTF-8 reaches
     Python as lone surrogates (surrogateescape), which a strict stream refuses with a UnicodeEncodeError; stderr
     already writes them escaped."""
-    if getattr(stream, "errors", None) == "strict" and hasattr(stream, "reconfigure"):
+    if isinstance(stream, io.TextIOWrapper) and stream.errors == "strict":
         try:
             stream.reconfigure(errors="surrogateescape")
         except (ValueError, OSError):   # a closed or detached stream: leave it be
