@@ -54,7 +54,7 @@ LONG = "a" * 5000
 def test_a_path_too_long_for_any_file_is_one_sentence(sims, tmp_path, args, option):
     result = invoke(*(a.replace("{tmp}", str(tmp_path)) for a in args))
     one_line_error(result, 2, f"bytes long: a path is at most {PATH_BYTES_MAX} bytes")
-    assert len(result.stderr) < 400   # the path is shown shortened
+    assert len(result.stderr) < 700   # the path is shown shortened (a URL up to 300 characters)
     if option:
         assert result.stderr.rstrip().endswith(f"({option}).")
     assert sims() == []

@@ -80,7 +80,7 @@ def test_an_acceleration_limit_is_kept_and_the_result_is_about_the_cosine_line_o
     build.make_plan(d.gait, cal)
     if accel >= 3000:   # ramped phases beat the cosine once the ramps are short
         assert d.prediction.va_mm_s > 1.05 * d.baseline_prediction.va_mm_s
-    with pytest.raises(UsageError, match="the acceleration limit must be a number from 0.01 to 1e+07 mm/s"):
+    with pytest.raises(UsageError, match=r"the acceleration limit must be a number from 0.01 to 1e\+07 mm/s"):
         design_limits.from_calibration(cal, -1.0)
 
 
