@@ -31,7 +31,8 @@ WATCHDOG_16MS_CYCLES = 16_000 * 16
 def uno(query=""):
     require(ELF, "firmware")
     require(EMU, "harness")
-    return serial.serial_for_url(f"avrsim://{ELF}?emu={EMU}&board=uno{query}", baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
+    return serial.serial_for_url(f"avrsim://{ELF}?emu={EMU}&board=uno{query}", baudrate=P.BAUD,
+                                 timeout=P.REPLY_TIMEOUT_S)
 
 
 def hex_addresses(path):

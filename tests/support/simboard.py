@@ -12,7 +12,8 @@ from snailctl.wire.codec import FrameDecoder, encode_frame
 
 def open_sim(options="", boot=True):
     """An open snailsim:// port, past its boot delay unless boot=False."""
-    port = serial.serial_for_url("snailsim://" + (f"?{options}" if options else ""), baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
+    url = "snailsim://" + (f"?{options}" if options else "")
+    port = serial.serial_for_url(url, baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
     if boot:
         port.sleep(0.5)
     return port

@@ -28,7 +28,8 @@ def check_accel(accel_mm_s2):
         return None
     if isinstance(accel_mm_s2, bool) or not isinstance(accel_mm_s2, (int, float)) \
             or not 0 < accel_mm_s2 < math.inf:
-        raise UsageError(f"the acceleration limit must be a finite number of mm/s^2 above 0, not {accel_mm_s2!r}.", "accel_mm_s2")
+        raise UsageError(f"the acceleration limit must be a finite number of mm/s^2 above 0, not {accel_mm_s2!r}.",
+                         "accel_mm_s2")
     return float(accel_mm_s2)
 
 

@@ -101,7 +101,7 @@ class SimBoard:
         """Use `calibration` for lengths; the servos rest at its us0 (done before any motion)."""
         self.calibration = calibration
         self.servos = [Servo(c.us0, *self._servo_args) for c in calibration.channels]
-        self._unfollowed, self._unfollowed_frames = [], 0   # _tick_all's batches the servos have not followed yet
+        self._unfollowed, self._unfollowed_frames = [], 0   # frames played that the servos have not followed yet
         self.feet = make_feet(self.robot, *self._lengths_mm())
 
     def _lengths_mm(self):

@@ -13,7 +13,8 @@ def test_times_take_their_unit(text, seconds):
 
 @pytest.mark.parametrize("text,sentence", [
     ("abc", "the period must be a number, not 'abc'."), ("10 min", "the period must be a number, not '10 min'."),
-    ("1e999", "the period must be a finite number, not '1e999'."), ("nan", "the period must be a finite number, not 'nan'."),
+    ("1e999", "the period must be a finite number, not '1e999'."),
+    ("nan", "the period must be a finite number, not 'nan'."),
 ])
 def test_other_time_text_is_refused_with_the_field(text, sentence):
     with pytest.raises(UsageError) as e:

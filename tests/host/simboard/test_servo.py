@@ -1,4 +1,5 @@
-"""Tests for snailctl.simboard.servo: follow_all, the dry run's batch of frames, is follow() frame by frame, bit for bit."""
+"""Tests for snailctl.simboard.servo: follow_all, the dry run's batch of frames, is follow() frame by frame, bit
+for bit."""
 import numpy as np
 import pytest
 

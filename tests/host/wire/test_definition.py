@@ -33,7 +33,8 @@ def _broken(definition, section, key, value):
 @pytest.mark.parametrize("section, key, value, sentence", [
     ("protocol", "timer1_prescaler", 64, "protocol.tick_ns (500) must be timer1_prescaler / f_cpu_hz (64 / 16000000 Hz "
      "= 4000 ns)."),
-    ("protocol", "frame_us", 25000, "protocol.frame_us (25000) must be frame_ticks x tick_ns (40000 x 500 ns = 20000 us)."),
+    ("protocol", "frame_us", 25000,
+     "protocol.frame_us (25000) must be frame_ticks x tick_ns (40000 x 500 ns = 20000 us)."),
     ("protocol", "frame_ticks", 70000, "protocol.frame_us (20000) must be frame_ticks x tick_ns"),
     ("protocol", "payload_max", 60, "protocol.raw_max (61) must be seq + msg + payload_max + crc16 (64)."),
     ("protocol", "reply_timeout_ms", 5, "protocol.reply_timeout_ms (5) must outlast a whole request and its reply"),
@@ -61,7 +62,8 @@ def test_a_fault_bit_beyond_the_u8_is_refused(definition):
 
 def test_generation_stops_with_the_sentence(tmp_path):
     broken = tmp_path / "snailproto.toml"
-    broken.write_text((ROOT / "protocol" / "snailproto.toml").read_text().replace("frame_us = 20000", "frame_us = 21000"))
+    text = (ROOT / "protocol" / "snailproto.toml").read_text()
+    broken.write_text(text.replace("frame_us = 20000", "frame_us = 21000"))
     code = (f"import sys, pathlib; sys.path.insert(0, {str(ROOT / 'protocol')!r}); import generate; "
             f"generate.DEFINITION = pathlib.Path({str(broken)!r}); generate.ROOT = pathlib.Path({str(tmp_path)!r}); "
             "sys.exit(generate.main(['--check']))")
