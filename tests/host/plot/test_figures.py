@@ -153,8 +153,8 @@ def test_plot_commands_write_files_that_open_as_images(book, tmp_path, args, suf
     (["sweep", "9", "-o", "{tmp}/f.png"], "the notebook {nb} has no experiment 9."),
     (["trajectory", "99", "-o", "{tmp}/f.png"], "the notebook {nb} has no trial 99."),
     (["schedule", "--phase", "x", "-o", "{tmp}/f.png"], "cannot read the phase 'x'"),
-    (["schedule", "--cycles", "0", "-o", "{tmp}/f.png"], "the number of cycles to draw must be from 1 to 100, not 0."),
-    (["polar", "--friction-n", "0", "-o", "{tmp}/f.png"], "the friction must be a finite force above 0 N, not 0 N."),
+    (["schedule", "--cycles", "0", "-o", "{tmp}/f.png"], "the number of cycles to draw must be from 1 to 100, not 0 (--cycles)."),
+    (["polar", "--friction-n", "0", "-o", "{tmp}/f.png"], "the friction must be a finite force above 0 N, not 0 N (--friction-n)."),
     (["polar", "--phase", "T", "-o", "{tmp}/f.png"], "this command goes through every phase: leave --phase out."),
 ])
 def test_bad_plot_input_is_one_sentence(book, tmp_path, args, sentence):
