@@ -1,6 +1,5 @@
 """snailctl commands that talk to a board: run, info, status, stop, release, ports. Each opens its port once."""
 import contextlib
-import json
 import sys
 
 import click
@@ -55,7 +54,7 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
         record = session.run(board, the_plan, progress=progress, autorun=autorun)
     motion = measure.run_motion(the_plan, record)
     if as_json:
-        click.echo(json.dumps(json_out.run(gait, record, motion)))
+        click.echo(json_out.dumps(json_out.run(gait, record, motion)))
     else:
         click.echo(render.run_summary(gait, record, motion))
     if record.interrupted:
@@ -86,7 +85,7 @@ def info(port_url, as_json):
     from snailctl.board import session
     with session.connected(port_url) as board:
         fields = session.identify(board)
-    click.echo(json.dumps(json_out.info(fields)) if as_json else render.info(fields))
+    click.echo(json_out.dumps(json_out.info(fields)) if as_json else render.info(fields))
 
 
 @click.command()
@@ -105,7 +104,7 @@ def status(port_url, as_json):
     from snailctl.board import session
     with session.connected(port_url) as board:
         fields = session.status(board)
-    click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))
+    click.echo(json_out.dumps(json_out.status(fields)) if as_json else render.status(fields))
 
 
 @click.command()
@@ -121,7 +120,7 @@ def stop(port_url, as_json):
     from snailctl.board import session
     with session.connected(port_url) as board:
         fields = session.stop(board)
-    click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))
+    click.echo(json_out.dumps(json_out.status(fields)) if as_json else render.status(fields))
 
 
 @click.command()
@@ -140,7 +139,7 @@ def release(port_url, as_json):
     from snailctl.board import session
     with session.connected(port_url) as board:
         fields = session.release(board)
-    click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))
+    click.echo(json_out.dumps(json_out.status(fields)) if as_json else render.status(fields))
 
 
 @click.command("ports")
@@ -154,4 +153,4 @@ def ports_cmd(as_json):
     """
     from snailctl.board import ports
     infos = ports.list_ports()
-    click.echo(json.dumps(json_out.ports(infos)) if as_json else render.ports(infos))
+    click.echo(json_out.dumps(json_out.ports(infos)) if as_json else render.ports(infos))

@@ -1,9 +1,8 @@
 """snailctl commands that design gaits: gait export (a built-in gait as a gait file) and optimize."""
-import json
 
 import click
 
-from snailctl.cli import render
+from snailctl.cli import json_out, render
 from snailctl.cli.options import calibration_option, gait_options, json_option, make_gait, option
 
 # snailctl.design.search.OBJECTIVES and snailctl.model.dynamic.MODELS (a test holds them equal): importing
@@ -78,6 +77,6 @@ def optimize(objective, speed_mm_s, robot_path, model_name, friction_n, accel_mm
                                          accel_mm_s2, speed_mm_s)
     written = gaitfile.save(result.gait, output_path or f"{objective}-gait.toml")
     if as_json:
-        click.echo(json.dumps(design_render.as_dict(result, phys, written)))
+        click.echo(json_out.dumps(design_render.as_dict(result, phys, written)))
     else:
         click.echo(design_render.text(result, phys, limits, written))

@@ -1,9 +1,9 @@
 """snailctl flash: write the firmware this snailctl ships (or --hex FILE) to an UNO, verify, identify."""
-import json
 import sys
 
 import click
 
+from snailctl.cli import json_out
 from snailctl.cli.options import json_option, option, port_option
 
 
@@ -52,7 +52,7 @@ def flash_cmd(port_url, hex_path, as_json):
     finally:
         bars.close()
     if as_json:
-        click.echo(json.dumps(result.as_dict()))
+        click.echo(json_out.dumps(result.as_dict()))
         return
     board = f" ({result.board})" if result.board else ""
     click.echo(f"flashed {result.port}{board}: {result.bytes_written} bytes written and verified "

@@ -1,10 +1,37 @@
 """The --json documents of snailctl's commands, one schema each (docs/json.md states them; a test checks
 every command's output against it). Conventions: CRC-32s and build ids are 8 lowercase hex digits,
 states, boot codes and faults are names, pulses are in microseconds (`_us`), a value that does not
-apply is null, never left out.
+apply is null, never left out. Every document goes out through dumps(): strict JSON, never NaN or Infinity.
 """
+import json
+import math
+
+from snailctl.errors import SnailError
 from snailctl.wire import defs as P
 from snailctl.wire.defs import Boot, Fault, State
+
+
+def _not_finite(doc, where=""):
+    """Where the first number in `doc` that is not finite is, and what it is ("trials[0].measured_mm is inf")."""
+    if isinstance(doc, float) and not math.isfinite(doc):
+        return f"{where or 'value'} is {doc}"
+    if isinstance(doc, dict):
+        items = ((f"{where}.{k}" if where else str(k), v) for k, v in doc.items())
+    elif isinstance(doc, (list, tuple)):
+        items = ((f"{where}[{i}]", v) for i, v in enumerate(doc))
+    else:
+        return None
+    return next((found for found in (_not_finite(v, w) for w, v in items) if found), None)
+
+
+def dumps(doc):
+    """The JSON text of a command's document: strict JSON. A number that is not finite is refused in one sentence
+    (SnailError, exit 1) and nothing is printed: JSON has no NaN or Infinity, and a reader would choke on them."""
+    try:
+        return json.dumps(doc, allow_nan=False)
+    except ValueError:
+        raise SnailError(f"the JSON output's {_not_finite(doc)}, not a finite number, which JSON cannot hold: "
+                         "nothing is printed.") from None
 
 
 def hex32(value):

@@ -1,6 +1,5 @@
 """snailctl commands that need no board: predict, sweep, calibration."""
 import functools
-import json
 
 import click
 
@@ -87,7 +86,7 @@ def predict(gait_args, phys, calibration_path, ignore_speed_limit, as_json):
     _check_speed([gait], calibration_path, ignore_speed_limit, phys)
     pred = predictions.predict(gait, phys)
     if as_json:
-        click.echo(json.dumps(json_out.predict(gait, pred, phys.friction_n)))
+        click.echo(json_out.dumps(json_out.predict(gait, pred, phys.friction_n)))
     elif phys.is_papers:
         click.echo(render.prediction(gait, pred, phys.friction_n or 1.0))
     else:
@@ -125,7 +124,7 @@ def sweep(over, points, periods_text, gait_args, phys, calibration_path, ignore_
         doc = json_out.period_sweep(gaits, preds, phys.friction_n)
         text = "\n".join([render.model_line(phys.model_name, phys.robot, phys.servos),
                           render.period_sweep(gaits[0], gait_args["phase_text"] or "T/2", preds)])
-    click.echo(json.dumps(doc) if as_json else text)
+    click.echo(json_out.dumps(doc) if as_json else text)
 
 
 @click.command("calibration")
@@ -141,4 +140,4 @@ def calibration_cmd(calibration_path, as_json):
     from snailctl.table import calibration
     cal = calibration.load(calibration_path)
     source = calibration_path or "built-in defaults"
-    click.echo(json.dumps(json_out.calibration(cal, source)) if as_json else render.calibration(cal, source))
+    click.echo(json_out.dumps(json_out.calibration(cal, source)) if as_json else render.calibration(cal, source))

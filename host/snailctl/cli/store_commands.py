@@ -1,5 +1,4 @@
 """snailctl commands that keep a table on the board across power cycles: save, forget."""
-import json
 
 import click
 
@@ -41,7 +40,7 @@ def save(gait_args, autorun, cycles, port_url, calibration_path, ignore_speed_li
     the_plan = build.make_plan(gait, cal, cycles, saved=True, ignore_speed_limit=ignore_speed_limit)
     with session.connected(port_url, cal) as board:
         result = session.save(board, the_plan, autorun)
-    click.echo(json.dumps(json_out.save(gait, result)) if as_json else render.save_summary(gait, result))
+    click.echo(json_out.dumps(json_out.save(gait, result)) if as_json else render.save_summary(gait, result))
 
 
 @click.command()
@@ -60,4 +59,4 @@ def forget(port_url, as_json):
     from snailctl.board import session
     with session.connected(port_url) as board:
         fields = session.forget(board)
-    click.echo(json.dumps(json_out.status(fields)) if as_json else render.status(fields))
+    click.echo(json_out.dumps(json_out.status(fields)) if as_json else render.status(fields))
