@@ -43,7 +43,10 @@ class Trajectory:
                 raise UsageError(f"foot {foot} ({self.columns[f'foot{foot}']}) is tracked in fewer than 2 frames "
                                  f"of {self.source_name}.")
             moved.append(seen[-1] - seen[0])
-        return sum(moved) / len(moved)
+            if not math.isfinite(moved[-1]):
+                raise UsageError(f"foot {foot} of {self.source_name} moves from {seen[0]:g} mm to {seen[-1]:g} mm, "
+                                 "more mm than a number holds.")
+        return sum(x / len(moved) for x in moved)
 
 
 def _number(cell, decimal_comma):
@@ -99,6 +102,7 @@ def parse(text, source_name, time_column="t", foot_columns=None, unit="mm", time
                   for f, i in index.items()}
         except (ValueError, IndexError):
             raise UsageError(f"{source_name}, line {line}: expected numbers in the time and feet columns.") from None
+        _check_converted(source_name, line, row, index, xs, unit)
         if t_s and t <= t_s[-1]:
             raise UsageError(f"{source_name}, line {line}: the time {t:g} s does not follow {t_s[-1]:g} s.")
         t_s.append(t)
@@ -110,6 +114,14 @@ def parse(text, source_name, time_column="t", foot_columns=None, unit="mm", time
     columns = {"time": time_column, "time_unit": time_unit, "unit": unit, "reverse": bool(reverse),
                **{f"foot{f}": c for f, c in foot_columns.items()}}
     return Trajectory(source_name, text, columns, t_s, x_mm)
+
+
+def _check_converted(source_name, line, row, index, xs, unit):
+    """Positions stay finite once in mm: 1e306 m is a number, 1e309 mm is not."""
+    for foot, x in xs.items():
+        if x is not None and not math.isfinite(x):
+            raise UsageError(f"{source_name}, line {line}: foot {foot}'s position {row[index[foot]].strip()} {unit} "
+                             "is more mm than a number holds.")
 
 
 def _check_order(source_name, x_mm):
