@@ -6,7 +6,8 @@ UsageError is raised: input is checked before a port is opened.
 """
 
 EXIT_OK = 0
-EXIT_BOARD = 1          # the board is missing, busy, forbidden, the wrong one, or the link failed
+EXIT_BOARD = 1          # the board is missing, busy, forbidden, the wrong one, or the link failed; the notebook
+                        # cannot be used (busy, read-only, full, damaged)
 EXIT_USAGE = 2          # bad input: options, files, URLs (click's own usage errors too)
 EXIT_INTERRUPTED = 130  # Ctrl-C (128 + SIGINT), as a shell reports it
 EXIT_TERMINATED = 143   # SIGTERM (128 + 15)
@@ -47,6 +48,27 @@ class BoardError(SnailError):
 
 class ProtocolError(BoardError):
     """The board answered, but not as the protocol says (bad status, wrong version, bad CRC)."""
+
+
+class NotebookError(SnailError):
+    """The lab notebook cannot be used: busy, read-only, out of space, or damaged. Exit 1.
+
+    `reason` says why as a clause ("the disk is full"), for a sentence that names what was not written."""
+
+    exit_code = EXIT_BOARD
+
+    def __init__(self, message, reason=None):
+        super().__init__(message)
+        self.reason = reason or message.rstrip(".")
+
+
+class NotebookUnwritable(NotebookError):
+    """The notebook cannot be written (or read) now: locked past the busy timeout, read-only, out of space."""
+
+
+class NotebookDamaged(NotebookError):
+    """The notebook's file is damaged: a page, a table, its schema version or a stored value is not what
+    snailctl wrote."""
 
 
 class Terminated(KeyboardInterrupt):

@@ -1,10 +1,9 @@
 """snailctl experiment: run a protocol of trials, record what was measured, import tracked trajectories."""
-import json
 import sys
 
 import click
 
-from snailctl.cli import notebook_render
+from snailctl.cli import json_out, notebook_render
 from snailctl.cli.options import calibration_option, json_option, option, port_option
 from snailctl.errors import EXIT_INTERRUPTED, UsageError
 from snailctl.experiment import notebook, tracking   # light: sqlite3, csv; the rest loads when a command runs
@@ -12,6 +11,14 @@ from snailctl.experiment import notebook, tracking   # light: sqlite3, csv; the 
 notebook_option = option(
     "--notebook", "notebook_path", metavar="FILE", envvar=notebook.ENV_VAR, default=None,
     help="The lab notebook (SQLite); default: $XDG_DATA_HOME/snailctl/notebook.sqlite.")
+
+
+def open_book(notebook_path, create=False):
+    """The notebook (a context manager), a note on stderr for the writes kept beside it that it took in."""
+    book = notebook.open_notebook(notebook_path, create=create)
+    for path, ops in book.taken:
+        click.echo(notebook_render.taken(book.path, path, ops), err=True)
+    return book
 
 
 def _minutes(seconds):
@@ -58,9 +65,9 @@ def _asker(mode):
             if not text:
                 return None
             try:
-                return float(text)
-            except ValueError:
-                click.echo(f"{text!r} is not a number of mm", err=True)
+                return notebook.check_measured(float(text))
+            except (ValueError, UsageError):
+                click.echo(f"{text!r} is not a finite number of mm", err=True)
     return ask
 
 
@@ -111,7 +118,7 @@ def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, meas
         cal = calibration.load(calibration_path)
         protocols.plan(proto, cal)          # bad input: one sentence before the notebook or a port is opened
     progress = ProgressLine()
-    with notebook.open_notebook(notebook_path, create=resume_id is None) as book:
+    with open_book(notebook_path, create=resume_id is None) as book:
         try:
             if resume_id is None:
                 outcome = runner.run(book, proto, cal, port_url, progress, _asker(measure_mode))
@@ -120,7 +127,7 @@ def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, meas
         finally:
             progress.end()
         if as_json:
-            click.echo(json.dumps(outcome.as_dict()))
+            click.echo(json_out.dumps(outcome.as_dict()))
         else:
             rows = [dict(t.row, trial_id=t.id) for t in outcome.trials]
             click.echo(notebook_render.experiment(book.experiment(outcome.experiment_id), rows))
@@ -135,18 +142,22 @@ def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, meas
 @click.argument("trial_id", metavar="TRIAL")
 @option("--mm", "measured_mm", type=float, required=True, help="The robot's displacement you measured, in mm.")
 @notebook_option
-def measure_cmd(trial_id, measured_mm, notebook_path):
+@json_option
+def measure_cmd(trial_id, measured_mm, notebook_path, as_json):
     """Record the displacement you measured for a trial (forward positive, in mm).
+
+    A measurement the trial had already is replaced, and said.
 
     \b
     Example:
       snailctl experiment measure 12 --mm 57.2
     """
-    if measured_mm != measured_mm or measured_mm in (float("inf"), float("-inf")):
-        raise UsageError(f"the measured displacement must be a finite number of mm, not {measured_mm}.")
-    with notebook.open_notebook(notebook_path, create=False) as book:
-        book.set_measured(trial_id, measured_mm, "manual")
-        click.echo(f"trial {book.trial(trial_id).id}: measured {measured_mm:+.2f} mm")
+    with open_book(notebook_path) as book:
+        tid, replaced = book.set_measured(trial_id, measured_mm, "manual")
+    if as_json:
+        click.echo(json_out.dumps(notebook_render.measured_json(tid, measured_mm, "manual", replaced)))
+    else:
+        click.echo(f"trial {tid}: {notebook_render.measured(measured_mm, replaced)}")
 
 
 @experiment.command("track")
@@ -162,11 +173,13 @@ def measure_cmd(trial_id, measured_mm, notebook_path):
               help="The time column's unit.")
 @option("--reverse", is_flag=True, help="Positions grow from head to tail in the video: flip them.")
 @notebook_option
-def track_cmd(trial_id, csv_path, time_column, foot1, foot2, foot3, unit, time_unit, reverse, notebook_path):
+@json_option
+def track_cmd(trial_id, csv_path, time_column, foot1, foot2, foot3, unit, time_unit, reverse, notebook_path, as_json):
     """Import a trial's foot trajectories from a video-tracking CSV (Tracker, Kinovea).
 
     The whole trajectory is stored; the trial's measured displacement becomes the tracked feet's
-    mean displacement from the first to the last frame.
+    mean displacement from the first to the last frame (a measurement it had already is replaced,
+    and said).
 
     \b
     Example:
@@ -175,7 +188,12 @@ def track_cmd(trial_id, csv_path, time_column, foot1, foot2, foot3, unit, time_u
     traj = tracking.load(csv_path, time_column=time_column, foot_columns={1: foot1, 2: foot2, 3: foot3},
                          unit=unit, time_unit=time_unit, reverse=reverse)
     measured_mm = traj.displacement_mm()
-    with notebook.open_notebook(notebook_path, create=False) as book:
-        book.add_trajectory(trial_id, traj, measured_mm)
-        click.echo(f"trial {book.trial(trial_id).id}: {len(traj.t_s)} frames of feet "
-                   f"{', '.join(str(f) for f in sorted(traj.x_mm))} imported, measured {measured_mm:+.2f} mm")
+    with open_book(notebook_path) as book:
+        tid, _, replaced = book.add_trajectory(trial_id, traj, measured_mm)
+    feet, source = sorted(traj.x_mm), f"tracking:{traj.source_name}"
+    if as_json:
+        doc = notebook_render.measured_json(tid, measured_mm, source, replaced)
+        click.echo(json_out.dumps(dict(doc, frames=len(traj.t_s), feet=feet)))
+    else:
+        click.echo(f"trial {tid}: {len(traj.t_s)} frames of feet {', '.join(str(f) for f in feet)} imported, "
+                   f"{notebook_render.measured(measured_mm, replaced)}")

@@ -1,9 +1,9 @@
 """snailctl fit: robot and servo parameters from an experiment's measured trials (needs the fit extra: scipy)."""
-import json
 
 import click
 
-from snailctl.cli.experiment_commands import notebook_option
+from snailctl.cli import json_out
+from snailctl.cli.experiment_commands import notebook_option, open_book
 from snailctl.cli.model_commands import MODELS
 from snailctl.cli.options import json_option, option
 
@@ -42,11 +42,11 @@ def fit(experiment_id, params_text, notebook_path, robot_path, model_name, seed,
       snailctl fit 3 --params backlash_mm,jitter_us --calibration-out fitted-calibration.toml
     """
     from snailctl.experiment import fit as fitting
-    from snailctl.experiment import fit_params, notebook, runner
-    with notebook.open_notebook(notebook_path, create=False) as book:
+    from snailctl.experiment import fit_params
+    with open_book(notebook_path) as book:
         row = book.experiment(experiment_id)
         params = fit_params.parse(params_text)
-        start = fit_params.start(robot_path, runner.calibration_of(row["calibration_json"]), seed)
+        start = fit_params.start(robot_path, book.decoded(row, "calibration_json"), seed)
         result = fitting.fit(book, experiment_id, params, start, model_name)
     comment = (f"Fitted by `snailctl fit {result.experiment_id} --params {','.join(p.name for p in params)}` to "
                f"{result.measurements} measurements,\nstarting from {start.source}; "
@@ -58,7 +58,7 @@ def fit(experiment_id, params_text, notebook_path, robot_path, model_name, seed,
         fit_params.write(calibration_out, fit_params.calibration_toml(start.calibration, result.servo_values, comment),
                          "calibration file")
     if as_json:
-        click.echo(json.dumps(_json(result, output_path, calibration_out)))
+        click.echo(json_out.dumps(_json(result, output_path, calibration_out)))
     else:
         click.echo(_text(result, robot_text, output_path, calibration_out))
 

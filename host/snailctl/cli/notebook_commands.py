@@ -1,13 +1,12 @@
 """snailctl notebook: list, show and export what the lab notebook holds."""
 import csv
 import io
-import json
 
 import click
 
-from snailctl.cli import notebook_render
-from snailctl.cli.experiment_commands import notebook_option
-from snailctl.cli.options import option
+from snailctl.cli import json_out, notebook_render
+from snailctl.cli.experiment_commands import notebook_option, open_book
+from snailctl.cli.options import json_option, option
 from snailctl.experiment import notebook
 
 
@@ -23,7 +22,7 @@ def notebook_group():
 
 @notebook_group.command("list")
 @notebook_option
-@option("--json", "as_json", is_flag=True, help="Print JSON instead of text.")
+@json_option
 def list_cmd(notebook_path, as_json):
     """List the experiments: id, state, trials done of planned, when, where.
 
@@ -31,11 +30,11 @@ def list_cmd(notebook_path, as_json):
     Example:
       snailctl notebook list --json
     """
-    with notebook.open_notebook(notebook_path, create=False) as book:
+    with open_book(notebook_path) as book:
         rows = book.experiments()
     if as_json:
         keys = ("id", "name", "state", "trials_done", "trials_planned", "port", "started_at", "finished_at")
-        click.echo(json.dumps([{k: r[k] for k in keys} for r in rows]))
+        click.echo(json_out.dumps([{k: r[k] for k in keys} for r in rows]))
     else:
         click.echo(notebook_render.experiments(rows))
 
@@ -50,7 +49,7 @@ def show_cmd(experiment_id, notebook_path):
     Example:
       snailctl notebook show 1
     """
-    with notebook.open_notebook(notebook_path, create=False) as book:
+    with open_book(notebook_path) as book:
         row = book.experiment(experiment_id)
         trials = [dict(t.row, trial_id=t.id) for t in book.trials(experiment_id)]
     click.echo(notebook_render.experiment(row, trials))
@@ -73,11 +72,11 @@ def export_cmd(experiment_id, fmt, notebook_path):
       snailctl notebook export 1 --format csv > trials.csv
       snailctl notebook export --format json
     """
-    with notebook.open_notebook(notebook_path, create=False) as book:
+    with open_book(notebook_path) as book:
         ids = [book.experiment(experiment_id)["id"]] if experiment_id else [e["id"] for e in book.experiments()]
         experiments = [_experiment_json(book, i) for i in ids]
     if fmt == "json":
-        click.echo(json.dumps(experiments[0] if experiment_id else experiments))
+        click.echo(json_out.dumps(experiments[0] if experiment_id else experiments))
         return
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
@@ -86,3 +85,4 @@ def export_cmd(experiment_id, fmt, notebook_path):
         for t in e["trials"]:
             writer.writerow((e["experiment_id"], *("" if t[k] is None else t[k] for k in notebook.TRIAL_KEYS)))
     click.echo(out.getvalue(), nl=False)
+

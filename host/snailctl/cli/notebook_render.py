@@ -1,4 +1,5 @@
 """Readable text for experiments and trials (the notebook's tables, a run's outcome)."""
+import math
 
 
 def _mm(x):
@@ -30,3 +31,39 @@ def experiment(e, trial_rows):
             f"port {e['port']}, firmware build {e['firmware_build'] or 'unknown'}, protocol v{e['protocol_version']}, "
             f"snailctl {e['host_version']}, started {e['started_at']}"]
     return "\n".join(head + [trials(trial_rows)])
+
+
+def _source(source):
+    """Where a measurement came from, in words (the trials table's measured_source)."""
+    if source == "manual":
+        return "entered by hand"
+    if source == "prompt":
+        return "entered at the run's prompt"
+    if source and source.startswith("tracking:"):
+        return f"tracked in {source[len('tracking:'):]}"
+    return "from an earlier snailctl"
+
+
+def measured(measured_mm, replaced):
+    """'measured -0.40 mm', and what it replaced: ', replacing +57.20 mm (entered by hand)'."""
+    text = f"measured {_mm(measured_mm)} mm"
+    if replaced is None:
+        return text
+    old = replaced["measured_mm"]
+    old = _mm(old) if math.isfinite(old) else f"{old:+}"
+    return f"{text}, replacing {old} mm ({_source(replaced['measured_source'])})"
+
+
+def measured_json(trial_id, measured_mm, source, replaced):
+    """A trial's new measurement, and the one it replaced (null if none; its mm null if it was not finite)."""
+    if replaced is not None:
+        old = replaced["measured_mm"]
+        replaced = {"measured_mm": old if math.isfinite(old) else None, "measured_source": replaced["measured_source"]}
+    return {"trial_id": trial_id, "measured_mm": measured_mm, "measured_source": source, "replaced": replaced}
+
+
+def taken(notebook_path, kept_path, ops):
+    """The note for writes kept beside a notebook that it took in when it opened."""
+    from snailctl.experiment import pending
+    return f"note: the notebook {notebook_path} took in {pending.count(ops)} kept in {kept_path}."
+

@@ -1,10 +1,9 @@
 """snailctl plot: the paper's figures (needs the plot extra: pip install 'snailctl[plot]')."""
 import click
 
-from snailctl.cli.experiment_commands import notebook_option
+from snailctl.cli.experiment_commands import notebook_option, open_book
 from snailctl.cli.options import gait_options, gait_options_without_phase, make_gait, option
 from snailctl.errors import UsageError
-from snailctl.experiment import notebook
 
 output_options = [
     option("--output", "-o", "output_path", metavar="FILE", default=None,
@@ -17,6 +16,13 @@ def _output(fn):
     for option in reversed(output_options):
         fn = option(fn)
     return fn
+
+
+def _drawable(trial):
+    """A trial whose gait and board-reported feet decode (NotebookDamaged naming them otherwise)."""
+    trial.decoded("gait_json")
+    trial.decoded("device_feet_json")
+    return trial
 
 
 def _prepare(output_path, show):
@@ -87,8 +93,8 @@ def trajectory(trial_id, notebook_path, output_path, show):
       snailctl plot trajectory 1 -o trial1.pdf
     """
     canvas, path = _prepare(output_path, show)
-    with notebook.open_notebook(notebook_path, create=False) as book:
-        trial = book.trial(trial_id)
+    with open_book(notebook_path) as book:
+        trial = _drawable(book.trial(trial_id))
         points = book.trajectory_points(trial.id)
     from snailctl.plot import notebook_figures
     canvas.save(notebook_figures.trajectory(trial.row, points), path, show)
@@ -106,9 +112,9 @@ def sweep(experiment_id, notebook_path, output_path, show):
       snailctl plot sweep 1 -o fig9.png
     """
     canvas, path = _prepare(output_path, show)
-    with notebook.open_notebook(notebook_path, create=False) as book:
+    with open_book(notebook_path) as book:
         row = book.experiment(experiment_id)
-        trials = [t.row for t in book.trials(experiment_id)]
+        trials = [_drawable(t).row for t in book.trials(experiment_id)]
     if not trials:
         raise UsageError(f"experiment {row['id']} has no recorded trials to plot yet.")
     from snailctl.plot import notebook_figures

@@ -53,6 +53,7 @@ def observations(book, experiment_id):
     """(Observations of the measured trials, ids of the trials left out) of an experiment."""
     found, left_out = [], []
     for trial in book.trials(experiment_id):
+        trial.decoded("gait_json")              # NotebookDamaged if the stored gait is not one
         gait = Gait(**json.loads(trial.gait_json))
         points = book.trajectory_points(trial.id)
         obs = Observation(trial.id, gait, trial.cycles, trial.measured_mm)

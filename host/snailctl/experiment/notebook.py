@@ -6,18 +6,29 @@ schema is versioned (PRAGMA user_version): opening an older notebook runs the mi
 version, each in the same transaction as its version bump; a newer or a foreign file is refused with
 one sentence. Every write is one transaction: a trial is recorded whole or not at all, so a crash or a
 power cut mid-experiment loses at most the trial in progress.
+
+Another connection's lock is waited for up to BUSY_TIMEOUT_S (SQLite's busy timeout), then refused in one
+sentence (NotebookUnwritable), as a read-only file or folder and a full disk are; a write the runner could
+not make is kept beside the notebook (snailctl.experiment.pending) and taken in when the notebook is next
+opened. Every value is checked as it leaves the file (notebook_rows) and the file's tables as it opens
+(notebook_sqlite): a damaged notebook is one sentence naming the file and what is wrong (NotebookDamaged).
 """
+import functools
 import json
 import math
 import os
 import pathlib
 import sqlite3
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from snailctl.errors import UsageError
+from snailctl.experiment import notebook_rows, notebook_sqlite, pending
+from snailctl.experiment.notebook_sqlite import damaged
 
 ENV_VAR = "SNAILCTL_NOTEBOOK"
+BUSY_TIMEOUT_S = 10.0         # how long a lock another connection holds is waited for, per statement
+ID_MAX = 2 ** 63 - 1          # SQLite's largest INTEGER: every experiment and trial id is from 1 to this
 APPLICATION_ID = 0x534E4C42   # "SNLB"
 TRIAL_KEYS = ("trial_id", "waveform", "period_s", "phase_s", "cycles", "predicted_mm", "device_mm", "measured_mm")
 
@@ -74,17 +85,33 @@ def _json_number(x):
     return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else x
 
 
+def check_measured(measured_mm):
+    """A measured displacement in mm, as the notebook takes it: a finite number (UsageError otherwise)."""
+    if isinstance(measured_mm, bool) or not isinstance(measured_mm, (int, float)) or not math.isfinite(measured_mm):
+        raise UsageError(f"the measured displacement must be a finite number of mm, not {measured_mm}.")
+    return float(measured_mm)
+
+
 @dataclass
 class Trial:
-    """A recorded trial, as the notebook holds it."""
+    """A recorded trial, as the notebook holds it (every value checked as it was read)."""
 
     row: dict
+    notebook_path: str = field(default=None, repr=False)
 
     def __getattr__(self, name):
         try:
             return self.row[name]
         except KeyError:
             raise AttributeError(name) from None
+
+    def decoded(self, column):
+        """A `_json` column decoded (gait_json: the Gait or KnotGait; the feet: a list; ...); NotebookDamaged
+        naming the trial and the column if the stored text is not what snailctl wrote."""
+        value, problem = notebook_rows.decode(f"trial {self.row['id']}", column, self.row[column])
+        if problem:
+            raise damaged(self.notebook_path, problem)
+        return value
 
     @property
     def gait(self):
@@ -98,30 +125,45 @@ class Trial:
 
 
 class Notebook:
-    """An open notebook (a context manager); every method that writes is one transaction."""
+    """An open notebook (a context manager); every method that writes is one transaction.
 
-    def __init__(self, path):
+    Opening checks the file (a notebook, its schema version, the tables and columns that version has),
+    migrates an older one, then takes in the writes kept beside it (`taken`: [(file, ops)]); with
+    checks=False it only connects (`snailctl notebook check` looks at the rest itself)."""
+
+    def __init__(self, path, checks=True):
         self.path = pathlib.Path(path)
+        self.busy_timeout_s = BUSY_TIMEOUT_S
+        self.taken = []
         if self.path.is_dir():
             raise UsageError(f"the notebook {self.path} is a folder, not a file.")
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self.db = sqlite3.connect(self.path, isolation_level=None)
+            self.db = sqlite3.connect(self.path, isolation_level=None, timeout=self.busy_timeout_s)
         except (OSError, sqlite3.Error) as e:
             raise UsageError(f"cannot open the notebook {self.path}: {e}.") from None
         self.db.row_factory = sqlite3.Row
+        if not checks:
+            return
         try:
             self._check_and_migrate()
-        except sqlite3.OperationalError as e:      # locked, read-only, out of space: a notebook, but not usable
+            problems = notebook_sqlite.schema_problems(self.db, self.columns)
+            if problems:
+                raise damaged(self.path, problems[0])
+            self.db.execute("PRAGMA foreign_keys = ON")
+            self.taken = pending.take(self)
+        except sqlite3.Error as e:
+            error = self._error(e, "read")
             self.db.close()
-            raise UsageError(f"cannot use the notebook {self.path}: {e}.") from None
-        except sqlite3.DatabaseError as e:
-            self.db.close()
-            raise UsageError(f"{self.path} is not a snailctl notebook ({e}).") from None
-        except UsageError:
+            raise error from None
+        except BaseException:
             self.db.close()
             raise
-        self.db.execute("PRAGMA foreign_keys = ON")
+
+    @functools.cached_property
+    def columns(self):
+        """{table: ((column, declared type, not null), ...)} of a notebook at this snailctl's schema version."""
+        return notebook_sqlite.expected_columns(MIGRATIONS)
 
     def __enter__(self):
         return self
@@ -132,40 +174,104 @@ class Notebook:
     def close(self):
         self.db.close()
 
+    def _error(self, e, doing, what=""):
+        return notebook_sqlite.error(self.path, self.db, e, doing, self.busy_timeout_s, what)
+
     def _check_and_migrate(self):
         app_id = self.db.execute("PRAGMA application_id").fetchone()[0]
         version = self.db.execute("PRAGMA user_version").fetchone()[0]
-        tables = self.db.execute("SELECT count(*) FROM sqlite_master").fetchone()[0]
+        tables = {r[0] for r in self.db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
         if app_id != APPLICATION_ID and (app_id or version or tables):
             raise UsageError(f"{self.path} is not a snailctl notebook (an SQLite file of something else).")
+        if version < 0:
+            raise damaged(self.path, f"its schema version (PRAGMA user_version) is {version}, which no snailctl "
+                                     f"writes (this one knows 0 to {VERSION})")
         if version > VERSION:
             raise UsageError(f"the notebook {self.path} has schema version {version}, newer than this snailctl's "
                              f"{VERSION}: upgrade snailctl.")
+        if version < VERSION:
+            later = sorted(tables & (set(self.columns) - set(notebook_sqlite.expected_columns(MIGRATIONS[:version]))))
+            if later:
+                raise damaged(self.path, f"its schema version (PRAGMA user_version) is {version}, but it holds the "
+                                         f"table {later[0]} of a later version")
         for k in range(version, VERSION):
-            self.db.execute("BEGIN IMMEDIATE")
-            try:
+            def migrate(db, k=k):
                 for statement in MIGRATIONS[k].split(";"):
                     if statement.strip():
-                        self.db.execute(statement)
-                self.db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
-                self.db.execute(f"PRAGMA user_version = {k + 1}")
-                self.db.execute("COMMIT")
-            except BaseException:
+                        db.execute(statement)
+                db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
+                db.execute(f"PRAGMA user_version = {k + 1}")
+            self._transaction(migrate, "update", f" from schema version {k} to {k + 1}")
+
+    def _transaction(self, work, doing="write to", what=""):
+        """work(db) in one transaction (BEGIN IMMEDIATE: the lock is waited for first); its result. An SQLite
+        error becomes the notebook's sentence (an IntegrityError stays one), and nothing of it is kept."""
+        try:
+            self.db.execute("BEGIN IMMEDIATE")
+            result = work(self.db)
+            self.db.execute("COMMIT")
+            return result
+        except sqlite3.IntegrityError:
+            self._rollback()
+            raise
+        except sqlite3.Error as e:
+            self._rollback()
+            raise self._error(e, doing, what) from None
+        except BaseException:
+            self._rollback()
+            raise
+
+    def _rollback(self):
+        """Undo the transaction in progress, if SQLite has not already (it has after a full disk)."""
+        if self.db.in_transaction:
+            try:
                 self.db.execute("ROLLBACK")
-                raise
+            except sqlite3.Error:
+                pass
 
     def _write(self, sql_and_args):
         """Run [(sql, args), ...] in one transaction; the last statement's lastrowid."""
-        self.db.execute("BEGIN IMMEDIATE")
-        try:
+        def work(db):
             last = None
             for sql, args in sql_and_args:
-                last = self.db.execute(sql, args).lastrowid
-            self.db.execute("COMMIT")
+                last = db.execute(sql, args).lastrowid
             return last
-        except BaseException:
-            self.db.execute("ROLLBACK")
-            raise
+        return self._transaction(work)
+
+    def _rows(self, sql, args=()):
+        """The rows of a query, as dicts; an SQLite error is the notebook's sentence."""
+        try:
+            return [dict(r) for r in self.db.execute(sql, args).fetchall()]
+        except sqlite3.Error as e:
+            raise self._error(e, "read") from None
+
+    def _checked(self, table, row, where):
+        problem = notebook_rows.row_problem(where, self.columns[table], row)
+        if problem:
+            raise damaged(self.path, problem)
+        return row
+
+    def check_writable(self):
+        """Refuse now what would refuse a trial's write later: damage (PRAGMA quick_check), a lock held past the
+        busy timeout, a read-only file or folder. Nothing is written."""
+        lines = [" ".join(str(r["quick_check"]).split()) for r in self._rows("PRAGMA quick_check(5)")]
+        if lines != ["ok"]:
+            raise damaged(self.path, notebook_sqlite.summary(lines).replace("integrity_check", "quick_check"))
+
+        def probe(db):   # the header rewritten as it is: the journal is created, then rolled back
+            db.execute(f"PRAGMA user_version = {VERSION}")
+            raise _ProbeDone
+        try:
+            self._transaction(probe)
+        except _ProbeDone:
+            pass
+
+    # writes the notebook refused, kept beside it
+
+    def keep(self, ops):
+        """Keep writes the notebook refused (pending.OPS) until it is next opened: (the file, None), or (None,
+        why no file took them)."""
+        return pending.keep(self.path, ops)
 
     # experiments
 
@@ -174,8 +280,8 @@ class Notebook:
         return self._write([(
             "INSERT INTO experiments (name, protocol_json, calibration_json, trials_planned, port, firmware_build,"
             " protocol_version, host_version, state, started_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, 'running', ?)",
-            (protocol.name, json.dumps(protocol.as_dict()), json.dumps(calibration.as_dict()), trials_planned,
-             port, board.get("firmware_build"), board.get("protocol_version"), host_version, now()))])
+            (protocol.name, notebook_rows.dumps(protocol.as_dict()), notebook_rows.dumps(calibration.as_dict()),
+             trials_planned, port, board.get("firmware_build"), board.get("protocol_version"), host_version, now()))])
 
     def set_state(self, experiment_id, state):
         finished = now() if state == "done" else None
@@ -184,17 +290,26 @@ class Notebook:
 
     def experiment(self, experiment_id):
         """The experiment's row as a dict; UsageError if there is none."""
-        row = self.db.execute("SELECT * FROM experiments WHERE id = ?", (_id(experiment_id),)).fetchone()
-        if row is None:
+        eid = _id(experiment_id)
+        rows = self._rows("SELECT * FROM experiments WHERE id = ?", (eid,))
+        if not rows:
             raise UsageError(f"the notebook {self.path} has no experiment {experiment_id}.")
-        return dict(row)
+        return self._checked("experiments", rows[0], f"experiment {eid}")
+
+    def decoded(self, experiment_row, column):
+        """An experiment's `_json` column decoded (protocol_json: the Protocol, calibration_json: the
+        Calibration); NotebookDamaged naming the experiment and the column if it is not what snailctl wrote."""
+        value, problem = notebook_rows.decode(f"experiment {experiment_row['id']}", column, experiment_row[column])
+        if problem:
+            raise damaged(self.path, problem)
+        return value
 
     def experiments(self):
         """Every experiment, with its count of recorded trials, oldest first."""
-        rows = self.db.execute(
+        rows = self._rows(
             "SELECT e.*, (SELECT count(*) FROM trials t WHERE t.experiment_id = e.id) AS trials_done "
-            "FROM experiments e ORDER BY e.id").fetchall()
-        return [dict(r) for r in rows]
+            "FROM experiments e ORDER BY e.id")
+        return [self._checked("experiments", r, f"experiment {r['id']}") for r in rows]
 
     # trials
 
@@ -212,77 +327,106 @@ class Notebook:
             raise UsageError(f"trial {record['idx'] + 1} of experiment {experiment_id} is already in the notebook "
                              "(is another snailctl running it?).") from None
 
+    def _trial(self, row):
+        return Trial(self._checked("trials", row, f"trial {row['id']}"), str(self.path))
+
     def trials(self, experiment_id=None):
         """The trials of one experiment (or all), in order."""
         if experiment_id is None:
-            rows = self.db.execute("SELECT * FROM trials ORDER BY experiment_id, idx").fetchall()
+            rows = self._rows("SELECT * FROM trials ORDER BY experiment_id, idx")
         else:
             self.experiment(experiment_id)
-            rows = self.db.execute("SELECT * FROM trials WHERE experiment_id = ? ORDER BY idx",
-                                   (_id(experiment_id),)).fetchall()
-        return [Trial(dict(r)) for r in rows]
+            rows = self._rows("SELECT * FROM trials WHERE experiment_id = ? ORDER BY idx", (_id(experiment_id),))
+        return [self._trial(r) for r in rows]
 
     def trial(self, trial_id):
-        row = self.db.execute("SELECT * FROM trials WHERE id = ?", (_id(trial_id, "trial"),)).fetchone()
+        rows = self._rows("SELECT * FROM trials WHERE id = ?", (_id(trial_id, "trial"),))
+        if not rows:
+            raise UsageError(f"the notebook {self.path} has no trial {trial_id}.")
+        return self._trial(rows[0])
+
+    def _replacing(self, db, trial_id):
+        """The measurement a write is about to replace ({measured_mm, measured_source}, or None); UsageError if
+        there is no such trial. Read inside the write's transaction, without the row's other checks."""
+        row = db.execute("SELECT measured_mm, measured_source FROM trials WHERE id = ?", (trial_id,)).fetchone()
         if row is None:
             raise UsageError(f"the notebook {self.path} has no trial {trial_id}.")
-        return Trial(dict(row))
+        if row["measured_mm"] is None:
+            return None
+        return {"measured_mm": row["measured_mm"], "measured_source": row["measured_source"]}
 
     def set_measured(self, trial_id, measured_mm, source):
-        """The displacement a user measured for a trial (mm), and where it came from."""
-        self.trial(trial_id)
-        self._write([("UPDATE trials SET measured_mm = ?, measured_source = ? WHERE id = ?",
-                      (measured_mm, source, _id(trial_id, "trial")))])
+        """The displacement a user measured for a trial (mm), and where it came from: (the trial's id, the
+        measurement it replaced ({measured_mm, measured_source}) or None)."""
+        tid, measured_mm = _id(trial_id, "trial"), check_measured(measured_mm)
+
+        def work(db):
+            replaced = self._replacing(db, tid)
+            db.execute("UPDATE trials SET measured_mm = ?, measured_source = ? WHERE id = ?",
+                       (measured_mm, source, tid))
+            return tid, replaced
+        return self._transaction(work)
 
     # trajectories
 
     def add_trajectory(self, trial_id, trajectory, measured_mm):
-        """Store a tracked trajectory whole (its source text and every point) and the trial's measured mm."""
-        trial_id = _id(trial_id, "trial")
-        self.trial(trial_id)
-        self.db.execute("BEGIN IMMEDIATE")
-        try:
-            tid = self.db.execute(
+        """Store a tracked trajectory whole (its source text and every point) and the trial's measured mm: (the
+        trial's id, the trajectory's id, the measurement it replaced or None)."""
+        tid, measured_mm = _id(trial_id, "trial"), check_measured(measured_mm)
+
+        def work(db):
+            replaced = self._replacing(db, tid)
+            trajectory_id = db.execute(
                 "INSERT INTO trajectories (trial_id, source_name, source_text, columns_json, imported_at)"
                 " VALUES (?, ?, ?, ?, ?)",
-                (trial_id, trajectory.source_name, trajectory.source_text, json.dumps(trajectory.columns),
+                (tid, trajectory.source_name, trajectory.source_text, notebook_rows.dumps(trajectory.columns),
                  now())).lastrowid
-            self.db.executemany(
+            db.executemany(
                 "INSERT INTO trajectory_points (trajectory_id, t_s, x1_mm, x2_mm, x3_mm) VALUES (?, ?, ?, ?, ?)",
-                [(tid, t, *(_json_number(x) for x in xs)) for t, xs in trajectory.rows()])
-            self.db.execute("UPDATE trials SET measured_mm = ?, measured_source = ? WHERE id = ?",
-                            (measured_mm, f"tracking:{trajectory.source_name}", trial_id))
-            self.db.execute("COMMIT")
-        except BaseException:
-            self.db.execute("ROLLBACK")
-            raise
-        return tid
+                [(trajectory_id, t, *(_json_number(x) for x in xs)) for t, xs in trajectory.rows()])
+            db.execute("UPDATE trials SET measured_mm = ?, measured_source = ? WHERE id = ?",
+                       (measured_mm, f"tracking:{trajectory.source_name}", tid))
+            return tid, trajectory_id, replaced
+        return self._transaction(work)
 
     def trajectory_points(self, trial_id):
         """The last imported trajectory of a trial: (t_s, x1_mm, x2_mm, x3_mm) rows (None: untracked), or []."""
-        row = self.db.execute("SELECT id FROM trajectories WHERE trial_id = ? ORDER BY id DESC LIMIT 1",
-                              (_id(trial_id, "trial"),)).fetchone()
-        if row is None:
+        tid = _id(trial_id, "trial")
+        rows = self._rows("SELECT id FROM trajectories WHERE trial_id = ? ORDER BY id DESC LIMIT 1", (tid,))
+        if not rows:
             return []
-        return [tuple(r) for r in self.db.execute(
-            "SELECT t_s, x1_mm, x2_mm, x3_mm FROM trajectory_points WHERE trajectory_id = ? ORDER BY rowid",
-            (row[0],))]
+        columns = [c for c in self.columns["trajectory_points"] if c[0] != "trajectory_id"]
+        points = self._rows("SELECT t_s, x1_mm, x2_mm, x3_mm FROM trajectory_points WHERE trajectory_id = ? "
+                            "ORDER BY rowid", (rows[0]["id"],))
+        for n, point in enumerate(points, start=1):
+            problem = notebook_rows.row_problem(f"trial {tid}'s tracked point {n}", columns, point)
+            if problem:
+                raise damaged(self.path, problem)
+        return [(p["t_s"], p["x1_mm"], p["x2_mm"], p["x3_mm"]) for p in points]
+
+
+class _ProbeDone(Exception):
+    """check_writable's probe got as far as a write: undo it."""
+
+
+def _shown(value):
+    text = repr(value if isinstance(value, str) else str(value))
+    return text if len(text) <= 40 else f"{text[:30]}...' ({len(str(value))} characters)"
 
 
 def _id(value, what="experiment"):
     article = "an" if what[0] in "aeiou" else "a"
-    try:
-        number = None if isinstance(value, bool) else int(str(value))
-    except ValueError:
-        number = None
-    if number is None or number < 1:
-        raise UsageError(f"{article} {what} id is a whole number from 1 up, not {value!r}.")
+    text = "" if isinstance(value, bool) else str(value).strip()
+    digits = text.lstrip("0")
+    number = int(text) if text.isascii() and text.isdigit() and len(digits) <= len(str(ID_MAX)) else None
+    if number is None or not 1 <= number <= ID_MAX:
+        raise UsageError(f"{article} {what} id is a whole number from 1 to {ID_MAX}, not {_shown(value)}.")
     return number
 
 
-def open_notebook(path=None, create=True):
+def open_notebook(path=None, create=True, checks=True):
     """The Notebook at `path`, else at default_path(); without `create`, UsageError if there is none yet."""
     path = default_path() if path is None else pathlib.Path(path)
     if not create and not path.exists():
         raise UsageError(f"there is no notebook {path} yet: `snailctl experiment run` starts one.")
-    return Notebook(path)
+    return Notebook(path, checks=checks)

@@ -7,17 +7,20 @@ RunRecord becomes motion through snailctl.model.measure.run_motion: what the boa
 snailsim://'s simulated feet, or the emulated firmware's measured pulses. A trial is written in one
 transaction when it ends. Ctrl-C stops the robot (session.run sends STOP) and ends the experiment as
 'interrupted' with the trials done so far; resume() plays the ones still missing.
+
+The notebook is checked before the port opens (damage, a lock, a read-only file or folder). A trial that
+played but that the notebook then refuses (locked past its busy timeout, full, read-only, damaged) is kept
+beside it (snailctl.experiment.pending), the experiment stops before its next trial, and the one sentence
+says where the trial is; the next command that opens the notebook adds it.
 """
-import json
 from dataclasses import asdict, dataclass
 
 from snailctl import __version__
 from snailctl.board import session
-from snailctl.errors import BoardError, SnailError, UsageError
-from snailctl.experiment import protocols
-from snailctl.experiment.notebook import now
+from snailctl.errors import BoardError, NotebookError, SnailError, UsageError
+from snailctl.experiment import notebook_rows, protocols
+from snailctl.experiment.notebook import Trial, now
 from snailctl.model import measure
-from snailctl.table import calibration as calib
 from snailctl.wire.defs import FRAME_S
 
 
@@ -62,14 +65,14 @@ def _row(trial, record, motion, calibration, about, started_at):
     return {
         "idx": trial.index, "waveform": plan.gait.waveform, "period_s": plan.gait.period_s,
         "phase_s": trial.phase_s, "phase_label": trial.phase_label, "cycles": plan.cycles,
-        "gait_json": json.dumps(asdict(plan.gait)),
+        "gait_json": notebook_rows.dumps(asdict(plan.gait)),
         "predicted_mm": pred.net_mm_per_cycle * plan.cycles, "predicted_va_mm_s": pred.va_mm_s,
         "predicted_pa_mw": pred.pa_mw,
-        "predicted_feet_json": json.dumps([x * plan.cycles for x in pred.feet_mm_per_cycle]),
+        "predicted_feet_json": notebook_rows.dumps([x * plan.cycles for x in pred.feet_mm_per_cycle]),
         "device_mm": device_mm, "device_kind": kind,
-        "device_feet_json": None if device_feet is None else json.dumps(device_feet),
-        "run_json": json.dumps(dict(record.as_dict(), **motion.as_dict())),
-        "calibration_json": json.dumps(calibration.as_dict()), "port": record.port,
+        "device_feet_json": None if device_feet is None else notebook_rows.dumps(device_feet),
+        "run_json": notebook_rows.dumps(dict(record.as_dict(), **motion.as_dict())),
+        "calibration_json": notebook_rows.dumps(calibration.as_dict()), "port": record.port,
         "firmware_build": about["firmware_build"], "protocol_version": about["protocol_version"],
         "host_version": __version__,
         "started_at": started_at, "finished_at": now(),
@@ -78,14 +81,66 @@ def _row(trial, record, motion, calibration, about, started_at):
 
 def calibration_of(stored_json):
     """The Calibration an experiment was planned with, from its notebook record."""
-    channels = json.loads(stored_json)["channels"]
-    return calib.from_dict({c["name"]: {k: v for k, v in c.items() if k not in ("name", "pin")} for c in channels},
-                           where="the notebook's calibration")
+    return notebook_rows.calibration(notebook_rows.loads(stored_json))
 
 
 def _about(board):
     """The connected board's firmware build and protocol version, as the notebook keeps them."""
     return {"firmware_build": f"{board.info['build_id']:08x}", "protocol_version": board.info["proto_version"]}
+
+
+def _state(experiment_id, state):
+    return {"op": "state", "experiment_id": experiment_id, "state": state,
+            "finished_at": now() if state == "done" else None}
+
+
+def _kept(book, experiment_id, error, what, ops):
+    """The notebook refused to write `what` (error, a NotebookError): keep `ops` beside it; the error to raise,
+    one sentence saying where they are."""
+    path, why_not = book.keep(ops)
+    resume = f"`snailctl experiment run --resume {experiment_id}`"
+    if path is None:
+        return type(error)(f"cannot write {what} to the notebook {book.path}: {error.reason}; nor keep it "
+                           f"({why_not}): it is lost, and {resume} plays it again.", error.reason)
+    return type(error)(f"cannot write {what} to the notebook {book.path}: {error.reason}; it is kept in {path}, "
+                       f"which the next snailctl command to open the notebook adds to it, and {resume} goes on.",
+                       error.reason)
+
+
+def _record(book, experiment_id, trial, row):
+    """Write a trial that played, or keep it beside the notebook (and stop the experiment); its id."""
+    op = {"op": "trial", "experiment_id": experiment_id, "row": row}
+    try:
+        return book.add_trial(experiment_id, row)
+    except NotebookError as e:
+        raise _kept(book, experiment_id, e, f"trial {trial.index + 1} of experiment {experiment_id}",
+                    [op, _state(experiment_id, "interrupted")]) from None
+    except KeyboardInterrupt:   # while the lock was waited for: kept too (if it was written, taking it adds nothing)
+        book.keep([op])
+        raise
+
+
+def _measured(book, experiment_id, trial_id, measured_mm):
+    """Write what the user measured at the prompt, or keep it beside the notebook (and stop the experiment)."""
+    try:
+        book.set_measured(trial_id, measured_mm, "prompt")
+    except NotebookError as e:
+        op = {"op": "measured", "trial_id": trial_id, "measured_mm": measured_mm, "source": "prompt"}
+        raise _kept(book, experiment_id, e, f"the measured displacement of trial {trial_id}",
+                    [op, _state(experiment_id, "interrupted")]) from None
+
+
+def _end(book, experiment_id, state):
+    """Set the experiment's end state, or keep it beside the notebook; the NotebookError if it had to be kept."""
+    try:
+        book.set_state(experiment_id, state)
+    except NotebookError as e:
+        path, _ = book.keep([_state(experiment_id, state)])
+        where = f"kept in {path}, which the next snailctl command to open the notebook adds to it" if path \
+            else "not kept"
+        return type(e)(f"cannot mark experiment {experiment_id} {state} in the notebook {book.path}: {e.reason}; "
+                       f"every trial played is recorded, and its end is {where}.", e.reason)
+    return None
 
 
 def _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured):
@@ -110,13 +165,15 @@ def _play(book, experiment_id, trials, todo, calibration, board, about, progress
         if record.interrupted:
             return True
         motion = measure.run_motion(trial.plan, record)
-        trial_id = book.add_trial(experiment_id, _row(trial, record, motion, calibration, about, started_at))
+        row = _row(trial, record, motion, calibration, about, started_at)
+        trial_id = _record(book, experiment_id, trial, row)
         report(playing)
         left_s -= trial_s
         if ask_measured is not None:
-            measured_mm = ask_measured(book.trial(trial_id), record)
+            recorded = Trial(dict(row, id=trial_id, experiment_id=experiment_id), str(book.path))
+            measured_mm = ask_measured(recorded, record)
             if measured_mm is not None:
-                book.set_measured(trial_id, measured_mm, "prompt")
+                _measured(book, experiment_id, trial_id, measured_mm)
     return False
 
 
@@ -127,16 +184,23 @@ def _go(book, experiment_id, trials, done, calibration, board, about, progress, 
         interrupted = _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured)
     except KeyboardInterrupt:
         interrupted = True
+    except NotebookError:
+        raise            # what the notebook refused is kept, the experiment's end with it: leave the notebook be
     except SnailError as e:
-        book.set_state(experiment_id, "interrupted")
-        kept = len(book.trials(experiment_id))
-        trials_done = f"{kept} trial{'' if kept == 1 else 's'} done"
-        raise type(e)(f"{str(e).rstrip('.')}: experiment {experiment_id} keeps its {trials_done}, and "
+        _end(book, experiment_id, "interrupted")
+        try:
+            kept = len(book.trials(experiment_id))
+            trials_done = f"its {kept} trial{'' if kept == 1 else 's'} done"
+        except NotebookError:
+            trials_done = "the trials done"
+        raise type(e)(f"{str(e).rstrip('.')}: experiment {experiment_id} keeps {trials_done}, and "
                       f"`snailctl experiment run --resume {experiment_id}` goes on.") from None
     except BaseException:
-        book.set_state(experiment_id, "interrupted")
+        _end(book, experiment_id, "interrupted")
         raise
-    book.set_state(experiment_id, "interrupted" if interrupted else "done")
+    refused = _end(book, experiment_id, "interrupted" if interrupted else "done")
+    if refused is not None:
+        raise refused
     return Outcome(experiment_id, book.trials(experiment_id), len(trials), interrupted)
 
 
@@ -147,6 +211,7 @@ def run(book, protocol, calibration, url, progress=None, ask_measured=None):
     ask_measured(trial, record), if given, is called after each trial (the notebook's Trial, the session's
     RunRecord) and returns the displacement the user measured in mm, or None to skip."""
     trials = protocols.plan(protocol, calibration)
+    book.check_writable()
     with session.connected(url, calibration) as board:
         about = _about(board)
         experiment_id = book.add_experiment(protocol, calibration, len(trials), url, about, __version__)
@@ -158,10 +223,11 @@ def resume(book, experiment_id, url, progress=None, ask_measured=None):
     row = book.experiment(experiment_id)
     if row["state"] == "done":
         raise UsageError(f"experiment {row['id']} is complete: there is nothing to resume.")
-    protocol = protocols.from_dict(json.loads(row["protocol_json"]), where=f"experiment {row['id']}")
-    calibration = calibration_of(row["calibration_json"])
+    protocol = book.decoded(row, "protocol_json")
+    calibration = book.decoded(row, "calibration_json")
     trials = protocols.plan(protocol, calibration)
     done = {t.idx for t in book.trials(row["id"])}
+    book.check_writable()
     with session.connected(url, calibration) as board:
         about = _about(board)
         if row["firmware_build"] not in (None, about["firmware_build"]):

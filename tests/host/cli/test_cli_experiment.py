@@ -116,7 +116,7 @@ def test_the_prompt_after_each_trial_records_or_skips(nb):
     result = invoke("experiment", "run", "fig7", "--port", SIM, "--notebook", nb, "--measure", "always", "--json",
                     input="abc\n57.2\n\n")
     assert result.exit_code == 0, result.output
-    assert "'abc' is not a number of mm" in result.stderr
+    assert "'abc' is not a finite number of mm" in result.stderr
     assert [t["measured_mm"] for t in json.loads(result.stdout)["trials"]] == [57.2, None]
 
 
@@ -144,7 +144,7 @@ def test_measure_and_track_record_the_displacement_and_the_whole_trajectory(nb):
 @pytest.mark.parametrize("args, sentence", [
     (["measure", "9", "--mm", "1"], "the notebook {nb} has no trial 9."),
     (["measure", "1", "--mm", "nan"], "the measured displacement must be a finite number of mm, not nan."),
-    (["measure", "x", "--mm", "1"], "a trial id is a whole number from 1 up, not 'x'."),
+    (["measure", "x", "--mm", "1"], "a trial id is a whole number from 1 to 9223372036854775807, not 'x'."),
     (["track", "1", "/nonexistent.csv", "--foot1", "x1"], "cannot read the tracking file /nonexistent.csv: "
                                                           "No such file or directory."),
     (["track", "1", str(EXAMPLE_CSV)], "name at least one tracked foot's column (--foot1, --foot2, --foot3)."),

@@ -97,7 +97,7 @@ def test_bad_input_is_one_sentence_and_exit_2(lab, args, sentence):
 
 @pytest.mark.parametrize("experiment, env_extra, sentence", [
     ("9", {}, "has no experiment 9."),
-    ("x", {}, "an experiment id is a whole number from 1 up, not 'x'."),
+    ("x", {}, "an experiment id is a whole number from 1 to 9223372036854775807, not 'x'."),
     ("1", {"SNAILCTL_NOTEBOOK": "/nonexistent/nb.sqlite"},
      "there is no notebook /nonexistent/nb.sqlite yet: `snailctl experiment run` starts one."),
 ])

@@ -50,6 +50,9 @@ COMMANDS = [
     ("ports", ["ports"]),
     ("experiment", ["experiment", "run", "fig7", "--port", "snailsim://"]),
     ("notebook", ["notebook", "list"]),
+    ("measured", ["experiment", "measure", "1", "--mm", "57.2"]),
+    ("measured", ["experiment", "track", "1", "docs/examples/tracker-fig8-half-period.csv", "--foot1", "x1", "--unit",
+                  "cm"]),
     ("flash", ["flash", "--port", "<emulated UNO>"]),
     ("fit", ["fit", "1", "--params", "backlash_mm,jitter_us"]),
     ("optimize", ["optimize", "--objective", "speed"]),
@@ -78,7 +81,7 @@ def invoke(args, env=None):
 def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
     monkeypatch.chdir(ROOT)
     notebook = tmp_path / "notebook.sqlite"
-    if args[0] == "notebook":   # a notebook with an experiment in it
+    if args[0] == "notebook" or args[:2] in (["experiment", "measure"], ["experiment", "track"]):   # an experiment
         assert invoke(["experiment", "run", "fig7", "--port", "snailsim://"], {"SNAILCTL_NOTEBOOK": str(notebook)}).exit_code == 0
     if args[0] == "fit":
         measured_experiment(tmp_path, {"SNAILCTL_NOTEBOOK": str(notebook)})

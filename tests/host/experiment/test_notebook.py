@@ -5,7 +5,7 @@ import sqlite3
 
 import pytest
 
-from snailctl.errors import UsageError
+from snailctl.errors import NotebookError, UsageError
 from snailctl.experiment import notebook, protocols
 from snailctl.table import calibration
 
@@ -84,7 +84,7 @@ def test_a_failed_migration_leaves_the_file_at_its_version(tmp_path, monkeypatch
     path = tmp_path / "old.sqlite"
     at_version(path, 1).close()
     monkeypatch.setattr(notebook, "MIGRATIONS", (notebook.MIGRATIONS[0], notebook.MIGRATIONS[1] + "; BROKEN SQL"))
-    with pytest.raises(UsageError):
+    with pytest.raises(NotebookError):
         notebook.Notebook(path)
     db = sqlite3.connect(path)
     assert db.execute("PRAGMA user_version").fetchone()[0] == 1
@@ -138,8 +138,10 @@ def test_ids_and_missing_records_are_one_sentence(tmp_path):
     with notebook.Notebook(tmp_path / "nb.sqlite") as book:
         with pytest.raises(UsageError, match=r"^the notebook .* has no experiment 7\.$"):
             book.experiment(7)
-        with pytest.raises(UsageError, match=r"^a trial id is a whole number from 1 up, not 'x'\.$"):
+        with pytest.raises(UsageError, match=r"^a trial id is a whole number from 1 to 9223372036854775807, "
+                                             r"not 'x'\.$"):
             book.trial("x")
-        with pytest.raises(UsageError, match=r"^an experiment id is a whole number from 1 up, not '0'\.$"):
+        with pytest.raises(UsageError, match=r"^an experiment id is a whole number from 1 to 9223372036854775807, "
+                                             r"not '0'\.$"):
             book.experiment("0")
 
