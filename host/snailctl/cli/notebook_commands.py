@@ -1,12 +1,14 @@
-"""snailctl notebook: list, show and export what the lab notebook holds."""
+"""snailctl notebook: list, show and export what the lab notebook holds; check its file."""
 import csv
 import io
+import sys
 
 import click
 
 from snailctl.cli import json_out, notebook_render
 from snailctl.cli.experiment_commands import notebook_option, open_book
 from snailctl.cli.options import json_option, option
+from snailctl.errors import EXIT_BOARD
 from snailctl.experiment import notebook
 
 
@@ -86,3 +88,22 @@ def export_cmd(experiment_id, fmt, notebook_path):
             writer.writerow((e["experiment_id"], *("" if t[k] is None else t[k] for k in notebook.TRIAL_KEYS)))
     click.echo(out.getvalue(), nl=False)
 
+
+@notebook_group.command("check")
+@notebook_option
+@json_option
+def check_cmd(notebook_path, as_json):
+    """Check the notebook's file: SQLite's integrity check, its schema, every stored value; exit 1 if damaged.
+
+    Changes nothing, and says where writes kept beside the notebook wait to be taken in.
+
+    \b
+    Example:
+      snailctl notebook check
+    """
+    from snailctl.experiment import notebook_check
+    with notebook.open_notebook(notebook_path, create=False, checks=False) as book:
+        report = notebook_check.check(book)
+    click.echo(json_out.dumps(report.as_dict()) if as_json else notebook_render.check(report))
+    if not report.ok:
+        sys.exit(EXIT_BOARD)

@@ -67,3 +67,24 @@ def taken(notebook_path, kept_path, ops):
     from snailctl.experiment import pending
     return f"note: the notebook {notebook_path} took in {pending.count(ops)} kept in {kept_path}."
 
+
+def _count(n, word, words=None):
+    return f"{n} {word if n == 1 else words or word + 's'}"
+
+
+def check(report):
+    """`notebook check`'s text: one line if the notebook is ok, else a line a problem; then the kept writes."""
+    nouns = (("experiment", None), ("trial", None), ("trajectory", "trajectories"))
+    counts = ", ".join(_count(n, *noun) for n, noun in zip(report.counts.values(), nouns) if n is not None)
+    lines = report.integrity_check
+    integrity = "PRAGMA integrity_check: " + ("ok" if lines == ["ok"] else _count(len(lines), "problem")) \
+        if not lines[0].startswith("cannot run:") else "PRAGMA integrity_check cannot run"
+    about = f"{integrity}; schema version {report.schema_version}" + (f"; {counts}" if counts else "")
+    if report.ok:
+        lines = [f"{report.path}: ok ({about})"]
+    else:
+        lines = [f"{report.path}: damaged, {_count(len(report.problems), 'problem')} ({about}):"]
+        lines += [f"  {p}" for p in report.problems]
+    lines += [f"{what} kept in {file}, which the next snailctl command to open the notebook adds to it"
+              for file, _, what in report.kept]
+    return "\n".join(lines)

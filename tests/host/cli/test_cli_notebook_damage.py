@@ -1,13 +1,16 @@
 """A damaged notebook is one sentence naming the file and what is wrong, exit 1, from every command that reads
-what is damaged: a page overwritten, a table dropped, a negative schema version, hand-edited values."""
+what is damaged: a page overwritten, a table dropped, a negative schema version, hand-edited values. And
+`notebook check` lists every problem (or says ok)."""
 import json
 import re
 import sqlite3
 
+import jsonschema
 import pytest
 from click.testing import CliRunner
 
 from snailctl.cli import cli
+from tests.host.cli.test_json import SCHEMAS
 from tests.support.paths import ROOT
 
 SIM = "snailsim://"
@@ -126,3 +129,48 @@ def test_a_damaged_notebook_under_json_is_a_json_error(nb):
         "error": f"the notebook {nb} is damaged: its schema version (PRAGMA user_version) is -1, which no snailctl "
                  f"writes (this one knows 0 to 2){HINT}", "exit_code": 1}
 
+
+def test_notebook_check_says_ok(nb):
+    result = invoke("notebook", "check", "--notebook", nb)
+    assert result.exit_code == 0 and result.stdout == (f"{nb}: ok (PRAGMA integrity_check: ok; schema version 2; "
+                                                       "1 experiment, 2 trials, 1 trajectory)\n")
+    out = json.loads(invoke("notebook", "check", "--notebook", nb, "--json").stdout)
+    jsonschema.validate(out, SCHEMAS["check"])
+    assert out == {"notebook": str(nb), "ok": True, "integrity_check": ["ok"], "schema_version": 2, "experiments": 1,
+                   "trials": 2, "trajectories": 1, "problems": [], "kept": []}
+
+
+@pytest.mark.parametrize("name, damage, what", [(d[0], d[1], d[3]) for d in DAMAGE], ids=[d[0] for d in DAMAGE])
+def test_notebook_check_lists_what_is_wrong(nb, name, damage, what):
+    damage(nb)
+    result = invoke("notebook", "check", "--notebook", nb)
+    assert result.exit_code == 1 and "Traceback" not in result.output
+    head, *problems = result.stdout.splitlines()
+    assert head.startswith(f"{nb}: damaged, {len(problems)} problem") and problems
+    found = [p.strip() for p in problems]
+    if name == "page":
+        assert found[0].startswith("PRAGMA integrity_check: ") or "malformed" in found[0]
+    else:
+        assert any(re.fullmatch(what, p) for p in found), found
+    out = json.loads(invoke("notebook", "check", "--notebook", nb, "--json").stdout)
+    jsonschema.validate(out, SCHEMAS["check"])
+    assert out["ok"] is False and out["problems"] == found
+
+
+def test_notebook_check_names_the_writes_kept_beside_the_notebook(nb):
+    kept = nb.with_name("nb.sqlite.pending.jsonl")
+    kept.write_text('{"op": "state", "experiment_id": 1, "state": "interrupted", "finished_at": null}\n')
+    result = invoke("notebook", "check", "--notebook", nb)
+    assert result.exit_code == 0 and result.stdout.splitlines()[1] == (
+        f"an experiment's end kept in {kept}, which the next snailctl command to open the notebook adds to it")
+    assert kept.exists()     # check changes nothing
+
+
+def test_notebook_check_of_a_file_that_is_no_notebook_is_refused(tmp_path):
+    text = tmp_path / "notes.txt"
+    text.write_text("not a notebook\n" * 100)
+    result = invoke("notebook", "check", "--notebook", text)
+    assert result.exit_code == 2
+    assert result.stderr == f"Error: {text} is not a snailctl notebook (file is not a database).\n"
+    missing = invoke("notebook", "check", "--notebook", tmp_path / "none.sqlite")
+    assert missing.exit_code == 2 and not (tmp_path / "none.sqlite").exists()
