@@ -9,6 +9,7 @@ import sys
 
 import pytest
 
+from tests.support import stubs
 from tests.support.boards import EmulatedUno
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -37,7 +38,17 @@ def work(tmp_path_factory):
     return tmp_path_factory.mktemp("readme")
 
 
-@pytest.mark.parametrize("line", readme_commands("snailctl"))
+NEEDS_TOOLCHAIN = ("flash", "hil-demo", "bench", "bench-all", "fuzz")   # the AVR build, simavr, clang
+
+
+def with_marks(lines, *marks):
+    """The command lines as pytest params, marked avr (and `marks`) where the command needs the build."""
+    return [pytest.param(line, marks=[pytest.mark.avr, *marks]) if shlex.split(line)[1] in NEEDS_TOOLCHAIN else line
+            for line in lines]
+
+
+@pytest.mark.xdist_group("readme")   # in README order, in one folder: `experiment measure 27` needs the run before
+@pytest.mark.parametrize("line", with_marks(readme_commands("snailctl")))
 def test_snailctl_command(line, work):
     args = [("snailsim://" if a in HARDWARE_PORTS else a) for a in shlex.split(line)[1:]]
     args = [str(ROOT / a) if "/" in a and (ROOT / a).is_file() else a for a in args]   # a file of the checkout
@@ -49,13 +60,34 @@ def test_snailctl_command(line, work):
             assert board.app_flash()[1] > 0
         return
     env = dict(os.environ, SNAILCTL_PORT="snailsim://", SNAILCTL_NOTEBOOK=str(work / "notebook.sqlite"))
-    done = subprocess.run([str(SNAILCTL), *args], env=env, capture_output=True, text=True, timeout=120, cwd=work)
+    argv = [str(SNAILCTL), *args]
+    if args[0] == "fit" or "dynamic" in args:   # that it runs, prints and writes: the numbers are tested elsewhere
+        argv, extra = stubs.command(*args)
+        env.update(extra)
+    done = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=120, cwd=work)
     assert done.returncode == 0, done.stderr
     assert "Traceback" not in done.stderr
 
 
-@pytest.mark.parametrize("line", [c for c in readme_commands("make") if c not in RUN_BY_CI])
-def test_make_command(line):
+# `make bench-all`'s parts, and those of them bench/report.py (`make bench`) runs itself: bench-firmware, and the
+# scripts of bench-fuzz (firmware_fuzz_speed.py) and bench-host (snailsim_speed.py), reports included.
+BENCH_ALL_PARTS = ["bench-firmware", "bench-emulator", "bench-hil", "bench-experiment", "bench-fuzz", "bench-host",
+                   "bench-design"]
+RUN_BY_MAKE_BENCH = {"bench-firmware": '"bench-firmware"', "bench-fuzz": "bench/firmware_fuzz_speed.py",
+                     "bench-host": "bench/snailsim_speed.py"}   # what bench/report.py runs of each
+
+
+def bench_all_parts():
+    """The prerequisites of bench-all in the Makefile."""
+    (line,) = [line for line in (ROOT / "Makefile").read_text().splitlines() if line.startswith("bench-all:")]
+    return line.split(":", 1)[1].split()
+
+
+# The ones that need the toolchain run one at a time (xdist_group "make"): they share build/, and would build
+# what is missing side by side; `make demo` and `make figures` need only the .venv.
+@pytest.mark.parametrize("line", with_marks([c for c in readme_commands("make") if c not in RUN_BY_CI],
+                                            pytest.mark.xdist_group("make")))
+def test_make_command(line, tmp_path):
     args = shlex.split(line)[1:]
     if args[0] == "flash":     # the emulated UNO's pty stands for /dev/ttyACM0, its flash empty
         with EmulatedUno() as board:
@@ -66,6 +98,13 @@ def test_make_command(line):
         return
     if args[0] == "fuzz":      # the same run, shorter than its default minute
         args.append("FUZZ_SECONDS=3")
+    if args[0] == "figures":   # drawn elsewhere: the committed docs/figures/ stay as they are
+        args += [f"FIGURES={tmp_path}", f"FIGURES_BUILD={tmp_path / 'build'}"]
+    if args == ["bench-all"]:  # its parts, but those `make bench` (the line before) runs itself, scripts and all
+        assert bench_all_parts() == BENCH_ALL_PARTS, "bench-all changed: say here which parts make bench runs"
+        report = (ROOT / "bench" / "report.py").read_text()
+        assert all(runs in report for runs in RUN_BY_MAKE_BENCH.values()), "make bench no longer runs them all"
+        args = [part for part in BENCH_ALL_PARTS if part not in RUN_BY_MAKE_BENCH]
     done = subprocess.run(["make", "-s", *args], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     if args == ["bench"]:      # one table, and the same rows as JSON (the numbers are the bench's, not a test's)
@@ -84,5 +123,5 @@ def test_the_python_example_runs():
     va, sim_pred, versions = done.stdout.splitlines()
     assert abs(float(va) - 4 * 29 / 30) < 1e-9
     simulated, predicted = map(float, sim_pred.split())
-    assert predicted == 116.0 and abs(simulated - predicted) < 1.0
+    assert predicted == pytest.approx(116.0, abs=1e-9) and abs(simulated - predicted) < 1.0
     assert versions.split()[1] == "1"

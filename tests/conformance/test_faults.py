@@ -9,13 +9,11 @@ from snailctl.board.client import BoardClient
 from snailctl.errors import BoardError
 from snailctl.table import build
 from snailctl.wire.codec import encode_frame
-from snailctl.wire.defs import Msg, State
+from snailctl.wire.defs import FRAME_S, Msg, State
 
 from tests.support.boards import align
 from tests.support.faults import FaultyLink
 from tests.support.tables import TABLE_A, gait_table
-
-FRAME_S = 0.02
 
 
 def within_limits(pulses, table):
@@ -106,7 +104,7 @@ def test_a_host_that_vanishes_mid_frame(board):
     cycle_frames = int(table.cycle_frames)
     board.sleep((build.ramp_frames(table) + 2 * cycle_frames) * FRAME_S)
     predicted = build.predicted_pulses(table, build.ramp_frames(table) + 2 * cycle_frames - 5)
-    align(board.pulses(), predicted)                 # playback went on undisturbed
+    align(board.pulses(), predicted, board.lag())    # playback went on undisturbed
     dev = BoardClient(board.port, name=board.kind, observer=board.observer)        # a new host comes
     dev.connect()
     s = dev.status()

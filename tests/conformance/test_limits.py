@@ -15,12 +15,11 @@ from snailctl.errors import BoardError
 from snailctl.gait.schedule import Gait
 from snailctl.table import build, calibration
 from snailctl.wire import defs as P
-from snailctl.wire.defs import Fault, Msg, State, Status
+from snailctl.wire.defs import FRAME_S, Fault, Msg, State, Status
 
 from tests.support.boards import align
 from tests.support.tables import hand_table
 
-FRAME_S = P.FRAME_US / 1e6
 WIDE = hand_table([4800, 4800], [1200, 1200], ramp=50)
 NARROW = hand_table([2100, 2500], [2300, 2250], ramp=25, lo=(2000, 2200), hi=(2600, 2400), home=(2300, 2300))
 
@@ -76,7 +75,7 @@ def test_release_stops_the_pulses_and_the_next_start_ramps_from_home(board):
     frames = build.ramp_frames(NARROW) + 40
     board.sleep(frames * FRAME_S)
     measured = after_release(board, board.pulses())
-    align(measured, build.predicted_pulses(NARROW, frames - 5))  # from home, as after power-up
+    align(measured, build.predicted_pulses(NARROW, frames - 5), board.lag())  # from home, as after power-up
     assert measured and within(measured, NARROW)
     assert board.status()["faults"] & Fault.CLAMPED == 0
 
@@ -109,7 +108,8 @@ def test_start_from_pulses_held_on_the_limits_ramps_within_them(board):
     frames = build.ramp_frames(NARROW, (2000, 2400)) + 40
     board.sleep(frames * FRAME_S)
     measured = board.pulses()
-    align(measured, build.predicted_pulses(NARROW, frames - 5, held=(2000, 2400)), held=(2000, 2400))
+    held = (2000, 2400)
+    align(measured, build.predicted_pulses(NARROW, frames - 5, held=held), board.lag(held), held=held)
     assert within(measured, NARROW)
 
 

@@ -17,13 +17,14 @@ from snailctl.gait.schedule import Gait
 from snailctl.table import calibration, build
 from snailctl.wire import defs as P
 from snailctl.wire.codec import encode_frame
-from snailctl.wire.defs import Boot, Msg, State, Status
+from snailctl.wire.defs import FRAME_S, Boot, Msg, State, Status
 from snailctl.wire.messages import pack_request
 
-from tests.support.boards import align
+from tests.support.boards import align, lag_of
 from tests.support.paths import ELF, EMU as HARNESS
 
-FRAME_S = P.FRAME_US / 1e6
+pytestmark = pytest.mark.avr   # the firmware in simavr: `make firmware harness`
+
 SNAPSHOT_US = 20           # emulated time between two EEPROM snapshots while timing a SAVE
 CUT_POINTS = 40
 
@@ -40,7 +41,7 @@ def tables():
 
 
 def open_board(image):
-    port = serial.serial_for_url(f"avrsim://{ELF}?eeprom={image}", baudrate=P.BAUD, timeout=0.2)
+    port = serial.serial_for_url(f"avrsim://{ELF}?eeprom={image}", baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
     dev = BoardClient(port, observer=port.observer)
     dev.connect()
     return port, dev
@@ -60,7 +61,7 @@ def check_plays_from_home(port, table, cycles, frames):
     """The pulses measured since power-up are the host's prediction of START(cycles) from home."""
     measured = ticks(port)
     assert len(measured) >= frames
-    assert align(measured, build.predicted_pulses(table, frames, cycles=cycles)) == -1
+    align(measured, build.predicted_pulses(table, frames, cycles=cycles), lag_of("avrsim"))
 
 
 def saved_image(tmp_path, table, autorun, cycles=0):
@@ -120,7 +121,7 @@ def test_a_saved_table_without_autorun_waits_for_start(tmp_path, tables):
         dev.start(0)
         frames = build.ramp_frames(b) + 30
         port.sleep((frames + 5) * FRAME_S)
-        assert align(ticks(port), build.predicted_pulses(b, frames)) == -1
+        align(ticks(port), build.predicted_pulses(b, frames), lag_of("avrsim"))
     finally:
         port.close()
 

@@ -8,12 +8,8 @@ avrdude starts: a bad hex file or a virtual board sends nothing.
 import json
 import os
 import re
-import selectors
-import shutil
-import subprocess
 import time
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 from snailctl.board import hexfile, ports
@@ -43,6 +39,7 @@ class Firmware:
 def packaged():
     """The snailfw this snailctl ships (snailctl/firmware/snailfw.hex and .json, committed), or None if it
     was installed without one."""
+    from importlib import resources   # here: it costs a dry run's summary more than its whole import
     folder = resources.files("snailctl") / "firmware"
     hex_file, about = folder / "snailfw.hex", folder / "snailfw.json"
     if not (hex_file.is_file() and about.is_file()):
@@ -67,8 +64,10 @@ def firmware_to_flash(hex_path=None):
 def build_note(info):
     """One sentence when the board's snailfw build is not the one this snailctl ships, else None. Build 0 is
     no build at all (snailsim://, a firmware built outside git): nothing to compare."""
+    if info["build_id"] == 0:
+        return None
     shipped = packaged()
-    if shipped is None or info["build_id"] in (0, shipped.build_id):
+    if shipped is None or info["build_id"] == shipped.build_id:
         return None
     return (f"the board runs snailfw build {info['build_id']:08x}, this snailctl ships build "
             f"{shipped.build_id:08x}: `snailctl flash` puts it on the board")
@@ -122,6 +121,8 @@ def _run_avrdude(args, progress, quiet_s=AVRDUDE_QUIET_S):
 
     avrdude prints a progress mark every 1/50 of a write or a read back, so a quiet avrdude is a stuck one:
     a bootloader that stopped answering, or a port that never delivers."""
+    import selectors
+    import subprocess
     reader = _ProgressReader(progress)
     proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     try:
@@ -160,6 +161,7 @@ def flash(url, hex_path=None, progress=None):
     if ports.scheme(url) in ports.VIRTUAL_SCHEMES:
         raise UsageError(f"{url} is a virtual board with no bootloader to write to: give the serial port of "
                          "an UNO (or of `snail-emu --uno`)")
+    import shutil
     avrdude = shutil.which(AVRDUDE)
     if avrdude is None:
         raise BoardError(INSTALL_AVRDUDE)

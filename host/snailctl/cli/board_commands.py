@@ -6,11 +6,11 @@ import click
 
 from click.core import ParameterSource
 
-from snailctl.cli import json_out, render
-from snailctl.cli.options import (calibration_option, gait_options, json_option, make_gait, option, port_option,
-                                  speed_limit_option)
+from snailctl.cli import render
+from snailctl.cli.options import (calibration_option, gait_options, json_option, json_text, make_gait, option,
+                                  port_option, speed_limit_option)
 from snailctl.cli.progress import ProgressDisplay
-from snailctl.errors import EXIT_INTERRUPTED, EXIT_TERMINATED, UsageError
+from snailctl.errors import UsageError, exit_code_stopped_by
 
 # The core (numpy, pyserial) is imported by each command when it runs, so that --help starts fast.
 
@@ -54,11 +54,17 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
         record = session.run(board, the_plan, progress=progress, autorun=autorun)
     motion = measure.run_motion(the_plan, record)
     if as_json:
-        click.echo(json_out.dumps(json_out.run(gait, record, motion)))
+        click.echo(json_text(_json_out().run(gait, record, motion)))
     else:
         click.echo(render.run_summary(gait, record, motion))
     if record.interrupted:
-        sys.exit(EXIT_TERMINATED if record.terminated else EXIT_INTERRUPTED)
+        sys.exit(exit_code_stopped_by(record.stopped_by))
+
+
+def _json_out():
+    """snailctl.cli.json_out, imported for --json only (a text run does without it)."""
+    from snailctl.cli import json_out
+    return json_out
 
 
 def _dry_run_url(ctx, port_url):
@@ -85,7 +91,7 @@ def info(port_url, as_json):
     from snailctl.board import session
     with session.connected(port_url) as board:
         fields = session.identify(board)
-    click.echo(json_out.dumps(json_out.info(fields)) if as_json else render.info(fields))
+    click.echo(json_text(_json_out().info(fields)) if as_json else render.info(fields))
 
 
 @click.command()
@@ -104,7 +110,7 @@ def status(port_url, as_json):
     from snailctl.board import session
     with session.connected(port_url) as board:
         fields = session.status(board)
-    click.echo(json_out.dumps(json_out.status(fields)) if as_json else render.status(fields))
+    click.echo(json_text(_json_out().status(fields)) if as_json else render.status(fields))
 
 
 @click.command()
@@ -120,7 +126,7 @@ def stop(port_url, as_json):
     from snailctl.board import session
     with session.connected(port_url) as board:
         fields = session.stop(board)
-    click.echo(json_out.dumps(json_out.status(fields)) if as_json else render.status(fields))
+    click.echo(json_text(_json_out().status(fields)) if as_json else render.status(fields))
 
 
 @click.command()
@@ -139,7 +145,7 @@ def release(port_url, as_json):
     from snailctl.board import session
     with session.connected(port_url) as board:
         fields = session.release(board)
-    click.echo(json_out.dumps(json_out.status(fields)) if as_json else render.status(fields))
+    click.echo(json_text(_json_out().status(fields)) if as_json else render.status(fields))
 
 
 @click.command("ports")
@@ -153,4 +159,4 @@ def ports_cmd(as_json):
     """
     from snailctl.board import ports
     infos = ports.list_ports()
-    click.echo(json_out.dumps(json_out.ports(infos)) if as_json else render.ports(infos))
+    click.echo(json_text(_json_out().ports(infos)) if as_json else render.ports(infos))

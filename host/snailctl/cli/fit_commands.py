@@ -1,8 +1,7 @@
 """snailctl fit: robot and servo parameters from an experiment's measured trials (needs the fit extra: scipy)."""
-
 import click
 
-from snailctl.cli import json_out
+from snailctl.cli import json_out, parse
 from snailctl.cli.experiment_commands import notebook_option, open_book
 from snailctl.cli.model_commands import MODELS
 from snailctl.cli.options import json_option, option
@@ -45,7 +44,7 @@ def fit(experiment_id, params_text, notebook_path, robot_path, model_name, seed,
     from snailctl.experiment import fit_params
     with open_book(notebook_path) as book:
         row = book.experiment(experiment_id)
-        params = fit_params.parse(params_text)
+        params = fit_params.from_names(parse.names(params_text))
         start = fit_params.start(robot_path, book.decoded(row, "calibration_json"), seed)
         result = fitting.fit(book, experiment_id, params, start, model_name)
     comment = (f"Fitted by `snailctl fit {result.experiment_id} --params {','.join(p.name for p in params)}` to "

@@ -58,7 +58,7 @@ def link(stats):
 
 def run_summary(gait, result, motion):
     """A run's lines: what the board did (board.session.RunRecord) and its motion (model.measure.Motion)."""
-    head = "stopped by Ctrl-C after" if result.interrupted else "played"
+    head = f"stopped by {result.stopped_by} after" if result.interrupted else "played"
     plural = "" if result.cycles_done == 1 else "s"
     lines = [
         f"{head} {result.cycles_done} cycle{plural} ({result.duration_s:.2f} s) on {result.port}",
@@ -79,7 +79,7 @@ def run_summary(gait, result, motion):
         lines.append(f"saved: CRC-32 {result.table_crc32:08x}, plays {_cycles(result.cycles)} at every power-up")
     if result.interrupted:
         lines.append("the servos hold their last position")
-    if result.build_id is not None:
+    if result.build_id:   # build 0 (snailsim://, a build outside git) has nothing to compare
         from snailctl.board import flash   # loads pyserial: only when a board was asked
         note = flash.build_note({"build_id": result.build_id})
         if note:

@@ -420,7 +420,8 @@ def _id(value, what="experiment"):
     digits = text.lstrip("0")
     number = int(text) if text.isascii() and text.isdigit() and len(digits) <= len(str(ID_MAX)) else None
     if number is None or not 1 <= number <= ID_MAX:
-        raise UsageError(f"{article} {what} id is a whole number from 1 to {ID_MAX}, not {_shown(value)}.")
+        raise UsageError(f"{article} {what} id is a whole number from 1 to {ID_MAX}, not {_shown(value)}.",
+                         f"{what}_id")
     return number
 
 

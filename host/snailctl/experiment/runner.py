@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass
 
 from snailctl import __version__
 from snailctl.board import session
-from snailctl.errors import BoardError, NotebookError, SnailError, UsageError
+from snailctl.errors import BoardError, NotebookError, SnailError, UsageError, stopped_by
 from snailctl.experiment import notebook_rows, protocols
 from snailctl.experiment.notebook import Trial, now
 from snailctl.model import measure
@@ -44,6 +44,7 @@ class Outcome:
     trials: list          # the experiment's recorded trials (notebook.Trial), in order
     trials_planned: int
     interrupted: bool
+    stopped_by: str = None   # "Ctrl-C" or the signal's name when interrupted
 
     def as_dict(self):
         return {"experiment_id": self.experiment_id, "trials": [t.as_dict() for t in self.trials]}
@@ -144,7 +145,7 @@ def _end(book, experiment_id, state):
 
 
 def _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured):
-    """Play the trials in `todo`; True if Ctrl-C ended it early."""
+    """Play the trials in `todo`; what stopped it early ("Ctrl-C", "SIGTERM", ...), or None."""
     left_s = sum(t.plan.frames_total for t in todo) * FRAME_S
     for trial in todo:
         trial_s = trial.plan.frames_total * FRAME_S
@@ -163,7 +164,7 @@ def _play(book, experiment_id, trials, todo, calibration, board, about, progress
         started_at = now()
         record = session.run(board, trial.plan, progress=on_event)
         if record.interrupted:
-            return True
+            return record.stopped_by
         motion = measure.run_motion(trial.plan, record)
         row = _row(trial, record, motion, calibration, about, started_at)
         trial_id = _record(book, experiment_id, trial, row)
@@ -174,7 +175,7 @@ def _play(book, experiment_id, trials, todo, calibration, board, about, progress
             measured_mm = ask_measured(recorded, record)
             if measured_mm is not None:
                 _measured(book, experiment_id, trial_id, measured_mm)
-    return False
+    return None
 
 
 def _go(book, experiment_id, trials, done, calibration, board, about, progress, ask_measured):
@@ -182,8 +183,8 @@ def _go(book, experiment_id, trials, done, calibration, board, about, progress, 
     book.set_state(experiment_id, "running")
     try:
         interrupted = _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured)
-    except KeyboardInterrupt:
-        interrupted = True
+    except KeyboardInterrupt as e:
+        interrupted = stopped_by(e)
     except NotebookError:
         raise            # what the notebook refused is kept, the experiment's end with it: leave the notebook be
     except SnailError as e:
@@ -201,7 +202,7 @@ def _go(book, experiment_id, trials, done, calibration, board, about, progress, 
     refused = _end(book, experiment_id, "interrupted" if interrupted else "done")
     if refused is not None:
         raise refused
-    return Outcome(experiment_id, book.trials(experiment_id), len(trials), interrupted)
+    return Outcome(experiment_id, book.trials(experiment_id), len(trials), bool(interrupted), interrupted)
 
 
 def run(book, protocol, calibration, url, progress=None, ask_measured=None):

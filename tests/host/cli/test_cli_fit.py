@@ -5,12 +5,15 @@ import pytest
 from click.testing import CliRunner
 
 from snailctl import textfile
-from snailctl.cli import cli, fit_commands
+from snailctl.cli import cli, fit_commands, parse
 from snailctl.experiment import fit_params
 from snailctl.model import robot as robots
 from snailctl.table import calibration as calib
 from tests.host.cli.test_cli_bad_input import one_line_error
+from tests.support import stubs
 from tests.support.paths import ROOT
+
+pytestmark = pytest.mark.xdist_group("cli-fit")   # one notebook of trials for the module
 
 PROTOCOL = ('name = "short"\nwaveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/4", "T/2", "3T/4", "T"]\n'
             'cycles = 1\n')
@@ -33,7 +36,8 @@ def lab(tmp_path_factory):
     return where, env
 
 
-def test_the_report_and_the_files(lab, tmp_path):
+def test_the_report_and_the_files(lab, tmp_path, monkeypatch):
+    stubs.fit_without_optimising(monkeypatch)   # how the fit is reported and written, not where it ends
     _, env = lab
     out_robot, out_cal = tmp_path / "fitted.toml", tmp_path / "fitted-calibration.toml"
     done = invoke("fit", "1", "--params", "backlash_mm,foot2.mu_backward", "--robot", SLIPPERY, "-o", out_robot,
@@ -56,7 +60,8 @@ def test_the_report_and_the_files(lab, tmp_path):
     assert [c.us_per_mm for c in cal.channels] == [20.0, -20.0] and [c.max_mm_s for c in cal.channels] == [200.0] * 2
 
 
-def test_without_files_it_prints_the_robot_file_and_the_calibration_keys(lab):
+def test_without_files_it_prints_the_robot_file_and_the_calibration_keys(lab, monkeypatch):
+    stubs.fit_without_optimising(monkeypatch)
     _, env = lab
     done = invoke("fit", "1", "--params", "jitter_us", env=env)
     assert done.exit_code == 0, done.output
@@ -64,22 +69,22 @@ def test_without_files_it_prints_the_robot_file_and_the_calibration_keys(lab):
     assert "\nset in [tail] and [head] of the calibration: jitter_us = " in text
     assert "(or --calibration-out FILE)" in text
     robot_text = text[text.index("# Fitted by `snailctl fit 1 --params jitter_us`"):]
-    assert robots.from_dict(textfile.tomllib.loads(robot_text)).feet == robots.Robot.paper().feet
+    assert robots.from_dict(textfile.toml().loads(robot_text)).feet == robots.Robot.paper().feet
 
 
 def test_the_cli_default_is_the_cores():
-    assert fit_commands.DEFAULT_PARAMS == fit_params.DEFAULT_PARAMS
+    assert parse.names(fit_commands.DEFAULT_PARAMS) == fit_params.DEFAULT_PARAMS
 
 
 @pytest.mark.parametrize("args, sentence", [
     (["--params", "mu_sideways"], "unknown parameter 'mu_sideways': use robot keys (mass_kg, mu_forward, "
      "mu_backward, load_n, mu_static_forward, mu_static_backward, each also as foot1.KEY ... foot3.KEY) or servo "
-     "keys (max_mm_s, jitter_us, backlash_mm)."),
+     "keys (max_mm_s, jitter_us, backlash_mm) (--params)."),
     (["--params", "foot4.mass_kg"], "unknown parameter 'foot4.mass_kg': footN.KEY takes N from 1 to 3 and a robot "
-     "key (mass_kg, mu_forward, mu_backward, load_n, mu_static_forward, mu_static_backward)."),
+     "key (mass_kg, mu_forward, mu_backward, load_n, mu_static_forward, mu_static_backward) (--params)."),
     (["--params", "foot1.jitter_us"], "unknown parameter 'foot1.jitter_us': footN.KEY takes N from 1 to 3"),
     (["--params", "mu_backward,foot2.mu_backward"], "'foot2.mu_backward' and 'mu_backward' set the same value: "
-     "name it once."),
+     "name it once (--params)."),
     (["--params", ","], "name at least one parameter to fit (--params mu_backward,jitter_us,...)."),
     (["--params", "mu_forward,mu_backward,backlash_mm"], "experiment 1 has 3 measurements (3 measured trials), "
      "too few to fit 3 parameters: it takes at least 4"),
@@ -90,7 +95,8 @@ def test_the_cli_default_is_the_cores():
     (["-o", "/nonexistent/fitted.toml"], "cannot write the robot file /nonexistent/fitted.toml: No such file or "
      "directory."),
 ])
-def test_bad_input_is_one_sentence_and_exit_2(lab, args, sentence):
+def test_bad_input_is_one_sentence_and_exit_2(lab, args, sentence, monkeypatch):
+    stubs.fit_without_optimising(monkeypatch)   # -o is checked only once the fit is done
     _, env = lab
     one_line_error(invoke("fit", "1", "--params", "backlash_mm", *args, env=env), 2, sentence)
 

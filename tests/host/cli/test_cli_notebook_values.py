@@ -121,7 +121,7 @@ def test_every_command_prints_its_json_through_the_one_writer():
     (["notebook", "show", "{id}"], "an experiment"), (["notebook", "export", "{id}"], "an experiment"),
     (["experiment", "measure", "{id}", "--mm", "1"], "a trial"),
     (["experiment", "track", "{id}", str(EXAMPLE_CSV), "--foot1", "x1", "--unit", "cm"], "a trial"),
-    (["experiment", "run", "--resume", "{id}", "--port", SIM], "an experiment"),
+    (["experiment", "run", "--resume", "{id}", "--port", SIM], "an experiment (--resume)"),
     (["plot", "trajectory", "{id}", "-o", "t.png"], "a trial"),
     (["plot", "sweep", "{id}", "-o", "s.png"], "an experiment"),
     (["fit", "{id}"], "an experiment"),
@@ -131,7 +131,9 @@ def test_every_id_is_from_1_to_2_63_minus_1(nb, tmp_path, monkeypatch, args, wha
     monkeypatch.chdir(tmp_path)
     result = invoke(*[a.format(id=number) for a in args], "--notebook", nb)
     assert result.exit_code == 2, result.output
-    assert result.stderr == f"Error: {what} id is a whole number from 1 to {ID_MAX}, not '{number}'.\n"
+    what, _, option = what.partition(" (")        # an id from an option is named with it
+    assert result.stderr == (f"Error: {what} id is a whole number from 1 to {ID_MAX}, not '{number}'"
+                             f"{f' ({option}' if option else ''}.\n")
 
 
 def test_the_largest_id_is_looked_up_and_a_huge_one_is_shown_short(nb):

@@ -3,18 +3,16 @@ variables, --dry-run with a port, units, interrupted runs, progress, help and lo
 import json
 import os
 import re
-import signal
 import subprocess
-import sys
-import time
 
 import pytest
 from click.testing import CliRunner
 
 from snailctl.cli import cli, json_out, render
+from tests.support import signal_at
 from tests.support.cli import leaf_commands
 from snailctl.gait.schedule import Gait
-from snailctl.table import build
+from snailctl.table import limits
 from snailctl.urlhandler.protocol_snailsim import Serial as SnailsimSerial
 
 
@@ -66,7 +64,7 @@ def test_overriding_the_limit_shows_what_a_slow_servo_does():
 def test_the_fastest_rate_is_the_cosines():
     gait = Gait("cosine-line", period_s=2.0)
     t = [i * 1e-4 for i in range(30000)]
-    assert max(abs(r) for r in gait.rates(t)[0]) == pytest.approx(build.fastest_rate_mm_s(gait)[0], rel=1e-6)
+    assert max(abs(r) for r in gait.rates(t)[0]) == pytest.approx(limits.fastest_rate_mm_s(gait)[0], rel=1e-6)
 
 
 # Bad files and values: one sentence, exit 2, no warnings.
@@ -96,7 +94,7 @@ def test_an_endless_calibration_file():
 
 def test_huge_gait_numbers_are_short_sentences():
     result = invoke("predict", "--offset", "1e308")
-    assert result.exit_code == 2 and result.stderr == "Error: the offset must be at most 10000 mm, not 1e+308 mm.\n"
+    assert result.exit_code == 2 and result.stderr == "Error: the offset must be at most 10000 mm, not 1e+308 mm (--offset).\n"
 
 
 def test_an_unknown_state_from_a_newer_board_is_shown_not_a_crash():
@@ -216,13 +214,30 @@ def test_a_bad_log_level_is_one_sentence():
     assert error_line(result) == "Error: SNAILCTL_LOG must be one of debug, info, warning, error, not 'loud'."
 
 
-def test_sigterm_stops_the_board_prints_the_summary_and_exits_143(tmp_path):
-    snailctl = os.path.join(os.path.dirname(sys.executable), "snailctl")
-    proc = subprocess.Popen([snailctl, "run", "--json", "--port", "snailsim://?realtime=1"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(2.5)                               # connected and ramping on the wall clock
-    proc.send_signal(signal.SIGTERM)
-    out, err = proc.communicate(timeout=30)
-    assert proc.returncode == 143, err
-    summary = json.loads(out)
+def test_sigterm_stops_the_board_prints_the_summary_and_exits_143():
+    argv, env = signal_at.command("SIGTERM", 1, "ramping", "run", "--json", "--port", "snailsim://")   # mid-ramp
+    done = subprocess.run(argv, env=dict(os.environ, **env), capture_output=True, text=True, timeout=60)
+    assert done.returncode == 143, done.stderr
+    summary = json.loads(done.stdout)
     assert summary["interrupted"] and summary["terminated"]
+
+
+@pytest.mark.parametrize("name, code", [("SIGINT", 130), ("SIGTERM", 143), ("SIGHUP", 129), ("SIGQUIT", 131)])
+def test_every_terminating_signal_stops_the_walking_board_and_says_which(name, code):
+    """A closed terminal (SIGHUP) or Ctrl-\\ (SIGQUIT) stops the robot as Ctrl-C and SIGTERM do: the run ends
+    before its cycles with the servos held, and the exit code is 128 + the signal (the shell's convention)."""
+    argv, env = signal_at.command(name, 1, "playing", "run", "--cycles", "3", "--port", "snailsim://")
+    done = subprocess.run(argv, env=dict(os.environ, **env), capture_output=True, text=True, timeout=60)
+    assert done.returncode == code, done.stderr
+    lines = done.stdout.splitlines()
+    by = "Ctrl-C" if name == "SIGINT" else name
+    assert lines[0].startswith(f"stopped by {by} after 0 cycles") and "the servos hold their last position" in lines
+    assert "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize("name, code", [("SIGTERM", 143), ("SIGHUP", 129)])
+def test_a_signal_while_uploading_says_what_stopped_it(name, code):
+    argv, env = signal_at.command(name, 1, "uploading", "run", "--port", "snailsim://")
+    done = subprocess.run(argv, env=dict(os.environ, **env), capture_output=True, text=True, timeout=60)
+    assert done.returncode == code and done.stderr.splitlines()[-1] == f"Stopped by {name}.", done.stderr
+    assert "Traceback" not in done.stderr

@@ -7,7 +7,8 @@ import pytest
 from click.testing import CliRunner
 
 from snailctl.cli import cli
-from tests.support.cli import leaf_commands
+from tests.support import stubs
+from tests.support.cli import leaf_commands, subcommands
 from tests.support.boards import EmulatedUno
 from tests.support.paths import ROOT
 
@@ -30,7 +31,13 @@ def schemas():
     return {name: resolve(schema) for name, schema in parsed.items()}
 
 
+def _values(case):
+    """(schema, args) of a COMMANDS entry, marked (pytest.param) or not."""
+    return tuple(case.values) if hasattr(case, "marks") else case
+
+
 SCHEMAS = schemas()
+AVR = pytest.mark.avr   # the firmware in simavr, an emulated UNO: `make firmware harness`
 COMMANDS = [
     ("predict", ["predict", "--phase", "3T/4"]),
     ("predict", ["predict", "--waveform", "cosine", "--period", "4s"]),
@@ -39,7 +46,7 @@ COMMANDS = [
     ("sweep", ["sweep", "--gait", "docs/gaits/fastest.csv", "--points", "3"]),
     ("predict", ["predict", "--model", "dynamic", "--period", "2", "--robot", "docs/robots/slippery.toml"]),
     ("run", ["run", "--dry-run", "--period", "2"]),
-    ("run", ["run", "--port", "avrsim://build/firmware/snailfw.elf", "--period", "1"]),
+    pytest.param("run", ["run", "--port", "avrsim://build/firmware/snailfw.elf", "--period", "1"], marks=AVR),
     ("save", ["save", "--port", "snailsim://", "--autorun", "--cycles", "3"]),
     ("status", ["status", "--port", "snailsim://"]),
     ("status", ["stop", "--port", "snailsim://"]),
@@ -54,7 +61,7 @@ COMMANDS = [
     ("measured", ["experiment", "measure", "1", "--mm", "57.2"]),
     ("measured", ["experiment", "track", "1", "docs/examples/tracker-fig8-half-period.csv", "--foot1", "x1", "--unit",
                   "cm"]),
-    ("flash", ["flash", "--port", "<emulated UNO>"]),
+    pytest.param("flash", ["flash", "--port", "<emulated UNO>"], marks=AVR),
     ("fit", ["fit", "1", "--params", "backlash_mm,jitter_us"]),
     ("optimize", ["optimize", "--objective", "speed"]),
     ("optimize", ["optimize", "--objective", "efficiency", "--speed", "20", "--robot", "docs/robots/anchored.toml"]),
@@ -84,8 +91,11 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
     notebook = tmp_path / "notebook.sqlite"
     if args[0] == "notebook" or args[:2] in (["experiment", "measure"], ["experiment", "track"]):   # an experiment
         assert invoke(["experiment", "run", "fig7", "--port", "snailsim://"], {"SNAILCTL_NOTEBOOK": str(notebook)}).exit_code == 0
-    if args[0] == "fit":
+    if args[0] == "fit":        # the report's shape, not where the fit ends: it stops at its start
         measured_experiment(tmp_path, {"SNAILCTL_NOTEBOOK": str(notebook)})
+        stubs.fit_without_optimising(monkeypatch)
+    if "dynamic" in args:       # the document's shape: test_cli_model and test_dynamic hold what it predicts
+        stubs.quasi_static_for_dynamic(monkeypatch)
     if args[0] == "optimize":   # its gait file goes to the test's own folder
         args = [*args, "-o", str(tmp_path / "gait.toml")]
     if args[0] == "flash":      # an UNO with its bootloader, emulated behind a pty, from an empty flash
@@ -99,15 +109,15 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
 
 def _command_path(args):
     path, group = [], cli
-    while hasattr(group, "commands") and args[len(path)] in group.commands:
-        group = group.commands[args[len(path)]]
+    while hasattr(group, "commands") and args[len(path)] in subcommands(group):
+        group = subcommands(group)[args[len(path)]]
         path.append(group.name)
     return " ".join(args[:len(path)])
 
 
 def test_every_command_with_json_is_checked():
     commands = {" ".join(path) for path, command in leaf_commands(cli) if any(p.name == "as_json" for p in command.params)}
-    assert commands == {_command_path(args) for _, args in COMMANDS}
+    assert commands == {_command_path(_values(case)[1]) for case in COMMANDS}
 
 
 def test_a_run_on_the_simulated_board_fills_simulated_and_nulls_measured():
@@ -117,7 +127,7 @@ def test_a_run_on_the_simulated_board_fills_simulated_and_nulls_measured():
 
 
 @pytest.mark.parametrize("args, code, sentence", [
-    (["predict", "--period", "0"], 2, "the period must be above 0 s, not 0 s."),
+    (["predict", "--period", "0"], 2, "the period must be above 0 s, not 0 s (--period)."),
     (["run", "--cycles", "two"], 2, "Invalid value for '--cycles': 'two' is not a valid integer."),
     (["info", "--port", "snailsim://?boot_ms=9000"], 1,
      "no answer from a board on snailsim://?boot_ms=9000 within 3 s: is it an UNO running snailfw (`snailctl flash`)?"),

@@ -9,7 +9,7 @@ import pytest
 
 from snailctl.errors import UsageError
 from snailctl.gait.schedule import Gait
-from snailctl.model import dynamic, friction, quasistatic as model
+from snailctl.model import dynamic, friction, predictions, quasistatic as model
 from snailctl.model.robot import Foot, Robot
 from snailctl.table.calibration import DEFAULT as CAL
 
@@ -65,13 +65,25 @@ def _va(rob, T, fraction=0.5, servos=FAST, step_s=0.001):
     return dynamic.predict(Gait("cosine-line", T, phase_s=fraction * T), rob, servos=servos, step_s=step_s)
 
 
+@pytest.fixture(scope="module")
+def va_as_the_masses_vanish():
+    """{phase in s: Va at each mass, 0.1 kg down to 0}, T = 1 s: one sweep a mass, its 15 phases side by side
+    (as dear as one phase), shared by the phases tested."""
+    out = {}
+    for mass_kg in (0.1, 0.01, 0.003, 0.001, 0.0):
+        for p in dynamic.sweep(Gait("cosine-line", 1.0), 15, feet(mass_kg, 0.1, load_n=0.0981), servos=FAST,
+                               step_s=0.001):
+            out.setdefault(round(p.phase_s, 9), []).append(p.va_mm_s)
+    return out
+
+
+@pytest.mark.xdist_group("dynamic-masses")   # one worker computes the module fixture for both
 @pytest.mark.parametrize("fraction", [0.5, 0.3])
-def test_converges_to_quasi_static_as_the_masses_vanish(fraction):
+def test_converges_to_quasi_static_as_the_masses_vanish(fraction, va_as_the_masses_vanish):
     # Fixed loads, shrinking masses: inertia against friction shrinks; below a threshold nothing slips
     # that would not slip without mass, and the answer is the massless one (the quasi-static step).
     qs = model.predict(Gait("cosine-line", 1.0, phase_s=fraction), robot=feet(0.0, 0.1, load_n=0.0981))
-    errors = [abs(_va(feet(m, 0.1, load_n=0.0981), 1.0, fraction).va_mm_s - qs.va_mm_s)
-              for m in (0.1, 0.01, 0.003, 0.001, 0.0)]
+    errors = [abs(va - qs.va_mm_s) for va in va_as_the_masses_vanish[fraction]]
     assert errors[0] > 5 and errors[1] > 0.1 and errors[0] > errors[1] > errors[2]
     assert max(errors[2:]) < 1e-3 * qs.va_mm_s
 
@@ -152,6 +164,6 @@ def test_bad_step_and_model_options():
     with pytest.raises(UsageError, match="the time step must be a finite number of seconds above 0, not 0.0."):
         dynamic.predict(Gait("cosine"), step_s=0.0)
     with pytest.raises(UsageError, match="--jitter-us belongs to the dynamic model: add --model dynamic."):
-        dynamic.servos_for("quasi-static", CAL, jitter_us=2.0)
-    assert dynamic.servos_for("quasi-static", CAL) is None
-    assert dynamic.servos_for("dynamic", CAL, jitter_us=4.0).jitter_mm == pytest.approx(0.2)
+        predictions.servos_for("quasi-static", CAL, jitter_us=2.0)
+    assert predictions.servos_for("quasi-static", CAL) is None
+    assert predictions.servos_for("dynamic", CAL, jitter_us=4.0).jitter_mm == pytest.approx(0.2)

@@ -24,6 +24,8 @@ from snailctl.plot import model_figures, notebook_figures  # noqa: E402
 from snailctl.table import calibration  # noqa: E402
 from tests.support.paths import ROOT  # noqa: E402
 
+pytestmark = pytest.mark.xdist_group("plot-figures")   # one notebook of experiments for the module
+
 CAL = calibration.DEFAULT
 EXAMPLE_CSV = ROOT / "docs/examples/tracker-fig8-half-period.csv"
 
@@ -153,8 +155,8 @@ def test_plot_commands_write_files_that_open_as_images(book, tmp_path, args, suf
     (["sweep", "9", "-o", "{tmp}/f.png"], "the notebook {nb} has no experiment 9."),
     (["trajectory", "99", "-o", "{tmp}/f.png"], "the notebook {nb} has no trial 99."),
     (["schedule", "--phase", "x", "-o", "{tmp}/f.png"], "cannot read the phase 'x'"),
-    (["schedule", "--cycles", "0", "-o", "{tmp}/f.png"], "the number of cycles to draw must be from 1 to 100, not 0."),
-    (["polar", "--friction-n", "0", "-o", "{tmp}/f.png"], "the friction must be a finite force above 0 N, not 0 N."),
+    (["schedule", "--cycles", "0", "-o", "{tmp}/f.png"], "the number of cycles to draw must be from 1 to 100, not 0 (--cycles)."),
+    (["polar", "--friction-n", "0", "-o", "{tmp}/f.png"], "the friction must be a finite force above 0 N, not 0 N (--friction-n)."),
     (["polar", "--phase", "T", "-o", "{tmp}/f.png"], "this command goes through every phase: leave --phase out."),
 ])
 def test_bad_plot_input_is_one_sentence(book, tmp_path, args, sentence):
