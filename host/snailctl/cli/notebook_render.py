@@ -1,4 +1,5 @@
 """Readable text for experiments and trials (the notebook's tables, a run's outcome)."""
+import math
 
 
 def _mm(x):
@@ -30,3 +31,60 @@ def experiment(e, trial_rows):
             f"port {e['port']}, firmware build {e['firmware_build'] or 'unknown'}, protocol v{e['protocol_version']}, "
             f"snailctl {e['host_version']}, started {e['started_at']}"]
     return "\n".join(head + [trials(trial_rows)])
+
+
+def _source(source):
+    """Where a measurement came from, in words (the trials table's measured_source)."""
+    if source == "manual":
+        return "entered by hand"
+    if source == "prompt":
+        return "entered at the run's prompt"
+    if source and source.startswith("tracking:"):
+        return f"tracked in {source[len('tracking:'):]}"
+    return "from an earlier snailctl"
+
+
+def measured(measured_mm, replaced):
+    """'measured -0.40 mm', and what it replaced: ', replacing +57.20 mm (entered by hand)'."""
+    text = f"measured {_mm(measured_mm)} mm"
+    if replaced is None:
+        return text
+    old = replaced["measured_mm"]
+    old = _mm(old) if math.isfinite(old) else f"{old:+}"
+    return f"{text}, replacing {old} mm ({_source(replaced['measured_source'])})"
+
+
+def measured_json(trial_id, measured_mm, source, replaced):
+    """A trial's new measurement, and the one it replaced (null if none; its mm null if it was not finite)."""
+    if replaced is not None:
+        old = replaced["measured_mm"]
+        replaced = {"measured_mm": old if math.isfinite(old) else None, "measured_source": replaced["measured_source"]}
+    return {"trial_id": trial_id, "measured_mm": measured_mm, "measured_source": source, "replaced": replaced}
+
+
+def taken(notebook_path, kept_path, ops):
+    """The note for writes kept beside a notebook that it took in when it opened."""
+    from snailctl.experiment import pending
+    return f"note: the notebook {notebook_path} took in {pending.count(ops)} kept in {kept_path}."
+
+
+def _count(n, word, words=None):
+    return f"{n} {word if n == 1 else words or word + 's'}"
+
+
+def check(report):
+    """`notebook check`'s text: one line if the notebook is ok, else a line a problem; then the kept writes."""
+    nouns = (("experiment", None), ("trial", None), ("trajectory", "trajectories"))
+    counts = ", ".join(_count(n, *noun) for n, noun in zip(report.counts.values(), nouns) if n is not None)
+    lines = report.integrity_check
+    integrity = "PRAGMA integrity_check: " + ("ok" if lines == ["ok"] else _count(len(lines), "problem")) \
+        if not lines[0].startswith("cannot run:") else "PRAGMA integrity_check cannot run"
+    about = f"{integrity}; schema version {report.schema_version}" + (f"; {counts}" if counts else "")
+    if report.ok:
+        lines = [f"{report.path}: ok ({about})"]
+    else:
+        lines = [f"{report.path}: damaged, {_count(len(report.problems), 'problem')} ({about}):"]
+        lines += [f"  {p}" for p in report.problems]
+    lines += [f"{what} kept in {file}, which the next snailctl command to open the notebook adds to it"
+              for file, _, what in report.kept]
+    return "\n".join(lines)
