@@ -164,6 +164,7 @@ json_option = option("--json", "as_json", is_flag=True, help="Print JSON instead
 
 
 def json_text(doc):
-    """A --json document as its text (json is imported for --json only)."""
-    import json
-    return json.dumps(doc)
+    """A --json document as its text, strict JSON (json_out.dumps: no NaN or Infinity; json is imported for --json
+    only)."""
+    from snailctl.cli import json_out
+    return json_out.dumps(doc)

@@ -32,7 +32,7 @@ from tests.support.paths import ROOT
 SWEEP_STEPS_MAX = 6000   # the dynamic model's steps (a cycle of up to 4 s at its 2 ms step, with its warm-up)
 EXAMPLES = {   # examples per command: about 60 s in all, in one process on the 2-core machine
     "calibration": 80, "predict": 150, "sweep": 60, "gait export": 90, "optimize": 20, "plot polar": 12,
-    "plot schedule": 15, "plot sweep": 10, "plot trajectory": 10, "notebook list": 40, "notebook show": 40,
+    "plot schedule": 15, "plot sweep": 10, "plot trajectory": 10, "notebook list": 40, "notebook show": 40, "notebook check": 30,
     "notebook export": 50, "experiment measure": 60, "experiment track": 90, "experiment run": 60, "fit": 40,
     "run": 80, "save": 50, "status": 30, "info": 15, "stop": 15, "release": 15, "forget": 20, "ports": 2, "flash": 100,
 }
