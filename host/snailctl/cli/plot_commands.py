@@ -118,4 +118,4 @@ def sweep(experiment_id, notebook_path, output_path, show):
     if not trials:
         raise UsageError(f"experiment {row['id']} has no recorded trials to plot yet.")
     from snailctl.plot import notebook_figures
-    canvas.save(notebook_figures.sweep(trials, f"experiment {row['id']}: {row['name']}"), path, show)
+    canvas.save(notebook_figures.sweep(trials, f"experiment {row['id']}"), path, show)

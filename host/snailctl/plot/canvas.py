@@ -9,6 +9,12 @@ from snailctl.textfile import check_path
 
 FORMATS = (".png", ".svg", ".pdf")
 FEET_COLOURS = ("red", "green", "blue")      # foot 1 (tail), foot 2 (middle), foot 3 (head), as the paper
+# Series that are not feet (periods, Va and Pa, L1 and L2): black, then Okabe and Ito's colour-blind-safe orange,
+# reddish purple and an olive brown, none of them near the feet's red, green or blue.
+SERIES_COLOURS = ("black", "#E69F00", "#CC79A7", "#8C6D31")
+SERIES_MARKERS = ("o", "s", "^", "D")
+SERIES_LINESTYLES = ("-", "--", "-.", ":")
+ZERO_LINE = {"color": "0.35", "linewidth": 1.0, "zorder": 1}
 INSTALL = "matplotlib is not installed: install the plot extra (pip install 'snailctl[plot]')."
 
 
@@ -19,6 +25,18 @@ def figure(**kwargs):
     except ImportError:
         raise UsageError(INSTALL) from None
     return Figure(**kwargs)
+
+
+def series_style(k, count):
+    """Line keyword arguments of series k of `count` drawn over each other: its colour, its line style, and a width
+    that shrinks with k, so that a series drawn later on the same values leaves the earlier one showing round it."""
+    return {"color": SERIES_COLOURS[k % len(SERIES_COLOURS)], "linestyle": SERIES_LINESTYLES[k % len(SERIES_LINESTYLES)],
+            "linewidth": 1.2 + 1.6 * (count - 1 - k), "zorder": 2 + k}
+
+
+def legend_outside(ax, **kwargs):
+    """The axes' legend to the right of its data area (never over a curve)."""
+    return ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize="small", **kwargs)
 
 
 def check_output(path, show):

@@ -10,12 +10,10 @@ import numpy as np
 
 from snailctl.gait import gaitfile
 from snailctl.model import quasistatic as model
-from snailctl.plot.canvas import FEET_COLOURS, figure
+from snailctl.plot.canvas import FEET_COLOURS, SERIES_MARKERS, ZERO_LINE, figure, legend_outside, series_style
 from snailctl.plot.model_figures import schedule_data
 
 SWEEP_POINTS = 240
-LINE_COLOURS = ("red", "blue", "purple", "brown")       # analytic and measured, T = 10 s then 5 s (Fig. 9)
-POINT_COLOURS = ("green", "gold", "cyan", "magenta")    # simulated or emulated points
 DEVICE_WORDS = {"simulated": "simulated (snailsim://)", "emulated": "emulated firmware (avrsim://)"}
 
 
@@ -52,10 +50,10 @@ def trajectory(trial, points):
         ax.plot([t[-1]] * 3, [s + m for s, m in zip(starts, moved)], linestyle="none", marker="o",
                 color="black", gid="device", label=DEVICE_WORDS.get(trial["device_kind"], "board") + ", at the end")
     ax.set_xlabel("time (s)")
-    ax.set_ylabel("foot displacement (mm)")
-    ax.set_title(f"trial {trial['id']}: {gait.waveform}, T = {gait.period_s:g} s, phi = {trial['phase_label']}, "
+    ax.set_ylabel("foot position (mm)")
+    ax.set_title(f"foot positions against time, trial {trial['id']}: {gait.waveform}, T = {gait.period_s:g} s, phi = {trial['phase_label']}, "
                  f"{trial['cycles']} cycles")
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    legend_outside(ax)
     return fig
 
 
@@ -96,28 +94,41 @@ def sweep_data(trials):
     return out
 
 
-def sweep(trials, title):
-    """Va against phi / T: the model's line per period, the board's points and the measured points (Fig. 9)."""
+def sweep_title(groups, label):
+    """What the sweep figure draws: Va against phi / T, for which waveform and periods, from `label`."""
+    waveforms = sorted({g["gait"].waveform if g["gait"].waveform != "file" else "gait file" for g in groups.values()})
+    periods = " and ".join(f"{p:g}" for p in sorted(groups, reverse=True))
+    return f"mean velocity Va against phi / T: {', '.join(waveforms)}, T = {periods} s ({label})"
+
+
+def sweep(trials, label):
+    """Va against phi / T: the model's line per period, the board's and the measured points (Fig. 9). A colour, a
+    line style and a marker a period (none of them the feet's colours); a period drawn later is thinner, its
+    points smaller, so that where two periods agree (pure cosine: 0 everywhere) both show."""
     fig = figure(figsize=(10, 5), layout="constrained")
     ax = fig.subplots()
     groups = sweep_data(trials)
+    count = len(groups)
     for k, (period, group) in enumerate(sorted(groups.items(), reverse=True)):
-        line, point = LINE_COLOURS[k % len(LINE_COLOURS)], POINT_COLOURS[k % len(POINT_COLOURS)]
+        style = series_style(k, count)
+        marker = {"marker": SERIES_MARKERS[k % len(SERIES_MARKERS)], "markersize": 5 + 3 * (count - 1 - k),
+                  "markeredgecolor": style["color"], "zorder": style["zorder"] + 0.5}
         x, va = analytic_va(group["gait"])
-        ax.plot(x, va, color=line, gid=f"analytic T={period:g}", label=f"analytic solution, T = {period:g} s")
+        ax.plot(x, va, gid=f"analytic T={period:g}", label=f"model, T = {period:g} s", **style)
         if group["device_va"]:
-            ax.plot(group["phase_t"], group["device_va"], linestyle="none", marker="o", color=point,
-                    gid=f"device T={period:g}",
-                    label=f"{DEVICE_WORDS.get(group['device_kind'], 'board')}, T = {period:g} s")
+            ax.plot(group["phase_t"], group["device_va"], linestyle="none", markerfacecolor="white",
+                    markeredgewidth=1.5, gid=f"device T={period:g}", color=style["color"],
+                    label=f"{DEVICE_WORDS.get(group['device_kind'], 'board')}, T = {period:g} s", **marker)
         if group["measured_va"]:
-            ax.plot(group["measured_phase_t"], group["measured_va"], linestyle="--", marker="x", color=line,
-                    gid=f"measured T={period:g}", label=f"measured, T = {period:g} s")
-    ax.axhline(0.0, color="0.8", linewidth=0.8, zorder=0)
+            ax.plot(group["measured_phase_t"], group["measured_va"], linestyle="none", color=style["color"],
+                    markerfacecolor=style["color"], gid=f"measured T={period:g}",
+                    label=f"measured, T = {period:g} s", **dict(marker, marker="x", markeredgewidth=2.0))
+    ax.axhline(0.0, gid="zero", **ZERO_LINE)
     scale = max(4 * (g["gait"].amplitude_mm or 0) / (3 * g["gait"].period_s) for g in groups.values())
     low, high = ax.get_ylim()          # at least the cosine-line's top speed: pure cosine's zero stays flat
     ax.set_ylim(min(low, -1.1 * scale), max(high, 1.1 * scale))
     ax.set_xlabel("phase difference phi / T")
     ax.set_ylabel("mean velocity Va (mm/s)")
-    ax.set_title(title)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    ax.set_title(sweep_title(groups, label))
+    legend_outside(ax)
     return fig

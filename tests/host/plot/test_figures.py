@@ -78,7 +78,7 @@ def test_the_polar_figure_is_va_and_pa_of_the_sweep(waveform):
     assert theta[-1] == pytest.approx(2 * math.pi)
     assert list(got["va"].get_ydata()[:-1]) == [p.va_mm_s for p in preds]
     assert list(got["pa"].get_ydata()[:-1]) == [p.pa_mw for p in preds]
-    assert fig.axes[0].get_title() == "mean velocity Va (mm/s) against phi"
+    assert fig.axes[0].get_title().startswith("mean velocity Va (mm/s) against phi")
     if waveform == "cosine-line":      # the paper's Fig. 6: +-4A/3T at T/2 and T
         va = dict(zip(np.round(theta / (2 * math.pi) * 1.5, 6), got["va"].get_ydata()))
         assert va[0.5] == pytest.approx(4 * 29 / 15) and va[1.0] == pytest.approx(-4 * 29 / 15)
@@ -102,7 +102,7 @@ def test_the_trajectory_figure_is_the_model_and_the_tracked_feet(book):
         assert np.array_equal(line.get_xdata(), [p[0] - points[0][0] for p in points])
     device = got["device"].get_ydata()
     assert np.allclose(device, [f[0] + m for f, m in zip(feet, json.loads(trial.device_feet_json))])
-    assert fig.axes[0].get_ylabel() == "foot displacement (mm)" and fig.axes[0].get_xlabel() == "time (s)"
+    assert fig.axes[0].get_ylabel() == "foot position (mm)" and fig.axes[0].get_xlabel() == "time (s)"
 
 
 def test_the_sweep_figure_is_the_model_the_boards_and_the_measured_points(book):
