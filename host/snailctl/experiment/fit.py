@@ -10,10 +10,11 @@ which foot rests, a step function of the coefficients, so no gradient leads anyw
 
 scipy.optimize.least_squares (trust region reflective, bounds and scales from fit_params, forward
 differences of 1e-3 * max(1, |value|)) minimises the sum of squared residuals (model - measured, in mm).
-Each parameter's standard uncertainty is the square root of the diagonal of s^2 (J^T J)^-1 at the
-optimum, s^2 the residual variance (sum of squares / (measurements - parameters)); a parameter the
-data do not move (changed by its own size, or by 1 near 0, it moves no residual by UNDETERMINED_MM) is
-reported as not determined (None) and keeps its start value.
+Each parameter's standard uncertainty and 95 % interval are fit_stats' (the residual variance, the Jacobian
+at the optimum by central differences over the uncertainty itself, Student's t; or a residual bootstrap); a
+parameter the data do not move (changed by its own size, or by 1 near 0, it moves no residual by
+fit_stats.UNDETERMINED_MM) is reported as not determined (None) and keeps its start value. Ctrl-C keeps the
+best values found so far.
 """
 import json
 import math
@@ -21,15 +22,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from snailctl.errors import UsageError
-from snailctl.experiment import fit_params
+from snailctl.errors import UsageError, stopped_by
+from snailctl.experiment import fit_params, fit_stats
 from snailctl.gait import gaitfile
 from snailctl.gait.schedule import Gait, cycle_of, is_knot_gait, shape_at
 from snailctl.model import dynamic, predictions
 
 DIFF_STEP = 1e-3
 MAX_EVALUATIONS = 200
-UNDETERMINED_MM = 1e-6
 START_INSIDE = 1.0
 TOLERANCE = 1e-6       # relative change of the cost and of the values that ends the fit
 
@@ -140,18 +140,22 @@ def residuals(found, robot, servos):
 
 @dataclass
 class Fitted:
-    """One parameter's outcome: where it started, where it ended and its standard uncertainty (None: the
-    data do not determine it)."""
+    """One parameter's outcome: where it started, where it ended, its standard uncertainty (None: the data do
+    not determine it, or the fit was stopped first) and its 95 % interval (fit_stats)."""
 
     param: fit_params.Param
     start: float
     value: float
     uncertainty: float
+    interval: tuple = (None, None)
+    method: str = None           # "linearised" or "bootstrap" (fit_stats), None without an uncertainty
+    nonlinear: bool = False
 
     def as_dict(self):
         p = self.param
         return {"name": p.name, "key": p.key, "kind": p.kind, "foot": p.foot, "start": self.start,
-                "value": self.value, "uncertainty": self.uncertainty}
+                "value": self.value, "uncertainty": self.uncertainty, "interval_95": list(self.interval),
+                "uncertainty_method": self.method, "nonlinear": self.nonlinear}
 
 
 @dataclass
@@ -168,26 +172,29 @@ class Fit:
     evaluations: int
     tables: list           # the fitted robot file's [[foot]] tables
     servo_values: dict     # max_mm_s, jitter_us, backlash_mm after the fit (the calibration's keys)
-    converged: bool = True  # False: stopped at MAX_EVALUATIONS
+    converged: bool = True  # False: stopped at MAX_EVALUATIONS, or by a signal
+    servos: dict = field(default_factory=dict)   # the fitted robot file's [servos] table
+    stopped_by: str = None  # "Ctrl-C" or a signal's name: the best values found so far, no uncertainties
+    bootstrap_refits: int = 0
 
     @property
     def servo_fitted(self):
         return [f for f in self.fitted if f.param.kind == "servo"]
 
 
-def _uncertainties(jac, res, values):
-    """Standard uncertainties from the Jacobian at the optimum; None for a parameter that moves nothing (a
-    change by its own size, or by 1 near 0, moves no residual by UNDETERMINED_MM)."""
-    m, n = jac.shape
-    variance = float(res @ res) / (m - n)
-    determined = np.abs(jac).max(axis=0) * np.maximum(np.abs(values), 1.0) > UNDETERMINED_MM
-    out = [None] * n
-    if determined.any():
-        j = jac[:, determined]
-        cov = variance * np.linalg.pinv(j.T @ j)
-        for i, sigma in zip(np.flatnonzero(determined), np.sqrt(np.maximum(np.diag(cov), 0.0))):
-            out[i] = float(sigma)
-    return out
+@dataclass
+class Evaluation:
+    """A fit's progress, after each evaluation of the model: the stage ("fitting", "uncertainty", "bootstrap"),
+    evaluations so far and at most, the residual RMS of this one and the best, seconds so far and an estimate of
+    the seconds left (at most, for the fitting stage: its evaluations are capped, not known)."""
+
+    stage: str
+    evaluation: int
+    evaluations_max: int
+    rms_mm: float
+    best_rms_mm: float
+    elapsed_s: float
+    left_s: float
 
 
 def _least_squares():
@@ -198,13 +205,24 @@ def _least_squares():
     return least_squares
 
 
-def fit(book, experiment_id, params, start, model_name="dynamic"):
-    """Fit `params` (fit_params.from_names) from `start` (fit_params.start) to the experiment's measured trials."""
-    if model_name not in predictions.MODELS:
-        raise UsageError(f"unknown model {model_name!r}: use one of {', '.join(predictions.MODELS)}.")
-    if model_name != "dynamic":
-        raise UsageError("the quasi-static model's displacements depend only on which foot rests, a step function "
-                         "of the coefficients, so it cannot be fitted: use --model dynamic.")
+MODELS = ("dynamic",)   # the quasi-static model's displacements are a step function of the coefficients
+BOOTSTRAP_MAX = 1000
+
+
+def fit(book, experiment_id, params, start, model_name="dynamic", progress=None, bootstrap=0, clock=None):
+    """Fit `params` (fit_params.from_names) from `start` (fit_params.start) to the experiment's measured trials.
+
+    progress(Evaluation) after each evaluation; `bootstrap` refits for the uncertainties (0: linearised, see
+    fit_stats). Ctrl-C or a terminating signal keeps the best values so far (Fit.stopped_by, no uncertainties);
+    one during the uncertainties keeps the fitted values without them."""
+    import time
+    clock = clock or time.monotonic
+    if model_name not in MODELS:
+        raise UsageError(f"unknown model {model_name!r} for a fit: use {', '.join(MODELS)} (the quasi-static "
+                         "model's displacements depend only on which foot rests, a step function of the "
+                         "coefficients, so no gradient leads a fit anywhere).", "model_name")
+    if isinstance(bootstrap, bool) or not isinstance(bootstrap, int) or not 0 <= bootstrap <= BOOTSTRAP_MAX:
+        raise UsageError(f"the bootstrap takes 0 to {BOOTSTRAP_MAX} refits, not {bootstrap!r}.", "bootstrap")
     found, left_out = observations(book, experiment_id)
     count = sum(o.count for o in found)
     if count <= len(params):
@@ -220,23 +238,67 @@ def fit(book, experiment_id, params, start, model_name="dynamic"):
     scales = np.array([p.scale for p in params])
     x0 = np.where(x_start <= lower, lower + START_INSIDE * scales, x_start)
     x0 = np.where(x0 >= upper, upper - START_INSIDE * scales, x0)
-    evaluations = [0]
+    t0 = clock()
+    state = {"evaluations": 0, "best": None, "stage": "fitting", "cap": MAX_EVALUATIONS + 1}
 
     def f(x):
-        evaluations[0] += 1
-        return residuals(found, *start.physics(params, x))
+        x = np.array(x, dtype=float)
+        r = residuals(found, *start.physics(params, x))
+        state["evaluations"] += 1
+        if state["stage"] == "fitting" and (state["best"] is None or r @ r < state["best"][1] @ state["best"][1]):
+            state["best"] = (x, r)
+        if progress is not None:
+            done, elapsed = state["evaluations"], clock() - t0
+            progress(Evaluation(state["stage"], done, state["cap"], _rms(r), _rms(state["best"][1]), elapsed,
+                                elapsed / done * max(state["cap"] - done, 0)))
+        return r
 
-    before = f(x_start)
-    result = least_squares(f, x0, bounds=(lower, upper), method="trf", diff_step=DIFF_STEP, x_scale=scales,
-                           max_nfev=MAX_EVALUATIONS, ftol=TOLERANCE, xtol=TOLERANCE)
-    sigmas = _uncertainties(result.jac, result.fun, result.x)
-    values = [float(v) if s is not None else float(v0) for v, v0, s in zip(result.x, x_start, sigmas)]
-    after = result.fun if np.array_equal(values, result.x) else f(np.array(values))
-    fitted = [Fitted(p, float(v0), v, s) for p, v0, v, s in zip(params, x_start, values, sigmas)]
+    stopped, sigmas, result = None, [fit_stats.Uncertainty() for _ in params], None
+    try:
+        before = f(x_start)
+        result = least_squares(f, x0, bounds=(lower, upper), method="trf", diff_step=DIFF_STEP, x_scale=scales,
+                               max_nfev=MAX_EVALUATIONS, ftol=TOLERANCE, xtol=TOLERANCE)
+        x, res = np.asarray(result.x, dtype=float), result.fun
+        state.update(stage="uncertainty", cap=state["evaluations"] + 2 * len(params))
+        sigmas = fit_stats.linearised(f, x, res, result.jac, lower, upper, scales)
+        if bootstrap:
+            sigmas = _bootstrap(least_squares, f, x, res, lower, upper, scales, bootstrap, state, sigmas)
+    except KeyboardInterrupt as e:
+        if state["best"] is None:
+            raise
+        stopped = stopped_by(e)
+        if result is None:
+            x, res = state["best"]
+        sigmas = [fit_stats.Uncertainty() for _ in params] if state["stage"] == "fitting" else sigmas
+    determined = [u.sigma is not None or stopped is not None for u in sigmas]
+    values = [float(v) if d else float(v0) for v, v0, d in zip(x, x_start, determined)]
+    after = res if np.array_equal(values, x) or stopped else f(np.array(values))
+    fitted = [Fitted(p, float(v0), v, u.sigma, (u.low, u.high), u.method if u.sigma is not None else None,
+                     u.nonlinear) for p, v0, v, u in zip(params, x_start, values, sigmas)]
     servo_values = dict(start.servo_values(), **{p.key: v for p, v in zip(params, values) if p.kind == "servo"})
+    converged = result is not None and bool(result.status > 0) and stopped is None
     return Fit(book.experiment(experiment_id)["id"], fitted, count, [o.trial_id for o in found], left_out,
-               _rms(before), _rms(after), evaluations[0], start.tables_for(params, values),
-               servo_values, bool(result.status > 0))
+               _rms(before), _rms(after), state["evaluations"], start.tables_for(params, values),
+               servo_values, converged, start.servos_for(params, values), stopped,
+               state.get("refits", 0))
+
+
+def _bootstrap(least_squares, f, x, res, lower, upper, scales, count, state, linear):
+    """fit_stats.bootstrap through least_squares from x; the linearised uncertainties if stopped before two."""
+    state.update(stage="bootstrap", refits=0, cap=state["evaluations"] * (count + 1))   # a refit about as long
+
+    def refit(offset):
+        state["refits"] += 1
+        done = least_squares(lambda v: f(v) - offset, x, bounds=(lower, upper), method="trf", diff_step=DIFF_STEP,
+                             x_scale=scales, max_nfev=MAX_EVALUATIONS, ftol=TOLERANCE, xtol=TOLERANCE)
+        return np.asarray(done.x, dtype=float)
+
+    try:
+        out, kept = fit_stats.bootstrap(refit, x, res, count)
+    except KeyboardInterrupt:
+        state["refits"] -= 1
+        raise
+    return out if kept >= 2 else linear
 
 
 def _rms(residual):

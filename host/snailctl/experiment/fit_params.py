@@ -93,11 +93,18 @@ class Start:
     seed: int = 0
 
     def servo_values(self):
-        """{max_mm_s, jitter_us, backlash_mm} as the dynamic model takes them from the calibration: the slower
-        and the shakier servo of the two."""
+        """{max_mm_s, jitter_us, backlash_mm} as the dynamic model takes them: the robot file's [servos], else
+        from the calibration, the slower and the shakier servo of the two."""
         channels = self.calibration.channels
-        return {"max_mm_s": min(c.max_mm_s for c in channels), "jitter_us": max(c.jitter_us for c in channels),
-                "backlash_mm": max(c.backlash_mm for c in channels)}
+        values = {"max_mm_s": min(c.max_mm_s for c in channels), "jitter_us": max(c.jitter_us for c in channels),
+                  "backlash_mm": max(c.backlash_mm for c in channels)}
+        return dict(values, **self.robot.servos)
+
+    def servos_for(self, params, values):
+        """The fitted robot file's [servos] table: the start file's, with the fitted servo keys set."""
+        table = dict(self.robot.servos)
+        table.update({p.key: float(v) for p, v in zip(params, values) if p.kind == "servo"})
+        return table
 
     def value(self, param):
         """The start value of a parameter (a shared robot key: its mean over the feet)."""
@@ -124,7 +131,8 @@ class Start:
 
     def physics(self, params, values):
         """(Robot, dynamic.Servos) for the values of `params`."""
-        robot = robots.from_dict({"foot": self.tables_for(params, values)}, where=self.source, feet=3)
+        robot = robots.from_dict({"foot": self.tables_for(params, values), "servos": self.robot.servos},
+                                 where=self.source, feet=3)
         servo = dict(self.servo_values())
         servo.update({p.key: float(v) for p, v in zip(params, values) if p.kind == "servo"})
         servos = dynamic.Servos.from_pulses(self.calibration, servo["max_mm_s"], servo["jitter_us"],
@@ -136,15 +144,18 @@ def start(robot_path, calibration, seed=0):
     """The Start for a robot file (None: the paper's robot) and the experiment's calibration."""
     if robot_path is None:
         tables = [dict(PAPERS_FOOT) for _ in range(3)]
+        servos = {}
         source = "the paper's robot"
     else:
         robots.load(robot_path)          # every check, with its sentence
         with open(robot_path, "rb") as f:
-            tables = [dict(t) for t in tomllib.load(f)["foot"]]
+            data = tomllib.load(f)
+        tables = [dict(t) for t in data["foot"]]
+        servos = dict(data.get("servos", {}))
         source = str(robot_path)
     if isinstance(seed, bool) or not isinstance(seed, int):
         raise UsageError(f"the seed must be a whole number, not {seed!r}.", "seed")
-    robot = robots.from_dict({"foot": tables}, where=source, feet=3)
+    robot = robots.from_dict({"foot": tables, "servos": servos}, where=source, feet=3)
     return Start(tables, robot, source, calibration, seed)
 
 
@@ -152,13 +163,17 @@ def _toml_number(value):
     return repr(float(value))
 
 
-def robot_toml(tables, comment):
-    """A robot file's text for [[foot]] tables (keys in the robot file's order), `comment` on top."""
+def robot_toml(tables, comment, servos=None):
+    """A robot file's text for [[foot]] tables (keys in the robot file's order) and a [servos] table (the dynamic
+    model's servo keys: a fitted backlash_mm lands here), `comment` on top."""
     lines = [f"# {line}" for line in comment.splitlines()]
     names = ("tail", "middle", "head") if len(tables) == 3 else ()
     for i, table in enumerate(tables):
         where = f"  # foot {i + 1}" + (f" ({names[i]})" if names else "")
         lines += ["", "[[foot]]" + where] + [f"{k} = {_toml_number(table[k])}" for k in ROBOT_KEYS if k in table]
+    if servos:
+        lines += ["", "[servos]  # the dynamic model's, for both servos (over the calibration's)"]
+        lines += [f"{k} = {_toml_number(servos[k])}" for k in SERVO_KEYS if k in servos]
     return "\n".join(lines) + "\n"
 
 

@@ -13,9 +13,11 @@ from snailctl.table import calibration as calib
 MODELS = ("quasi-static", "dynamic")
 
 
-def servos_for(model_name, calibration, speed_mm_s=None, jitter_us=None, backlash_mm=None, seed=None):
+def servos_for(model_name, calibration, speed_mm_s=None, jitter_us=None, backlash_mm=None, seed=None,
+               robot_servos=None):
     """The Servos of the dynamic model from the CLI's values (None: default), or None for the quasi-static
-    model, which refuses them (UsageError)."""
+    model, which refuses them (UsageError). A value the CLI leaves out comes from the robot file's [servos]
+    (`robot_servos`), else from the calibration."""
     given = [name for name, value in (("--servo-speed", speed_mm_s), ("--jitter-us", jitter_us),
                                       ("--backlash-mm", backlash_mm), ("--seed", seed)) if value is not None]
     if model_name not in MODELS:
@@ -26,9 +28,10 @@ def servos_for(model_name, calibration, speed_mm_s=None, jitter_us=None, backlas
         return None
     # The calibration's servos, the slower and the shakier of the two, unless the CLI gives its own values.
     channels = calibration.channels
-    speed = min(c.max_mm_s for c in channels) if speed_mm_s is None else speed_mm_s
-    jitter = max(c.jitter_us for c in channels) if jitter_us is None else jitter_us
-    backlash = max(c.backlash_mm for c in channels) if backlash_mm is None else backlash_mm
+    own = robot_servos or {}
+    speed = own.get("max_mm_s", min(c.max_mm_s for c in channels)) if speed_mm_s is None else speed_mm_s
+    jitter = own.get("jitter_us", max(c.jitter_us for c in channels)) if jitter_us is None else jitter_us
+    backlash = own.get("backlash_mm", max(c.backlash_mm for c in channels)) if backlash_mm is None else backlash_mm
     from snailctl.model import dynamic
     return dynamic.Servos.from_pulses(calibration, speed, jitter, backlash, seed or 0)
 
@@ -61,7 +64,8 @@ def physics(robot_path=None, friction_n=None, model_name="quasi-static", calibra
     """The checked Physics for the CLI's options (a robot file from its path, else the paper's robot)."""
     robot = robots.load(robot_path)
     model.robot_for(robot, friction_n)  # refuses --friction-n with a robot file
-    servos = servos_for(model_name, calib.load(calibration_path), speed_mm_s, jitter_us, backlash_mm, seed)
+    servos = servos_for(model_name, calib.load(calibration_path), speed_mm_s, jitter_us, backlash_mm, seed,
+                        robot.servos if robot is not None else None)
     return Physics(robot, friction_n, servos)
 
 

@@ -7,13 +7,17 @@
     mu_backward = 0.30            # kinetic coefficient sliding toward the tail
     mu_static_forward = 0.35      # optional, default the kinetic value; never below it
     mu_static_backward = 0.35
+    [servos]                      # optional: the dynamic model's servos, for both (else the calibration's)
+    max_mm_s = 200.0              # the fastest a servo moves its foot
+    jitter_us = 0.0               # its pulse-to-position jitter, +-us
+    backlash_mm = 0.0             # the play of its gears and rack, mm (what `snailctl fit` writes here)
 
 Without a file the robot is the paper's (Robot.paper): equal loads, isotropic friction, no mass, no
 static-kinetic difference. A foot's friction forces in N are load_n * mu (kinetic_n, static_n).
 load() reads the given path, or returns None (the paper's robot); the CLI's --robot also reads $SNAILCTL_ROBOT.
 """
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -24,6 +28,10 @@ GRAVITY_M_S2 = 9.81
 FILE_BYTES_MAX = 64 * 1024
 REQUIRED = ("mass_kg", "mu_forward", "mu_backward")
 OPTIONAL = ("load_n", "mu_static_forward", "mu_static_backward")
+# The [servos] table: the dynamic model's servo keys, bounded as a calibration bounds them
+# (snailctl.table.calibration: MAX_MM_S_MAX, JITTER_US_MAX, BACKLASH_MM_MAX; a test holds them equal).
+SERVO_BOUNDS = {"max_mm_s": (0.0, 100_000.0, False), "jitter_us": (0.0, 1000.0, True),
+                "backlash_mm": (0.0, 100.0, True)}    # (low, high, low allowed)
 
 
 @dataclass(frozen=True)
@@ -44,6 +52,7 @@ class Robot:
 
     feet: tuple
     source: str = "the paper's robot"
+    servos: dict = field(default_factory=dict, hash=False)   # [servos]: max_mm_s, jitter_us, backlash_mm given
 
     @classmethod
     def paper(cls, friction_n=1.0, feet=3):
@@ -69,7 +78,7 @@ class Robot:
         return loads * self._array("mu_static_forward"), loads * self._array("mu_static_backward")
 
     def as_dict(self):
-        return {"source": self.source, "feet": [dict(vars(f)) for f in self.feet]}
+        return {"source": self.source, "feet": [dict(vars(f)) for f in self.feet], "servos": dict(self.servos)}
 
 
 def _foot(where, number, table):
@@ -101,18 +110,39 @@ def _foot(where, number, table):
     return Foot(**values)
 
 
+def _servos(where, table):
+    """The [servos] table's values, checked: {key: float} of the keys it gives."""
+    if not isinstance(table, dict):
+        raise UsageError(f"{where}: servos must be a [servos] table of {', '.join(SERVO_BOUNDS)}.")
+    unknown = sorted(set(table) - set(SERVO_BOUNDS))
+    if unknown:
+        raise UsageError(f"{where}: [servos] has an unknown key {unknown[0]!r} (keys: {', '.join(SERVO_BOUNDS)}).")
+    values = {}
+    for key, value in table.items():
+        low, high, low_allowed = SERVO_BOUNDS[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                or not (low <= value if low_allowed else low < value) or value > high:
+            shown = f"{value:g}" if isinstance(value, float) else repr(value)[:40]
+            span = f"from {low:g} to {high:g}" if low_allowed else f"above {low:g} and at most {high:g}"
+            raise UsageError(f"{where}: servos.{key} must be a finite number {span}, not {shown}.")
+        values[key] = float(value)
+    return values
+
+
 def from_dict(data, where="robot", feet=None):
     """The Robot for parsed TOML ({'foot': [{...}, ...]}); `feet` the number required (None: 2 or more)."""
-    unknown = sorted(set(data) - {"foot"})
+    unknown = sorted(set(data) - {"foot", "servos"})
     if unknown:
-        raise UsageError(f"{where}: unknown key {unknown[0]!r} (a robot file has only [[foot]] tables).")
+        raise UsageError(f"{where}: unknown key {unknown[0]!r} (a robot file has [[foot]] tables and a [servos] "
+                         "table).")
     tables = data.get("foot", [])
     if not isinstance(tables, list):
         raise UsageError(f"{where}: the feet must be [[foot]] tables, tail first.")
     wanted = f"{feet}" if feet else "2 or more"
     if (feet and len(tables) != feet) or len(tables) < 2:
         raise UsageError(f"{where}: the robot needs {wanted} [[foot]] tables, tail first, not {len(tables)}.")
-    robot = Robot(tuple(_foot(where, i + 1, t) for i, t in enumerate(tables)), source=str(where))
+    robot = Robot(tuple(_foot(where, i + 1, t) for i, t in enumerate(tables)), source=str(where),
+                  servos=_servos(where, data.get("servos", {})))
     forward, backward = robot.kinetic_n()
     if forward.sum() <= 0 or backward.sum() <= 0:
         raise UsageError(f"{where}: some foot needs a load and friction in each direction, "

@@ -43,9 +43,10 @@ def test_the_report_and_the_files(lab, tmp_path, monkeypatch):
     done = invoke("fit", "1", "--params", "backlash_mm,foot2.mu_backward", "--robot", SLIPPERY, "-o", out_robot,
                   "--calibration-out", out_cal, env=env)
     assert done.exit_code == 0, done.output
-    lines = done.stdout.splitlines()
+    # (the stub's Jacobian of ones is not the model's: the report says the two Jacobians disagree)
+    lines = [line for line in done.stdout.splitlines() if not line.startswith("the model is far from linear")]
     assert lines[0].startswith("experiment 1: 3 measured trials (3 measurements), 1 left out without a measurement;")
-    assert lines[1].split() == ["parameter", "start", "fitted", "uncertainty"]
+    assert lines[1].split() == ["parameter", "start", "fitted", "uncertainty", "95", "%", "interval"]
     assert lines[2].split()[:2] == ["backlash_mm", "0"] and lines[3].split()[:2] == ["foot2.mu_backward", "0.08"]
     assert lines[4].startswith("residual RMS: ") and lines[4].endswith(" mm after")
     assert lines[5:] == [f"calibration written to {out_cal}", f"robot file written to {out_robot}"]
@@ -66,10 +67,11 @@ def test_without_files_it_prints_the_robot_file_and_the_calibration_keys(lab, mo
     done = invoke("fit", "1", "--params", "jitter_us", env=env)
     assert done.exit_code == 0, done.output
     text = done.stdout
-    assert "\nset in [tail] and [head] of the calibration: jitter_us = " in text
-    assert "(or --calibration-out FILE)" in text
+    assert "\nin the robot file's [servos]: jitter_us = " in text
+    assert "(or in the calibration: --calibration-out FILE)" in text
     robot_text = text[text.index("# Fitted by `snailctl fit 1 --params jitter_us`"):]
-    assert robots.from_dict(textfile.toml().loads(robot_text)).feet == robots.Robot.paper().feet
+    printed = robots.from_dict(textfile.toml().loads(robot_text))
+    assert printed.feet == robots.Robot.paper().feet and set(printed.servos) == {"jitter_us"}
 
 
 def test_the_cli_default_is_the_cores():
@@ -88,8 +90,8 @@ def test_the_cli_default_is_the_cores():
     (["--params", ","], "name at least one parameter to fit (--params mu_backward,jitter_us,...)."),
     (["--params", "mu_forward,mu_backward,backlash_mm"], "experiment 1 has 3 measurements (3 measured trials), "
      "too few to fit 3 parameters: it takes at least 4"),
-    (["--model", "quasi-static"], "the quasi-static model's displacements depend only on which foot rests"),
-    (["--model", "fast"], "Invalid value for '--model': 'fast' is not one of 'quasi-static', 'dynamic'."),
+    (["--model", "quasi-static"], "Invalid value for '--model': 'quasi-static' is not 'dynamic'."),
+    (["--bootstrap", "-1"], "the bootstrap takes 0 to 1000 refits, not -1 (--bootstrap)."),
     (["--seed", "abc"], "Invalid value for '--seed': 'abc' is not a valid integer."),
     (["--robot", "missing.toml"], "cannot read the robot file missing.toml: No such file or directory."),
     (["-o", "/nonexistent/fitted.toml"], "cannot write the robot file /nonexistent/fitted.toml: No such file or "
@@ -117,3 +119,49 @@ def test_without_scipy_it_says_how_to_get_it(lab, monkeypatch):
     monkeypatch.setitem(sys.modules, "scipy.optimize", None)
     one_line_error(invoke("fit", "1", "--params", "backlash_mm", env=env), 2,
                    "snailctl fit needs scipy: pip install 'snailctl[fit]' (`make venv` installs it).")
+
+
+def test_a_fitted_servo_key_lands_in_the_robot_file_that_predict_then_uses(lab, tmp_path, monkeypatch):
+    """Issue 19, defect 6: `fit --params backlash_mm -o FILE` wrote the start robot unchanged."""
+    stubs.fit_without_optimising(monkeypatch)
+    _, env = lab
+    out = tmp_path / "fitted-robot.toml"
+    done = invoke("fit", "1", "--params", "backlash_mm", "--robot", SLIPPERY, "-o", out, "--json", env=env)
+    assert done.exit_code == 0, done.output
+    import json
+    report = json.loads(done.stdout)
+    (backlash,) = [p["value"] for p in report["parameters"]]
+    fitted = robots.load(str(out))
+    assert fitted.servos == {"backlash_mm": pytest.approx(backlash, rel=1e-12)} == report["robot"]["servos"]
+    assert fitted.feet == robots.load(SLIPPERY).feet
+    from snailctl.model import predictions
+    assert predictions.physics(str(out), model_name="dynamic").servos.backlash_mm == pytest.approx(backlash)
+    assert predictions.physics(str(out), model_name="dynamic", backlash_mm=0.25).servos.backlash_mm == 0.25
+
+
+def test_fit_offers_only_the_model_it_can_fit():
+    """Issue 19, defect 9: `--model quasi-static` was offered and always refused."""
+    done = CliRunner().invoke(cli, ["fit", "--help"])
+    assert done.exit_code == 0 and "[dynamic]" in done.output.replace("\n", " ") and "quasi-static]" not in done.output
+
+
+@pytest.mark.parametrize("interrupt, code, words", [(KeyboardInterrupt, 130, "Ctrl-C"),
+                                                    (lambda: __import__("snailctl.errors").errors.Terminated(15),
+                                                     143, "SIGTERM")])
+def test_ctrl_c_keeps_and_writes_the_best_so_far(lab, tmp_path, monkeypatch, interrupt, code, words):
+    from snailctl.experiment import fit
+    _, env = lab
+    real, calls = fit.residuals, []
+
+    def stopping(*args):
+        calls.append(None)
+        if len(calls) == 4:
+            raise interrupt()
+        return real(*args)
+    monkeypatch.setattr(fit, "residuals", stopping)
+    out = tmp_path / "fitted.toml"
+    done = invoke("fit", "1", "--params", "backlash_mm", "-o", out, env=env)
+    assert done.exit_code == code, done.output
+    assert f"stopped by {words} after 3 evaluations: the best values so far kept and written to {out}, without " \
+           "uncertainties." in done.stderr
+    assert "not computed" in done.stdout and "backlash_mm" in robots.load(str(out)).servos

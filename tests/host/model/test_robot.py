@@ -1,4 +1,6 @@
 """Tests for snailctl.model.robot: robot files, their defaults, and one sentence for each bad value."""
+import re
+
 import pytest
 
 from snailctl.errors import UsageError
@@ -52,7 +54,7 @@ def test_without_a_file_the_model_is_the_papers(monkeypatch, tmp_path):
      "mu_static_forward, mu_static_backward)."),
     (three().replace("mu_forward = 0.3\n", "", 1), "foot 1 is missing the key 'mu_forward'."),
     ("foot = 3\n", "the feet must be [[foot]] tables, tail first."),
-    ("[servo]\nspeed = 1\n", "unknown key 'servo' (a robot file has only [[foot]] tables)."),
+    ("[servo]\nspeed = 1\n", "unknown key 'servo' (a robot file has [[foot]] tables and a [servos] table)."),
     (three().replace("mu_forward = 0.3", "mu_forward = 0"), "some foot needs a load and friction in each direction, "
      "or nothing holds the robot."),
 ])
@@ -80,3 +82,21 @@ def test_any_number_of_feet_through_the_api():
     assert len(r.feet) == 5
     with pytest.raises(UsageError, match="needs 2 or more"):
         robot.from_dict({"foot": [{"mass_kg": 0.1, "mu_forward": 0.3, "mu_backward": 0.3}]}, feet=None)
+
+
+def test_a_servos_table_gives_the_dynamic_models_servos_and_is_bounded_as_a_calibration(tmp_path):
+    from snailctl.model import predictions
+    from snailctl.table import calibration as calib
+    assert {k: v[1] for k, v in robot.SERVO_BOUNDS.items()} == {
+        "max_mm_s": calib.MAX_MM_S_MAX, "jitter_us": calib.JITTER_US_MAX, "backlash_mm": calib.BACKLASH_MM_MAX}
+    path = write(tmp_path, three() + "[servos]\nbacklash_mm = 0.7\nmax_mm_s = 150\n")
+    r = robot.load(path)
+    assert r.servos == {"backlash_mm": 0.7, "max_mm_s": 150.0}
+    servos = predictions.physics(path, model_name="dynamic").servos
+    assert servos.backlash_mm == 0.7 and servos.speed_mm_s == 150.0 and servos.jitter_mm == 0.0
+    assert predictions.physics(path, model_name="dynamic", speed_mm_s=120.0).servos.speed_mm_s == 120.0
+    for text, sentence in (("backlash_mm = -1", "servos.backlash_mm must be a finite number from 0 to 100, not -1"),
+                           ("max_mm_s = 0", "servos.max_mm_s must be a finite number above 0 and at most 100000"),
+                           ("speed = 3", "[servos] has an unknown key 'speed'")):
+        with pytest.raises(UsageError, match=re.escape(sentence)):
+            robot.load(write(tmp_path, three() + f"[servos]\n{text}\n"))

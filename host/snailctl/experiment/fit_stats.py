@@ -1,0 +1,112 @@
+"""How sure a least-squares fit is: standard uncertainties and 95 % intervals that mean what they say (scipy).
+
+For residuals r(x) (model minus measured) at the optimum x of m residuals and n parameters:
+
+- s^2 = sum r^2 / (m - n), the residual variance: the noise as the data show it;
+- J, the Jacobian at the optimum by central differences whose step is the parameter's own first uncertainty
+  (from scipy's forward-difference Jacobian): the slope over the range the uncertainty is about, not over
+  1e-3 of the value, where a model stepped in time (stick and slip starting a step earlier or later) is rough;
+- sigma = sqrt(diag(s^2 (J^T J)^-1)), and the 95 % interval x +- t sigma, with t Student's 97.5 % quantile for
+  m - n degrees of freedom (s^2 is itself estimated: 2.57 for 5 degrees of freedom, 1.96 for many);
+- where that linearisation does not hold, a residual bootstrap: B refits to the model at the optimum plus
+  the residuals resampled with replacement (scaled by sqrt(m / (m - n))); sigma is then the refits' standard
+  deviation and the interval their 2.5 and 97.5 percentiles.
+
+`bench/fit_coverage.py` measures how often the interval holds the truth over 100 noisy labs (docs/model.md).
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+LEVEL = 0.95
+UNDETERMINED_MM = 1e-6     # a parameter that moves no residual by this much when changed by its size: not determined
+NONLINEAR = 0.25           # the two Jacobians' uncertainties differ by more: the linearisation is in doubt
+
+
+@dataclass
+class Uncertainty:
+    """A parameter's standard uncertainty and 95 % interval (None, None: not determined), and how it was found."""
+
+    sigma: float = None
+    low: float = None
+    high: float = None
+    method: str = "linearised"        # "linearised" (J at the optimum, Student's t) or "bootstrap"
+    nonlinear: bool = False           # the local and the central-difference Jacobians disagree (NONLINEAR)
+
+
+def t_factor(dof, level=LEVEL):
+    """Student's t quantile for a two-sided interval of `level` with `dof` degrees of freedom."""
+    from scipy.stats import t
+    return float(t.ppf(0.5 + level / 2, dof))
+
+
+def sigmas(jac, res, values):
+    """sqrt(diag(s^2 (J^T J)^-1)) a parameter, None for one the data do not move (UNDETERMINED_MM)."""
+    m, n = jac.shape
+    variance = float(res @ res) / (m - n)
+    determined = np.abs(jac).max(axis=0) * np.maximum(np.abs(values), 1.0) > UNDETERMINED_MM
+    out = [None] * n
+    if determined.any():
+        j = jac[:, determined]
+        cov = variance * np.linalg.pinv(j.T @ j)
+        for i, sigma in zip(np.flatnonzero(determined), np.sqrt(np.maximum(np.diag(cov), 0.0))):
+            out[i] = float(sigma)
+    return out
+
+
+def central_jacobian(f, x, steps, lower, upper, res=None):
+    """J by central differences of `steps` about x, one-sided where a bound is nearer than a step."""
+    x = np.asarray(x, dtype=float)
+    columns = []
+    for i, h in enumerate(steps):
+        up, down = x.copy(), x.copy()
+        up[i], down[i] = min(x[i] + h, upper[i]), max(x[i] - h, lower[i])
+        if up[i] == down[i]:
+            columns.append(np.zeros_like(res if res is not None else f(x)))
+            continue
+        f_up = f(up) if up[i] != x[i] else (res if res is not None else f(x))
+        f_down = f(down) if down[i] != x[i] else (res if res is not None else f(x))
+        columns.append((f_up - f_down) / (up[i] - down[i]))
+    return np.stack(columns, axis=1)
+
+
+def linearised(f, x, res, jac_local, lower, upper, scales):
+    """The Uncertainties from J at x by central differences over each parameter's first uncertainty."""
+    m, n = jac_local.shape
+    first = sigmas(jac_local, res, x)
+    steps = [s if s else 1e-3 * max(1.0, abs(v), sc) for s, v, sc in zip(first, x, scales)]
+    jac = central_jacobian(f, x, steps, lower, upper, res)
+    second = sigmas(jac, res, x)
+    t = t_factor(m - n)
+    out = []
+    for v, a, b in zip(x, first, second):
+        if b is None:
+            out.append(Uncertainty())
+            continue
+        nonlinear = a is None or abs(b - a) > NONLINEAR * max(a, b)
+        out.append(Uncertainty(b, float(v - t * b), float(v + t * b), "linearised", nonlinear))
+    return out
+
+
+def bootstrap(refit, x, res, count, seed=0, level=LEVEL, on_refit=None):
+    """The Uncertainties from `count` refits: refit(offset) fits again to residuals f(x) - offset (the measured
+    values moved by the resampled residuals) from x and returns its optimum, or None when stopped early."""
+    m, n = len(res), len(x)
+    rng = np.random.default_rng(seed)
+    centred = (res - res.mean()) * math.sqrt(m / max(m - n, 1))
+    fits = []
+    for k in range(count):
+        offset = res + rng.choice(centred, size=m, replace=True)
+        fitted = refit(offset)
+        if fitted is None:
+            break
+        fits.append(fitted)
+        if on_refit is not None:
+            on_refit(k + 1, count)
+    if len(fits) < 2:
+        return [Uncertainty() for _ in x], len(fits)
+    fits = np.array(fits)
+    low, high = np.percentile(fits, [50 * (1 - level), 50 * (1 + level)], axis=0)
+    spread = fits.std(axis=0, ddof=1)
+    return [Uncertainty(float(s), float(a), float(b), "bootstrap") for s, a, b in zip(spread, low, high)], len(fits)
