@@ -2,10 +2,12 @@
 """How well `snailctl fit` recovers known parameters, and whether its stated uncertainties hold: for each
 case, a lab (a protocol run on snailsim://, each trial measured as the dynamic model moves the true robot,
 plus Gaussian noise) is fitted again and again with fresh noise (and its servos' own jitter); printed:
-the mean fit and its scatter, the mean stated uncertainty, how often the truth lies within 1 and 2 stated uncertainties (a standard
-uncertainty that holds: about 68 % and 95 %), evaluations and wall time per fit.
+the mean fit and its scatter, the mean stated uncertainty, how often the truth lies within 1 and 2 stated
+uncertainties (a standard uncertainty that holds: about 68 % and 95 %) and within the stated 95 % interval
+(Student's t; `snailctl fit`'s), with the binomial standard error of that coverage, evaluations and wall
+time per fit.
 
-    .venv/bin/python bench/fit_recovery.py [RUNS]      # default 10 runs a case
+    .venv/bin/python bench/fit_recovery.py [RUNS [CASE]]   # default 10 runs of each case (CASE: 1 or 2)
 """
 import os
 import sys
@@ -58,7 +60,8 @@ def start_for(where, tables):
 
 def main():
     runs = int(sys.argv[1]) if len(sys.argv) > 1 else 10
-    for name, params_text, truth, robot, servos, noise_mm, tables in CASES:
+    cases = CASES if len(sys.argv) < 3 else [CASES[int(sys.argv[2]) - 1]]
+    for name, params_text, truth, robot, servos, noise_mm, tables in cases:
         with tempfile.TemporaryDirectory() as where:
             book, eid, trials = lab(where)
             params, start = fit_params.from_names(params_text.split(",")), start_for(where, tables)
@@ -71,16 +74,19 @@ def main():
                 result = fit.fit(book, eid, params, start)
                 walls.append(time.perf_counter() - t0)
                 evaluations.append(result.evaluations)
-                rows.append([(f.value, f.uncertainty) for f in result.fitted])
+                rows.append([(f.value, f.uncertainty, *f.interval) for f in result.fitted])
             print(f"{name}: {len(trials)} trials, noise {noise_mm:g} mm, {runs} runs, "
                   f"{np.mean(evaluations):.0f} evaluations and {np.mean(walls):.1f} s a fit")
             for i, p in enumerate(params):
                 values = np.array([r[i][0] for r in rows])
                 sigmas = np.array([np.nan if r[i][1] is None else r[i][1] for r in rows])
                 z = np.abs(values - truth[p.name]) / sigmas
+                inside = np.array([r[i][2] is not None and r[i][2] <= truth[p.name] <= r[i][3] for r in rows])
+                cover = inside.mean()
                 print(f"  {p.name:<12} truth {truth[p.name]:<8g} fit {values.mean():.4g} (scatter {values.std():.2g})"
                       f"  stated uncertainty {np.nanmean(sigmas):.2g}  within 1: {np.mean(z <= 1):4.0%}"
-                      f"  within 2: {np.mean(z <= 2):4.0%}")
+                      f"  within 2: {np.mean(z <= 2):4.0%}  within the 95 % interval: {cover:4.0%}"
+                      f" (+- {np.sqrt(cover * (1 - cover) / runs):.0%})", flush=True)
             book.close()
 
 

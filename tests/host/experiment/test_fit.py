@@ -129,5 +129,6 @@ def test_too_few_measurements_or_the_quasi_static_model_are_one_sentence(tmp_pat
         fit.fit(book, eid, fit_params.from_names(("mu_backward", "backlash_mm")), start)
     assert str(e.value) == ("experiment 1 has 2 measurements (2 measured trials), too few to fit 2 parameters: it "
                             "takes at least 3 (`snailctl experiment measure` or `experiment track`).")
-    with pytest.raises(UsageError, match="^the quasi-static model's displacements depend only on which foot rests"):
+    with pytest.raises(UsageError, match="^unknown model 'quasi-static' for a fit: use dynamic \\(the quasi-static "
+                                         "model's displacements depend only on which foot rests"):
         fit.fit(book, eid, fit_params.from_names(("mu_backward",)), start, "quasi-static")

@@ -1,0 +1,78 @@
+"""snailctl.experiment.fit_stats: intervals that hold the truth as often as they say, on a model whose truth is known
+in closed form (an exponential decay, y = a exp(-b t), a few noisy points: few degrees of freedom, where an interval
+of 2 sigma without Student's t holds the truth in 86 % of the labs, not 95 %), and the bootstrap's refits."""
+import numpy as np
+import pytest
+from scipy.optimize import least_squares
+from scipy.stats import binom
+
+from snailctl.experiment import fit_stats
+
+T = np.array([0.0, 0.5, 1.0, 1.5, 2.0])
+TRUTH = np.array([10.0, 0.8])
+NOISE = 0.3
+REPEATS = 200
+LOWER, UPPER = np.array([0.0, 0.0]), np.array([100.0, 10.0])
+
+
+def lab(rng):
+    measured = TRUTH[0] * np.exp(-TRUTH[1] * T) + rng.normal(0.0, NOISE, len(T))
+    return lambda x: x[0] * np.exp(-x[1] * T) - measured
+
+
+def fitted(f):
+    result = least_squares(f, [8.0, 1.0], bounds=(LOWER, UPPER), diff_step=1e-3)
+    return result, fit_stats.linearised(f, result.x, result.fun, result.jac, LOWER, UPPER, [1.0, 0.1])
+
+
+def test_the_95_percent_interval_holds_the_truth_in_95_percent_of_the_labs():
+    """200 seeded labs; the count inside must be one a 95 % interval gives but for 1 lab in 200 (binomial)."""
+    rng = np.random.default_rng(19)
+    inside, within_two = np.zeros(2, int), np.zeros(2, int)
+    for _ in range(REPEATS):
+        result, found = fitted(lab(rng))
+        for i, u in enumerate(found):
+            inside[i] += u.low <= TRUTH[i] <= u.high
+            within_two[i] += abs(result.x[i] - TRUTH[i]) <= 2 * u.sigma
+            assert u.high - result.x[i] == pytest.approx(result.x[i] - u.low)
+            assert (u.high - u.low) / (2 * u.sigma) == pytest.approx(fit_stats.t_factor(len(T) - 2))   # 3.18
+    low = binom.ppf(0.005, REPEATS, 0.95)            # 183 of 200: below it, 1 in 200 labs of a true 95 %
+    assert (inside >= low).all(), inside
+    assert (within_two < low).all(), within_two     # the old claim, 2 sigma as 95 %, does not hold here
+
+
+def test_the_central_jacobian_is_the_slope_over_the_uncertainty():
+    """A rough function (a staircase of 1e-3 under a slope of 2): scipy's forward difference of 1e-4 sees the step,
+    not the slope; the central difference over the uncertainty sees the slope."""
+    def f(x):
+        v = x[0]
+        return np.array([2 * (np.floor(v * 1000) / 1000), 2 * v, -2 * v]) - np.array([1.0, 1.1, -0.9])
+    res = f(np.array([0.5]))
+    jac = ((f(np.array([0.5001])) - res) / 1e-4)[:, None]
+    assert jac[0, 0] == 0.0                     # the forward difference sees a stair's tread
+    (u,) = fit_stats.linearised(f, np.array([0.5]), res, jac, np.array([0.0]), np.array([1.0]), [0.1])
+    assert u.sigma == pytest.approx(np.sqrt(res @ res / 2 / 12), rel=0.05)        # J^T J = 4 + 4 + 4
+    assert fit_stats.sigmas(jac, res, [0.5])[0] == pytest.approx(np.sqrt(res @ res / 2 / 8))   # the tread's 0
+
+
+def test_the_bootstrap_refits_resampled_residuals_and_its_interval_holds_the_truth():
+    rng = np.random.default_rng(3)
+    t = np.linspace(0, 2, 12)
+    measured = TRUTH[0] * np.exp(-TRUTH[1] * t) + rng.normal(0.0, NOISE, len(t))
+
+    def f(x):
+        return x[0] * np.exp(-x[1] * t) - measured
+    result = least_squares(f, [8.0, 1.0], bounds=(LOWER, UPPER))
+    refits = []
+
+    def refit(offset):
+        refits.append(offset)
+        return least_squares(lambda x: f(x) - offset, result.x, bounds=(LOWER, UPPER)).x
+    found, kept = fit_stats.bootstrap(refit, result.x, result.fun, 60, seed=1)
+    assert kept == 60 and len(refits) == 60 and all(u.method == "bootstrap" for u in found)
+    linear = fit_stats.linearised(f, result.x, result.fun, result.jac, LOWER, UPPER, [1.0, 0.1])
+    for i, (u, v) in enumerate(zip(found, linear)):
+        assert u.low <= TRUTH[i] <= u.high
+        assert u.sigma == pytest.approx(v.sigma, rel=0.35)     # a smooth model: both ways agree within the scatter
+    stopped = fit_stats.bootstrap(lambda offset: None, result.x, result.fun, 10)
+    assert stopped[1] == 0 and all(u.sigma is None for u in stopped[0])
