@@ -18,6 +18,9 @@ from snailctl.errors import (EXIT_OK, EXIT_USAGE, SnailError, Terminated, UsageE
 # Every command: its module, its attribute there, and the first paragraph of its help (the line `snailctl --help`
 # shows; tests/host/cli/test_cli.py holds each equal to the command's own).
 COMMANDS = {
+    "calibrate": ("snailctl.cli.calibrate_commands", "calibrate",
+                  "Calibrate the servos without a text editor: jog each, measure L at three or more pulses, write "
+                  "the file."),
     "calibration": ("snailctl.cli.model_commands", "calibration_cmd",
                     "Print the servo calibration in effect (from --calibration, $SNAILCTL_CALIBRATION or built in)."),
     "experiment": ("snailctl.cli.experiment_commands", "experiment",

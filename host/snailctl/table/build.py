@@ -118,3 +118,33 @@ def make_plan(gait, calibration, cycles=1, saved=False, ignore_speed_limit=False
         check_speed(gait, calibration)
     table = build_table(gait, calibration)
     return Plan(gait, calibration, table, cycles)
+
+
+HOLD_CYCLE_S = 0.2         # a hold table's one cycle: the board holds its pulses after it (HOLD)
+
+
+def hold_table(calibration, pulses_us, ramp_ticks=20):
+    """A table that holds the servos at `pulses_us` (tail, head): both channels constant, within the calibration's
+    limits (LimitError otherwise). Started from held pulses, the board ramps to it at ramp_ticks a frame (the
+    same bounded speed as every run), plays one HOLD_CYCLE_S cycle and holds: a servo jogged as the board's own
+    rules allow, never outside its limits nor faster than a ramp."""
+    from snailctl.errors import LimitError
+    samples = []
+    for c, us in zip(calibration.channels, pulses_us):
+        if isinstance(us, bool) or not isinstance(us, (int, float)) or not math.isfinite(us) \
+                or not c.min_us <= us <= c.max_us:
+            shown = f"{us:g} us" if isinstance(us, (int, float)) and not isinstance(us, bool) else repr(us)
+            raise LimitError(f"the {c.name} servo's pulse must lie within its limits {c.min_us:g}..{c.max_us:g} us, "
+                             f"not {shown}.", "pulse_us")
+        samples.append(knots([TICKS_PER_US * us] * P.TABLE_SAMPLES_MIN, corrected=False))
+    ramp_ticks = _int_in("ramp (ticks per frame)", "ramp_ticks", ramp_ticks, P.TABLE_RAMP_MIN, P.TABLE_RAMP_MAX)
+    lo = tuple(math.ceil(TICKS_PER_US * c.min_us - 1e-9) for c in calibration.channels)
+    hi = tuple(math.floor(TICKS_PER_US * c.max_us + 1e-9) for c in calibration.channels)
+    home = tuple(min(max(round(TICKS_PER_US * c.us0), a), b) for c, a, b in zip(calibration.channels, lo, hi))
+    return Table(step=table_step(HOLD_CYCLE_S, P.TABLE_SAMPLES_MIN), ramp_ticks=ramp_ticks, min_ticks=lo,
+                 max_ticks=hi, home_ticks=home, ch0=samples[0], ch1=samples[1])
+
+
+def hold_plan(calibration, pulses_us):
+    """The Plan of hold_table (one cycle; no gait: the model has nothing to predict)."""
+    return Plan(None, calibration, hold_table(calibration, pulses_us), 1)

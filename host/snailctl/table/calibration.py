@@ -159,6 +159,11 @@ def _channel(where, index, table):
     return Channel(pin=pin, name=name, **values)
 
 
+def channel_from_table(where, index, table):
+    """The checked Channel `index` (0 tail, 1 head) of a [tail] or [head] table's values; CalibrationError if bad."""
+    return _channel(where, index, table)
+
+
 def from_dict(data, where="calibration"):
     """The Calibration for parsed TOML data ({'tail': {...}, 'head': {...}}); CalibrationError if invalid."""
     unknown = sorted(set(data) - set(NAMES))
@@ -176,3 +181,12 @@ def load(path=None):
         return DEFAULT
     data = read_toml(path, "calibration file", FILE_BYTES_MAX, CalibrationError, "calibration_path")
     return from_dict(data, where=str(path))
+
+
+def to_toml(calibration, comment=""):
+    """A calibration file's text (what load() reads back to the same Calibration), `comment` lines on top."""
+    lines = [f"# {line}" for line in comment.splitlines()]
+    for channel in calibration.channels:
+        lines += ["", f"[{channel.name}]", f"pin = {channel.pin}"]
+        lines += [f"{key} = {float(getattr(channel, key))!r}" for key in KEYS + OPTIONAL_KEYS]
+    return "\n".join(lines).lstrip("\n") + "\n"

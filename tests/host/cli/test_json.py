@@ -54,6 +54,7 @@ COMMANDS = [
     ("status", ["release", "--port", "snailsim://"]),
     ("info", ["info", "--port", "snailsim://"]),
     ("calibration", ["calibration"]),
+    ("calibrate", ["calibrate", "--port", "snailsim://", "--commands", "docs/examples/calibrate-session.txt"]),
     ("ports", ["ports"]),
     ("experiment", ["experiment", "run", "fig7", "--port", "snailsim://"]),
     ("notebook", ["notebook", "list"]),
@@ -96,8 +97,8 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
         stubs.fit_without_optimising(monkeypatch)
     if "dynamic" in args:       # the document's shape: test_cli_model and test_dynamic hold what it predicts
         stubs.quasi_static_for_dynamic(monkeypatch)
-    if args[0] == "optimize":   # its gait file goes to the test's own folder
-        args = [*args, "-o", str(tmp_path / "gait.toml")]
+    if args[0] in ("optimize", "calibrate"):   # its file goes to the test's own folder
+        args = [*args, "-o", str(tmp_path / ("gait.toml" if args[0] == "optimize" else "servos.toml"))]
     if args[0] == "flash":      # an UNO with its bootloader, emulated behind a pty, from an empty flash
         with EmulatedUno() as uno:
             result = invoke([a if a != "<emulated UNO>" else uno.pty for a in args])
