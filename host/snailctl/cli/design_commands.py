@@ -73,10 +73,20 @@ def optimize(objective, speed_mm_s, robot_path, model_name, friction_n, accel_mm
     from snailctl.gait import gaitfile
     output_path = output_path or f"{objective}-gait.toml"
     gaitfile.check_output(output_path)   # before the search
-    result, phys, limits = search.design(objective, robot_path, model_name, calibration_path, friction_n,
-                                         accel_mm_s2, speed_mm_s)
+    from snailctl.cli.progress import IterationProgress
+    with IterationProgress("optimize: cycle lengths and orders tried") as shown:
+        def progress(done, total, best):
+            shown(done, total, "" if best is None else f"best so far {best.va_mm_s:.3g} mm/s")
+        result, phys, limits = search.design(objective, robot_path, model_name, calibration_path, friction_n,
+                                             accel_mm_s2, speed_mm_s, progress)
     written = gaitfile.save(result.gait, output_path)
     if as_json:
         click.echo(json_text(design_render.as_dict(result, phys, written)))
     else:
         click.echo(design_render.text(result, phys, limits, written))
+    if result.stopped_by:
+        import sys
+        from snailctl.errors import exit_code_stopped_by
+        click.echo(f"stopped by {result.stopped_by} after {result.candidates} candidates: the best of them kept and "
+                   f"written to {output_path}.", err=True)
+        sys.exit(exit_code_stopped_by(result.stopped_by))

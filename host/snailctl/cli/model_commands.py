@@ -120,7 +120,9 @@ def sweep(over, points, periods_text, gait_args, phys, calibration_path, ignore_
             raise UsageError("--periods belongs to sweep --over period.")
         gait = make_gait(gait_args)
         _check_speed([gait], calibration_path, ignore_speed_limit, phys)
-        preds = predictions.sweep_phases(gait, points, phys)
+        from snailctl.cli.progress import IterationProgress
+        with IterationProgress(f"dynamic model, {points} phases side by side: steps") as progress:
+            preds = predictions.sweep_phases(gait, points, phys, progress)
         doc = json_out.sweep(gait, preds, phys.friction_n)
         text = "\n".join(_header(phys) + [render.sweep(gait, preds)])
     else:
@@ -135,10 +137,26 @@ def sweep(over, points, periods_text, gait_args, phys, calibration_path, ignore_
             gaits = [make_gait(dict(gait_args, phase_text=gait_args["phase_text"] or "T/2"), period_s)
                      for period_s in periods]
         _check_speed(gaits, calibration_path, ignore_speed_limit, phys)
-        preds = predictions.sweep_periods(gaits, phys)
+        from snailctl.cli.progress import IterationProgress
+        preds, stopped = [], None
+        try:
+            with IterationProgress("dynamic model: periods") as progress:
+                predictions.sweep_periods(gaits, phys, progress, preds)
+        except KeyboardInterrupt as e:
+            from snailctl.errors import stopped_by
+            if not preds:
+                raise
+            stopped, gaits = stopped_by(e), gaits[:len(preds)]
         doc = json_out.period_sweep(gaits, preds, phys.friction_n)
         text = "\n".join([render.model_line(phys.model_name, phys.robot, phys.servos),
                           render.period_sweep(gaits[0], gait_args["phase_text"] or "T/2", preds)])
+        if stopped:
+            click.echo(json_text(doc) if as_json else text)
+            import sys
+            from snailctl.errors import exit_code_stopped_by
+            click.echo(f"stopped by {stopped} after {len(preds)} of {len(periods)} periods: those are kept above.",
+                       err=True)
+            sys.exit(exit_code_stopped_by(stopped))
     click.echo(json_text(doc) if as_json else text)
 
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from snailctl.design import baseline, construct, programmes
 from snailctl.design.rates import velocity_and_power
-from snailctl.errors import UsageError
+from snailctl.errors import UsageError, stopped_by
 from snailctl.gait import gaitfile
 from snailctl.gait.schedule import Gait
 from snailctl.model import dynamic, quasistatic as model
@@ -36,6 +36,8 @@ class Design:
     baseline_gait: object
     baseline_prediction: object
     energy_bound_mj_per_mm: float
+    stopped_by: str = None          # "Ctrl-C" or a signal's name: the best of the candidates tried so far
+    candidates: int = 0             # candidates tried
 
 
 def energy(pred):
@@ -85,10 +87,12 @@ def _delays(gait, frames, limits, exact):
     return [gait] + [gait.shifted(j * FRAME_S) for j in range(1, frames)]
 
 
-def optimize(objective, robot, limits, predict, sweep, speed_mm_s=None, exact=True):
+def optimize(objective, robot, limits, predict, sweep, speed_mm_s=None, exact=True, progress=None):
     """The Design for `objective` ('speed' or 'efficiency' at speed_mm_s, default the best cosine-line's
     speed) on `robot` (3 feet) within `limits`; predict(gait) and sweep(gait) are the model's (`exact`: the
-    quasi-static one, cheap enough to try every delay of L2 under an acceleration limit)."""
+    quasi-static one, cheap enough to try every delay of L2 under an acceleration limit). progress(done,
+    total, best) after each cycle length and order of the moves; Ctrl-C or a signal there keeps the best
+    candidate so far (Design.stopped_by)."""
     if objective not in OBJECTIVES:
         raise UsageError(f"unknown objective {objective!r}: use {' or '.join(OBJECTIVES)}.", "objective")
     if objective == "speed" and speed_mm_s is not None:
@@ -108,23 +112,29 @@ def optimize(objective, robot, limits, predict, sweep, speed_mm_s=None, exact=Tr
     moving_va = float(weights @ velocity_and_power(vertices, robot)[0])
     if objective == "efficiency":
         scale_max = min(1.0, mix.va_mm_s / moving_va)
-    best = None
-    for frames in construct.CYCLE_FRAMES:
-        for order in construct.orders(len(weights)):
+    best, stopped, tried = None, None, 0
+    plans = [(frames, order) for frames in construct.CYCLE_FRAMES for order in construct.orders(len(weights))]
+    try:
+        for k, (frames, order) in enumerate(plans):
             gait = construct.build(vertices, weights, frames, order, limits, scale_max=scale_max)
-            if gait is None:
-                continue
-            for candidate in _delays(gait, frames, limits, exact):
+            for candidate in ([] if gait is None else _delays(gait, frames, limits, exact)):
                 pred = predict(candidate)
+                tried += 1
                 key = (_score(objective, pred, target), frames)
                 if best is None or key > best[0]:
                     best = (key, candidate, pred)
-    if limits.accel_mm_s2 is not None:   # smooth ramps may lose to the cosine's own: it is a candidate too
+            if progress is not None:
+                progress(k + 1, len(plans), None if best is None else best[2])
+    except KeyboardInterrupt as e:
+        if best is None:
+            raise
+        stopped = stopped_by(e)
+    if limits.accel_mm_s2 is not None and stopped is None:   # smooth ramps may lose to the cosine's own
         cosine = _cosine_as_knots(base_gait, limits.accel_mm_s2)
         pred = None if cosine is None else predict(cosine)
         if pred is not None and (_score(objective, pred, target), 0) > best[0]:
             best = (None, cosine, pred)
-    return Design(objective, best[1], best[2], mix, base_gait, base_pred, energy_bound(robot))
+    return Design(objective, best[1], best[2], mix, base_gait, base_pred, energy_bound(robot), stopped, tried)
 
 
 def models(phys):
@@ -138,7 +148,7 @@ def models(phys):
 
 
 def design(objective="speed", robot_path=None, model_name="quasi-static", calibration_path=None, friction_n=None,
-           accel_mm_s2=None, speed_mm_s=None):
+           accel_mm_s2=None, speed_mm_s=None, progress=None):
     """The Design for the command line's values: the robot file (else the paper's robot), the
     model, the calibration's limits (and the acceleration limit, mm/s^2, if given), the efficiency's speed."""
     from snailctl.design.limits import from_calibration
@@ -146,4 +156,4 @@ def design(objective="speed", robot_path=None, model_name="quasi-static", calibr
     phys = model_predictions.physics(robot_path, friction_n, model_name, calibration_path)
     limits = from_calibration(calibration.load(calibration_path), accel_mm_s2)
     robot, predict, sweep = models(phys)
-    return optimize(objective, robot, limits, predict, sweep, speed_mm_s, phys.servos is None), phys, limits
+    return optimize(objective, robot, limits, predict, sweep, speed_mm_s, phys.servos is None, progress), phys, limits

@@ -135,17 +135,18 @@ class ServoChain:
 
 
 def simulate(robot, waveform, period_s, amplitude_mm, offset_mm, phases_s, servos=Servos(),
-             step_s=DEFAULT_STEP_S, warmup_cycles=WARMUP_CYCLES):
+             step_s=DEFAULT_STEP_S, warmup_cycles=WARMUP_CYCLES, progress=None):
     """Over the cycle after `warmup_cycles`, for phases (B, N-1): (feet displacement (B, N), friction
-    work (B,) in N mm, backward slip (B, N) in mm); the run starts at rest on the gait's first lengths."""
+    work (B,) in N mm, backward slip (B, N) in mm); the run starts at rest on the gait's first lengths.
+    progress(steps done, steps in all) after each block of COMMAND_BLOCK steps."""
     phases = np.asarray(phases_s, dtype=float)
     command = lambda t: shape_at(waveform, period_s, amplitude_mm, offset_mm, t - phases)[0]  # noqa: E731
     return simulate_commands(robot, command, cycle_of(waveform, period_s), phases.ndim, servos, step_s,
-                             warmup_cycles)
+                             warmup_cycles, progress)
 
 
 def simulate_commands(robot, command, cycle_s, batch_ndim, servos=Servos(), step_s=DEFAULT_STEP_S,
-                      warmup_cycles=WARMUP_CYCLES):
+                      warmup_cycles=WARMUP_CYCLES, progress=None):
     """simulate() for any commanded lengths: command(t) gives (..., B, N-1) lengths in mm for times t of
     shape (..., 1, ...) with batch_ndim trailing ones; cycle_s is the gait's cycle."""
     if isinstance(step_s, bool) or not isinstance(step_s, (int, float)) or not 0 < step_s < math.inf:
@@ -164,6 +165,8 @@ def simulate_commands(robot, command, cycle_s, batch_ndim, servos=Servos(), step
             commands = command((steps * h).reshape((-1,) + (1,) * batch_ndim))
             for k, target in zip(steps.tolist(), commands):
                 chain.step(servo.follow(target, k * h))
+            if progress is not None:
+                progress(int(steps[-1]), n * (warmup_cycles + 1))
 
     run(1, n * warmup_cycles)
     start = chain.positions_mm()
@@ -182,16 +185,17 @@ def _knot_commands(gait, phases):
     return command
 
 
-def _predictions(gait, phases_s, robot, friction_n, servos, step_s):
+def _predictions(gait, phases_s, robot, friction_n, servos, step_s, progress=None):
     robot = model.robot_for(robot, friction_n)
     if len(robot.feet) != 3:
         raise UsageError(f"a gait drives 3 feet, not the {len(robot.feet)} of {robot.source}.")
     phases = np.asarray(phases_s, dtype=float)
     if is_knot_gait(gait):
-        feet, work, back = simulate_commands(robot, _knot_commands(gait, phases), gait.cycle_s, 1, servos, step_s)
+        feet, work, back = simulate_commands(robot, _knot_commands(gait, phases), gait.cycle_s, 1, servos, step_s,
+                                             progress=progress)
     else:
         feet, work, back = simulate(robot, gait.waveform, gait.period_s, gait.amplitude_mm, gait.offset_mm,
-                                    np.stack([0 * phases, phases], axis=1), servos, step_s)
+                                    np.stack([0 * phases, phases], axis=1), servos, step_s, progress=progress)
     cycle_s = gait.cycle_s
     return model.check_finite([model.Prediction(
         phase_s=float(phase), period_s=gait.period_s, cycle_s=cycle_s, net_mm_per_cycle=float(f.mean()),
@@ -200,13 +204,15 @@ def _predictions(gait, phases_s, robot, friction_n, servos, step_s):
         for phase, f, w, b in zip(phases, feet, work, back)], gait)
 
 
-def predict(gait, robot=None, friction_n=None, servos=Servos(), step_s=DEFAULT_STEP_S):
+def predict(gait, robot=None, friction_n=None, servos=Servos(), step_s=DEFAULT_STEP_S, progress=None):
     """The dynamic model's Prediction for `gait` (the cycle after WARMUP_CYCLES from rest), with
     slip_mm_per_cycle: the distance each foot slid backward. Without a robot: the paper's (massless)."""
-    return _predictions(gait, [gait.phase_s], robot, friction_n, servos, step_s)[0]
+    return _predictions(gait, [gait.phase_s], robot, friction_n, servos, step_s, progress)[0]
 
 
-def sweep(gait, points, robot=None, friction_n=None, servos=Servos(), step_s=DEFAULT_STEP_S):
-    """Dynamic Predictions at `points` equidistant phases k * cycle / points, simulated side by side."""
+def sweep(gait, points, robot=None, friction_n=None, servos=Servos(), step_s=DEFAULT_STEP_S, progress=None):
+    """Dynamic Predictions at `points` equidistant phases k * cycle / points, simulated side by side;
+    progress(steps done, steps in all) as simulate's."""
     points = model.check_points(points)
-    return _predictions(gait, np.arange(points) * (gait.cycle_s / points), robot, friction_n, servos, step_s)
+    return _predictions(gait, np.arange(points) * (gait.cycle_s / points), robot, friction_n, servos, step_s,
+                        progress)

@@ -77,13 +77,13 @@ def predict(gait, phys=Physics()):
     return dynamic.predict(gait, phys.robot, phys.friction_n, phys.servos)
 
 
-def sweep_phases(gait, points, phys=Physics()):
+def sweep_phases(gait, points, phys=Physics(), progress=None):
     """The predictions at `points` phases k * cycle / points of `gait` (a gait file: L2 delayed by k * cycle /
-    points beyond the file's own timing)."""
+    points beyond the file's own timing). progress(done, total): the dynamic model's steps."""
     if phys.servos is None:
         return model.sweep(gait, points, phys.friction_n, phys.robot)
     from snailctl.model import dynamic
-    return dynamic.sweep(gait, points, phys.robot, phys.friction_n, phys.servos)
+    return dynamic.sweep(gait, points, phys.robot, phys.friction_n, phys.servos, progress=progress)
 
 
 def check_periods(periods_s, written=None, waveform=None):
@@ -102,6 +102,12 @@ def check_periods(periods_s, written=None, waveform=None):
     return tuple(float(p) for p in periods)
 
 
-def sweep_periods(gaits, phys=Physics()):
-    """The prediction of each gait of a period sweep (one a period of check_periods)."""
-    return [predict(g, phys) for g in gaits]
+def sweep_periods(gaits, phys=Physics(), progress=None, done=None):
+    """The prediction of each gait of a period sweep (one a period of check_periods), each also appended to
+    `done` as it is found (what a Ctrl-C keeps); progress(gaits done, gaits) after each (the dynamic model's)."""
+    done = [] if done is None else done
+    for k, g in enumerate(gaits):
+        done.append(predict(g, phys))
+        if progress is not None and phys.servos is not None:
+            progress(k + 1, len(gaits))
+    return done
