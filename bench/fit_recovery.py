@@ -75,6 +75,11 @@ def main():
                 walls.append(time.perf_counter() - t0)
                 evaluations.append(result.evaluations)
                 rows.append([(f.value, f.uncertainty, *f.interval) for f in result.fitted])
+                if (seed + 1) % 10 == 0:      # a running tally on stderr: a long bench shows where it is
+                    inside = [np.mean([r[i][2] is not None and r[i][2] <= truth[p.name] <= r[i][3] for r in rows])
+                              for i, p in enumerate(params)]
+                    print(f"  {seed + 1} runs: inside the 95 % interval " + ", ".join(f"{v:.0%}" for v in inside),
+                          file=sys.stderr, flush=True)
             print(f"{name}: {len(trials)} trials, noise {noise_mm:g} mm, {runs} runs, "
                   f"{np.mean(evaluations):.0f} evaluations and {np.mean(walls):.1f} s a fit")
             for i, p in enumerate(params):

@@ -259,8 +259,14 @@ def fit(book, experiment_id, params, start, model_name="dynamic", progress=None,
         result = least_squares(f, x0, bounds=(lower, upper), method="trf", diff_step=DIFF_STEP, x_scale=scales,
                                max_nfev=MAX_EVALUATIONS, ftol=TOLERANCE, xtol=TOLERANCE)
         x, res = np.asarray(result.x, dtype=float), result.fun
-        state.update(stage="uncertainty", cap=state["evaluations"] + 2 * len(params))
+        jittery = _servo_values(start, params, x)["jitter_us"] > 0
+        state.update(stage="uncertainty",
+                     cap=state["evaluations"] + 2 * len(params) + (REALISATIONS if jittery else 0))
         sigmas = fit_stats.linearised(f, x, res, result.jac, lower, upper, scales)
+        if jittery:      # the model's servos tremble with the fit's seed: how much another seed's would move it
+            realised = [_realised(found, start, params, x, seed, state, progress, clock, t0)
+                        for seed in _other_seeds(start.seed)]
+            sigmas = fit_stats.with_realisations(sigmas, result.jac, res, realised, x, len(res) - len(params))
         if bootstrap:
             sigmas = _bootstrap(least_squares, f, x, res, lower, upper, scales, bootstrap, state, sigmas)
     except KeyboardInterrupt as e:
@@ -299,6 +305,29 @@ def _bootstrap(least_squares, f, x, res, lower, upper, scales, count, state, lin
         state["refits"] -= 1
         raise
     return out if kept >= 2 else linear
+
+
+REALISATIONS = 8      # other seeds of the model's jitter, for the spread its randomness adds to the uncertainty
+
+
+def _servo_values(start, params, x):
+    return dict(start.servo_values(), **{p.key: float(v) for p, v in zip(params, x) if p.kind == "servo"})
+
+
+def _other_seeds(seed):
+    return [s for s in range(seed + 1, seed + 1 + REALISATIONS)]
+
+
+def _realised(found, start, params, x, seed, state, progress, clock, t0):
+    """The residuals at x with the model's jitter drawn from `seed` (counted as an evaluation)."""
+    import dataclasses
+    r = residuals(found, *dataclasses.replace(start, seed=seed).physics(params, x))
+    state["evaluations"] += 1
+    if progress is not None:
+        done, elapsed = state["evaluations"], clock() - t0
+        progress(Evaluation("uncertainty", done, state["cap"], _rms(r), _rms(state["best"][1]), elapsed,
+                            elapsed / done * max(state["cap"] - done, 0)))
+    return r
 
 
 def _rms(residual):

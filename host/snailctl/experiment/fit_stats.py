@@ -110,3 +110,22 @@ def bootstrap(refit, x, res, count, seed=0, level=LEVEL, on_refit=None):
     low, high = np.percentile(fits, [50 * (1 - level), 50 * (1 + level)], axis=0)
     spread = fits.std(axis=0, ddof=1)
     return [Uncertainty(float(s), float(a), float(b), "bootstrap") for s, a, b in zip(spread, low, high)], len(fits)
+
+
+def with_realisations(uncertainties, jac, res, realised, x, dof):
+    """The uncertainties widened by the model's own randomness (the dynamic model's servo jitter: the fit's model
+    trembles with one seed's random numbers, the lab's servos with theirs). `realised` are the residuals at x
+    with other seeds; each moves the optimum by about -(J^T J)^-1 J^T (r_k - r), linearised; the spread of those
+    moves (their standard deviation) adds to sigma in quadrature, and the interval is t times the sum."""
+    moves = np.array([np.linalg.lstsq(jac, -(r - res), rcond=None)[0] for r in realised])
+    spread = moves.std(axis=0, ddof=1)
+    t = t_factor(dof)
+    out = []
+    for u, v, s in zip(uncertainties, x, spread):
+        if u.sigma is None:
+            out.append(u)
+            continue
+        sigma = float(math.hypot(u.sigma, s))
+        out.append(Uncertainty(sigma, float(v - t * sigma), float(v + t * sigma), "linearised+realisations",
+                               u.nonlinear))
+    return out

@@ -40,7 +40,7 @@ def schedule(gait, cycles=1):
     top.plot(t, L2, color=SERIES_COLOURS[1], linestyle="--", gid="L2", label="L2 = x3 - x2\n(head servo)")
     top.set_ylabel("length (mm)")
     legend_outside(top)
-    top.set_title(f"servo lengths and the model's foot positions: {title(gait)}")
+    top.set_title(f"servo lengths and foot positions (model): {title(gait)}")
     for i, x in enumerate(feet):
         bottom.plot(t, x, color=FEET_COLOURS[i], gid=f"foot{i + 1}", label=f"foot {i + 1}")
     bottom.set_xlabel("time (s)")

@@ -31,7 +31,7 @@ from tests.support.paths import ROOT
 
 SWEEP_STEPS_MAX = 6000   # the dynamic model's steps (a cycle of up to 4 s at its 2 ms step, with its warm-up)
 EXAMPLES = {   # examples per command: about 60 s in all, in one process on the 2-core machine
-    "calibration": 80, "predict": 150, "sweep": 60, "gait export": 90, "optimize": 20, "plot polar": 12,
+    "calibrate": 30, "calibration": 80, "predict": 150, "sweep": 60, "gait export": 90, "optimize": 20, "plot polar": 12,
     "plot schedule": 15, "plot sweep": 10, "plot trajectory": 10, "notebook list": 40, "notebook show": 40, "notebook check": 30,
     "notebook export": 50, "experiment measure": 60, "experiment track": 90, "experiment run": 60, "fit": 40,
     "run": 80, "save": 50, "status": 30, "info": 15, "stop": 15, "release": 15, "forget": 20, "ports": 2, "flash": 100,
@@ -99,7 +99,7 @@ GOOD = {"period_s": "1", "phase_text": "T/2", "amplitude_mm": "29", "offset_mm":
         "friction_n": "1", "speed_mm_s": "20", "accel_mm_s2": "3000", "jitter_us": "2", "backlash_mm": "0.5",
         "seed": "0", "measured_mm": "12.5", "time_column": "t", "foot1": "x1", "foot2": "x2", "foot3": "x3",
         "trial_id": "1", "experiment_id": "1", "resume_id": "1", "params_text": "mu_backward", "periods_text": "1,2",
-        "port_url": "snailsim://"}
+        "port_url": "snailsim://", "bootstrap": "0", "step_us": "10"}
 GOOD_SPEEDS = {"speed_mm_s": {"predict": "200", "sweep": "200"}}   # --speed is the optimiser's, --servo-speed the model's
 GOOD_FILES = {   # (folder, command) -> the files of the kind it takes
     "calibration_path": lambda folder, command: [_good(folder, "cal.toml", hostile.toml_text(hostile.CALIBRATION))],
@@ -114,6 +114,7 @@ GOOD_FILES = {   # (folder, command) -> the files of the kind it takes
     "output_path": lambda folder, command: [str(folder / n) for n in (
         ("f.png", "f.svg") if command.startswith("plot") else ("o.toml", "o.csv"))],
     "calibration_out": lambda folder, command: [str(folder / "c.toml")],
+    "commands_path": lambda folder, command: [str(ROOT / "docs" / "examples" / "calibrate-session.txt")],
 }
 
 

@@ -139,7 +139,7 @@ def test_the_schedules_legends_are_beside_its_data_and_its_lengths_not_the_feets
     got = lines(fig)
     for gid in ("L1", "L2"):
         assert far_from_the_feet(got[gid].get_color())
-    assert fig.axes[0].get_title().startswith("servo lengths and the model's foot positions")
+    assert fig.axes[0].get_title().startswith("servo lengths and foot positions (model)")
     legends_beside_the_data(fig)
 
 
