@@ -2,8 +2,9 @@
 from the command line, not what it is (the optimisers' own tests compute it for real: tests/host/experiment/
 test_fit.py, tests/host/design/test_search.py, tests/host/model/test_dynamic.py, the docs' tables):
 
-- the fit's least_squares stops where it starts, after one evaluation; the rest of snailctl fit runs (the
-  notebook's trials, the checks, the model's residuals, the uncertainties, the files);
+- the fit's least_squares stops where it starts, after one evaluation, and the uncertainties' central
+  Jacobian is one of ones (no evaluation); the rest of snailctl fit runs (the notebook's trials, the checks,
+  the model's residuals, the uncertainties from those Jacobians, the files);
 - the dynamic model's predict and sweep (and with them the optimiser's scoring) are the quasi-static model's,
   a thousandth of the time: a command with --model dynamic parses, renders and writes its files as it does
   (tests/host/model/test_dynamic.py and the docs' tables hold what the dynamic model predicts).
@@ -27,13 +28,20 @@ def least_squares_at_the_start(f, x0, **options):
     return types.SimpleNamespace(x=x, fun=residuals, jac=np.ones((len(residuals), len(x))), status=1, nfev=1)
 
 
+def central_jacobian_of_ones(f, x, steps, lower, upper, res=None):
+    """fit_stats.central_jacobian's shape without evaluating the model."""
+    return np.ones((len(res), len(x)))
+
+
 def fit_without_optimising(monkeypatch=None):
     """Make snailctl fit stop at its start values (through `monkeypatch`, or for the whole process)."""
-    from snailctl.experiment import fit
+    from snailctl.experiment import fit, fit_stats
     if monkeypatch is None:
         fit._least_squares = lambda: least_squares_at_the_start
+        fit_stats.central_jacobian = central_jacobian_of_ones
     else:
         monkeypatch.setattr(fit, "_least_squares", lambda: least_squares_at_the_start)
+        monkeypatch.setattr(fit_stats, "central_jacobian", central_jacobian_of_ones)
 
 
 def quasi_static_for_dynamic(monkeypatch=None):

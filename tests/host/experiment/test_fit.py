@@ -85,7 +85,10 @@ def test_the_servos_backlash_and_jitter_are_recovered_and_a_trial_without_measur
     truth = dynamic.Servos.from_pulses(calib.DEFAULT, 200.0, jitter_us=3.0, backlash_mm=0.6, seed=1)
     measure(book, trials[1:], robots.Robot.paper(), truth, noise_mm=0.1)
     result = fit.fit(book, eid, fit_params.from_names(("backlash_mm", "jitter_us")), fit_params.start(None, calib.DEFAULT))
-    assert_recovered(result, {"backlash_mm": 0.6, "jitter_us": 3.0}, noise_mm=0.1, relative=0.3)
+    # (the uncertainty holds the spread another seed of the model's jitter would give: about a third of the value
+    # from 6 trials)
+    assert_recovered(result, {"backlash_mm": 0.6, "jitter_us": 3.0}, noise_mm=0.1, relative=0.4)
+    assert all(f.method == "linearised+realisations" for f in result.fitted)
     assert result.trials_left_out == [trials[0].id] and result.measurements == 6
     assert result.servo_values == {"max_mm_s": 200.0, "jitter_us": result.fitted[1].value,
                                    "backlash_mm": result.fitted[0].value}
