@@ -12,7 +12,7 @@ For residuals r(x) (model minus measured) at the optimum x of m residuals and n 
   the residuals resampled with replacement (scaled by sqrt(m / (m - n))); sigma is then the refits' standard
   deviation and the interval their 2.5 and 97.5 percentiles.
 
-`bench/fit_coverage.py` measures how often the interval holds the truth over 100 noisy labs (docs/model.md).
+`bench/fit_recovery.py 100` measures how often the interval holds the truth over 100 noisy labs (docs/model.md).
 """
 import math
 from dataclasses import dataclass
