@@ -60,6 +60,7 @@ class RunRecord:
     stopped_by: str = None        # "Ctrl-C", "SIGTERM", "SIGHUP", "SIGQUIT" when interrupted
     autorun: bool = False
     build_id: int = None      # the board's snailfw build (IDENTIFY)
+    board_state: int = None   # STATUS's state when the run ended (wire.defs.State): HOLD unless the board failed
     pulses: object = None     # the observer's (tail, head) pulses in ticks of every frame from START on, as a
                               # (frames, 2) array; None on a real board
     feet_mm: tuple = None     # a simulated robot's feet: ((x1, x2, x3) when playback began, or None if it did
@@ -221,7 +222,7 @@ def run(board, the_plan, progress=None, poll_s=POLL_S, autorun=False):
         duration_s=(st["cycles_done"] * the_plan.table.cycle_frames + part) * FRAME_S, table_crc32=crc,
         faults=st["faults"], link=dict(board.link.as_dict(), board=counters), interrupted=interrupted,
         terminated=terminated, stopped_by=by, autorun=bool(autorun), build_id=board.info["build_id"] if board.info else None,
-        pulses=None if observer is None else observer.pulses(), feet_mm=feet)
+        board_state=st["state"], pulses=None if observer is None else observer.pulses(), feet_mm=feet)
 
 
 def identify(board):

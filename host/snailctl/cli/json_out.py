@@ -99,6 +99,7 @@ def run(g, record, motion):
             "measured_feet_mm": None if m.measured_feet_mm is None else list(m.measured_feet_mm),
             "table_crc32": hex32(r.table_crc32), "faults": fault_names(r.faults), "interrupted": r.interrupted,
             "terminated": r.terminated, "autorun": r.autorun,
+            "board_state": None if r.board_state is None else _name(State, r.board_state),
             "build_id": None if r.build_id is None else hex32(r.build_id), "link": r.link}
 
 
