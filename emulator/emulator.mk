@@ -2,14 +2,15 @@
 EMU_DIR := $(ROOT)/emulator
 EMU_BUILD := $(BUILD)/emulator
 EMU_SRCS := $(addprefix $(EMU_DIR)/,snail_emu.c emu_run.c timer_fix.c pty_bridge.c pin_timing.c \
-              eeprom_image.c selftest_check.c isr_stats.c stack_paint.c uno_board.c watchdog_fix.c)
+              eeprom_image.c selftest_check.c isr_stats.c stack_paint.c uno_board.c watchdog_fix.c mpu6050.c)
 EMU_HDRS := $(wildcard $(EMU_DIR)/*.h) $(EMU_DIR)/selftest/sequence.h $(ROOT)/firmware/snailfw/protocol.h
 # The $$(pkg-config ...) runs in the recipe's shell, after `make deps` has installed simavr:
 # nothing here reads the toolchain while the Makefile is parsed.
 EMU_CFLAGS = -std=gnu11 -O2 -Wall -Wextra -I$(EMU_DIR) -I$(ROOT)/firmware/snailfw $$(pkg-config --cflags simavr)
-EMU_LIBS = $$(pkg-config --libs simavr) -lelf -lutil
+EMU_LIBS = $$(pkg-config --libs simavr) -lelf -lutil -lm
 EMU_HARNESS := $(EMU_BUILD)/snail-emu
 EMU_SELFTEST_ELF := $(EMU_BUILD)/selftest.elf
+EMU_IMU_CLIENT := $(EMU_BUILD)/imu_client/imu_client_.elf
 EMU_FIRMWARE_ELF ?= $(BUILD)/firmware/snailfw.elf
 # optiboot 4.4 (the UNO's bootloader) from the source Debian's arduino-core-avr ships, built to fit the
 # 512-byte boot section: the optiboot_atmega328.hex Debian ships beside it is 532 bytes (its avr-gcc 5.4
@@ -25,7 +26,16 @@ OPTIBOOT_LDFLAGS := -Wl,--section-start=.text=0x7e00 -Wl,--section-start=.versio
 
 .PHONY: harness harness-selftest hil-demo bench-emulator bench-hil bench-uno
 
-harness: $(EMU_HARNESS) $(EMU_SELFTEST_ELF) $(EMU_OPTIBOOT)
+harness: $(EMU_HARNESS) $(EMU_SELFTEST_ELF) $(EMU_OPTIBOOT) $(EMU_IMU_CLIENT)
+
+# A client of the virtual MPU-6050 (snail-emu --imu) on the Arduino core's Wire library, built as a sketch
+# with arduino-mk (tests/emulator/test_imu.py); arduino-mk names the ELF after its folder.
+IMU_CLIENT_DIR := $(ROOT)/tests/emulator/imu_client
+$(EMU_IMU_CLIENT): $(IMU_CLIENT_DIR)/imu_client.ino $(ROOT)/firmware/arduino.mk
+	@mkdir -p $(EMU_BUILD)/imu_client
+	@$(MAKE) --no-print-directory -s -C $(IMU_CLIENT_DIR) -f $(ROOT)/firmware/arduino.mk \
+	  OBJDIR=$(EMU_BUILD)/imu_client ARDUINO_LIBS=Wire >$(EMU_BUILD)/imu_client/build.log 2>&1 \
+	  || { cat $(EMU_BUILD)/imu_client/build.log; exit 1; }
 
 $(EMU_OPTIBOOT): $(EMU_DIR)/emulator.mk
 	@mkdir -p $(EMU_BUILD)

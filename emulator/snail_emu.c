@@ -23,6 +23,8 @@
 //                                    bytes that reached the UART while it was held in reset or off,
 //                                    bytes the bootloader read from UDR0, and the first 64 of those
 //   STACK <max used> <free>          --stack-paint: stack high-water mark in bytes, same times
+//   IMU <transactions> <read> <written> <awake>   --imu: the virtual MPU-6050's TWI traffic (transactions
+//                                    addressed to it, data bytes read and written) and 1 if not asleep, same times
 // stdin (control):
 //   RUN <us> [<pty_bytes_read> [<until_written>]]   stepped mode: emulate <us> more microseconds, first
 //                                    waiting until the host's bytes (counted since start) have been read;
@@ -30,8 +32,12 @@
 //                                    bytes in all and then a slice (1 ms) passed with no more: one command for
 //                                    a whole reply, not one per 1 ms slice
 //   NOW | SAVE_EEPROM | FLASH | BOOT_FLASH | QUIT (save EEPROM, exit) | CUT (exit at once: a power cut, no save)
-//   STATS                            the ISR and STACK lines of the measurements on, then AT
+//   STATS                            the ISR, STACK and IMU lines of the measurements on, then AT
+//   IMU <x_g> <y_g> <z_g>            --imu: the acceleration the MPU-6050 measures from now on, in g
+//
+// --imu: a virtual MPU-6050 at 0x68 on the TWI (A4 SDA, A5 SCL), as a GY-521 on the robot's body (mpu6050.h).
 #include <errno.h>
+#include <math.h>
 #include <getopt.h>
 #include <poll.h>
 #include <signal.h>
@@ -45,6 +51,7 @@
 #include "eeprom_image.h"
 #include "emu_run.h"
 #include "isr_stats.h"
+#include "mpu6050.h"
 #include "pin_timing.h"
 #include "pty_bridge.h"
 #include "selftest_check.h"
@@ -69,6 +76,8 @@ typedef struct harness_t {
 	stack_paint_t stack;
 	int uno_on, reset_on_open;  /* --uno, and its reset when a program opens the pty */
 	uno_board_t uno;
+	int imu_on;       /* --imu */
+	mpu6050_t imu;
 	uint64_t granted; /* stepped mode: run until this cycle */
 	uint64_t until_written; /* stepped mode: or until the pty has this many bytes from the firmware (0: no) */
 	char line[256];
@@ -82,7 +91,7 @@ static void usage(void)
 {
 	fprintf(stderr,
 		"usage: snail-emu [--stepped|--free|--realtime] [--eeprom FILE] [--pulses FILE] [--verbose]\n"
-		"                 [--no-fix] [--isr-stats] [--stack-paint] FIRMWARE.elf\n"
+		"                 [--no-fix] [--isr-stats] [--stack-paint] [--imu] FIRMWARE.elf\n"
 		"       snail-emu --uno [--bootloader OPTIBOOT.hex] [--no-reset-on-open] [--reset-hold-us US]\n"
 		"                 [the options above] [FIRMWARE.elf]\n"
 		"       snail-emu --self-test [--no-fix] SELFTEST.elf\n");
@@ -120,6 +129,10 @@ static void report_stats(void)
 		isr_stats_report(&h.isr, h.ctl);
 	if (h.stack_on)
 		stack_paint_report(&h.stack, h.ctl);
+	if (h.imu_on)
+		fprintf(h.ctl, "IMU %llu %llu %llu %d\n", (unsigned long long)h.imu.transactions,
+				(unsigned long long)h.imu.bytes_read, (unsigned long long)h.imu.bytes_written,
+				!(h.imu.regs[MPU6050_REG_PWR_MGMT_1] & MPU6050_PWR_SLEEP));
 }
 
 // Ends the process: measurements, then the farewell line (if any), then the EEPROM file (if save).
@@ -179,6 +192,19 @@ static void run_command(char *line)
 		h.granted += us * EMU_CYCLES_PER_US;
 		if (h.granted <= h.avr->cycle)
 			grant_done();
+	} else if (strncmp(line, "IMU ", 4) == 0) {
+		double g[3];
+		char end;
+		if (!h.imu_on) {
+			fprintf(h.ctl, "ERR IMU needs --imu\n");
+			fflush(h.ctl);
+		} else if (sscanf(line, "IMU %lf %lf %lf %c", &g[0], &g[1], &g[2], &end) != 3
+				|| !isfinite(g[0]) || !isfinite(g[1]) || !isfinite(g[2])) {
+			fprintf(h.ctl, "ERR IMU takes three finite accelerations in g: %s\n", line);
+			fflush(h.ctl);
+		} else {
+			mpu6050_set_accel(&h.imu, g[0], g[1], g[2]);
+		}
 	} else if (strcmp(line, "NOW") == 0) {
 		report_time();
 	} else if (strcmp(line, "FLASH") == 0) {
@@ -328,6 +354,7 @@ int main(int argc, char **argv)
 		{ "bootloader", required_argument, NULL, 'b' },
 		{ "no-reset-on-open", no_argument, NULL, 'o' },
 		{ "reset-hold-us", required_argument, NULL, 'h' },
+		{ "imu", no_argument, NULL, 'm' },
 		{ NULL, 0, NULL, 0 },
 	};
 	static char beside[4096];
@@ -354,6 +381,7 @@ int main(int argc, char **argv)
 		case 'i': h.isr_on = 1; break;
 		case 'k': h.stack_on = 1; break;
 		case 'u': h.uno_on = 1; break;
+		case 'm': h.imu_on = 1; break;
 		case 'b': bootloader = optarg; break;
 		case 'o': no_reset_on_open = 1; break;
 		case 'h':
@@ -395,6 +423,8 @@ int main(int argc, char **argv)
 		return 2;
 	}
 
+	if (h.imu_on)
+		mpu6050_init(h.avr, &h.imu, MPU6050_ADDR);
 	if (h.eeprom_path && eeprom_image_load(h.avr, h.eeprom_path) < 0) {
 		fprintf(stderr, "snail-emu: cannot read EEPROM image %s: %s\n", h.eeprom_path, strerror(errno));
 		return 2;

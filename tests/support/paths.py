@@ -8,11 +8,12 @@ ELF = BUILD / "firmware" / "snailfw.elf"
 TEST_ELF = BUILD / "firmware" / "snailfw-test.elf"
 EMU = BUILD / "emulator" / "snail-emu"
 SELFTEST_ELF = BUILD / "emulator" / "selftest.elf"
+IMU_CLIENT_ELF = BUILD / "emulator" / "imu_client" / "imu_client_.elf"   # tests/emulator/imu_client, arduino-mk
 
 
 def avr_build_missing():
     """The build products the `avr` tests need that are missing (relative to the checkout), if any."""
-    return [str(p.relative_to(ROOT)) for p in (ELF, TEST_ELF, EMU, SELFTEST_ELF) if not p.exists()]
+    return [str(p.relative_to(ROOT)) for p in (ELF, TEST_ELF, EMU, SELFTEST_ELF, IMU_CLIENT_ELF) if not p.exists()]
 
 
 def require(path, target):
