@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 import serial
 
-from snailctl.board import bootloader, ports  # noqa: F401  (ports registers the URL handlers)
+from snailctl.board import bootloader, client, ports  # noqa: F401  (ports registers the URL handlers)
 from snailctl.board.client import CONNECT_SEQ, BoardClient
 from snailctl.errors import BoardError
 from snailctl.experiment import notebook, protocols, runner
@@ -141,7 +141,9 @@ def test_an_empty_uno_gets_the_whole_stated_time():
             waited_s = time.monotonic() - started
         assert board.resets()[:3] == ["power-on", "external", "watchdog"]
     assert str(e.value).startswith("no answer from a board on the UNO within 3 s: ")
-    assert waited_s >= 3.0
+    # The client polls IDENTIFY every IDENTIFY_POLL_S and stops within half a poll of its deadline: a client that
+    # gave up at the first watchdog reset (about 1 s in) would fail this, one that waits the 3 s passes on any load.
+    assert waited_s >= client.BOOT_TIMEOUT_S - client.IDENTIFY_POLL_S
 
 
 def test_snailctl_run_works_first_time_every_time_on_the_uno_behind_a_pty():
