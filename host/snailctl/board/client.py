@@ -317,6 +317,29 @@ class BoardClient:
         """Stop sending pulses: the servos go limp, as after power-up (the next START ramps from home)."""
         self.request(Msg.RELEASE)
 
+    def live(self, step, delay, slew):
+        """LIVE: play on at phase step `step` at once, and slew L2's delay toward `delay` by at most `slew` a frame
+        (2^-24 sample units; set at once when not playing). BoardError for a board without a table in use or
+        firmware without LIVE, ProtocolError for a refused change (the host's checks come first: snailctl.live)."""
+        status, _ = self.request(Msg.LIVE, allowed=tuple(Status), step=step, delay=delay, slew=slew)
+        if status == Status.NO_TABLE:
+            raise BoardError(f"the board on {self.name} has no table in use to change: upload one first")
+        if status == Status.UNKNOWN_MSG:
+            raise BoardError(f"the board on {self.name} runs a snailfw without live changes: update its firmware "
+                             "with `snailctl flash`")
+        if status != Status.OK:
+            raise ProtocolError(f"the board on {self.name} refused LIVE: {P.STATUS_TEXT[status]}")
+
+    def live_status(self):
+        """The LIVE_STATUS fields: step, delay (now), delay_target, slew and pos (the tail's phase)."""
+        status, fields = self.request(Msg.LIVE_STATUS, allowed=tuple(Status))
+        if status == Status.UNKNOWN_MSG:
+            raise BoardError(f"the board on {self.name} runs a snailfw without live changes: update its firmware "
+                             "with `snailctl flash`")
+        if status != Status.OK:
+            raise ProtocolError(f"the board on {self.name} refused LIVE_STATUS: {P.STATUS_TEXT[status]}")
+        return fields
+
     def status(self):
         """The STATUS fields: state, faults, cycles_done, frame_in_cycle, pulses, counters, table_crc32,
         saved_crc32, autorun, boot."""

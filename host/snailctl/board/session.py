@@ -165,6 +165,12 @@ def _upload_verified(board, table, progress=None, to_start=False):
     return crc
 
 
+def upload_checked(board, table, progress=None):
+    """Upload `table` to the connected `board` to START it (stopping what plays, refusing servos held outside its
+    limits); its CRC-32 once the board reports it in use."""
+    return _upload_verified(board, table, progress, to_start=True)
+
+
 def _save_verified(board, table, autorun, cycles):
     """SAVE the table in use and check that STATUS reports it saved, with the autorun flag asked for."""
     board.save(autorun, cycles, table.crc32)

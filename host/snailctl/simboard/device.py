@@ -1,7 +1,7 @@
 """The simulated device's message dispatcher: the semantics of PROTOCOL.md, as the firmware has them.
 
 Upload into a staging table (BEGIN, CHUNK, COMMIT), swap it in only when its CRC-32 and samples
-check out and nothing is playing; START, STOP, RELEASE and STATUS drive the player; SAVE and FORGET write
+check out and nothing is playing; START, STOP, RELEASE, LIVE (a new step and L2 delay while playing) and STATUS drive the player; SAVE and FORGET write
 the EEPROM record (snailctl.wire.eeprom) and power-up reads it (boot()). TEST_HANG hangs the device (its
 watchdog resets it) only with test hooks on, as a SNAILFW_TEST_HOOKS build; else UNKNOWN_MSG.
 """
@@ -130,6 +130,17 @@ class Dispatcher:
     def _release(self):
         self.player.release()
         return Status.OK, {}
+
+    def _live(self, step, delay, slew):
+        status = tbl.check_live(self.player.table, step, delay, slew)
+        if status == Status.OK:
+            self.player.live(step, delay, slew)
+        return status, {}
+
+    def _live_status(self):
+        p = self.player
+        return Status.OK, {"step": p.step, "delay": p.delay, "delay_target": p.delay_target, "slew": p.slew,
+                           "pos": p.pos}
 
     def _status(self):
         p, c = self.player, self.counters

@@ -44,6 +44,10 @@ class Player:
         self.cycles_goal = 0
         self.frame_in_cycle = 0
         self.faults = 0
+        self.step = 0            # the live parameters (LIVE): the table's step and delay 0 from load() on
+        self.delay = 0           # the head channel's delay behind the table, 2^-24 sample
+        self.delay_target = 0
+        self.slew = 1            # the largest change of the delay a RUN frame
 
     def _clamp(self, ch, p):
         t = self.table
@@ -52,16 +56,31 @@ class Player:
             self.faults |= Fault.CLAMPED
         return q
 
+    def _phase(self, ch):
+        """Channel ch's phase: the tail's pos, the head's pos - delay modulo wrap."""
+        if ch == 0 or self.delay <= self.pos:
+            return self.pos - (self.delay if ch else 0)
+        return self.pos + self.table.wrap - self.delay
+
     def _pulse(self, ch):
-        return self._clamp(ch, pulse_at(self.table.ch0 if ch == 0 else self.table.ch1, self.pos))
+        return self._clamp(ch, pulse_at(self.table.ch0 if ch == 0 else self.table.ch1, self._phase(ch)))
 
     def can_load(self):
         """A new table may replace the current one only while not ramping or running."""
         return self.state not in (State.RAMP, State.RUN)
 
     def load(self, table):
-        """Make `table` the table in use (the caller checks can_load())."""
+        """Make `table` the table in use (the caller checks can_load()); the live parameters become its own:
+        its step, delay 0 (COMMIT and power-up)."""
         self.table = table
+        self.step, self.delay, self.delay_target, self.slew = table.step, 0, 0, 1
+
+    def live(self, step, delay, slew):
+        """LIVE, checked by the caller (wire.table.check_live): the step at once; the delay slews toward `delay`
+        by at most `slew` a RUN frame while RAMP or RUN, and is set at once in IDLE and HOLD."""
+        self.step, self.delay_target, self.slew = step, delay, slew
+        if self.state not in (State.RAMP, State.RUN):
+            self.delay = delay
 
     def held_within(self, table):
         """Whether START of `table` may ramp from here: the position is unknown (the ramp starts at
@@ -119,7 +138,9 @@ class Player:
             if closing:
                 self.state = State.HOLD
                 return tuple(self.cur)
-            self.pos += self.table.step
+            d = self.delay_target - self.delay
+            self.delay += max(-self.slew, min(self.slew, d))
+            self.pos += self.step
             self.frame_in_cycle += 1
             if self.pos >= self.table.wrap:
                 self.pos -= self.table.wrap
@@ -140,16 +161,21 @@ class Player:
         t = self.table
         if self.pos == t.wrap:                                               # the closing frame, then HOLD
             return np.tile(np.array(self.tick(), dtype=np.int64), (frames, 1))
-        ends = self.pos + (np.arange(frames, dtype=np.int64) + 1) * t.step   # after each tick, unwrapped
+        if self.delay != self.delay_target:                                  # the delay slews: frame by frame
+            slewing = min(frames, -(-abs(self.delay_target - self.delay) // self.slew))
+            head = np.array([self.tick() for _ in range(slewing)], dtype=np.int64).reshape(slewing, 2)
+            return head if slewing == frames else np.concatenate([head, self.run(frames - slewing)])
+        step = self.step
+        ends = self.pos + (np.arange(frames, dtype=np.int64) + 1) * step     # after each tick, unwrapped
         wraps = ends // t.wrap                                               # cycles completed by then
         running = frames                                                     # ticks still in RUN
         if self.cycles_goal:
             reached = np.flatnonzero(wraps >= self.cycles_goal - self.cycles_done)
             running = int(reached[0]) + 1 if reached.size else frames
-        phases = (ends[:running] - t.step) % t.wrap                          # each tick's phase (step < wrap)
+        phases = (ends[:running] - step) % t.wrap                            # each tick's phase (step < wrap)
         out = np.empty((frames, 2), dtype=np.int64)
         for ch, samples in enumerate((t.ch0, t.ch1)):
-            raw = pulses_at(samples, phases)
+            raw = pulses_at(samples, (phases - self.delay) % t.wrap if ch else phases)
             clamped = np.clip(raw, t.min_ticks[ch], t.max_ticks[ch])
             if np.any(clamped != raw):
                 self.faults |= Fault.CLAMPED

@@ -67,6 +67,8 @@ class Msg(IntEnum):
     SAVE = 8
     FORGET = 9
     RELEASE = 10
+    LIVE = 11
+    LIVE_STATUS = 12
     TEST_HANG = 112
 
 
@@ -87,6 +89,7 @@ class Status(IntEnum):
     BAD_ARG = 13
     EEPROM_FAIL = 14
     HELD_OUTSIDE = 15
+    BAD_LIVE = 16
 
 
 class State(IntEnum):
@@ -127,6 +130,7 @@ STATUS_TEXT = {
     Status.BAD_ARG: 'an argument is out of range',
     Status.EEPROM_FAIL: 'the EEPROM did not read back what was written',
     Status.HELD_OUTSIDE: 'the servos hold pulses outside the limits of the table to start',
+    Status.BAD_LIVE: 'the live change is out of range (step, delay or slew)',
 }
 STATE_TEXT = {
     State.IDLE: 'idle, no pulses',
@@ -160,5 +164,7 @@ FIELDS = {
     Msg.SAVE: ([('autorun', 'u8', 1, False), ('cycles', 'u32', 4, False)], [('saved_crc32', 'u32', 4, True)]),
     Msg.FORGET: ([], []),
     Msg.RELEASE: ([], []),
+    Msg.LIVE: ([('step', 'u32', 4, False), ('delay', 'u32', 4, False), ('slew', 'u32', 4, False)], []),
+    Msg.LIVE_STATUS: ([], [('step', 'u32', 4, False), ('delay', 'u32', 4, False), ('delay_target', 'u32', 4, False), ('slew', 'u32', 4, False), ('pos', 'u32', 4, False)]),
     Msg.TEST_HANG: ([], []),
 }

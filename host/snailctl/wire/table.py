@@ -123,3 +123,15 @@ def check_samples(table):
     if max(max(table.ch0), max(table.ch1)) > P.TABLE_SAMPLE_MAX:
         return Status.BAD_SAMPLES
     return Status.OK
+
+
+def check_live(table, step, delay, slew):
+    """The status LIVE answers for a change of the table in use's playback: NO_TABLE without one, BAD_LIVE unless
+    step_min <= step <= step_max, delay < wrap and 1 <= slew < wrap, else OK (as the firmware does)."""
+    if table is None:
+        return Status.NO_TABLE
+    n = table.samples
+    wrap = n << P.TABLE_PHASE_FRAC_BITS
+    if not step_min(n) <= step <= step_max(n) or not 0 <= delay < wrap or not 1 <= slew < wrap:
+        return Status.BAD_LIVE
+    return Status.OK
