@@ -41,6 +41,7 @@ void device_boot(Device* dev, const Eeprom* eeprom, uint8_t reset_faults) {
     dev->saved_autorun = 0;
     return;
   }
+  player_table_changed(&dev->player, table_in_use(&dev->tables));
   if (rec.autorun && player_start(&dev->player, table_in_use(&dev->tables), rec.cycles) == SNAIL_ST_OK) {
     dev->boot = SNAIL_BOOT_AUTORUN;
   }
@@ -59,6 +60,8 @@ static int8_t request_size(uint8_t msg) {
     case SNAIL_MSG_SAVE: return SNAIL_SAVE_REQ_SIZE;
     case SNAIL_MSG_FORGET: return SNAIL_FORGET_REQ_SIZE;
     case SNAIL_MSG_RELEASE: return SNAIL_RELEASE_REQ_SIZE;
+    case SNAIL_MSG_LIVE: return SNAIL_LIVE_REQ_SIZE;
+    case SNAIL_MSG_LIVE_STATUS: return SNAIL_LIVE_STATUS_REQ_SIZE;
 #ifdef SNAILFW_TEST_HOOKS
     case SNAIL_MSG_TEST_HANG: return SNAIL_TEST_HANG_REQ_SIZE;
 #endif
@@ -103,6 +106,22 @@ static uint8_t status(const Device* dev, uint8_t* f) {
   f[SNAIL_STATUS_REP_AUTORUN] = dev->saved_autorun;
   f[SNAIL_STATUS_REP_BOOT] = dev->boot;
   return SNAIL_STATUS_REP_SIZE;
+}
+
+// LIVE: the player's verdict on the new step, delay and slew for the table in use.
+static uint8_t live(Device* dev, const uint8_t* payload) {
+  return player_live(&dev->player, table_in_use(&dev->tables), le_u32(payload + SNAIL_LIVE_REQ_STEP),
+                     le_u32(payload + SNAIL_LIVE_REQ_DELAY), le_u32(payload + SNAIL_LIVE_REQ_SLEW));
+}
+
+static uint8_t live_status(const Device* dev, uint8_t* f) {
+  const Player* p = &dev->player;
+  le_put_u32(f + SNAIL_LIVE_STATUS_REP_STEP, p->step);
+  le_put_u32(f + SNAIL_LIVE_STATUS_REP_DELAY, p->delay);
+  le_put_u32(f + SNAIL_LIVE_STATUS_REP_DELAY_TARGET, p->delay_target);
+  le_put_u32(f + SNAIL_LIVE_STATUS_REP_SLEW, p->slew);
+  le_put_u32(f + SNAIL_LIVE_STATUS_REP_POS, p->pos);
+  return SNAIL_LIVE_STATUS_REP_SIZE;
 }
 
 // SAVE: BAD_ARG, NO_TABLE (*saved is then the valid saved record's CRC-32), or the store's verdict
@@ -158,6 +177,7 @@ uint8_t device_handle(void* ctx, uint8_t msg, const uint8_t* payload, uint8_t le
   } else if (msg == SNAIL_MSG_COMMIT) {
     uint32_t crc = 0;
     st = table_commit(&dev->tables, player_busy(&dev->player), &crc);
+    if (st == SNAIL_ST_OK) player_table_changed(&dev->player, table_in_use(&dev->tables));
     le_put_u32(fields + SNAIL_COMMIT_REP_TABLE_CRC32, crc);
     body[0] = st;
     return 1 + SNAIL_COMMIT_REP_SIZE;  // table_crc32 is sent with any status
@@ -168,6 +188,10 @@ uint8_t device_handle(void* ctx, uint8_t msg, const uint8_t* payload, uint8_t le
     player_stop(&dev->player);
   } else if (msg == SNAIL_MSG_RELEASE) {
     player_release(&dev->player);
+  } else if (msg == SNAIL_MSG_LIVE) {
+    st = live(dev, payload);
+  } else if (msg == SNAIL_MSG_LIVE_STATUS) {
+    n = live_status(dev, fields);
   } else if (msg == SNAIL_MSG_SAVE) {
     uint32_t saved = 0;
     st = save(dev, payload, &saved);

@@ -7,7 +7,6 @@ void player_init(Player* p) {
   p->samples = 0;
   p->n = 0;
   p->step = 0;
-  p->wrap = 0;
   p->ramp_ticks = 0;
   p->state = SNAIL_STATE_IDLE;
   p->faults = 0;
@@ -16,10 +15,12 @@ void player_init(Player* p) {
   p->cycles_done = 0;
   p->cycles_goal = 0;
   p->frame_in_cycle = 0;
+  p->delay = 0;
+  p->delay_target = 0;
+  p->slew = 0;
   for (uint8_t ch = 0; ch < 2; ch++) {
     p->min_ticks[ch] = 0;
     p->max_ticks[ch] = 0;
-    p->home_ticks[ch] = 0;
     p->cur[ch] = 0;
     p->target[ch] = 0;
   }
@@ -49,25 +50,50 @@ static uint16_t clamp(Player* p, uint8_t ch, uint16_t ticks) {
   return ticks;
 }
 
+// Channel ch's phase: the tail's pos, the head's pos - delay modulo wrap (pos < wrap, delay < wrap).
+static uint32_t phase_of(const Player* p, uint8_t ch) {
+  if (!ch) return p->pos;
+  return p->pos >= p->delay ? p->pos - p->delay : p->pos + (player_wrap(p) - p->delay);
+}
+
 static uint16_t pulse_now(Player* p, uint8_t ch) {
-  return clamp(p, ch, player_pulse(p->samples + (ch ? 2 * (uint16_t)p->n : 0), p->n, p->pos));
+  return clamp(p, ch, player_pulse(p->samples + (ch ? 2 * (uint16_t)p->n : 0), p->n, phase_of(p, ch)));
 }
 
 uint8_t player_busy(const Player* p) {
   return p->state == SNAIL_STATE_RAMP || p->state == SNAIL_STATE_RUN;
 }
 
+void player_table_changed(Player* p, const uint8_t* table) {
+  p->step = le_u32(table + SNAIL_HDR_STEP);
+  p->delay = 0;
+  p->delay_target = 0;
+  p->slew = 0;
+}
+
+uint8_t player_live(Player* p, const uint8_t* table, uint32_t step, uint32_t delay, uint32_t slew) {
+  if (!table) return SNAIL_ST_NO_TABLE;
+  uint8_t n = table[SNAIL_HDR_SAMPLES];
+  uint32_t wrap = (uint32_t)n << 24;
+  // step_min = ceil((n << 24) / cycle_frames_max), step_max = (n << 24) / 2, as BEGIN checks the header's
+  uint32_t step_min = (wrap + (SNAIL_TABLE_CYCLE_FRAMES_MAX - 1)) / SNAIL_TABLE_CYCLE_FRAMES_MAX;
+  if (step < step_min || step > wrap / 2 || delay >= wrap || slew == 0 || slew >= wrap) return SNAIL_ST_BAD_LIVE;
+  p->step = step;
+  p->delay_target = delay;
+  p->slew = slew;
+  if (!player_busy(p)) p->delay = delay;
+  return SNAIL_ST_OK;
+}
+
 static void load(Player* p, const uint8_t* table) {
   p->samples = table + SNAIL_TABLE_HEADER_SIZE;
   p->n = table[SNAIL_HDR_SAMPLES];
-  p->step = le_u32(table + SNAIL_HDR_STEP);
-  p->wrap = (uint32_t)p->n << 24;
+  if (!p->slew) player_table_changed(p, table);
   p->ramp_ticks = le_u16(table + SNAIL_HDR_RAMP_TICKS);
   for (uint8_t ch = 0; ch < 2; ch++) {
     const uint8_t* limits = table + (ch ? SNAIL_HDR_CH1_MIN_TICKS : SNAIL_HDR_CH0_MIN_TICKS);
     p->min_ticks[ch] = le_u16(limits);
     p->max_ticks[ch] = le_u16(limits + 2);
-    p->home_ticks[ch] = le_u16(limits + 4);
   }
 }
 
@@ -89,7 +115,7 @@ uint8_t player_start(Player* p, const uint8_t* table, uint32_t cycles) {
   p->faults &= (uint8_t)~SNAIL_FAULT_CLAMPED;
   p->pos = 0;
   for (uint8_t ch = 0; ch < 2; ch++) {
-    if (!p->known) p->cur[ch] = p->home_ticks[ch];
+    if (!p->known) p->cur[ch] = le_u16(table + (ch ? SNAIL_HDR_CH1_HOME_TICKS : SNAIL_HDR_CH0_HOME_TICKS));
     p->target[ch] = pulse_now(p, ch);
   }
   p->state = SNAIL_STATE_RAMP;
@@ -116,15 +142,23 @@ static uint16_t toward(uint16_t cur, uint16_t target, uint16_t ramp) {
 // One RUN frame. pos == wrap only after the last cycle's wrap: that frame plays the cycle's closing
 // sample (phase wrap, which is sample 0's) and the player then holds it.
 static void run_frame(Player* p) {
-  if (p->pos == p->wrap) {
+  uint32_t wrap = player_wrap(p);
+  if (p->pos == wrap) {
     p->pos = 0;
     p->state = SNAIL_STATE_HOLD;
   }
   p->cur[0] = pulse_now(p, 0);
   p->cur[1] = pulse_now(p, 1);
   if (p->state == SNAIL_STATE_HOLD) return;
+  if (p->delay_target > p->delay) {
+    uint32_t d = p->delay_target - p->delay;
+    p->delay += d < p->slew ? d : p->slew;
+  } else {
+    uint32_t d = p->delay - p->delay_target;
+    p->delay -= d < p->slew ? d : p->slew;
+  }
   p->frame_in_cycle++;
-  uint32_t room = p->wrap - p->pos;  // pos + step >= wrap, without overflowing u32
+  uint32_t room = wrap - p->pos;  // pos + step >= wrap, without overflowing u32
   if (p->step < room) {
     p->pos += p->step;
     return;
@@ -132,7 +166,7 @@ static void run_frame(Player* p) {
   p->pos = p->step - room;
   p->cycles_done++;
   p->frame_in_cycle = 0;
-  if (p->cycles_goal != 0 && p->cycles_done >= p->cycles_goal) p->pos = p->wrap;
+  if (p->cycles_goal != 0 && p->cycles_done >= p->cycles_goal) p->pos = wrap;
 }
 
 uint8_t player_tick(Player* p, uint16_t out[2]) {

@@ -14,7 +14,8 @@ static void lengths(void) {
   fx_reset();
   const uint8_t fixed[][2] = {{SNAIL_MSG_IDENTIFY, 0}, {SNAIL_MSG_BEGIN, 24}, {SNAIL_MSG_COMMIT, 0},
                               {SNAIL_MSG_START, 4}, {SNAIL_MSG_STOP, 0}, {SNAIL_MSG_STATUS, 0},
-                              {SNAIL_MSG_SAVE, 5}, {SNAIL_MSG_FORGET, 0}, {SNAIL_MSG_RELEASE, 0}};
+                              {SNAIL_MSG_SAVE, 5}, {SNAIL_MSG_FORGET, 0}, {SNAIL_MSG_RELEASE, 0},
+                              {SNAIL_MSG_LIVE, 12}, {SNAIL_MSG_LIVE_STATUS, 0}};
   for (uint8_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++) {
     uint8_t msg = fixed[i][0];
     uint8_t size = fixed[i][1];
@@ -27,7 +28,8 @@ static void lengths(void) {
   CHECK_EQ(status_of(SNAIL_MSG_CHUNK, 3), SNAIL_ST_NO_UPLOAD);
   CHECK_EQ(status_of(SNAIL_MSG_CHUNK, 50), SNAIL_ST_NO_UPLOAD);
   CHECK_EQ(status_of(0x00, 0), SNAIL_ST_UNKNOWN_MSG);
-  CHECK_EQ(status_of(0x0B, 0), SNAIL_ST_UNKNOWN_MSG);
+  CHECK_EQ(status_of(0x0D, 0), SNAIL_ST_UNKNOWN_MSG);
+  CHECK_EQ(status_of(SNAIL_MSG_LIVE, 12), SNAIL_ST_NO_TABLE);
   CHECK_EQ(status_of(SNAIL_MSG_TEST_HANG, 0), SNAIL_ST_UNKNOWN_MSG);  // not a SNAILFW_TEST_HOOKS build
   CHECK_EQ(status_of(0x81, 0), SNAIL_ST_UNKNOWN_MSG);
   uint8_t body[LINK_REPLY_BODY_MAX];

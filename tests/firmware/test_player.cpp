@@ -321,7 +321,7 @@ static void drift(void) {
   for (uint32_t m = 0; m < 180000UL; m++) fx_tick(out);
   double cycle_frames = 277.5;
   uint32_t whole = fx_device.player.cycles_done;
-  double played = (double)whole + (double)fx_device.player.pos / (double)fx_device.player.wrap;
+  double played = (double)whole + (double)fx_device.player.pos / (double)player_wrap(&fx_device.player);
   double error_frames = fabs(played - 180000.0 / cycle_frames) * cycle_frames;
   CHECK(whole == 648);
   CHECK(error_frames < 1.0);

@@ -47,7 +47,7 @@ class Player:
         self.step = 0            # the live parameters (LIVE): the table's step and delay 0 from load() on
         self.delay = 0           # the head channel's delay behind the table, 2^-24 sample
         self.delay_target = 0
-        self.slew = 1            # the largest change of the delay a RUN frame
+        self.slew = 0            # the largest change of the delay a RUN frame; 0: no LIVE since load()
 
     def _clamp(self, ch, p):
         t = self.table
@@ -73,7 +73,7 @@ class Player:
         """Make `table` the table in use (the caller checks can_load()); the live parameters become its own:
         its step, delay 0 (COMMIT and power-up)."""
         self.table = table
-        self.step, self.delay, self.delay_target, self.slew = table.step, 0, 0, 1
+        self.step, self.delay, self.delay_target, self.slew = table.step, 0, 0, 0
 
     def live(self, step, delay, slew):
         """LIVE, checked by the caller (wire.table.check_live): the step at once; the delay slews toward `delay`
