@@ -112,7 +112,9 @@ static void check_device() {
     const uint8_t* played = p->samples - SNAIL_TABLE_HEADER_SIZE;
     CHECK(played == t->bytes[0] || played == t->bytes[1]);
     const uint8_t* h = H.ref.player.table;  // the header copied at START: a verified one
-    CHECK(p->n == h[1] && p->step == ref_u32(h + 2) && p->ramp_ticks == ref_u16(h + 6));
+    CHECK(p->n == h[1] && p->step == H.ref.player.live_step && p->ramp_ticks == ref_u16(h + 6));
+    CHECK(p->delay == H.ref.player.delay && p->delay_target == H.ref.player.delay_target);
+    CHECK(p->delay < ((uint32_t)p->n << 24));
     for (int ch = 0; ch < 2; ch++) {
       CHECK(p->min_ticks[ch] == ref_u16(h + (ch ? 14 : 8)));
       CHECK(p->max_ticks[ch] == ref_u16(h + (ch ? 16 : 10)));

@@ -120,6 +120,15 @@ def seeds():
                                         + s.frame(Msg.STOP) + s.upload(narrow) + s.frame(Msg.START, bytes(4))
                                         + ticks(500) + s.frame(Msg.STATUS) + s.frame(Msg.RELEASE) + ticks(3)
                                         + s.frame(Msg.START, bytes(4)) + ticks(500) + s.frame(Msg.STATUS))
+    # Live changes: a new step and a slewed delay while it runs, one set at once in HOLD, one refused.
+    s = Session()
+    live = lambda step, delay, slew: s.frame(Msg.LIVE, struct.pack("<III", step, delay, slew))  # noqa: E731
+    out["live-while-running"] = (s.upload(a) + s.frame(Msg.START, bytes(4)) + ticks(200)
+                                 + live(a.step * 2, a.wrap // 3, a.step) + ticks(300) + s.frame(Msg.LIVE_STATUS)
+                                 + live(a.step, a.wrap - 1, 1 << 20) + ticks(50) + s.frame(Msg.STOP)
+                                 + live(a.step, a.wrap // 2, 7) + s.frame(Msg.LIVE_STATUS)
+                                 + live(0, a.wrap, 0) + s.frame(Msg.START, struct.pack("<I", 1)) + ticks(1200)
+                                 + s.frame(Msg.STATUS) + s.upload(b) + s.frame(Msg.LIVE_STATUS))
     # The windowed upload with every fate in the window: delivered, lost, duplicated, held back.
     w = tables["cosine_line_t10_half"].to_bytes()
     out["window-faults"] = (bytes([WINDOW]) + w + bytes([0, 1, 2, 3, 0, 0, 3, 1] * 8) + cmd(START_ENDLESS)

@@ -37,6 +37,7 @@ static uint32_t lim(const uint8_t* t, int ch, int which) {  // which: 0 min, 1 m
 
 static uint32_t pulse(RefPlayer* p, int ch) {
   uint64_t at = p->pos % p->wrap;  // pos == wrap: the closing sample, sample 0's phase
+  if (ch) at = (at + p->wrap - p->delay) % p->wrap;  // the head plays delay behind
   uint64_t i = at >> 24, f = (at >> 8) & 0xFFFF, j = (i + 1) % p->n;
   uint64_t v = (uint64_t)p->s[ch][i] * (65536 - f) + (uint64_t)p->s[ch][j] * f;
   uint64_t q = (v + (1u << 18)) >> 19;
@@ -54,11 +55,16 @@ int ref_held_within(const RefPlayer* p, const uint8_t* table) {
   return 1;
 }
 
+void ref_table_committed(RefPlayer* p, const uint8_t* table) {
+  p->live_step = ref_u32(table + 2);
+  p->delay = p->delay_target = p->slew = 0;
+}
+
 void ref_start(RefPlayer* p, const uint8_t* table, size_t len, uint32_t crc, uint32_t cycles) {
   memcpy(p->table, table, len);
   p->table_crc = crc;
   p->n = table[1];
-  p->step = ref_u32(table + 2);
+  p->step = p->live_step;
   p->ramp = ref_u16(table + 6);
   p->wrap = p->n << 24;
   for (int ch = 0; ch < 2; ch++) {
@@ -97,7 +103,13 @@ int ref_tick(RefPlayer* p, uint32_t out[2]) {
     p->cur[1] = pulse(p, 1);
     if (p->pos == p->wrap) {
       p->state = SNAIL_STATE_HOLD;  // the last cycle's closing sample has played
+      p->pos = 0;                   // (what LIVE_STATUS then reports)
     } else {
+      if (p->delay < p->delay_target) {
+        p->delay = p->delay_target - p->delay < p->slew ? p->delay_target : p->delay + p->slew;
+      } else {
+        p->delay = p->delay - p->delay_target < p->slew ? p->delay_target : p->delay - p->slew;
+      }
       p->pos += p->step;
       p->frame_in_cycle++;
       if (p->pos >= p->wrap) {
@@ -138,6 +150,10 @@ static int request_len_ok(uint8_t msg, size_t len) {
     case SNAIL_MSG_BEGIN: return len == 24;
     case SNAIL_MSG_CHUNK: return len >= 3 && len <= 2 + 48;
     case SNAIL_MSG_START: return len == 4;
+#ifdef SNAIL_MSG_LIVE
+    case SNAIL_MSG_LIVE: return len == 12;
+    case SNAIL_MSG_LIVE_STATUS: return len == 0;
+#endif
 #ifdef SNAIL_MSG_SAVE
     case SNAIL_MSG_SAVE: return len == 5;
     case SNAIL_MSG_FORGET: return len == 0;
@@ -191,8 +207,36 @@ static int commit(RefDevice* d, uint8_t* f) {
   d->in_use_len = d->staged_len;
   d->in_use_crc = crc;
   d->has_table = 1;
+  ref_table_committed(&d->player, d->in_use);
   return SNAIL_ST_OK;
 }
+
+#ifdef SNAIL_MSG_LIVE
+// LIVE (PROTOCOL.md "Live changes"): range checks against the table in use, then the step at once and the
+// delay's target; outside RAMP and RUN the delay itself too. The running copy's step follows at once.
+static int live(RefDevice* d, const uint8_t* pl) {
+  if (!d->has_table) return SNAIL_ST_NO_TABLE;
+  uint64_t n = d->in_use[1], wrap = n << 24;
+  uint64_t step = ref_u32(pl), delay = ref_u32(pl + 4), slew = ref_u32(pl + 8);
+  if (step * 65535 < wrap || step > wrap / 2 || delay >= wrap || slew < 1 || slew >= wrap) return SNAIL_ST_BAD_LIVE;
+  RefPlayer* p = &d->player;
+  p->live_step = p->step = step;
+  p->delay_target = delay;
+  p->slew = slew;
+  if (!ref_busy(d)) p->delay = delay;
+  return SNAIL_ST_OK;
+}
+
+static size_t live_status(const RefDevice* d, uint8_t* f) {
+  const RefPlayer* p = &d->player;
+  put32(f, (uint32_t)p->live_step);
+  put32(f + 4, (uint32_t)p->delay);
+  put32(f + 8, (uint32_t)p->delay_target);
+  put32(f + 12, (uint32_t)p->slew);
+  put32(f + 16, (uint32_t)p->pos);
+  return 20;
+}
+#endif
 
 static size_t identify(uint8_t* f) {
   put32(f, SNAIL_MAGIC);
@@ -289,6 +333,12 @@ size_t ref_execute(RefDevice* d, uint8_t msg, const uint8_t* pl, size_t len, uin
   } else if (msg == SNAIL_MSG_RELEASE) {
     d->player.state = SNAIL_STATE_IDLE;
     d->player.known = 0;
+#ifdef SNAIL_MSG_LIVE
+  } else if (msg == SNAIL_MSG_LIVE) {
+    st = live(d, pl);
+  } else if (msg == SNAIL_MSG_LIVE_STATUS) {
+    n = live_status(d, f);
+#endif
 #ifdef SNAIL_MSG_SAVE
   } else if (msg == SNAIL_MSG_SAVE) {
     st = save(d, pl, f);

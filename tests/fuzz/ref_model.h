@@ -44,6 +44,8 @@ struct RefPlayer {
   // Its header fields and samples, read once at START (the table does not change while it plays).
   uint64_t n, step, ramp, wrap, lo[2], hi[2];
   uint32_t s[2][144];
+  // The live parameters (LIVE): the committed table's step and no delay (slew 0) until a LIVE; START keeps them.
+  uint64_t live_step, delay, delay_target, slew;
 };
 
 struct RefDevice {
@@ -93,6 +95,8 @@ int ref_is_save(uint8_t msg);
 int ref_busy(const RefDevice* d);
 // 1 when START of table may ramp from the player's pulses: position unknown, or held within its limits.
 int ref_held_within(const RefPlayer* p, const uint8_t* table);
+// A table was committed (or loaded at power-up): the live parameters become its own.
+void ref_table_committed(RefPlayer* p, const uint8_t* table);
 // START of table (len bytes, CRC-32 crc) for cycles cycles.
 void ref_start(RefPlayer* p, const uint8_t* table, size_t len, uint32_t crc, uint32_t cycles);
 // One player frame: 1 and the two pulses, or 0 when IDLE.

@@ -33,6 +33,7 @@ void ref_boot(RefDevice* d, const uint8_t* image, uint8_t reset_faults) {
   memcpy(d->in_use, image + 16, d->in_use_len);
   d->in_use_crc = d->saved_crc = crc;
   d->saved_autorun = autorun;
+  ref_table_committed(&d->player, d->in_use);
   if (autorun) {
     ref_start(&d->player, d->in_use, d->in_use_len, crc, cycles);
     d->boot = SNAIL_BOOT_AUTORUN;
