@@ -20,6 +20,8 @@ from snailctl.errors import (EXIT_OK, EXIT_USAGE, SnailError, Terminated, UsageE
 COMMANDS = {
     "calibration": ("snailctl.cli.model_commands", "calibration_cmd",
                     "Print the servo calibration in effect (from --calibration, $SNAILCTL_CALIBRATION or built in)."),
+    "drive": ("snailctl.cli.live_commands", "drive",
+              "Steer the robot live: speed and direction while it walks, without stopping it."),
     "experiment": ("snailctl.cli.experiment_commands", "experiment",
                    "Run the paper's experiments (protocols of trials) and record them in the lab notebook."),
     "fit": ("snailctl.cli.fit_commands", "fit",
@@ -58,7 +60,7 @@ COMMANDS = {
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 # A core error's field -> the click parameter that carries it, where their names differ.
 _PARAMETER_OF_FIELD = {"phase_s": "phase_text", "periods": "periods_text", "params": "params_text",
-                      "experiment_id": "resume_id"}
+                      "experiment_id": "resume_id", "target_speed_mm_s": "speed_text"}
 
 
 # The signals that end snailctl as Ctrl-C does: the board is stopped (the servos hold), then exit 128 + the

@@ -83,7 +83,7 @@ def predict(gait_args, phys, calibration_path, ignore_speed_limit, as_json):
       snailctl predict --model dynamic --period 1 --jitter-us 4 --robot my-robot.toml
     """
     from snailctl.model import predictions
-    gait = make_gait(gait_args)
+    gait = make_gait(gait_args, phys=phys)
     _check_speed([gait], calibration_path, ignore_speed_limit, phys)
     pred = predictions.predict(gait, phys)
     if as_json:
@@ -114,8 +114,9 @@ def sweep(over, points, periods_text, gait_args, phys, calibration_path, ignore_
     """
     from snailctl.model import predictions
     if over == "phase":
-        if gait_args.get("phase_text") is not None:
-            raise UsageError("this command goes through every phase: leave --phase out.")
+        if gait_args.get("phase_text") is not None or gait_args.get("speed_text") is not None:
+            raise UsageError("this command goes through every phase: leave "
+                             f"{'--phase' if gait_args.get('speed_text') is None else '--speed'} out.")
         if periods_text is not None:
             raise UsageError("--periods belongs to sweep --over period.")
         gait = make_gait(gait_args)
@@ -132,7 +133,7 @@ def sweep(over, points, periods_text, gait_args, phys, calibration_path, ignore_
             gait = make_gait(gait_args)
             gaits = [gait.with_cycle(period_s) for period_s in periods]
         else:   # the phase (default T/2) taken relative to each period
-            gaits = [make_gait(dict(gait_args, phase_text=gait_args["phase_text"] or "T/2"), period_s)
+            gaits = [make_gait(dict(gait_args, phase_text=gait_args["phase_text"] or "T/2"), period_s, phys)
                      for period_s in periods]
         _check_speed(gaits, calibration_path, ignore_speed_limit, phys)
         preds = predictions.sweep_periods(gaits, phys)

@@ -79,6 +79,12 @@ def _gait_options(fn, with_phase):
                help="A gait file (TOML or CSV: L1, L2 at knots over one cycle, docs/gaits.md) in place of "
                     "the options above."),
     ]
+    speed = option("--speed", "speed_text", default=None, metavar="MM_S",
+                   help="In place of --phase: the mean speed to walk at, mm/s (-3 backward); the model's phase "
+                        "for it between T/2 and T.")
+    if not with_phase and with_phase is not None:
+        speed = click.option("--speed", "speed_text", default=None, hidden=True)
+    options.insert(3, speed)
     if with_phase is None:  # optional: the command decides what no phase means
         options[2] = option("--phase", "phase_text", default=None, metavar="PHI",
                             help="Phase of L2 behind L1 (T/2, 3T/4, 2.5s), where the command takes one.")
@@ -86,11 +92,16 @@ def _gait_options(fn, with_phase):
         options[2] = click.option("--phase", "phase_text", default=None, hidden=True)
 
     @functools.wraps(fn)
-    def wrapper(waveform, period_s, amplitude_mm, offset_mm, phase_text, gait_path, **kwargs):
-        if with_phase is False and phase_text is not None:
-            raise UsageError("this command goes through every phase: leave --phase out.")
+    def wrapper(waveform, period_s, amplitude_mm, offset_mm, phase_text, speed_text, gait_path, **kwargs):
+        if with_phase is False and (phase_text is not None or speed_text is not None):
+            raise UsageError(f"this command goes through every phase: leave {'--phase' if speed_text is None else '--speed'} out.")
         gait_args = dict(waveform=waveform, period_s=period_s, phase_text=phase_text,
                          amplitude_mm=amplitude_mm, offset_mm=offset_mm)
+        if speed_text is not None:
+            ctx = click.get_current_context()
+            if ctx.get_parameter_source("phase_text") in (ParameterSource.COMMANDLINE, ParameterSource.ENVIRONMENT):
+                raise UsageError("--speed picks the phase: give --phase or --speed, not both.")
+            gait_args.update(speed_text=speed_text, phase_text=None)
         if gait_path is not None:
             ctx = click.get_current_context()
             given = tuple(f"--{name}" for name, param in _GAIT_PARAMETERS if ctx.get_parameter_source(param)
@@ -119,9 +130,10 @@ def gait_options_optional_phase(fn):
     return _gait_options(fn, with_phase=None)
 
 
-def make_gait(gait_args, period_s=None):
+def make_gait(gait_args, period_s=None, phys=None):
     """The validated gait of the gait options: the KnotGait of --gait, else the built-in Gait of the others (with
-    the period `period_s` in place of --period's when given, the phase text then taken relative to it);
+    the period `period_s` in place of --period's when given, the phase text then taken relative to it; with
+    --speed, the phase at which the model `phys` (default: the paper's robot) walks at that speed);
     UsageError if a value is bad or --gait comes with another gait option."""
     from snailctl.gait.phase import parse_phase
     from snailctl.gait.schedule import Gait
@@ -130,6 +142,9 @@ def make_gait(gait_args, period_s=None):
         given = gait_args.get("given") or ()
         if given:
             raise UsageError(f"the gait file {path} gives the whole gait: leave {given[0]} out.")
+        if gait_args.get("speed_text") is not None:
+            raise UsageError("--speed picks the phase of a built-in waveform: a gait file gives its own L2, "
+                             "leave --speed out.", "target_speed_mm_s")
         from snailctl.gait import gaitfile
         return gaitfile.load(path)
     waveform = gait_args.get("waveform", "cosine-line")
@@ -138,6 +153,11 @@ def make_gait(gait_args, period_s=None):
     amplitude_mm = parse.number(gait_args.get("amplitude_mm", 29.0), "amplitude", "amplitude_mm")
     offset_mm = parse.number(gait_args.get("offset_mm", 113.0), "offset", "offset_mm")
     gait = Gait(waveform, period_s, amplitude_mm, offset_mm)   # every value checked but the phase
+    if gait_args.get("speed_text") is not None:
+        from snailctl.model import predictions, speed
+        mm_s = parse.speed(gait_args["speed_text"], "speed", "target_speed_mm_s")
+        phase_s = speed.phase_for_speed(gait, mm_s, phys or predictions.Physics())
+        return Gait(waveform, gait.period_s, gait.amplitude_mm, gait.offset_mm, phase_s)
     phase_text = gait_args.get("phase_text")
     if phase_text is None:
         return gait

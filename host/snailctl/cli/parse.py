@@ -5,6 +5,7 @@ says so in its own sentence. Each error carries the core's field name, so that t
 (snailctl.cli.app) names the option, or the environment variable, the text came from.
 """
 import math
+import re
 
 from snailctl.errors import UsageError
 from snailctl.gait.phase import read_seconds
@@ -39,6 +40,22 @@ def _seconds(text):
         return float(text)   # nan, inf
     except ValueError:
         return None
+
+
+def speed(text, name, field):
+    """A speed typed with or without its unit (-3, -3mm/s, 2.5 mm/s) in mm/s; a number given as such is passed on.
+    UsageError("the <name> must be a (finite) number of mm/s, not '<text>'.", field) otherwise."""
+    if not isinstance(text, str):
+        return text
+    compact = re.sub(r"\s+", "", text)
+    compact = compact[:-4] if compact.endswith("mm/s") else compact
+    try:
+        value = float(compact)
+    except ValueError:
+        raise UsageError(f"the {name} must be a number of mm/s (-3 or -3mm/s), not {_shown(text)}.", field) from None
+    if not math.isfinite(value):
+        raise UsageError(f"the {name} must be a finite number of mm/s, not {_shown(text)}.", field)
+    return value
 
 
 def seconds(text, name, field):

@@ -21,7 +21,7 @@ from snailctl.model import predictions, speed as speeds
 from snailctl.table import live as tlive
 from snailctl.table.build import build_table, table_step
 from snailctl.table.limits import check_speed
-from snailctl.wire.defs import State, TICKS_PER_US
+from snailctl.wire.defs import Fault, State, TICKS_PER_US
 
 POLL_S = 0.5                  # board seconds between polls while waiting
 _QUIET = ("t_s", "pulses_us", "feet_mm", "cycles_done", "frame_in_cycle")   # not state changes on their own
@@ -173,9 +173,11 @@ class Driver:
 
     # What the board does.
     def state(self):
-        """The board's state now: state, phase_s, phase_T (the phase in periods), period_s, cycle_s, speed_mm_s (the
-        model's, at the phase and period played), target_phase_s, pulses_us, feet_mm (simulated boards), t_s and
-        clock ("board": the virtual board's own, "host": seconds since the Driver began), cycles_done, frame_in_cycle."""
+        """The board's state now, JSON-ready (docs/live.md): state (IDLE, RAMP, RUN, HOLD), phase_s, phase_T (the phase in
+        periods), period_s, cycle_s, target_phase_s (where the phase slews to), speed_mm_s (the model's at the phase
+        and period played; 0 unless RAMP or RUN), pulses_us ([tail, head], null without pulses), feet_mm (simulated
+        boards, else null), t_s and clock ("board": the virtual board's clock, "host": seconds since the Driver
+        began), cycles_done, frame_in_cycle and faults (names)."""
         st = self.board.status()
         period_s, phase_s, target_s = self.period_s, self.phase_s, self.phase_s
         if self.table is not None:
@@ -189,13 +191,14 @@ class Driver:
         feet = observer.feet_mm() if observer is not None else None
         pulses = None if state == State.IDLE else [st["ch0_ticks"] / TICKS_PER_US, st["ch1_ticks"] / TICKS_PER_US]
         return {
-            "state": state.name.lower(), "phase_s": phase_s, "phase_T": phase_s / period_s, "period_s": period_s,
+            "state": state.name, "phase_s": phase_s, "phase_T": phase_s / period_s, "period_s": period_s,
             "cycle_s": self.cycle_s(period_s), "target_phase_s": target_s,
             "speed_mm_s": self._speed(period_s, phase_s) if state in (State.RAMP, State.RUN) else 0.0,
             "pulses_us": pulses, "feet_mm": None if feet is None else [float(x) for x in feet],
             "t_s": observer.clock_s() if observer is not None else time.monotonic() - self._t0,
             "clock": "board" if observer is not None else "host",
-            "cycles_done": st["cycles_done"], "frame_in_cycle": st["frame_in_cycle"], "faults": st["faults"]}
+            "cycles_done": st["cycles_done"], "frame_in_cycle": st["frame_in_cycle"],
+            "faults": [f.name for f in Fault if st["faults"] & f]}
 
     def _speed(self, period_s, phase_s):
         key = (round(period_s, 9), round(phase_s, 9))

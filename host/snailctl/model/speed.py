@@ -25,14 +25,14 @@ def _va(gait, phase_s, phys):
 def check_speed_value(speed_mm_s):
     """`speed_mm_s` as a float if it is a finite number of at most SPEED_MAX_MM_S, else UsageError."""
     if isinstance(speed_mm_s, bool):
-        raise UsageError(f"the speed must be a number of mm/s, not {speed_mm_s!r}.", "speed_mm_s")
+        raise UsageError(f"the speed must be a number of mm/s, not {speed_mm_s!r}.", "target_speed_mm_s")
     try:
         speed = float(speed_mm_s)
     except (TypeError, ValueError, OverflowError):
-        raise UsageError(f"the speed must be a number of mm/s, not {speed_mm_s!r}.", "speed_mm_s") from None
+        raise UsageError(f"the speed must be a number of mm/s, not {speed_mm_s!r}.", "target_speed_mm_s") from None
     if not math.isfinite(speed) or abs(speed) > SPEED_MAX_MM_S:
         raise UsageError(f"the speed must be a finite number of mm/s, at most {SPEED_MAX_MM_S:g} either way, "
-                         f"not {speed_mm_s!r}.", "speed_mm_s")
+                         f"not {speed_mm_s!r}.", "target_speed_mm_s")
     return speed
 
 
@@ -53,15 +53,15 @@ def phase_for_speed(gait, speed_mm_s, phys=predictions.Physics()):
     speed = check_speed_value(speed_mm_s)
     if is_knot_gait(gait):
         raise UsageError("--speed picks the phase of a built-in waveform (cosine-line or cosine): give a gait "
-                         "file's L2 delay with --phase instead.", "speed_mm_s")
+                         "file's L2 delay with --phase instead.", "target_speed_mm_s")
     phases = _branch(gait)
     vs = [_va(gait, phase, phys) for phase in phases]
     lo, hi = min(vs), max(vs)
     slack = 1e-9 * max(abs(lo), abs(hi), 1e-12)
     if not lo - slack <= speed <= hi + slack:
         raise UsageError(
-            f"{_mm_s(speed)} is beyond this gait's reach: at T = {gait.period_s:g} s the {gait.waveform} drive "
-            f"walks from {_mm_s(lo)} to {_mm_s(hi)} (phases T/2 to T).", "speed_mm_s")
+            f"{_mm_s(speed)} is beyond this gait's reach: at T = {gait.period_s:g} s the {gait.waveform} drive walks "
+            f"from {_mm_s(lo)} to {_mm_s(hi)} over the phases T/2 to T.", "target_speed_mm_s")
     speed = min(max(speed, lo), hi)
     for k in range(len(phases) - 1):     # the first neighbours that bracket the speed
         a, b = vs[k] - speed, vs[k + 1] - speed
