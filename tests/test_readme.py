@@ -64,7 +64,8 @@ def test_snailctl_command(line, work):
     if args[0] == "fit" or "dynamic" in args:   # that it runs, prints and writes: the numbers are tested elsewhere
         argv, extra = stubs.command(*args)
         env.update(extra)
-    done = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=120, cwd=work)
+    stdin = subprocess.DEVNULL if args[0] == "drive" else None   # drive reads its keys or lines from stdin
+    done = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=120, cwd=work, stdin=stdin)
     assert done.returncode == 0, done.stderr
     assert "Traceback" not in done.stderr
 

@@ -143,14 +143,18 @@ class Driver:
         return self.poll(force=True)
 
     def wait(self, seconds):
-        """Let `seconds` pass on the board's clock, polling every poll_s (virtual boards: virtual time)."""
-        left = float(seconds)
-        while left > 1e-9:
-            dt = min(self.poll_s, left)
-            self.board.sleep(dt)
-            left -= dt
-            self.poll()
-        return self.state()
+        """Let `seconds` pass on the board's clock, polling every poll_s (virtual boards: virtual time); it ends with
+        the poll after them (a few ms of the link's bytes later). The state then."""
+        end = self._clock() + float(seconds)       # the polls' own traffic takes board time too
+        state = None
+        while (left := end - self._clock()) > 1e-9:
+            self.board.sleep(min(self.poll_s, left))
+            state = self.poll()
+        return state if state is not None else self.poll()
+
+    def _clock(self):
+        observer = self.board.observer
+        return observer.clock_s() if observer is not None else time.monotonic()
 
     def apply(self, command):
         """Play one drive line (snailctl.live.commands.Command); False for quit, else True."""
@@ -195,7 +199,7 @@ class Driver:
             "cycle_s": self.cycle_s(period_s), "target_phase_s": target_s,
             "speed_mm_s": self._speed(period_s, phase_s) if state in (State.RAMP, State.RUN) else 0.0,
             "pulses_us": pulses, "feet_mm": None if feet is None else [float(x) for x in feet],
-            "t_s": observer.clock_s() if observer is not None else time.monotonic() - self._t0,
+            "t_s": self._clock() - (0.0 if observer is not None else self._t0),
             "clock": "board" if observer is not None else "host",
             "cycles_done": st["cycles_done"], "frame_in_cycle": st["frame_in_cycle"],
             "faults": [f.name for f in Fault if st["faults"] & f]}

@@ -67,7 +67,9 @@ COMMANDS = [
     ("optimize", ["optimize", "--objective", "efficiency", "--speed", "20", "--robot", "docs/robots/anchored.toml"]),
     ("predict", ["predict", "--gait", "docs/gaits/fastest.csv"]),
     ("run", ["run", "--dry-run", "--gait", "docs/gaits/fastest.csv"]),
+    ("drive_state", ["drive", "--port", "snailsim://"]),
 ]
+DRIVE_LINES = "phase T/2\nwait 2s\nspeed -1mm/s\nperiod 8s\nwait 1\nstop\nrelease\n"
 SHORT_PROTOCOL = ('name = "short"\nwaveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/4", "T/2", "3T/4"]\n'
                   'cycles = 1\n')
 
@@ -81,8 +83,8 @@ def measured_experiment(tmp_path, env):
         assert done.exit_code == 0, done.output
 
 
-def invoke(args, env=None):
-    return CliRunner().invoke(cli, [*args, "--json"], env=dict({"SNAILCTL_PORT": None}, **(env or {})))
+def invoke(args, env=None, input=None):
+    return CliRunner().invoke(cli, [*args, "--json"], env=dict({"SNAILCTL_PORT": None}, **(env or {})), input=input)
 
 
 @pytest.mark.parametrize("schema, args", COMMANDS, ids=lambda v: " ".join(v) if isinstance(v, list) else v)
@@ -101,6 +103,14 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
     if args[0] == "flash":      # an UNO with its bootloader, emulated behind a pty, from an empty flash
         with EmulatedUno() as uno:
             result = invoke([a if a != "<emulated UNO>" else uno.pty for a in args])
+    elif args[0] == "drive":    # one object a line
+        result = invoke(args, input=DRIVE_LINES)
+        assert result.exit_code == 0, result.output
+        states = [json.loads(line) for line in result.stdout.splitlines()]
+        assert [s["state"] for s in states][:3] == ["IDLE", "RAMP", "RUN"] and states[-1]["state"] == "IDLE"
+        for state in states:
+            jsonschema.validate(state, SCHEMAS[schema])
+        return
     else:
         result = invoke(args, {"SNAILCTL_NOTEBOOK": str(notebook)})
     assert result.exit_code == 0, result.output
