@@ -18,7 +18,7 @@
 #define GPIOR0_ADDR 0x3E
 #define GPIOR1_ADDR 0x4A
 #define RESPONSE_CYCLES 4 /* datasheet: 4 cycles from the interrupt to the vector, not counted below */
-#define SCENARIOS 8
+#define SCENARIOS 9
 #define COMPARES 2
 
 static void no_sleep(avr_t* avr, avr_cycle_count_t how_long) {
@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
     }
   }
   const char* names[SCENARIOS] = {"-", "idle", "ramp", "run_clamp_wrap", "cycle_end", "run_odd_step", "underrun",
-                                  "release"};
+                                  "release", "live_slew"};
   unsigned long all = 0, refill_all = 0;
   for (int s = 1; s < SCENARIOS; s++) {
     if (!calls[s]) continue;

@@ -103,6 +103,16 @@ int main(void) {
     player_release(&device.player);
     frames(3);
   }
+  GPIOR0 = 8;  // LIVE while RUN: an odd step, the head's delay slewing up and down across pos (both branches)
+  player_release(&device.player);
+  load(144, 123456789UL, 1, 2000, 4000, 3000);
+  player_live(&device.player, table_in_use(&device.tables), 98765432UL, ((uint32_t)144 << 24) - 1, 1);
+  player_start(&device.player, table_in_use(&device.tables), 0);
+  frames(20);
+  player_live(&device.player, table_in_use(&device.tables), 234567891UL, 12345UL, 3456789UL);
+  frames(800);
+  player_live(&device.player, table_in_use(&device.tables), 123456789UL, ((uint32_t)143 << 24), 7654321UL);
+  frames(400);
   GPIOR0 = 0;
   cli();
   sleep_enable();

@@ -34,7 +34,7 @@ void pwm_init(NextFrame* next) {
 // hand-over's barriers: 81 cycles worst case (pulses), 67 in the frame a RELEASE takes effect, 63 when
 // IDLE, 55 on an underrun (78, 61 and 55 before the release waited for the compare matches; 1,134 when
 // the interrupt ran the player itself). The player's frame runs in the main loop (next_frame_refill):
-// 1,083 cycles worst case there, 0.3% of a 320,000-cycle frame.
+// 1,202 cycles worst case there (1,083 before LIVE's slewed delay), 0.4% of a 320,000-cycle frame.
 //
 // A frame without pulses (RELEASE) does not disconnect the pins here: BOTTOM, one tick after TOP, has
 // already set them high, and letting go now cut the pulse to a runt of this interrupt's cycles (2.125

@@ -75,9 +75,7 @@ uint8_t player_live(Player* p, const uint8_t* table, uint32_t step, uint32_t del
   if (!table) return SNAIL_ST_NO_TABLE;
   uint8_t n = table[SNAIL_HDR_SAMPLES];
   uint32_t wrap = (uint32_t)n << 24;
-  // step_min = ceil((n << 24) / cycle_frames_max), step_max = (n << 24) / 2, as BEGIN checks the header's
-  uint32_t step_min = (wrap + (SNAIL_TABLE_CYCLE_FRAMES_MAX - 1)) / SNAIL_TABLE_CYCLE_FRAMES_MAX;
-  if (step < step_min || step > wrap / 2 || delay >= wrap || slew == 0 || slew >= wrap) return SNAIL_ST_BAD_LIVE;
+  if (!table_step_ok(n, step) || delay >= wrap || slew == 0 || slew >= wrap) return SNAIL_ST_BAD_LIVE;
   p->step = step;
   p->delay_target = delay;
   p->slew = slew;

@@ -26,10 +26,7 @@ uint8_t table_check_header(const uint8_t* header) {
   uint8_t n = header[SNAIL_HDR_SAMPLES];
   if (header[SNAIL_HDR_FORMAT] != SNAIL_TABLE_FORMAT) return SNAIL_ST_BAD_HEADER;
   if (n < SNAIL_TABLE_SAMPLES_MIN || n > SNAILFW_TABLE_CAPACITY) return SNAIL_ST_BAD_HEADER;
-  uint32_t wrap = (uint32_t)n << SNAIL_TABLE_PHASE_FRAC_BITS;
-  uint32_t step_min = (wrap + (SNAIL_TABLE_CYCLE_FRAMES_MAX - 1)) / SNAIL_TABLE_CYCLE_FRAMES_MAX;
-  uint32_t step = le_u32(header + SNAIL_HDR_STEP);
-  if (step < step_min || step > wrap / 2) return SNAIL_ST_BAD_HEADER;  // 2 .. 65535 frames a cycle
+  if (!table_step_ok(n, le_u32(header + SNAIL_HDR_STEP))) return SNAIL_ST_BAD_HEADER;
   uint16_t ramp = le_u16(header + SNAIL_HDR_RAMP_TICKS);
   if (ramp < SNAIL_TABLE_RAMP_MIN || ramp > SNAIL_TABLE_RAMP_MAX) return SNAIL_ST_BAD_HEADER;
   if (!limits_ok(header, SNAIL_HDR_CH0_MIN_TICKS) || !limits_ok(header, SNAIL_HDR_CH1_MIN_TICKS)) {

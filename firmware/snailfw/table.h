@@ -22,6 +22,12 @@ struct TableStore {
 
 // Empties both tables: nothing committed, no upload.
 void table_init(TableStore* store);
+// 1 when step plays a table of n samples in a cycle of 2 to cycle_frames_max frames (BEGIN's and LIVE's check).
+static inline __attribute__((always_inline)) uint8_t table_step_ok(uint8_t n, uint32_t step) {
+  uint32_t wrap = (uint32_t)n << SNAIL_TABLE_PHASE_FRAC_BITS;
+  uint32_t step_min = (wrap + (SNAIL_TABLE_CYCLE_FRAMES_MAX - 1)) / SNAIL_TABLE_CYCLE_FRAMES_MAX;
+  return step >= step_min && step <= wrap / 2;
+}
 // The status BEGIN answers for a 20-byte header: OK, BAD_HEADER or BAD_LIMITS.
 uint8_t table_check_header(const uint8_t* header);
 // BEGIN: validates the header, clears the staging table and starts an upload; *chunks is set
