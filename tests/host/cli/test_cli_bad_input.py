@@ -49,7 +49,15 @@ GAIT_ROWS = [
     ("offset_inf", ["--offset", "inf"], "the offset must be a finite number, not 'inf' (--offset)."),
     ("waveform_sine", ["--waveform", "sine"], "Invalid value for '--waveform': 'sine' is not one of"),
     ("waveform_empty", ["--waveform", ""], "Invalid value for '--waveform': '' is not one of"),
-    ("unknown_option", ["--speed", "3"], "No such option '--speed'."),
+    ("unknown_option", ["--velocity", "3"], "No such option '--velocity'."),
+    ("speed_beyond_the_reach", ["--speed", "9"], "+9 mm/s is beyond this gait's reach: at T = 10 s the cosine-line "
+     "drive walks from -3.867 mm/s to +3.867 mm/s over the phases T/2 to T (--speed)."),
+    ("speed_not_a_number", ["--speed", "fast"], "the speed must be a number of mm/s (-3 or -3mm/s), not 'fast' "
+     "(--speed)."),
+    ("speed_inf", ["--speed", "-inf"], "the speed must be a finite number of mm/s, not '-inf' (--speed)."),
+    ("speed_and_phase", ["--speed", "1", "--phase", "T"], "--speed picks the phase: give --phase or --speed, not both."),
+    ("speed_of_a_gait_file", ["--gait", str(GAIT_FILE), "--speed", "1"], "--speed picks the phase of a built-in "
+     "waveform: a gait file gives its own L2, leave --speed out."),
     ("gait_missing_file", ["--gait", "no-such-gait.toml"], "cannot read the gait file no-such-gait.toml: "),
     ("gait_not_a_gait_file", ["--gait", "gait.txt"], "a gait file is .toml or .csv, not gait.txt."),
     ("gait_and_period", ["--gait", str(GAIT_FILE), "--period", "3"],
@@ -142,6 +150,8 @@ def _gait_rows():
         for command in ALL_COMMANDS:
             if command == "sweep" and options[0] == "--phase" and len(options) == 2:
                 fragment_here = "this command goes through every phase: leave --phase out."
+            elif command == "sweep" and "--speed" in options and "--phase" not in options:
+                fragment_here = "this command goes through every phase: leave --speed out."
             else:
                 fragment_here = fragment
             yield pytest.param(command, options, fragment_here, id=f"{command}-{rid}")

@@ -35,6 +35,7 @@ EXAMPLES = {   # examples per command: about 60 s in all, in one process on the 
     "plot schedule": 15, "plot sweep": 10, "plot trajectory": 10, "notebook list": 40, "notebook show": 40, "notebook check": 30,
     "notebook export": 50, "experiment measure": 60, "experiment track": 90, "experiment run": 60, "fit": 40,
     "run": 80, "save": 50, "status": 30, "info": 15, "stop": 15, "release": 15, "forget": 20, "ports": 2, "flash": 100,
+    "drive": 40,
 }
 COMMANDS = {" ".join(path): command for path, command in leaf_commands(cli)}
 # To look further than the suite does: SWEEP_SCALE=10 multiplies the examples, SWEEP_EXPLORE=1 draws new ones each run.
@@ -304,6 +305,14 @@ def _check(argv, result, env):
         raise AssertionError(f"{shown}: {''.join(traceback.format_exception(result.exception))}")
     assert result.exit_code in (0, 1, 2), (shown, result.exit_code, result.output[-500:])
     as_json = "--json" in argv or env.get("SNAILCTL_JSON", "").lower() in ("1", "true", "yes")
+    if "drive" in argv[:2] and as_json:   # one object a line; refused lines on stderr
+        lines = [strict_json(line) for line in result.stdout.splitlines()]
+        if result.exit_code:
+            refused = result.stderr.strip().splitlines()[-1:] if result.stderr.strip() else []
+            assert (lines and set(lines[-1]) == {"error", "exit_code"}) or (
+                refused and refused[0].startswith("Error: ")), (shown, result.output[-500:])
+        assert "Traceback" not in result.output, (shown, result.output[-1000:])
+        return
     if as_json and result.stdout.strip():
         document = strict_json(result.stdout)
         if result.exit_code:

@@ -198,7 +198,7 @@ def test_bare_snailctl_shows_the_help():
 def test_a_mistyped_option_has_no_stray_full_stop():
     result = invoke("run", "--phse", "T")
     assert result.exit_code == 2
-    assert error_line(result) == "Error: No such option '--phse'. (Did you mean one of: '--help', '--phase'?)"
+    assert error_line(result) == "Error: No such option '--phse'. (Did you mean one of: '--help', '--phase', '--speed'?)"
 
 
 def test_verbose_logs_every_frame_and_retransmission():
