@@ -1,5 +1,5 @@
 """The records of protocol/vectors/tables.vec: tables (paper gaits and hand-made edge cases) and the
-pulses the player must emit after START, and the STARTs it must refuse. Written by `make generate` (protocol/generate.py).
+pulses the player must emit after START (with LIVE changes too), and the STARTs it must refuse. Written by `make generate` (protocol/generate.py).
 """
 from snailctl.gait.schedule import Gait
 from snailctl.table import build, calibration
@@ -72,6 +72,36 @@ def _refusals():
     ]
 
 
+def _lives(tables):
+    """(name, table name, changes, frames) for every live record: START (endless) from power-up, and LIVE(step, delay,
+    slew) before the frame `at` of each change (at 0: before START)."""
+    t = dict((name, table) for name, _, table in tables)
+    a, c, b = t["cosine_line_t10_half"], t["cosine_t5_quarter"], t["big_ramp"]
+    return [
+        ("faster_and_slewed", "cosine_line_t10_half", [(100, a.step * 3 // 2, a.wrap // 3, a.step * 2)], 600),
+        ("set_before_start", "big_ramp", [(0, b.step - 12345, b.wrap - 1, 5)], 200),
+        ("there_and_back", "cosine_t5_quarter",
+         [(0, c.step, c.wrap // 2, 1), (60, c.step // 3, 1234567, c.step // 2 + 1), (200, c.step, c.wrap - 2, c.step)],
+         420),
+    ]
+
+
+def live_pulses(table, changes, frames):
+    """The pulses the player emits in the `frames` frames after START with the live changes applied; the player."""
+    p = Player()
+    p.load(table)
+    pending = sorted(changes)
+    while pending and pending[0][0] == 0:
+        p.live(*pending.pop(0)[1:])
+    p.start(0)
+    out = []
+    for k in range(frames):
+        while pending and pending[0][0] == k:
+            p.live(*pending.pop(0)[1:])
+        out.append(p.tick())
+    return out, p
+
+
 def _ints(values):
     return ",".join(str(int(v)) for v in values)
 
@@ -90,6 +120,11 @@ def table_records():
         lines.append(
             f"run name={name} table={table_name} from={start} cycles={cycles} frames={frames} "
             f"ch0={_ints(p[0] for p in out)} ch1={_ints(p[1] for p in out)} state={int(player.state)}")
+    for name, table_name, changes, frames in _lives(tables):
+        out, player = live_pulses(by_name[table_name], changes, frames)
+        shown = ",".join(":".join(str(int(v)) for v in change) for change in changes)
+        lines.append(f"live name={name} table={table_name} changes={shown} frames={frames} "
+                     f"ch0={_ints(p[0] for p in out)} ch1={_ints(p[1] for p in out)} state={int(player.state)}")
     for name, table_name, held in _refusals():
         player = Player()
         player.load(by_name[table_name])

@@ -285,6 +285,68 @@ void run_record(const Record& r, const std::map<std::string, Record>& tables) {
   expect(fx_device.player.state == number(r, "state", 10), r, "final state");
 }
 
+// LIVE(step, delay, slew) through the dispatcher: the status.
+uint8_t send_live(uint32_t step, uint32_t delay, uint32_t slew) {
+  uint8_t payload[SNAIL_LIVE_REQ_SIZE];
+  le_put_u32(payload + SNAIL_LIVE_REQ_STEP, step);
+  le_put_u32(payload + SNAIL_LIVE_REQ_DELAY, delay);
+  le_put_u32(payload + SNAIL_LIVE_REQ_SLEW, slew);
+  uint8_t body[LINK_REPLY_BODY_MAX];
+  return fx_request(SNAIL_MSG_LIVE, payload, SNAIL_LIVE_REQ_SIZE, body) >= 1 ? body[0] : 0xFF;
+}
+
+// A live record: upload from power-up, the changes at 0 before START (endless), the others before their frame.
+void live_record(const Record& r, const std::map<std::string, Record>& tables) {
+  const std::string& table_name = r.fields.at("table");
+  if (!expect(tables.count(table_name) > 0, r, "unknown table " + table_name)) return;
+  Bytes bytes = hex(tables.at(table_name).fields.at("bytes"));
+  fx_reset();
+  TableSource src = fx_bytes_source(bytes.data(), (uint16_t)bytes.size());
+  if (!expect(fx_upload(&src) == SNAIL_ST_OK, r, "upload")) return;
+  std::vector<std::vector<unsigned long>> changes;
+  std::string text = r.fields.at("changes");
+  size_t at = 0;
+  while (at <= text.size()) {
+    size_t end = text.find(',', at);
+    std::string one = text.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    std::vector<unsigned long> fields;
+    size_t from = 0;
+    while (from <= one.size()) {
+      size_t colon = one.find(':', from);
+      fields.push_back(std::stoul(one.substr(from, colon == std::string::npos ? std::string::npos : colon - from)));
+      if (colon == std::string::npos) break;
+      from = colon + 1;
+    }
+    if (!expect(fields.size() == 4, r, "a change is at:step:delay:slew")) return;
+    changes.push_back(fields);
+    if (end == std::string::npos) break;
+    at = end + 1;
+  }
+  size_t next = 0;
+  for (; next < changes.size() && changes[next][0] == 0; next++) {
+    expect(send_live(changes[next][1], changes[next][2], changes[next][3]) == SNAIL_ST_OK, r, "LIVE before START");
+  }
+  if (!expect(fx_start(0) == SNAIL_ST_OK, r, "START")) return;
+  unsigned long frames = number(r, "frames", 10);
+  std::vector<long> ch0 = list(r.fields.at("ch0"));
+  std::vector<long> ch1 = list(r.fields.at("ch1"));
+  if (!expect(ch0.size() == frames && ch1.size() == frames, r, "list lengths")) return;
+  for (unsigned long k = 0; k < frames; k++) {
+    for (; next < changes.size() && changes[next][0] == k; next++) {
+      expect(send_live(changes[next][1], changes[next][2], changes[next][3]) == SNAIL_ST_OK, r, "LIVE");
+    }
+    uint16_t out[2];
+    fx_tick(out);
+    if (!expect(out[0] == ch0[k] && out[1] == ch1[k], r,
+                "frame " + std::to_string(k) + ": " + std::to_string(out[0]) + "," +
+                    std::to_string(out[1]) + " want " + std::to_string(ch0[k]) + "," +
+                    std::to_string(ch1[k]))) {
+      return;
+    }
+  }
+  expect(fx_device.player.state == number(r, "state", 10), r, "final state");
+}
+
 // A refused record: hold at `from`, upload the table, START must answer `status` and keep holding.
 void refused_record(const Record& r, const std::map<std::string, Record>& tables) {
   const std::string& table_name = r.fields.at("table");
@@ -303,7 +365,7 @@ void refused_record(const Record& r, const std::map<std::string, Record>& tables
 
 void table_records(const std::vector<Record>& records) {
   std::map<std::string, Record> tables;
-  int runs = 0, refusals = 0;
+  int runs = 0, refusals = 0, lives = 0;
   for (const Record& r : records) {
     if (r.kind == "table" && need(r, "name") && need(r, "bytes") && need(r, "crc32")) {
       Bytes b = hex(r.fields.at("bytes"));
@@ -313,13 +375,17 @@ void table_records(const std::vector<Record>& records) {
                need(r, "frames") && need(r, "ch0") && need(r, "ch1") && need(r, "state")) {
       runs++;
       run_record(r, tables);
+    } else if (r.kind == "live" && need(r, "table") && need(r, "changes") && need(r, "frames") && need(r, "ch0") &&
+               need(r, "ch1") && need(r, "state")) {
+      lives++;
+      live_record(r, tables);
     } else if (r.kind == "refused" && need(r, "table") && need(r, "from") && need(r, "status")) {
       refusals++;
       refused_record(r, tables);
     }
   }
-  if (!CHECK(!tables.empty() && runs > 0 && refusals > 0)) {
-    say("  tables.vec has no table, no run or no refused record\n");
+  if (!CHECK(!tables.empty() && runs > 0 && refusals > 0 && lives > 0)) {
+    say("  tables.vec has no table, no run, no live or no refused record\n");
   }
 }
 

@@ -37,7 +37,7 @@ def test_tables_vec_is_small_and_well_formed():
     text = (VECTOR_DIR / "tables.vec").read_text()
     assert len(text.encode()) < 200_000
     kinds = {kind for kind, _ in _records(text)}
-    assert kinds == {"table", "run", "refused"}
+    assert kinds == {"table", "run", "refused", "live"}
 
 
 def _tables(text):
@@ -106,3 +106,26 @@ def test_refused_records_are_the_players_refusals():
         if kind == "run" and r["from"] != "home":
             held, table = [int(v) for v in r["from"].split(",")], tables[r["table"]]
             assert all(table.min_ticks[ch] <= held[ch] <= table.max_ticks[ch] for ch in (0, 1)), r["name"]
+
+
+def test_live_records_play_the_head_delay_behind():
+    """Independently of the Player's state machine: once RUN plays at a constant step and delay (set before START),
+    frame k of RUN shows the tail at phase k * step and the head at k * step - delay, modulo the cycle."""
+    from snailctl.table.build import ramp_frames
+    from snailctl.table.player import pulse_at
+    text = (VECTOR_DIR / "tables.vec").read_text()
+    tables = _tables(text)
+    lives = {r["name"]: r for kind, r in _records(text) if kind == "live"}
+    assert len(lives) >= 3
+    r = lives["set_before_start"]
+    (at, step, delay, slew), = [tuple(int(v) for v in c.split(":")) for c in r["changes"].split(",")]
+    table = tables[r["table"]]
+    ch0, ch1 = ([int(v) for v in r[key].split(",")] for key in ("ch0", "ch1"))
+    clamp = lambda ch, v: min(max(v, table.min_ticks[ch]), table.max_ticks[ch])   # noqa: E731
+    first = next(k for k in range(len(ch0)) if (ch0[k], ch1[k]) == (clamp(0, pulse_at(table.ch0, 0)),
+                                                               clamp(1, pulse_at(table.ch1, table.wrap - delay))))
+    for k in range(first + 1, len(ch0)):
+        pos = (k - first - 1) * step % table.wrap
+        assert ch0[k] == clamp(0, pulse_at(table.ch0, pos)), k
+        assert ch1[k] == clamp(1, pulse_at(table.ch1, (pos - delay) % table.wrap)), k
+    assert first >= ramp_frames(table) - 1
