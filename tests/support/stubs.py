@@ -52,10 +52,10 @@ def quasi_static_for_dynamic(monkeypatch=None):
     def as_dynamic(p):
         return dataclasses.replace(p, model="dynamic", slip_mm_per_cycle=(0.0,) * len(p.feet_mm_per_cycle))
 
-    def predict(gait, robot=None, friction_n=None, servos=None, step_s=None):
+    def predict(gait, robot=None, friction_n=None, servos=None, step_s=None, progress=None):
         return as_dynamic(quasistatic.predict(gait, friction_n, robot))
 
-    def sweep(gait, points, robot=None, friction_n=None, servos=None, step_s=None):
+    def sweep(gait, points, robot=None, friction_n=None, servos=None, step_s=None, progress=None):
         return [as_dynamic(p) for p in quasistatic.sweep(gait, points, friction_n, robot)]
 
     for name, stand_in in (("predict", predict), ("sweep", sweep)):
