@@ -36,6 +36,11 @@ class BoardObserver(abc.ABC):
         """(x1, x2, x3) in mm when the last START's ramp ended, or None (not simulated, or not yet)."""
         return None
 
+    def feet_frames_mm(self):
+        """The feet (x1, x2, x3) in mm after each frame of pulses(), a (frames, 3) numpy array, or None where the
+        board does not simulate them (what a camera filming the robot would see: snailctl.video)."""
+        return None
+
 
 class PortObserver(BoardObserver):
     """A BoardObserver over a virtual port whose own sleep(), clear_pulses() and pulses() already keep the

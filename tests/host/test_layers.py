@@ -8,7 +8,7 @@ import pytest
 import snailctl
 
 PACKAGE = pathlib.Path(snailctl.__file__).parent
-ORDER = ["errors", "observer", "wire", "textfile", "gait", "table", "model", "design", "simboard", "urlhandler", "board",
+ORDER = ["errors", "observer", "wire", "textfile", "gait", "table", "model", "design", "simboard", "urlhandler", "board", "video",
          "experiment", "plot", "cli"]
 SOURCES = sorted(PACKAGE.rglob("*.py"))
 

@@ -64,6 +64,7 @@ class RunRecord:
                               # (frames, 2) array; None on a real board
     feet_mm: tuple = None     # a simulated robot's feet: ((x1, x2, x3) when playback began, or None if it did
                               # not, (x1, x2, x3) at the end) in mm; None where the board simulates none
+    feet_frames_mm: object = None   # a simulated robot's feet after each frame of `pulses`, a (frames, 3) array
 
     def as_dict(self):
         """The record's fields for a document (the pulses and feet left out: they are the motion's input)."""
@@ -221,7 +222,8 @@ def run(board, the_plan, progress=None, poll_s=POLL_S, autorun=False):
         duration_s=(st["cycles_done"] * the_plan.table.cycle_frames + part) * FRAME_S, table_crc32=crc,
         faults=st["faults"], link=dict(board.link.as_dict(), board=counters), interrupted=interrupted,
         terminated=terminated, stopped_by=by, autorun=bool(autorun), build_id=board.info["build_id"] if board.info else None,
-        pulses=None if observer is None else observer.pulses(), feet_mm=feet)
+        pulses=None if observer is None else observer.pulses(), feet_mm=feet,
+        feet_frames_mm=None if observer is None else observer.feet_frames_mm())
 
 
 def identify(board):

@@ -53,12 +53,15 @@ COMMANDS = {
     "stop": ("snailctl.cli.board_commands", "stop", "Stop playing: the servos hold their current pulses."),
     "sweep": ("snailctl.cli.model_commands", "sweep",
               "Predict the motion at N equidistant phases over one cycle, or at several periods for one phase."),
+    "track": ("snailctl.cli.video_commands", "track_cmd",
+              "Track the feet's coloured markers in a video and give their positions along the rail in mm."),
 }
 
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 # A core error's field -> the click parameter that carries it, where their names differ.
 _PARAMETER_OF_FIELD = {"phase_s": "phase_text", "periods": "periods_text", "params": "params_text",
-                      "experiment_id": "resume_id"}
+                      "experiment_id": "resume_id", "camera": "camera_spec", "feet": "feet_text",
+                      "video": "video_path"}
 
 
 # The signals that end snailctl as Ctrl-C does: the board is stopped (the servos hold), then exit 128 + the

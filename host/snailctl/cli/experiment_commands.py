@@ -4,6 +4,7 @@ import sys
 import click
 
 from snailctl.cli import json_out, notebook_render
+from snailctl.cli.video_commands import VIDEO_EXTENSIONS, tracked_video, video_options
 from snailctl.cli.options import calibration_option, json_option, option, port_option
 from snailctl.errors import UsageError, exit_code_stopped_by
 from snailctl.experiment import notebook, tracking   # light: sqlite3, csv; the rest loads when a command runs
@@ -98,8 +99,11 @@ def experiment():
 @option("--measure", "measure_mode", type=click.Choice(["auto", "always", "never"]), default="auto",
               envvar="SNAILCTL_MEASURE", show_envvar=True, show_default=True, help="Ask for the displacement you measured after each trial (auto: when the "
               "board reports none, i.e. a real robot, on a terminal).")
+@option("--camera", "camera_spec", metavar="CAMERA", default=None,
+        help="Film each trial and measure it from the video: snailsim, the virtual camera of a virtual board "
+             "(snailsim://?noise=2&codec=mp4v&...: docs/video.md).")
 @json_option
-def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, measure_mode, as_json):
+def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, measure_mode, camera_spec, as_json):
     """Run a protocol: fig7, fig8, fig9-cosine, fig9-cosine-line or a TOML file.
 
     Every trial is planned and checked before the first starts; each finished trial is recorded
@@ -111,6 +115,7 @@ def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, meas
       snailctl experiment run fig9-cosine-line --port snailsim://
       snailctl experiment run my-sweep.toml --port /dev/ttyACM0
       snailctl experiment run --resume 3 --port /dev/ttyACM0
+      snailctl experiment run fig8 --port snailsim:// --camera snailsim
     """
     if (protocol is None) == (resume_id is None):
         raise UsageError("give a PROTOCOL (fig7, fig8, fig9-cosine, fig9-cosine-line or a .toml file), "
@@ -124,13 +129,19 @@ def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, meas
         proto = protocols.load(protocol)
         cal = calibration.load(calibration_path)
         protocols.plan(proto, cal)          # bad input: one sentence before the notebook or a port is opened
+    camera = None
+    if camera_spec is not None:
+        from snailctl.video import camera as cameras
+        camera = cameras.parse(camera_spec)
+        camera.camera()                     # its options checked (and OpenCV there) before anything runs
+        runner.check_camera(camera, port_url)
     progress = ProgressLine()
     with open_book(notebook_path, create=resume_id is None) as book:
         try:
             if resume_id is None:
-                outcome = runner.run(book, proto, cal, port_url, progress, _asker(measure_mode))
+                outcome = runner.run(book, proto, cal, port_url, progress, _asker(measure_mode), camera)
             else:
-                outcome = runner.resume(book, resume_id, port_url, progress, _asker(measure_mode))
+                outcome = runner.resume(book, resume_id, port_url, progress, _asker(measure_mode), camera)
         finally:
             progress.end()
         if as_json:
@@ -170,6 +181,7 @@ def measure_cmd(trial_id, measured_mm, notebook_path, as_json):
 @experiment.command("track")
 @click.argument("trial_id", metavar="TRIAL")
 @click.argument("csv_path", metavar="FILE")
+@video_options
 @option("--time", "time_column", default="t", show_default=True, help="The time column's name.")
 @option("--foot1", default=None, metavar="COLUMN", help="The column of foot 1's (tail's) position.")
 @option("--foot2", default=None, metavar="COLUMN", help="The column of foot 2's (middle's) position.")
@@ -181,23 +193,40 @@ def measure_cmd(trial_id, measured_mm, notebook_path, as_json):
 @option("--reverse", is_flag=True, help="Positions grow from head to tail in the video: flip them.")
 @notebook_option
 @json_option
-def track_cmd(trial_id, csv_path, time_column, foot1, foot2, foot3, unit, time_unit, reverse, notebook_path, as_json):
-    """Import a trial's foot trajectories from a video-tracking CSV (Tracker, Kinovea).
+def track_cmd(trial_id, csv_path, feet_text, fiducials, fiducial_mm, mm_per_px, time_column, foot1, foot2, foot3, unit,
+              time_unit, reverse, notebook_path, as_json):
+    """Import a trial's foot trajectories from a video-tracking CSV (Tracker, Kinovea), or track a video.
 
-    The whole trajectory is stored; the trial's measured displacement becomes the tracked feet's
-    mean displacement from the first to the last frame (a measurement it had already is replaced,
-    and said).
+    A FILE named .mp4, .avi, .mkv, .mov, ... is a video: its coloured markers are tracked as
+    `snailctl track` does (--feet, --fiducials, --fiducial-mm, --mm-per-px). The whole trajectory
+    is stored; the trial's measured displacement becomes the tracked feet's mean displacement from
+    the first to the last frame (a measurement it had already is replaced, and said).
 
     \b
     Example:
       snailctl experiment track 12 trial12.csv --time t --foot1 x1 --foot2 x2 --foot3 x3 --unit cm
+      snailctl experiment track 12 trial12.mp4 --fiducial-mm 200
     """
-    traj = tracking.load(csv_path, time_column=time_column, foot_columns={1: foot1, 2: foot2, 3: foot3},
-                         unit=unit, time_unit=time_unit, reverse=reverse)
+    is_video = str(csv_path).lower().endswith(VIDEO_EXTENSIONS)
+    if is_video:
+        if any(c is not None for c in (foot1, foot2, foot3)):
+            raise UsageError(f"{csv_path} is a video: --foot1, --foot2 and --foot3 name a tracking CSV's columns.")
+        from snailctl.video import track
+        with open_book(notebook_path) as book:
+            book.trial(trial_id)            # no such trial or notebook: said before the video is read
+        tracked = tracked_video(csv_path, feet_text, fiducials, fiducial_mm, mm_per_px)
+        traj = tracking.from_video(tracked, track.tracker_text(tracked))
+    else:
+        traj = tracking.load(csv_path, time_column=time_column, foot_columns={1: foot1, 2: foot2, 3: foot3},
+                             unit=unit, time_unit=time_unit, reverse=reverse)
     measured_mm = traj.displacement_mm()
     with open_book(notebook_path) as book:
-        tid, _, replaced = book.add_trajectory(trial_id, traj, measured_mm)
-    feet, source = sorted(traj.x_mm), f"tracking:{traj.source_name}"
+        if is_video:
+            tid, _, replaced = book.add_video_trajectory(trial_id, traj, measured_mm)
+        else:
+            tid, _, replaced = book.add_trajectory(trial_id, traj, measured_mm)
+    feet = sorted(traj.x_mm)
+    source = "tracked-video" if is_video else f"tracking:{traj.source_name}"
     if as_json:
         doc = notebook_render.measured_json(tid, measured_mm, source, replaced)
         click.echo(json_out.dumps(dict(doc, frames=len(traj.t_s), feet=feet)))

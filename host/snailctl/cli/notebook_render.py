@@ -41,6 +41,8 @@ def _source(source):
         return "entered at the run's prompt"
     if source and source.startswith("tracking:"):
         return f"tracked in {source[len('tracking:'):]}"
+    if source == "tracked-video":
+        return "tracked from a video"
     return "from an earlier snailctl"
 
 

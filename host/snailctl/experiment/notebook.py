@@ -63,6 +63,13 @@ MIGRATIONS = (
         x1_mm REAL, x2_mm REAL, x3_mm REAL);
     CREATE INDEX trajectory_points_by_trajectory ON trajectory_points (trajectory_id, t_s);
     """,
+    # The videos a camera filmed of trials (snailctl.video): the file beside the notebook and its SHA-256.
+    """
+    CREATE TABLE trial_videos (
+        id INTEGER PRIMARY KEY, trial_id INTEGER NOT NULL REFERENCES trials(id), path TEXT NOT NULL,
+        sha256 TEXT NOT NULL, camera TEXT NOT NULL, frames INTEGER NOT NULL, fps REAL NOT NULL,
+        trajectory_id INTEGER REFERENCES trajectories(id), recorded_at TEXT NOT NULL);
+    """,
 )
 VERSION = len(MIGRATIONS)
 
@@ -389,6 +396,51 @@ class Notebook:
                        (measured_mm, f"tracking:{trajectory.source_name}", tid))
             return tid, trajectory_id, replaced
         return self._transaction(work)
+
+    # videos (snailctl.video)
+
+    VIDEO_SOURCE = "tracked-video"     # measured_source of a displacement tracked from a video
+
+    def videos_folder(self):
+        """Where the videos of this notebook's trials go: NOTEBOOK.videos/ beside it."""
+        return self.path.with_name(self.path.stem + ".videos")
+
+    def add_video_trajectory(self, trial_id, trajectory, measured_mm, video=None):
+        """Store the trajectory tracked from a video, the trial's measured mm (source "tracked-video") and, when
+        a camera filmed it (`video`: {path (relative to the notebook's folder), sha256, camera, frames, fps}), the
+        video's record, in one transaction: (the trial's id, the trajectory's id, the measurement it replaced)."""
+        tid, measured_mm = _id(trial_id, "trial"), check_measured(measured_mm)
+
+        def work(db):
+            replaced = self._replacing(db, tid)
+            trajectory_id = self._insert_trajectory(db, tid, trajectory)
+            db.execute("UPDATE trials SET measured_mm = ?, measured_source = ? WHERE id = ?",
+                       (measured_mm, self.VIDEO_SOURCE, tid))
+            if video is not None:
+                db.execute("INSERT INTO trial_videos (trial_id, path, sha256, camera, frames, fps, trajectory_id,"
+                           " recorded_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                           (tid, str(video["path"]), video["sha256"], video["camera"], int(video["frames"]),
+                            float(video["fps"]), trajectory_id, now()))
+            return tid, trajectory_id, replaced
+        return self._transaction(work)
+
+    def _insert_trajectory(self, db, tid, trajectory):
+        trajectory_id = db.execute(
+            "INSERT INTO trajectories (trial_id, source_name, source_text, columns_json, imported_at)"
+            " VALUES (?, ?, ?, ?, ?)",
+            (tid, trajectory.source_name, trajectory.source_text, notebook_rows.dumps(trajectory.columns),
+             now())).lastrowid
+        db.executemany(
+            "INSERT INTO trajectory_points (trajectory_id, t_s, x1_mm, x2_mm, x3_mm) VALUES (?, ?, ?, ?, ?)",
+            [(trajectory_id, t, *(_json_number(x) for x in xs)) for t, xs in trajectory.rows()])
+        return trajectory_id
+
+    def videos(self, trial_id):
+        """The videos filmed of a trial, oldest first: rows {id, trial_id, path, sha256, camera, frames, fps,
+        trajectory_id, recorded_at}."""
+        tid = _id(trial_id, "trial")
+        rows = self._rows("SELECT * FROM trial_videos WHERE trial_id = ? ORDER BY id", (tid,))
+        return [self._checked("trial_videos", r, f"trial {tid}'s video {r['id']}") for r in rows]
 
     def trajectory_points(self, trial_id):
         """The last imported trajectory of a trial: (t_s, x1_mm, x2_mm, x3_mm) rows (None: untracked), or []."""

@@ -12,13 +12,17 @@ The notebook is checked before the port opens (damage, a lock, a read-only file 
 played but that the notebook then refuses (locked past its busy timeout, full, read-only, damaged) is kept
 beside it (snailctl.experiment.pending), the experiment stops before its next trial, and the one sentence
 says where the trial is; the next command that opens the notebook adds it.
+
+With a camera (snailctl.video.camera: the virtual one, on a virtual board), each trial is filmed when it ends into
+NOTEBOOK.videos/ beside the notebook, the video tracked, and its path, SHA-256, tracked feet and displacement
+stored with the trial (measured_source "tracked-video").
 """
 from dataclasses import asdict, dataclass
 
 from snailctl import __version__
 from snailctl.board import session
 from snailctl.errors import BoardError, NotebookError, SnailError, UsageError, stopped_by
-from snailctl.experiment import notebook_rows, protocols
+from snailctl.experiment import notebook_rows, protocols, tracking
 from snailctl.experiment.notebook import Trial, now
 from snailctl.model import measure
 from snailctl.wire.defs import FRAME_S
@@ -144,7 +148,25 @@ def _end(book, experiment_id, state):
     return None
 
 
-def _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured):
+def _film(book, experiment_id, trial, trial_id, record, camera):
+    """Film a trial that played with the virtual `camera`, track the video, and store the video's record, the
+    tracked feet and the displacement they give with the trial."""
+    from snailctl.video import camera as cameras, track   # OpenCV: only for an experiment with a camera
+    folder = book.videos_folder()
+    try:
+        folder.mkdir(exist_ok=True)
+    except OSError as e:
+        raise UsageError(f"cannot make the videos' folder {folder}: {e.strerror or e}.", "camera") from None
+    name = f"experiment-{experiment_id}-trial-{trial_id}{camera.extension}"
+    recording = cameras.film(camera, trial.plan, record, folder / name)
+    tracked = track.track(recording.path, **cameras.tracking_options(camera))
+    trajectory = tracking.from_video(tracked, track.tracker_text(tracked))
+    video = {"path": f"{folder.name}/{name}", "sha256": recording.sha256, "camera": camera.spec,
+             "frames": recording.frames, "fps": recording.fps}
+    book.add_video_trajectory(trial_id, trajectory, trajectory.displacement_mm(), video)
+
+
+def _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured, camera=None):
     """Play the trials in `todo`; what stopped it early ("Ctrl-C", "SIGTERM", ...), or None."""
     left_s = sum(t.plan.frames_total for t in todo) * FRAME_S
     for trial in todo:
@@ -170,6 +192,8 @@ def _play(book, experiment_id, trials, todo, calibration, board, about, progress
         trial_id = _record(book, experiment_id, trial, row)
         report(playing)
         left_s -= trial_s
+        if camera is not None:
+            _film(book, experiment_id, trial, trial_id, record, camera)
         if ask_measured is not None:
             recorded = Trial(dict(row, id=trial_id, experiment_id=experiment_id), str(book.path))
             measured_mm = ask_measured(recorded, record)
@@ -178,11 +202,12 @@ def _play(book, experiment_id, trials, todo, calibration, board, about, progress
     return None
 
 
-def _go(book, experiment_id, trials, done, calibration, board, about, progress, ask_measured):
+def _go(book, experiment_id, trials, done, calibration, board, about, progress, ask_measured, camera=None):
     todo = [t for t in trials if t.index not in done]
     book.set_state(experiment_id, "running")
     try:
-        interrupted = _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured)
+        interrupted = _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured,
+                            camera)
     except KeyboardInterrupt as e:
         interrupted = stopped_by(e)
     except NotebookError:
@@ -205,21 +230,31 @@ def _go(book, experiment_id, trials, done, calibration, board, about, progress, 
     return Outcome(experiment_id, book.trials(experiment_id), len(trials), bool(interrupted), interrupted)
 
 
-def run(book, protocol, calibration, url, progress=None, ask_measured=None):
+def check_camera(camera, url):
+    """A camera films a virtual board only (snailctl.video.camera): UsageError before the port is opened."""
+    if camera is not None:
+        from snailctl.board import ports
+        from snailctl.video import camera as cameras
+        cameras.check_board(url, ports.scheme(url))
+
+
+def run(book, protocol, calibration, url, progress=None, ask_measured=None, camera=None):
     """Plan, check, then play every trial of `protocol` on the board at `url` (opened once), recording each
     in `book`.
 
     ask_measured(trial, record), if given, is called after each trial (the notebook's Trial, the session's
-    RunRecord) and returns the displacement the user measured in mm, or None to skip."""
+    RunRecord) and returns the displacement the user measured in mm, or None to skip. camera (a
+    snailctl.video.camera.VirtualCamera), if given, films each trial, and the tracked video measures it."""
     trials = protocols.plan(protocol, calibration)
+    check_camera(camera, url)
     book.check_writable()
     with session.connected(url, calibration) as board:
         about = _about(board)
         experiment_id = book.add_experiment(protocol, calibration, len(trials), url, about, __version__)
-        return _go(book, experiment_id, trials, set(), calibration, board, about, progress, ask_measured)
+        return _go(book, experiment_id, trials, set(), calibration, board, about, progress, ask_measured, camera)
 
 
-def resume(book, experiment_id, url, progress=None, ask_measured=None):
+def resume(book, experiment_id, url, progress=None, ask_measured=None, camera=None):
     """Play the trials an interrupted experiment still misses, with its own protocol and calibration."""
     row = book.experiment(experiment_id)
     if row["state"] == "done":
@@ -228,10 +263,11 @@ def resume(book, experiment_id, url, progress=None, ask_measured=None):
     calibration = book.decoded(row, "calibration_json")
     trials = protocols.plan(protocol, calibration)
     done = {t.idx for t in book.trials(row["id"])}
+    check_camera(camera, url)
     book.check_writable()
     with session.connected(url, calibration) as board:
         about = _about(board)
         if row["firmware_build"] not in (None, about["firmware_build"]):
             raise BoardError(f"experiment {row['id']} ran on firmware build {row['firmware_build']}, but the board "
                              f"on {url} has build {about['firmware_build']}: start a new experiment.")
-        return _go(book, row["id"], trials, done, calibration, board, about, progress, ask_measured)
+        return _go(book, row["id"], trials, done, calibration, board, about, progress, ask_measured, camera)

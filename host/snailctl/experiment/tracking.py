@@ -6,6 +6,7 @@ line before it); rows after it are numbers, a blank cell is a frame where that f
 Commas, semicolons or tabs separate the cells; with semicolons or tabs a decimal comma is read too
 (Kinovea in a European locale). Units are options; positions must grow from the tail (foot 1) to
 the head (foot 3), as the robot's forward direction (--reverse flips a video filmed the other way).
+from_video() takes the feet snailctl tracked itself from a video (snailctl.video.track) the same way.
 """
 import csv
 import io
@@ -157,3 +158,10 @@ def load(path, **options):
     UTF-8 (a byte-order mark allowed), read as it is (csv takes its own line ends)."""
     text = read_text(path, "tracking file", FILE_BYTES_MAX, UsageError)
     return parse(text.removeprefix("\ufeff"), str(path), **options)
+
+
+def from_video(tracked, text):
+    """The Trajectory of feet tracked from a video (snailctl.video.track.Tracked), its source text `text` (the
+    Tracker export of it, track.tracker_text): what the notebook stores of it, as of a tracking CSV."""
+    x_mm = {f: [None if row[f - 1] is None else float(row[f - 1]) for row in tracked.feet_mm] for f in (1, 2, 3)}
+    return Trajectory(tracked.source_name, text, tracked.columns(), list(tracked.t_s), x_mm)

@@ -84,7 +84,8 @@ class SimBoard:
         self.player = Player()
         self.link = Link(self.player, self._board[0], self.eeprom, self._board[1])
         self.booted = self.link.dispatcher.power_up()
-        self._pulses = []
+        self._follow()              # the frames before the reset keep the feet they moved
+        self._pulses, self._feet_frames = [], []
         self._run_start_feet = None
         self._out = None            # what the pins show: the pulses of the last frame, None for none
         self._underrun = False      # the frame interrupt found no frame computed (next_frame's flag)
@@ -244,7 +245,8 @@ class SimBoard:
         out = np.concatenate([np.asarray(p, dtype=np.int64).reshape(-1, 2) for p in self._unfollowed])
         self._unfollowed, self._unfollowed_frames = [], 0
         positions = [servo.follow_all(out[:, ch] / 2) for ch, servo in enumerate(self.servos)]
-        self.feet.add_all(*(self.calibration.us_to_mm(ch, np.array(pos)) for ch, pos in enumerate(positions)))
+        self._feet_frames.append(
+            self.feet.add_all(*(self.calibration.us_to_mm(ch, np.array(pos)) for ch, pos in enumerate(positions))))
 
     def pulses(self):
         """The (ch0, ch1) pulses in ticks of every frame since power-up or clear_pulses(), as a (frames, 2) array."""
@@ -252,8 +254,14 @@ class SimBoard:
         return np.concatenate(rows) if rows else np.zeros((0, 2), dtype=np.int64)
 
     def clear_pulses(self):
-        """Forget the pulses so far."""
-        self._pulses = []
+        """Forget the pulses so far (and the feet they moved: feet_frames_mm() starts again with them)."""
+        self._follow()
+        self._pulses, self._feet_frames = [], []
+
+    def feet_frames_mm(self):
+        """The feet (x1, x2, x3) in mm after each frame of pulses(), one row a row of it: a (frames, 3) array."""
+        self._follow()
+        return np.concatenate(self._feet_frames) if self._feet_frames else np.zeros((0, 3))
 
     def power_off(self, keep_pending):
         """The board loses power (keep_pending=False: writes in flight are lost) or runs on unwatched."""

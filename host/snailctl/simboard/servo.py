@@ -67,12 +67,16 @@ class Feet:
             self._flush()
 
     def add_all(self, l1_mm, l2_mm):
-        """Lengths after each of several more frames (arrays), as add() one frame at a time."""
+        """Lengths after each of several more frames (arrays), as add() one frame at a time; the feet after each
+        frame, a (frames, 3) array in mm."""
         self._flush()
         l1 = np.concatenate(([self._last[0]], l1_mm))
         l2 = np.concatenate(([self._last[1]], l2_mm))
-        self._x_mm += model.feet_steps(np.diff(l1), np.diff(l2)).sum(axis=0)
+        steps = model.feet_steps(np.diff(l1), np.diff(l2))
+        after = self._x_mm + np.cumsum(steps, axis=0)
+        self._x_mm += steps.sum(axis=0)
         self._last = (float(l1[-1]), float(l2[-1]))
+        return after
 
     def _flush(self):
         if not self._pending:
@@ -107,9 +111,13 @@ class DynamicFeet:
         self._last = new
 
     def add_all(self, l1_mm, l2_mm):
-        """add() for each frame of two arrays of lengths (the dynamic model steps through them in order)."""
+        """add() for each frame of two arrays of lengths (the dynamic model steps through them in order); the feet
+        after each frame, a (frames, 3) array in mm."""
+        after = []
         for a, b in zip(l1_mm, l2_mm):
             self.add(a, b)
+            after.append(self.positions_mm())
+        return np.array(after, dtype=float).reshape(-1, 3)
 
     def positions_mm(self):
         """(x1, x2, x3) now, in mm."""

@@ -206,6 +206,10 @@ class Serial(SerialBase):
         """(x1, x2, x3) in mm when the last START's ramp ended, None if playback has not begun."""
         return self._board().playback_start_feet_mm()
 
+    def simulated_feet_frames(self):
+        """Ground truth over time: the feet (x1, x2, x3) in mm after each frame of pulses(), a (frames, 3) array."""
+        return self._board().feet_frames_mm()
+
     def received_bytes(self):
         """Every byte the host has written to this device (faults or not)."""
         return bytes(self.board.received) if self.board else b""
@@ -262,3 +266,6 @@ class SimObserver(PortObserver):
 
     def playback_start_feet_mm(self):
         return self._port.playback_start_feet()
+
+    def feet_frames_mm(self):
+        return self._port.simulated_feet_frames()
