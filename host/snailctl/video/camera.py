@@ -117,7 +117,8 @@ def film(virtual, plan, record, path):
     t_s, feet = trial_feet(plan, record)
     cam = virtual.camera()
     span_mm = float(feet.max() - feet.min()) + cam.marker_mm + 4 / cam.px_per_mm
-    fit = (cam.width - 8) / max(span_mm, cam.fiducial_mm + cam.marker_mm)
+    fit = min((cam.width - 8) / max(span_mm, cam.fiducial_mm + cam.marker_mm),   # the feet and fiducials across,
+              (cam.height - 14) / (2.5 * cam.marker_mm))                         # a disc, 3 radii, a disc down
     if fit < cam.px_per_mm:
         cam = dataclasses.replace(cam, px_per_mm=max(render.BOUNDS["px_per_mm"][0], math.floor(fit * 100) / 100))
     return render.write(path, cam, t_s, feet)

@@ -76,8 +76,9 @@ class Camera:
 
 @dataclass
 class Scene:
-    """Where the camera puts things: the rail's world position `centre_mm` at the picture's centre, mm along
-    the rail to pixels along `axis`, the fiducials `above_px` above the rail."""
+    """Where the camera puts things: the rail's world position `centre_mm` at the picture's centre (the rail
+    half of `above_px` below it), mm along the rail to pixels along `axis`, the fiducials `above_px` above the
+    rail."""
 
     camera: Camera
     centre_mm: float
@@ -93,7 +94,7 @@ class Scene:
 
     def foot_px(self, x_mm):
         """Pixel (x, y) of the point of the rail at x_mm (an array of shape (..., 2) for an array)."""
-        centre = np.array([(self.camera.width - 1) / 2, (self.camera.height - 1) / 2])
+        centre = np.array([(self.camera.width - 1) / 2, (self.camera.height - 1) / 2]) + self.above_px / 2 * self.normal
         offset = (np.asarray(x_mm, dtype=float) - self.centre_mm) * self.camera.px_per_mm
         return centre + offset[..., None] * self.axis
 

@@ -25,7 +25,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from snailctl.cli import cli
-from tests.support import hostile, stubs
+from tests.support import hostile, stubs, videos
 from tests.support.cli import leaf_commands
 from tests.support.paths import ROOT
 
@@ -35,6 +35,7 @@ EXAMPLES = {   # examples per command: about 60 s in all, in one process on the 
     "plot schedule": 15, "plot sweep": 10, "plot trajectory": 10, "notebook list": 40, "notebook show": 40, "notebook check": 30,
     "notebook export": 50, "experiment measure": 60, "experiment track": 90, "experiment run": 60, "fit": 40,
     "run": 80, "save": 50, "status": 30, "info": 15, "stop": 15, "release": 15, "forget": 20, "ports": 2, "flash": 100,
+    "track": 40,
 }
 COMMANDS = {" ".join(path): command for path, command in leaf_commands(cli)}
 # To look further than the suite does: SWEEP_SCALE=10 multiplies the examples, SWEEP_EXPLORE=1 draws new ones each run.
@@ -69,7 +70,9 @@ def lab(tmp_path_factory):
         assert run.invoke(cli, args, env=env).exit_code == 0
     big = where / "big"
     big.mkdir()
-    return where / "nb.sqlite", hostile.make_big_files(big)
+    files = hostile.make_big_files(big)
+    files["small.mp4"] = videos.small(big / "small.mp4").path
+    return where / "nb.sqlite", files
 
 
 @pytest.fixture
@@ -178,6 +181,14 @@ def _values(name, folder, big, command):
                         max_size=4).map(",".join)
     if name in ("time_column", "foot1", "foot2", "foot3"):
         return _text(hostile.NAME_TEXT)
+    if name == "video_path":
+        return st.one_of(special, st.sampled_from([big["small.mp4"], big["rows-track.csv"]]))
+    if name in ("feet_text", "fiducials"):
+        return _text(["red,green,blue", "red,red,blue", "red,green", "yellow", "blue", "pink", "red,green,blue,cyan",
+                      ""] + hostile.NAME_TEXT)
+    if name == "camera_spec":   # the cheapest camera that films, and cameras refused
+        return _text(["snailsim://?fps=1&width=640&height=64", "snailsim://?noise=1e308", "snailsim://?codec=H264",
+                      "snailsim://?bogus=1", "snailsim://host", "0", "http://camera", ""])
     return _number()
 
 

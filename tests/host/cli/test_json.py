@@ -7,7 +7,7 @@ import pytest
 from click.testing import CliRunner
 
 from snailctl.cli import cli
-from tests.support import stubs
+from tests.support import stubs, videos
 from tests.support.cli import leaf_commands, subcommands
 from tests.support.boards import EmulatedUno
 from tests.support.paths import ROOT
@@ -67,6 +67,10 @@ COMMANDS = [
     ("optimize", ["optimize", "--objective", "efficiency", "--speed", "20", "--robot", "docs/robots/anchored.toml"]),
     ("predict", ["predict", "--gait", "docs/gaits/fastest.csv"]),
     ("run", ["run", "--dry-run", "--gait", "docs/gaits/fastest.csv"]),
+    ("track", ["track", "<small video>"]),
+    ("measured", ["experiment", "track", "1", "<small video>"]),
+    ("experiment", ["experiment", "run", "fig7", "--port", "snailsim://", "--camera",
+                    "snailsim://?fps=2&width=640&height=64"]),
 ]
 SHORT_PROTOCOL = ('name = "short"\nwaveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/4", "T/2", "3T/4"]\n'
                   'cycles = 1\n')
@@ -98,6 +102,8 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
         stubs.quasi_static_for_dynamic(monkeypatch)
     if args[0] == "optimize":   # its gait file goes to the test's own folder
         args = [*args, "-o", str(tmp_path / "gait.toml")]
+    if "<small video>" in args:
+        args = [a if a != "<small video>" else videos.small(tmp_path / "small.mp4").path for a in args]
     if args[0] == "flash":      # an UNO with its bootloader, emulated behind a pty, from an empty flash
         with EmulatedUno() as uno:
             result = invoke([a if a != "<emulated UNO>" else uno.pty for a in args])

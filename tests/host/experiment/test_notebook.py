@@ -40,10 +40,10 @@ def test_a_new_notebook_is_marked_and_at_the_current_version(tmp_path):
     path = tmp_path / "sub" / "nb.sqlite"
     notebook.Notebook(path).close()
     db = sqlite3.connect(path)
-    assert db.execute("PRAGMA user_version").fetchone()[0] == notebook.VERSION == 2
+    assert db.execute("PRAGMA user_version").fetchone()[0] == notebook.VERSION == 3
     assert db.execute("PRAGMA application_id").fetchone()[0] == notebook.APPLICATION_ID
     tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
-    assert tables == {"experiments", "trials", "trajectories", "trajectory_points"}
+    assert tables == {"experiments", "trials", "trajectories", "trajectory_points", "trial_videos"}
 
 
 def at_version(path, version):
@@ -75,7 +75,10 @@ def test_every_earlier_version_migrates_and_keeps_its_data(tmp_path, version):
         assert book.db.execute("PRAGMA user_version").fetchone()[0] == notebook.VERSION
         if version >= 1:
             (trial,) = book.trials(1)
-            assert trial.measured_mm == 57.2 and trial.measured_source == "manual" and trial.device_mm == 115.8
+            # version 1's measurements were all by hand; from version 2 on a trial says where its came from
+            assert trial.measured_mm == 57.2 and trial.device_mm == 115.8
+            assert trial.measured_source == ("manual" if version < 2 else None)
+            assert book.videos(trial.id) == []
             assert book.trajectory_points(trial.id) == []
         assert new_experiment(book) == (2 if version >= 1 else 1)
 
@@ -83,7 +86,8 @@ def test_every_earlier_version_migrates_and_keeps_its_data(tmp_path, version):
 def test_a_failed_migration_leaves_the_file_at_its_version(tmp_path, monkeypatch):
     path = tmp_path / "old.sqlite"
     at_version(path, 1).close()
-    monkeypatch.setattr(notebook, "MIGRATIONS", (notebook.MIGRATIONS[0], notebook.MIGRATIONS[1] + "; BROKEN SQL"))
+    monkeypatch.setattr(notebook, "MIGRATIONS", (notebook.MIGRATIONS[0], notebook.MIGRATIONS[1] + "; BROKEN SQL",
+                                                 *notebook.MIGRATIONS[2:]))
     with pytest.raises(NotebookError):
         notebook.Notebook(path)
     db = sqlite3.connect(path)
