@@ -20,3 +20,27 @@ def small(path, seconds=1.0, **camera):
     options.update(camera)
     t = np.linspace(0.0, seconds, 11)
     return render.write(path, render.Camera(**options), t, feet_mm(t))
+
+
+def accuracy(path, seconds=4.0, **camera):
+    """Render the closed-form feet (feet_mm) over `seconds` into `path` with a camera of these options (10
+    frames/s, a frame wide enough for the scale), track the video, and compare: {"rms_px", "worst_px" (the
+    centres against the painted truth), "rms_mm", "worst_mm" (each foot's displacement from the first frame
+    against the painted truth's), "lost" (frames), "frames", "px_per_mm"}."""
+    from snailctl.video import render, track
+    px_per_mm = camera.get("px_per_mm", 3.0)
+    tilt = abs(np.sin(np.radians(camera.get("angle_deg", 0.0))))
+    options = dict(width=int(min(4096, 360 * px_per_mm + 80)),
+                   height=int(min(2160, max(160, 16 * px_per_mm + 60) + 360 * px_per_mm * tilt)), fps=10.0)
+    options.update(camera)
+    t = np.linspace(0.0, seconds, int(seconds * 50) + 1)
+    rec = render.write(path, render.Camera(**options), t, feet_mm(t))
+    found = track.track(rec.path, fiducial_mm=rec.camera.fiducial_mm)
+    centres = np.array([[c if c is not None else (np.nan, np.nan) for c in row] for row in found.centres_px])
+    px = np.hypot(*(centres - rec.truth_px).transpose(2, 0, 1))
+    tracked = np.array(found.feet_mm, dtype=float)
+    truth = rec.truth_mm        # the closed form at each frame's time, averaged over its exposure if it has one
+    mm = np.abs((tracked - tracked[0]) - (truth - truth[0]))[1:]
+    return {"rms_px": float(np.sqrt(np.nanmean(px ** 2))), "worst_px": float(np.nanmax(px)),
+            "rms_mm": float(np.sqrt(np.nanmean(mm ** 2))), "worst_mm": float(np.nanmax(mm)),
+            "lost": len(found.lost), "frames": rec.frames, "px_per_mm": px_per_mm}

@@ -113,7 +113,7 @@ class Recording:
     frames: int
     fps: float
     camera: Camera
-    truth_mm: np.ndarray        # (frames, 3): the feet's positions along the rail at each frame's time
+    truth_mm: np.ndarray        # (frames, 3): the feet along the rail at each frame's time (the mean over its exposure)
     truth_px: np.ndarray        # (frames, 3, 2): their discs' centres (the mean over the exposure)
     fiducials_px: np.ndarray    # (2, 2)
 
@@ -178,11 +178,11 @@ def frames(camera, t_s, feet_mm, scene=None):
     times = np.minimum(t_s[0] + np.arange(count) / camera.fps, t_s[-1])   # the last frame: the feet at the end
     if scene is None:
         scene = Scene(camera, float((feet_mm.min() + feet_mm.max()) / 2))
-    truth_mm = _interpolate(t_s, feet_mm, times)
     samples = EXPOSURE_SAMPLES if camera.exposure else 1
     spread = (np.arange(samples) / max(1, samples - 1) - 0.5) * camera.exposure / camera.fps
-    sub_px = scene.foot_px(_interpolate(t_s, feet_mm, (times[:, None] + spread[None, :]).ravel())
-                           .reshape(count, samples, 3))          # (frames, samples, 3, 2)
+    sub_mm = _interpolate(t_s, feet_mm, (times[:, None] + spread[None, :]).ravel()).reshape(count, samples, 3)
+    truth_mm = sub_mm.mean(axis=1)                    # over the exposure (at the frame's time without one)
+    sub_px = scene.foot_px(sub_mm)                    # (frames, samples, 3, 2)
     _fits(scene, sub_px)
     background, fid = _background(scene), scene.fiducials_px()
     cv2.setRNGSeed(int(camera.seed))
