@@ -44,9 +44,10 @@ def trajectory(trial, points):
     starts = [float(x[0]) for x in feet]
     for i, x in enumerate(feet):
         ax.plot(t, x, color=FEET_COLOURS[i], gid=f"predicted{i + 1}", label=f"foot {i + 1}, model")
+    how = "tracked from video" if trial.get("measured_source") == "tracked-video" else "measured"
     for foot, (tm, xm) in measured_feet(points, starts).items():
         ax.plot(tm, xm, color=FEET_COLOURS[foot - 1], linestyle="--", gid=f"measured{foot}",
-                label=f"foot {foot}, measured")
+                label=f"foot {foot}, {how}")
     if trial["device_feet_json"]:
         moved = json.loads(trial["device_feet_json"])
         ax.plot([t[-1]] * 3, [s + m for s, m in zip(starts, moved)], linestyle="none", marker="o",
