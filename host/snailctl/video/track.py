@@ -1,8 +1,9 @@
 """The feet in a video: one coloured marker a foot, found in every frame, turned into mm along the rail.
 
 Each frame goes to HSV (cv2.cvtColor); a colour's pixels are those in its hue band, saturated and bright
-enough (cv2.inRange, snailctl.video.colours); its markers are the connected components of them
-(cv2.connectedComponentsWithStats) of AREA_MIN_PX or more (and SPECK_RATIO of the largest). A foot is found in a frame when its colour has
+enough (cv2.LUT of the hue, cv2.threshold, snailctl.video.colours); its markers are the connected components of them
+(cv2.connectedComponentsWithStats, at half resolution: a marker is found there and measured at full) of
+AREA_MIN_PX or more (and SPECK_RATIO of the largest). A foot is found in a frame when its colour has
 exactly one marker there, and its position is the centroid (cv2.moments) of the chroma (max - min of B, G, R,
 less CHROMA_FLOOR) over that marker grown by two pixels: chroma is what a coloured disc adds to a grey scene,
 in proportion to how much of each pixel it covers, so the centroid is sub-pixel by construction and does not
@@ -31,6 +32,7 @@ BACKGROUND_FRACTION = 0.02      # a colour covering more of the first frame is t
 AREA_RATIO = (0.5, 1.8)         # of the colour's median area: outside it a marker is partly hidden or merged
 CHROMA_FLOOR = 20               # of 255: sensor noise and compression give a grey pixel less chroma than this
 GROW_PX = 2                     # a marker's chroma is summed this far beyond its mask (its soft edge)
+DETECT_SCALE = 2                # markers are found in every other pixel of every other row, measured in all
 FRAMES_MAX = 100_000            # frames read: 55 min at 30 frames/s
 PIXELS_MAX = 4096 * 2160        # a frame: 4K
 VIDEO_BYTES_MAX = 8 << 30       # a video file: 8 GiB
@@ -75,48 +77,66 @@ def _finite_in(value, lo, hi, what, field_name):
 
 
 def _mask(hsv, colour):
-    mask = None
-    for lo, hi in colours.COLOURS[colour][1]:
-        part = cv2.inRange(hsv, (lo, colours.SATURATION_MIN, colours.VALUE_MIN), (hi, 255, 255))
-        mask = part if mask is None else cv2.bitwise_or(mask, part)
-    return mask
+    """The pixels of `colour` in an HSV image (255), the rest 0: for one colour, as _Colours does for several."""
+    return _Colours([colour]).masks(hsv)[colour]
 
 
-def _markers(frame, mask):
-    """The markers in a colour's mask: [(area px, centre (x, y) or None)], each of AREA_MIN_PX or more. The
-    components are labelled in the mask's bounding box only (a marker is small; a frame is not)."""
-    bx, by, bw, bh = cv2.boundingRect(mask)
+class _Colours:
+    """The masks of several colours from one HSV frame: each pixel's hue looked up once (cv2.LUT) into the
+    index of the colour whose band holds it, kept where the pixel is saturated and bright enough."""
+
+    def __init__(self, names):
+        self.names = list(dict.fromkeys(names))
+        table = np.zeros(256, np.uint8)
+        for k, name in enumerate(self.names, start=1):
+            for lo, hi in colours.COLOURS[name][1]:
+                table[lo:hi + 1] = k
+        self.table = table
+
+    def masks(self, hsv):
+        hue, sat, val = cv2.split(hsv)
+        vivid = cv2.bitwise_and(cv2.threshold(sat, colours.SATURATION_MIN - 1, 255, cv2.THRESH_BINARY)[1],
+                                cv2.threshold(val, colours.VALUE_MIN - 1, 255, cv2.THRESH_BINARY)[1])
+        index = cv2.bitwise_and(cv2.LUT(hue, self.table), vivid)
+        return {name: cv2.compare(index, k, cv2.CMP_EQ) for k, name in enumerate(self.names, start=1)}
+
+
+def _markers(frame, small_mask, lookup, colour):
+    """The markers of `colour` in a frame, found in its mask at half resolution and measured at full: [(area px,
+    centre (x, y) or None)]. The components are labelled in the mask's bounding box only (a marker is small, a
+    frame is not); one under SPECK_RATIO of the largest is a speck."""
+    bx, by, bw, bh = cv2.boundingRect(small_mask)
     if bw == 0:
         return []
-    crop = mask[by:by + bh, bx:bx + bw]
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(crop, connectivity=8)
+    n, _, stats, _ = cv2.connectedComponentsWithStats(small_mask[by:by + bh, bx:bx + bw], connectivity=8)
     areas = stats[1:, cv2.CC_STAT_AREA]
     if not len(areas):
         return []
-    least = max(AREA_MIN_PX, SPECK_RATIO * int(areas.max()))
-    return [(int(stats[i, cv2.CC_STAT_AREA]), _centre(frame, labels, stats[i], i, bx, by))
-            for i in range(1, n) if stats[i, cv2.CC_STAT_AREA] >= least]
-
-
-def _centre(frame, labels, stat, label, bx, by):
-    """The sub-pixel centre (x, y) of one marker (component `label` of `labels`, a crop at bx, by of the frame):
-    the chroma's centroid over it, grown by GROW_PX."""
+    least = max(AREA_MIN_PX / DETECT_SCALE ** 2, SPECK_RATIO * int(areas.max()))
     h, w = frame.shape[:2]
-    pad = GROW_PX + 1
-    x, y, bw, bh = (int(v) for v in stat[:4])
-    x, y = x + bx, y + by
-    x0, y0, x1, y1 = max(0, x - pad), max(0, y - pad), min(w, x + bw + pad), min(h, y + bh + pad)
-    own = np.zeros((y1 - y0, x1 - x0), np.uint8)
-    lx0, ly0 = x0 - bx, y0 - by
-    sub = labels[max(0, ly0):y1 - by, max(0, lx0):x1 - bx] == label
-    own[max(0, -ly0):max(0, -ly0) + sub.shape[0], max(0, -lx0):max(0, -lx0) + sub.shape[1]] = sub
-    own = cv2.dilate(own, _KERNEL, iterations=GROW_PX)
-    patch = frame[y0:y1, x0:x1]
+    pad = GROW_PX + 2 * DETECT_SCALE
+    out = []
+    for i in range(1, n):
+        if stats[i, cv2.CC_STAT_AREA] < least:
+            continue
+        x, y, sw, sh = (int(v) for v in stats[i, :4])
+        x0, y0 = max(0, (x + bx) * DETECT_SCALE - pad), max(0, (y + by) * DETECT_SCALE - pad)
+        x1, y1 = min(w, (x + bx + sw) * DETECT_SCALE + pad), min(h, (y + by + sh) * DETECT_SCALE + pad)
+        out.append(_measure(frame[y0:y1, x0:x1], x0, y0, lookup, colour))
+    return out
+
+
+def _measure(patch, x0, y0, lookup, colour):
+    """(area px, sub-pixel centre (x, y) or None) of the marker in `patch` (at x0, y0 in the frame): the chroma's
+    centroid over its full-resolution mask grown by GROW_PX."""
+    own = lookup.masks(cv2.cvtColor(patch, cv2.COLOR_BGR2HSV))[colour]
+    area = cv2.countNonZero(own)
+    grown = cv2.dilate(own, _KERNEL, iterations=GROW_PX) // 255
     chroma = cv2.subtract(cv2.subtract(patch.max(axis=2), patch.min(axis=2)), CHROMA_FLOOR)
-    m = cv2.moments(chroma * own)
+    m = cv2.moments(chroma * grown)
     if m["m00"] <= 0:
-        return None
-    return x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"]
+        return area, None
+    return area, (x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"])
 
 
 def _open(path):
@@ -158,11 +178,11 @@ def _frames(capture, first, name):
         yield frame
 
 
-def _check_background(name, hsv, wanted):
+def _check_background(name, masks, wanted):
     """A colour covering more than BACKGROUND_FRACTION of the first frame cannot mark anything: refuse it."""
-    pixels = hsv.shape[0] * hsv.shape[1]
     for colour, what in wanted:
-        share = cv2.countNonZero(_mask(hsv, colour)) / pixels
+        mask = masks[colour]
+        share = cv2.countNonZero(mask) / mask.size
         if share > BACKGROUND_FRACTION:
             raise UsageError(f"{what} cannot be told from the background of {name}: {share:.0%} of its first frame "
                              f"is {colour} (a marker covers under {BACKGROUND_FRACTION:.0%}); choose another colour.",
@@ -173,22 +193,24 @@ def detect(frames, feet=colours.DEFAULT_FEET, fiducials=colours.DEFAULT_FIDUCIAL
     """Per frame: the three feet's marker centres [(x, y) or None] and areas, and the fiducials' two centres
     (sorted along x) or None; frames is an iterable of BGR images."""
     feet = colours.feet(feet)
+    lookup = _Colours(list(feet) + ([fiducials] if fiducials else []))
     centres, areas, fid = [], [], []
     for k, frame in enumerate(frames):
-        hsv = cv2.cvtColor(frame, cv2.COLOR_BGR2HSV)
+        small = cv2.resize(frame, None, fx=1 / DETECT_SCALE, fy=1 / DETECT_SCALE, interpolation=cv2.INTER_NEAREST)
+        masks = lookup.masks(cv2.cvtColor(small, cv2.COLOR_BGR2HSV))
         if k == 0:
             wanted = [(c, f"foot {i + 1}'s {c} marker") for i, c in enumerate(feet)]
-            _check_background(name, hsv, wanted + ([(fiducials, f"the {fiducials} fiducials")] if fiducials else []))
+            _check_background(name, masks, wanted + ([(fiducials, f"the {fiducials} fiducials")] if fiducials else []))
         row, row_areas = [], []
         for colour in feet:
-            found = _markers(frame, _mask(hsv, colour))
+            found = _markers(frame, masks[colour], lookup, colour)
             one = len(found) == 1 and found[0][1] is not None
             row.append(found[0][1] if one else None)
             row_areas.append(found[0][0] if one else None)
         centres.append(row)
         areas.append(row_areas)
         if fiducials:
-            pair = [c for _, c in _markers(frame, _mask(hsv, fiducials))]
+            pair = [c for _, c in _markers(frame, masks[fiducials], lookup, fiducials)]
             fid.append(sorted(pair) if len(pair) == 2 and None not in pair else None)
     return centres, areas, fid
 

@@ -127,7 +127,7 @@ def red_background(frame, rec):
                      "film both, apart, or give --mm-per-px."),
     (fiducials_merged, "{} shows two separate yellow fiducials in none of its frames (missing, or merged into one): "
                        "film both, apart, or give --mm-per-px."),
-    (red_background, "foot 1's red marker cannot be told from the background of {}: 80% of its first frame is red "
+    (red_background, "foot 1's red marker cannot be told from the background of {}: 79% of its first frame is red "
                      "(a marker covers under 2%); choose another colour."),
 ])
 def test_a_video_the_tracker_cannot_measure_is_one_sentence(tmp_path, edit, sentence):
