@@ -58,7 +58,7 @@ $(VENV)/.installed: host/pyproject.toml $(LOCK)
 	$(VENV)/bin/pip install --quiet -c $(LOCK) -e 'host[$(EXTRAS)]'
 	@touch $@
 
-# The newest versions pip picks for host[test,plot,fit,optimize] (pytest-xdist is in `test`), frozen from a
+# The newest versions pip picks for host[test,plot,fit,optimize,video] (pytest-xdist is in `test`), frozen from a
 # fresh venv; commit the result, and every `make venv` from then on installs exactly those.
 LOCK_VENV := $(BUILD)/lock-venv
 lock:
@@ -96,9 +96,11 @@ bench: firmware harness $(FUZZ_BIN) venv
 
 bench-all: bench-firmware bench-emulator bench-hil bench-experiment bench-fuzz bench-host bench-design
 
-# The host: snailsim:// speed, a dry run as a whole process, the three start-up ratios (bench/startup.py).
+# The host: snailsim:// speed, a dry run as a whole process, the three start-up ratios (bench/startup.py), and the
+# video tracker's time for a 1080p frame on one core (bench/video_speed.py).
 bench-host: venv
 	$(PY) bench/snailsim_speed.py
+	$(PY) bench/video_speed.py
 
 # The optimiser's gaits beside the best cosine-line, and how long each optimisation takes (docs/gaits.md).
 .PHONY: bench-design
