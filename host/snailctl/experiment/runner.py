@@ -163,7 +163,14 @@ def _film(book, experiment_id, trial, trial_id, record, camera):
     trajectory = tracking.from_video(tracked, track.tracker_text(tracked))
     video = {"path": f"{folder.name}/{name}", "sha256": recording.sha256, "camera": camera.spec,
              "frames": recording.frames, "fps": recording.fps}
-    book.add_video_trajectory(trial_id, trajectory, trajectory.displacement_mm(), video)
+    try:
+        book.add_video_trajectory(trial_id, trajectory, trajectory.displacement_mm(), video)
+    except NotebookError as e:   # the trial is recorded; its video is on the disk, for `experiment track` later
+        refused = _end(book, experiment_id, "interrupted")
+        kept = "" if refused is None else " (nor could it mark the experiment interrupted)"
+        raise type(e)(f"cannot write the video of trial {trial_id} to the notebook {book.path}: {e.reason}{kept}; "
+                      f"the video is {recording.path}, and `snailctl experiment track {trial_id} {recording.path}` "
+                      "stores it.", e.reason) from None
 
 
 def _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured, camera=None):

@@ -207,3 +207,28 @@ def test_the_chain_on_the_emulated_firmware_measures_the_trial_within_0_2_mm(tmp
     doc = json.loads(done.stdout)
     assert doc["trials"][0]["device_mm"] == pytest.approx(58.0, abs=0.5)   # 2A in one cycle, from the pulses
     check_filmed(notebook, doc, 0.2)
+
+
+def test_a_notebook_that_refuses_the_video_keeps_the_trial_and_says_where_the_video_is(tmp_path, monkeypatch):
+    from snailctl.errors import NotebookUnwritable
+    from snailctl.experiment import notebook as notebooks
+
+    def full(self, *args, **kwargs):
+        raise NotebookUnwritable("cannot write.", reason="the disk is full")
+    monkeypatch.setattr(notebooks.Notebook, "add_video_trajectory", full)
+    (tmp_path / "p.toml").write_text('waveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/2", "T"]\ncycles = 1\n')
+    notebook = tmp_path / "nb.sqlite"
+    video = tmp_path / "nb.videos" / "experiment-1-trial-1.mp4"
+    done = invoke(["experiment", "run", str(tmp_path / "p.toml"), "--port", "snailsim://", "--camera", "snailsim"],
+                  notebook=notebook)
+    assert done.exit_code == 1 and "Traceback" not in done.output
+    sentence = done.stderr.splitlines()[-1].removeprefix("Error: ")    # after the progress line of trial 1
+    assert sentence.startswith(f"cannot write the video of trial 1 to the notebook {notebook}: the disk is full; "
+                               f"the video is {video}, and `snailctl experiment track 1 {video}` stores it")
+    assert video.is_file()
+    db = sqlite3.connect(notebook)
+    assert db.execute("SELECT id, measured_mm FROM trials").fetchall() == [(1, None)]   # the trial, not the second
+    assert db.execute("SELECT state FROM experiments").fetchall() == [("interrupted",)]
+    db.close()
+    monkeypatch.undo()
+    assert invoke(["experiment", "track", "1", str(video)], notebook=notebook).exit_code == 0
