@@ -30,7 +30,9 @@ def tracked_video(video_path, feet_text, fiducials, fiducial_mm, mm_per_px):
     if mm_per_px is not None and any(ctx.get_parameter_source(p) == click.core.ParameterSource.COMMANDLINE
                                      for p in ("fiducials", "fiducial_mm")):
         raise UsageError("give either --mm-per-px or the fiducials (--fiducials, --fiducial-mm), not both.")
-    from snailctl.video import colours, track
+    from snailctl.video import colours, require_opencv
+    require_opencv()
+    from snailctl.video import track
     return track.track(video_path, colours.feet(feet_text), fiducials, fiducial_mm, mm_per_px)
 
 

@@ -36,6 +36,8 @@ class VirtualCamera:
     options: dict
 
     def camera(self):
+        from snailctl.video import require_opencv
+        require_opencv()
         from snailctl.video import render   # OpenCV: only when a trial is filmed
         return render.Camera(**self.options).checked()
 
@@ -67,6 +69,8 @@ def parse(spec):
 
 
 def _camera_fields():
+    from snailctl.video import require_opencv
+    require_opencv()
     from snailctl.video import render
     return render.Camera
 

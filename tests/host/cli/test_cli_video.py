@@ -232,3 +232,19 @@ def test_a_notebook_that_refuses_the_video_keeps_the_trial_and_says_where_the_vi
     db.close()
     monkeypatch.undo()
     assert invoke(["experiment", "track", "1", str(video)], notebook=notebook).exit_code == 0
+
+
+@pytest.mark.parametrize("args", [["track", "v.mp4"], ["experiment", "run", "fig8", "--port", "snailsim://",
+                                                       "--camera", "snailsim"]])
+def test_without_opencv_one_sentence_says_how_to_get_it(tmp_path, args):
+    import subprocess
+    import sys
+    code = ("import sys; sys.modules['cv2'] = None\n"
+            f"from snailctl.cli import main; sys.argv = ['snailctl', *{args!r}, '--notebook', sys.argv[1]]; main()"
+            if args[0] == "experiment" else
+            f"import sys; sys.modules['cv2'] = None\nfrom snailctl.cli import main; sys.argv = ['snailctl', *{args!r}]; main()")
+    done = subprocess.run([sys.executable, "-c", code, str(tmp_path / "nb.sqlite")], capture_output=True, text=True,
+                          cwd=tmp_path)
+    assert done.returncode == 2
+    assert done.stderr == "Error: OpenCV is not installed: install the video extra (pip install 'snailctl[video]').\n"
+    assert not (tmp_path / "nb.sqlite").exists()
