@@ -4,14 +4,14 @@ sensor noise, JPEG and the codec's compression), written as a video OpenCV reads
 
 A disc is painted by its coverage of each pixel (1 inside, 0 outside, linear over the pixel at the edge), so its
 centre is where the feet are to a small fraction of a pixel, and `Recording.truth_px` says where that is: the
-tracker is measured against it (docs/video.md). Frame k shows the feet at t = k / fps from the first sample, the last frame the
-feet at the last sample (a whole frame's time after the one before it or less: the robot holds still then);
-with an exposure, each disc is the mean of its coverage at EXPOSURE_SAMPLES times spread over the exposure,
-centred on t.
+tracker is measured against it (docs/video.md). Frame k shows the feet at t = k / fps from the first sample, and
+the last frame the feet at the last sample (a frame's time after the one before it or less: the robot holds
+still then); with an exposure, each disc is the mean of its coverage at EXPOSURE_SAMPLES times spread over the
+exposure, centred on t.
 """
 import hashlib
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -241,8 +241,3 @@ def write(path, camera, t_s, feet_mm):
         writer.release()
     return Recording(path, sha256_of(path), len(truth_mm), camera.fps, camera, np.array(truth_mm),
                      np.array(truth_px), scene.fiducials_px())
-
-
-def with_options(camera, **options):
-    """The camera with some fields replaced (and checked)."""
-    return replace(camera, **options).checked()

@@ -76,11 +76,6 @@ def _finite_in(value, lo, hi, what, field_name):
     return float(value)
 
 
-def _mask(hsv, colour):
-    """The pixels of `colour` in an HSV image (255), the rest 0: for one colour, as _Colours does for several."""
-    return _Colours([colour]).masks(hsv)[colour]
-
-
 class _Colours:
     """The masks of several colours from one HSV frame: each pixel's hue looked up once (cv2.LUT) into the
     index of the colour whose band holds it, kept where the pixel is saturated and bright enough."""

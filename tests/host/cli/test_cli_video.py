@@ -74,7 +74,8 @@ def one_trial(tmp_path):
     """A notebook with one short trial on snailsim:// (no camera)."""
     (tmp_path / "p.toml").write_text('waveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/2"]\ncycles = 1\n')
     notebook = tmp_path / "nb.sqlite"
-    assert invoke(["experiment", "run", str(tmp_path / "p.toml"), "--port", "snailsim://"], notebook=notebook).exit_code == 0
+    done = invoke(["experiment", "run", str(tmp_path / "p.toml"), "--port", "snailsim://"], notebook=notebook)
+    assert done.exit_code == 0, done.output
     return notebook
 
 
@@ -239,12 +240,9 @@ def test_a_notebook_that_refuses_the_video_keeps_the_trial_and_says_where_the_vi
 def test_without_opencv_one_sentence_says_how_to_get_it(tmp_path, args):
     import subprocess
     import sys
-    code = ("import sys; sys.modules['cv2'] = None\n"
-            f"from snailctl.cli import main; sys.argv = ['snailctl', *{args!r}, '--notebook', sys.argv[1]]; main()"
-            if args[0] == "experiment" else
-            f"import sys; sys.modules['cv2'] = None\nfrom snailctl.cli import main; sys.argv = ['snailctl', *{args!r}]; main()")
-    done = subprocess.run([sys.executable, "-c", code, str(tmp_path / "nb.sqlite")], capture_output=True, text=True,
-                          cwd=tmp_path)
+    argv = [*args, "--notebook", str(tmp_path / "nb.sqlite")] if args[0] == "experiment" else args
+    code = f"import sys; sys.modules['cv2'] = None\nfrom snailctl.cli import main; sys.argv = ['snailctl', *{argv!r}]; main()"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert done.returncode == 2
     assert done.stderr == "Error: OpenCV is not installed: install the video extra (pip install 'snailctl[video]').\n"
     assert not (tmp_path / "nb.sqlite").exists()

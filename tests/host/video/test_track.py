@@ -85,7 +85,8 @@ def test_a_hidden_or_doubled_marker_is_lost_in_that_frame_never_placed(tmp_path)
 def test_the_tracker_and_csv_exports_read_back_as_a_tracking_file(tmp_path):
     found = track.track(videos.small(tmp_path / "v.avi").path)
     for name, text in (("feet.txt", track.tracker_text(found)), ("feet.csv", track.csv_text(found))):
-        assert text.splitlines()[:2] == (["feet", "t\tx1\tx2\tx3"] if name.endswith("txt") else ["t,x1,x2,x3", text.splitlines()[1]])
+        head = ["feet", "t\tx1\tx2\tx3"] if name.endswith("txt") else ["t,x1,x2,x3"]
+        assert text.splitlines()[:len(head)] == head
         back = tracking.parse(text, name, foot_columns={1: "x1", 2: "x2", 3: "x3"})
         assert back.t_s == pytest.approx(found.t_s)
         for foot in (1, 2, 3):
