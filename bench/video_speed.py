@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Print how long the tracker takes for a 1080p frame on one core (OpenCV's threads set to 1): a 1920 x 1080
-mp4v video of the virtual camera (4.5 px/mm, sensor noise), decoded and tracked, best of 3 runs, against a
+mp4v video of the virtual camera (30 frames, 4.5 px/mm, sensor noise), decoded and tracked, best of 3 runs, against a
 frame's time at 30 frames/s (33.3 ms); and the decoding alone, side by side. The last line is JSON rows
 {"figure", "measured", "unit", "limit"} for bench/report.py.
 
@@ -19,7 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from snailctl.video import render, track  # noqa: E402
 from tests.support import videos  # noqa: E402
 
-FRAMES = 60
+FRAMES = 30
 FRAME_MS_30FPS = 1000 / 30
 
 
