@@ -8,6 +8,7 @@ board (real ptys, whose other end stays silent, answers garbage or answers as an
 import errno
 import fcntl
 import os
+import re
 import threading
 
 import pytest
@@ -307,7 +308,7 @@ class OtherEnd(threading.Thread):
 
     def __init__(self, master, answer):
         super().__init__(daemon=True)
-        self.master, self.answer, self.received = master, answer, bytearray()
+        self.master, self.answer, self.received, self.sent = master, answer, bytearray(), 0
         self.stopped = threading.Event()
 
     def run(self):
@@ -320,7 +321,7 @@ class OtherEnd(threading.Thread):
                 continue
             self.received += data
             for frame in decoder.feed(data):
-                os.write(self.master, self.answer(frame))
+                self.sent += os.write(self.master, self.answer(frame))
 
 
 def _garbage(frame):
@@ -335,7 +336,7 @@ def _another_device(frame):
 
 @pytest.mark.parametrize("answer, fragment", [
     (None, "within 3 s: is it an UNO running snailfw (`snailctl flash`)?"),
-    (_garbage, "within 3 s: got 480 bytes but no snailfw frames: another sketch, or another baud rate?"),
+    (_garbage, "bytes but no snailfw frames: another sketch, or another baud rate?"),
     (_another_device, "is not a snail board running snailfw (it did not identify itself with the magic number"),
 ], ids=["silent", "garbage", "another_device"])
 def test_a_port_that_is_not_our_board(pty, answer, fragment):
@@ -354,6 +355,9 @@ def test_a_port_that_is_not_our_board(pty, answer, fragment):
         assert "no answer from a board on " + path in result.stderr
     else:
         assert end.received.startswith(encode_frame(0, 1))   # it was asked who it is
+    if answer is _garbage:    # as many bytes as reached it in 3 s of polls: some, and no more than were sent
+        heard = int(re.search(r"within 3 s: got (\d+) bytes but", result.stderr).group(1))
+        assert 0 < heard <= end.sent
 
 
 @pytest.mark.parametrize("how", ["serial_exception", "permission_error"])
