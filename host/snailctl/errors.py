@@ -51,6 +51,12 @@ class ProtocolError(BoardError):
     """The board answered, but not as the protocol says (bad status, wrong version, bad CRC)."""
 
 
+class CameraError(SnailError):
+    """A real camera (an OpenCV device or stream) that cannot be opened, or stopped giving pictures. Exit 1."""
+
+    exit_code = EXIT_BOARD
+
+
 class NotebookError(SnailError):
     """The lab notebook cannot be used: busy, read-only, out of space, or damaged. Exit 1.
 

@@ -100,7 +100,8 @@ def experiment():
               envvar="SNAILCTL_MEASURE", show_envvar=True, show_default=True, help="Ask for the displacement you measured after each trial (auto: when the "
               "board reports none, i.e. a real robot, on a terminal).")
 @option("--camera", "camera_spec", metavar="CAMERA", default=None,
-        help="Film each trial and measure it from the video: snailsim, the virtual camera of a virtual board "
+        help="Film each trial and measure it from the video: a camera's device index (0) or a stream's URL "
+             "(http://host/stream.mjpg, rtsp://...), or snailsim, the virtual camera of a virtual board "
              "(snailsim://?noise=2&codec=mp4v&...: docs/video.md).")
 @json_option
 def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, measure_mode, camera_spec, as_json):
@@ -133,7 +134,7 @@ def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, meas
     if camera_spec is not None:
         from snailctl.video import camera as cameras
         camera = cameras.parse(camera_spec)
-        camera.camera()                     # its options checked (and OpenCV there) before anything runs
+        camera.checked()                    # its options checked (and OpenCV there) before anything runs
         runner.check_camera(camera, port_url)
     progress = ProgressLine()
     with open_book(notebook_path, create=resume_id is None) as book:

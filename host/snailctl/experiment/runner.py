@@ -13,10 +13,12 @@ played but that the notebook then refuses (locked past its busy timeout, full, r
 beside it (snailctl.experiment.pending), the experiment stops before its next trial, and the one sentence
 says where the trial is; the next command that opens the notebook adds it.
 
-With a camera (snailctl.video.camera: the virtual one, on a virtual board), each trial is filmed when it ends into
-NOTEBOOK.videos/ beside the notebook, the video tracked, and its path, SHA-256, tracked feet and displacement
+With a camera (snailctl.video.camera: the virtual one, on a virtual board, filming each trial when it ends; or a
+real one, snailctl.video.capture, opened before the port and filming each trial while it plays), each trial's
+video goes into NOTEBOOK.videos/ beside the notebook, the video tracked, and its path, SHA-256, tracked feet and displacement
 stored with the trial (measured_source "tracked-video").
 """
+import contextlib
 from dataclasses import asdict, dataclass
 
 from snailctl import __version__
@@ -148,18 +150,27 @@ def _end(book, experiment_id, state):
     return None
 
 
-def _film(book, experiment_id, trial, trial_id, record, camera):
-    """Film a trial that played with the virtual `camera`, track the video, and store the video's record, the
-    tracked feet and the displacement they give with the trial."""
-    from snailctl.video import camera as cameras, track   # OpenCV: only for an experiment with a camera
+def _videos_folder(book):
     folder = book.videos_folder()
     try:
         folder.mkdir(exist_ok=True)
     except OSError as e:
         raise UsageError(f"cannot make the videos' folder {folder}: {e.strerror or e}.", "camera") from None
+    return folder
+
+
+def _film(book, experiment_id, trial, trial_id, record, camera, filmed=None):
+    """Film a trial that played with the virtual `camera` (or take what a real one `filmed` while it played),
+    track the video, and store the video's record, the tracked feet and the displacement they give with it."""
+    from snailctl.video import camera as cameras, track   # OpenCV: only for an experiment with a camera
+    folder = _videos_folder(book)
     name = f"experiment-{experiment_id}-trial-{trial_id}{camera.extension}"
-    recording = cameras.film(camera, trial.plan, record, folder / name)
-    tracked = track.track(recording.path, **cameras.tracking_options(camera))
+    if filmed is not None:
+        recording = filmed.moved_to(folder / name)
+        tracked = track.track(recording.path)      # the markers in the tracker's default colours and distance
+    else:
+        recording = cameras.film(camera, trial.plan, record, folder / name)
+        tracked = track.track(recording.path, **cameras.tracking_options(camera))
     trajectory = tracking.from_video(tracked, track.tracker_text(tracked))
     video = {"path": f"{folder.name}/{name}", "sha256": recording.sha256, "camera": camera.spec,
              "frames": recording.frames, "fps": recording.fps}
@@ -173,8 +184,10 @@ def _film(book, experiment_id, trial, trial_id, record, camera):
                       "stores it.", e.reason) from None
 
 
-def _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured, camera=None):
-    """Play the trials in `todo`; what stopped it early ("Ctrl-C", "SIGTERM", ...), or None."""
+def _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured, camera=None,
+          grabber=None):
+    """Play the trials in `todo`; what stopped it early ("Ctrl-C", "SIGTERM", ...), or None. A real camera's
+    `grabber` films each trial from just before it starts to just after it stops."""
     left_s = sum(t.plan.frames_total for t in todo) * FRAME_S
     for trial in todo:
         trial_s = trial.plan.frames_total * FRAME_S
@@ -191,16 +204,26 @@ def _play(book, experiment_id, trials, todo, calibration, board, about, progress
 
         report(0)
         started_at = now()
-        record = session.run(board, trial.plan, progress=on_event)
+        if grabber is not None:
+            grabber.begin(_videos_folder(book) / f"experiment-{experiment_id}-filming{camera.extension}")
+        try:
+            record = session.run(board, trial.plan, progress=on_event)
+        except BaseException:
+            if grabber is not None:
+                grabber.abandon()           # the trial did not end: neither does its video
+            raise
         if record.interrupted:
+            if grabber is not None:
+                grabber.abandon()
             return record.stopped_by
+        filmed = grabber.end() if grabber is not None else None
         motion = measure.run_motion(trial.plan, record)
         row = _row(trial, record, motion, calibration, about, started_at)
         trial_id = _record(book, experiment_id, trial, row)
         report(playing)
         left_s -= trial_s
         if camera is not None:
-            _film(book, experiment_id, trial, trial_id, record, camera)
+            _film(book, experiment_id, trial, trial_id, record, camera, filmed)
         if ask_measured is not None:
             recorded = Trial(dict(row, id=trial_id, experiment_id=experiment_id), str(book.path))
             measured_mm = ask_measured(recorded, record)
@@ -209,12 +232,13 @@ def _play(book, experiment_id, trials, todo, calibration, board, about, progress
     return None
 
 
-def _go(book, experiment_id, trials, done, calibration, board, about, progress, ask_measured, camera=None):
+def _go(book, experiment_id, trials, done, calibration, board, about, progress, ask_measured, camera=None,
+        grabber=None):
     todo = [t for t in trials if t.index not in done]
     book.set_state(experiment_id, "running")
     try:
         interrupted = _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured,
-                            camera)
+                            camera, grabber)
     except KeyboardInterrupt as e:
         interrupted = stopped_by(e)
     except NotebookError:
@@ -238,11 +262,20 @@ def _go(book, experiment_id, trials, done, calibration, board, about, progress, 
 
 
 def check_camera(camera, url):
-    """A camera films a virtual board only (snailctl.video.camera): UsageError before the port is opened."""
+    """A virtual camera films a virtual board only (snailctl.video.camera): UsageError before the port is opened."""
     if camera is not None:
         from snailctl.board import ports
         from snailctl.video import camera as cameras
-        cameras.check_board(url, ports.scheme(url))
+        cameras.check_board(camera, url, ports.scheme(url))
+
+
+def _filming(camera):
+    """A real camera (snailctl.video.capture.DeviceCamera) opened and reading, before the port opens: a Grabber
+    to use as a context; nothing for the virtual camera, which films each trial after it ends."""
+    from snailctl.video import capture   # no OpenCV until a camera opens
+    if not isinstance(camera, capture.DeviceCamera):
+        return contextlib.nullcontext()
+    return camera.open()
 
 
 def run(book, protocol, calibration, url, progress=None, ask_measured=None, camera=None):
@@ -255,10 +288,11 @@ def run(book, protocol, calibration, url, progress=None, ask_measured=None, came
     trials = protocols.plan(protocol, calibration)
     check_camera(camera, url)
     book.check_writable()
-    with session.connected(url, calibration) as board:
+    with _filming(camera) as grabber, session.connected(url, calibration) as board:
         about = _about(board)
         experiment_id = book.add_experiment(protocol, calibration, len(trials), url, about, __version__)
-        return _go(book, experiment_id, trials, set(), calibration, board, about, progress, ask_measured, camera)
+        return _go(book, experiment_id, trials, set(), calibration, board, about, progress, ask_measured, camera,
+                   grabber)
 
 
 def resume(book, experiment_id, url, progress=None, ask_measured=None, camera=None):
@@ -272,9 +306,9 @@ def resume(book, experiment_id, url, progress=None, ask_measured=None, camera=No
     done = {t.idx for t in book.trials(row["id"])}
     check_camera(camera, url)
     book.check_writable()
-    with session.connected(url, calibration) as board:
+    with _filming(camera) as grabber, session.connected(url, calibration) as board:
         about = _about(board)
         if row["firmware_build"] not in (None, about["firmware_build"]):
             raise BoardError(f"experiment {row['id']} ran on firmware build {row['firmware_build']}, but the board "
                              f"on {url} has build {about['firmware_build']}: start a new experiment.")
-        return _go(book, row["id"], trials, done, calibration, board, about, progress, ask_measured, camera)
+        return _go(book, row["id"], trials, done, calibration, board, about, progress, ask_measured, camera, grabber)

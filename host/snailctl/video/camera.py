@@ -46,18 +46,28 @@ class VirtualCamera:
         from snailctl.video import render
         return render.CODECS[self.options.get("codec", "mp4v")]
 
+    def checked(self):
+        """This camera, its options checked and OpenCV there (UsageError otherwise)."""
+        self.camera()
+        return self
+
 
 def parse(spec):
-    """The camera named by `--camera` text: 'snailsim' or 'snailsim://?key=value&...' (render.Camera's fields);
+    """The camera named by `--camera` text: 'snailsim' or 'snailsim://?key=value&...' (render.Camera's fields), a
+    VirtualCamera; a device index (0) or a stream's URL (http://host/stream.mjpg), a capture.DeviceCamera;
     UsageError (one sentence) for anything else."""
     text = str(spec).strip()
     if len(text) > SPEC_CHARS_MAX:
         raise UsageError(f"a camera is at most {SPEC_CHARS_MAX} characters, not {len(text)}.", "camera")
     url = urllib.parse.urlsplit(text)
     if text != VIRTUAL and not (url.scheme == VIRTUAL and not url.netloc and url.path in ("", "/")):
-        raise UsageError(f"the camera {text[:60]!r} is not one snailctl films with: give snailsim (the virtual "
-                         "camera, on snailsim:// or avrsim://), or snailsim://?noise=2&codec=mp4v&... (docs/video.md).",
-                         "camera")
+        from snailctl.video import capture
+        device = capture.parse(text)
+        if device is not None:
+            return device
+        raise UsageError(f"the camera {text[:60]!r} is not one snailctl films with: give a device index (0), a "
+                         "stream's URL (http://host/stream.mjpg, rtsp://...), snailsim (the virtual camera, on "
+                         "snailsim:// or avrsim://), or snailsim://?noise=2&codec=mp4v&... (docs/video.md).", "camera")
     options = dict(DEFAULTS)
     fields = {f.name: f for f in dataclasses.fields(_camera_fields())}
     for key, value in urllib.parse.parse_qsl(url.query, keep_blank_values=True):
@@ -89,9 +99,10 @@ def _value(key, text):
     return number
 
 
-def check_board(url, scheme):
-    """A virtual camera films a virtual board only: UsageError before anything is sent to another."""
-    if scheme not in ("snailsim", "avrsim"):
+def check_board(camera, url, scheme):
+    """A virtual camera films a virtual board only: UsageError before anything is sent to another. A real camera
+    films any board."""
+    if isinstance(camera, VirtualCamera) and scheme not in ("snailsim", "avrsim"):
         raise UsageError(f"the virtual camera films a virtual board's feet, and {url} has none: use --port "
                          "snailsim:// or avrsim://..., or leave --camera out.", "camera")
 

@@ -2,6 +2,7 @@
 tracker -> notebook -> figure, checked against the board's own feet; bad videos exit 2 and store nothing."""
 import hashlib
 import json
+import pathlib
 import sqlite3
 
 import pytest
@@ -145,12 +146,18 @@ def test_a_camera_on_a_real_board_or_a_camera_snailctl_cannot_film_with_is_refus
                                notebook=notebook)) == (
         "the virtual camera films a virtual board's feet, and /dev/ttyNOPE0 has none: use --port snailsim:// or "
         "avrsim://..., or leave --camera out.")
-    assert one_sentence(invoke(["experiment", "run", "fig8", "--port", "snailsim://", "--camera", "0"],
-                               notebook=notebook)).startswith("the camera '0' is not one snailctl films with")
+    assert one_sentence(invoke(["experiment", "run", "fig8", "--port", "snailsim://", "--camera", "rtp:0"],
+                               notebook=notebook)).startswith("the camera 'rtp:0' is not one snailctl films with")
     assert one_sentence(invoke(["experiment", "run", "fig8", "--port", "snailsim://", "--camera",
                                 "snailsim://?noise=99"], notebook=notebook)) == \
         "the camera's noise is from 0 to 50, not 99.0 (--camera)."
     assert not notebook.exists()
+    assert not pathlib.Path("/dev/video63").exists()    # a device index no camera has here: opened, and refused
+    assert one_sentence(invoke(["experiment", "run", "fig8", "--port", "snailsim://", "--camera", "63"],
+                               notebook=notebook), code=1) == \
+        "the camera 63 gives no picture: check that it is connected and that OpenCV can open it."
+    with sqlite3.connect(notebook) as db:               # the port never opened: no experiment, no trial
+        assert db.execute("SELECT count(*) FROM experiments").fetchone() == (0,)
 
 
 def check_filmed(notebook, doc, tolerance_mm):
