@@ -141,7 +141,7 @@ class Terminal:
         os.close(slave)
         self.seen = ""
 
-    def wait_for(self, pattern, timeout_s=60):
+    def wait_for(self, pattern, timeout_s=180):   # a bound against a hang, not a speed: loaded machines are slow
         deadline = time.monotonic() + timeout_s
         while True:
             found = list(re.finditer(pattern, self.seen))
@@ -159,7 +159,7 @@ class Terminal:
         """Press `key` and wait until `then` shows once more than before."""
         before = len(re.findall(then, self.seen))
         os.write(self.master, key.encode())
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + 180
         while len(re.findall(then, self.seen)) <= before:
             assert time.monotonic() < deadline, f"no {then!r} after {key!r}: {self.seen[-2000:]!r}"
             if select.select([self.master], [], [], 1.0)[0]:
