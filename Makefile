@@ -49,7 +49,7 @@ $(BUILD)/.deps-ok: Makefile
 
 # The .venv holds the versions the tests were run with: host/constraints.txt, which `make lock` writes.
 LOCK := $(ROOT)/host/constraints.txt
-EXTRAS := test,plot,fit,optimize
+EXTRAS := test,plot,fit,optimize,parquet
 venv: $(VENV)/.installed
 $(VENV)/.installed: host/pyproject.toml $(LOCK)
 	@mkdir -p $(BUILD)

@@ -5,17 +5,15 @@ table of docs/gaits.md; then how long each optimisation takes.
     python bench/gait_design.py            # table and timings
     python bench/gait_design.py --tables   # only the table (tests/docs/test_gaits_doc.py compares it)
 """
-import pathlib
 import sys
 import time
 
 from snailctl.design import search
 
-DOCS = pathlib.Path(__file__).resolve().parent.parent / "docs"
 CASES = [("paper's", None, "quasi-static"),
-         ("anchored", str(DOCS / "robots" / "anchored.toml"), "quasi-static"),
-         ("slippery", str(DOCS / "robots" / "slippery.toml"), "quasi-static"),
-         ("slippery", str(DOCS / "robots" / "slippery.toml"), "dynamic")]
+         ("anchored", "anchored", "quasi-static"),
+         ("slippery", "slippery", "quasi-static"),
+         ("slippery", "slippery", "dynamic")]
 
 
 def _e(pred):

@@ -4,7 +4,6 @@ and one whose inertia matters at T = 1 s, as the markdown tables of docs/model.m
     python bench/model_fig9.py            # tables and timings
     python bench/model_fig9.py --tables   # only the tables (tests/docs/test_model_doc.py compares them)
 """
-import pathlib
 import sys
 import time
 
@@ -15,8 +14,7 @@ from snailctl.model import chain, dynamic, quasistatic as model, robot
 from snailctl.model.robot import Foot, Robot
 from snailctl.table import calibration
 
-DOCS = pathlib.Path(__file__).resolve().parent.parent / "docs"
-ANCHORED, SLIPPERY = (robot.load(str(DOCS / "robots" / name)) for name in ("anchored.toml", "slippery.toml"))
+ANCHORED, SLIPPERY = (robot.load(name) for name in ("anchored", "slippery"))
 
 
 def _table(waveform, points):
@@ -89,8 +87,8 @@ def _disturbances():
 
 def tables():
     return "\n".join([
-        "Va in mm/s. (a) Pure cosine, 9 phases k T/9:", "", _table("cosine", 9), "",
-        "(b) Cosine-line, 13 phases k (3T/2)/13:", "", _table("cosine-line", 13), "",
+        "Va in mm/s. (a) Pure cosine, 9 phases k T/8 over T, both ends:", "", _table("cosine", 9), "",
+        "(b) Cosine-line, 13 phases k T/8 over 3T/2, both ends:", "", _table("cosine-line", 13), "",
         "Va in mm/s against the period, cosine-line at phi = T/2, the slippery robot (ratio: to the paper's 4A/3T):",
         "", _periods(), "",
         "The dynamic model's slip, cosine-line at phi = T/2 (58 mm/cycle without it):", "", _disturbances()])

@@ -40,7 +40,7 @@ def play(table, cycles, frames):
 
 
 @pytest.mark.parametrize("objective, robot", [("speed", None), ("efficiency", None),
-                                              ("speed", str(ROOT / "docs" / "robots" / "anchored.toml"))])
+                                              ("speed", "anchored")])
 def test_the_optimised_gait_on_the_emulated_firmware_walks_as_predicted(objective, robot, tmp_path):
     design, _, _ = search.design(objective, robot)
     gait = gaitfile.save(design.gait, tmp_path / "gait.csv")    # through its file, as a user runs it

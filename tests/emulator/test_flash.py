@@ -56,7 +56,8 @@ def test_snailctl_flash_writes_the_packaged_firmware_then_identifies_it():
         flashed, identified = done.stdout.splitlines()
         assert re.fullmatch(rf"flashed {board.pty}: \d+ bytes written and verified in \d+\.\d s", flashed)
         assert identified == f"snail board on {board.pty}: snailfw protocol v1, build {shipped.build_id:08x}"
-        assert "writing" in done.stderr and "verifying" in done.stderr     # avrdude's progress
+        # avrdude's progress outside a terminal: a line a quarter (a bar there showed only "writing", issue 19)
+        assert "writing: 100%" in done.stderr.splitlines() and "verifying: 100%" in done.stderr.splitlines()
         info = snailctl("info", "--port", board.pty)
         assert info.returncode == 0 and "note:" not in info.stdout       # the build it ships
 
@@ -70,6 +71,23 @@ def test_snailctl_flash_hex_writes_another_build_and_info_says_so(tmp_path):
         out = json.loads(done.stdout)
         assert out["hex"] == str(other) and out["bytes_written"] == out["bytes_verified"] > 7000
         assert out["build_id"] == f"{built_id():08x}"
+        assert out["board"] is None     # a pty has no USB ids: null, not "" (issue 19)
+
+
+FOREIGN = ":02000000FFCF30\n:00000001FF\n"   # a sketch that is not snailfw: rjmp to itself at 0
+
+
+def test_a_foreign_sketch_is_written_and_the_sentence_says_so(tmp_path):
+    """Issue 19: after writing a sketch that is not snailfw, the error said only "no answer"."""
+    other = tmp_path / "blink.hex"
+    other.write_text(FOREIGN)
+    with EmulatedUno() as board:
+        done = snailctl("flash", "--port", board.pty, "--hex", str(other))
+    assert done.returncode == 1
+    error = done.stderr.splitlines()[-1]
+    assert error.startswith(f"Error: avrdude wrote and verified 2 bytes of blink.hex on {board.pty}, but then the "
+                            "board did not answer as snailfw does ("), error
+    assert error.endswith("): is blink.hex a snailfw build?")
 
 
 @pytest.mark.parametrize("args, sentence", [

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from snailctl.board import hexfile, ports
 from snailctl.board.client import BoardClient
-from snailctl.errors import BoardError, ProtocolError, UsageError
+from snailctl.errors import BoardError, ProtocolError, SnailError, UsageError
 
 AVRDUDE = "avrdude"
 AVRDUDE_ARGS = ("-p", "atmega328p", "-c", "arduino", "-b", "115200")   # as `make flash`
@@ -78,7 +78,7 @@ class FlashResult:
     """What `snailctl flash` did: where, what, how much avrdude wrote and verified, and who answered after."""
 
     port: str
-    board: str
+    board: str                # what the USB ids say the board is (None: a port without them, a pty)
     hex_path: str
     bytes_written: int
     bytes_verified: int
@@ -177,9 +177,13 @@ def flash(url, hex_path=None, progress=None):
     try:
         board = BoardClient(port.serial, name=port.name, observer=port.observer)
         info = board.connect()
+    except SnailError as e:   # the write itself succeeded: say so, and what did not answer
+        raise type(e)(f"avrdude wrote and verified {written} bytes of {firmware.hex_path.name} on {device}, but then "
+                      f"the board did not answer as snailfw does ({str(e).rstrip('.')}): is "
+                      f"{firmware.hex_path.name} a snailfw build?") from None
     finally:
         port.close()
     if firmware.build_id is not None and info["build_id"] != firmware.build_id:
         raise ProtocolError(f"the board on {device} identifies snailfw build {info['build_id']:08x} after "
                             f"flashing build {firmware.build_id:08x}")
-    return FlashResult(device, listed.get(device, ""), str(firmware.hex_path), written, verified, seconds, info)
+    return FlashResult(device, listed.get(device) or None, str(firmware.hex_path), written, verified, seconds, info)

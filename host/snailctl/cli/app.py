@@ -44,6 +44,8 @@ COMMANDS = {
                 "Predict the motion of one gait: the quasi-static friction model, or the dynamic one."),
     "release": ("snailctl.cli.board_commands", "release",
                 "Stop sending pulses: the servos go limp, as after power-up."),
+    "robots": ("snailctl.cli.model_commands", "robots_cmd",
+               "List the robot files snailctl ships, each usable by its name: --robot slippery."),
     "run": ("snailctl.cli.board_commands", "run",
             "Plan a gait, check it, upload it, play it and summarise the motion."),
     "save": ("snailctl.cli.store_commands", "save",

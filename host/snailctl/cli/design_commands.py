@@ -23,7 +23,8 @@ def gait_group():
 @gait_options
 @option("--output", "-o", "output_path", required=True, metavar="FILE",
         help="The gait file to write: .toml or .csv.")
-def export(gait_args, output_path):
+@json_option
+def export(gait_args, output_path, as_json):
     """Write a built-in gait as a gait file: its table's own samples, which build the very same table.
 
     \b
@@ -32,8 +33,14 @@ def export(gait_args, output_path):
       snailctl run --gait cosine-line.toml --dry-run
     """
     from snailctl.gait import gaitfile
-    written = gaitfile.save(gaitfile.export(make_gait(gait_args)), output_path)
-    click.echo(f"wrote {render.gait_line(written)}")
+    gait = make_gait(gait_args)
+    written = gaitfile.save(gaitfile.export(gait), output_path)
+    if as_json:
+        from snailctl.cli import json_out
+        click.echo(json_text({"gait_file": written.source, "knots": len(written.times_s), "cycle_s": written.cycle_s,
+                              "from": json_out.gait(gait)}))
+    else:
+        click.echo(f"wrote {render.gait_line(written)}")
 
 
 @click.command()
@@ -51,13 +58,13 @@ def export(gait_args, output_path):
         help="An acceleration limit of the servos, mm/s^2 (slope change over the mean of the knot intervals).")
 @calibration_option
 @option("--output", "-o", "output_path", default=None, metavar="FILE",
-        help="The gait file to write (.toml or .csv)  [default: <objective>-gait.toml].")
+        help="The gait file to write (.toml or .csv)  [default: none, only the numbers are printed].")
 @json_option
 def optimize(objective, speed_mm_s, robot_path, model_name, friction_n, accel_mm_s2, calibration_path,
              output_path, as_json):
     """Find the fastest gait, or the most efficient one, that the servos allow, and write it as a gait file.
 
-    Searches every periodic gait within the calibration's pulse range and servo speed (max_mm_s), and
+    The gait file is written only where -o names it. Searches every periodic gait within the calibration's pulse range and servo speed (max_mm_s), and
     reports its Va, Pa and friction energy per mm beside the best cosine-line (best phase, fastest
     period the servos allow) under the same limits, with the ratio and the lower bound on energy per
     mm of any gait.
@@ -71,11 +78,11 @@ def optimize(objective, speed_mm_s, robot_path, model_name, friction_n, accel_mm
     from snailctl.cli import design_render
     from snailctl.design import search
     from snailctl.gait import gaitfile
-    output_path = output_path or f"{objective}-gait.toml"
-    gaitfile.check_output(output_path)   # before the search
+    if output_path is not None:
+        gaitfile.check_output(output_path)   # before the search
     result, phys, limits = search.design(objective, robot_path, model_name, calibration_path, friction_n,
                                          accel_mm_s2, speed_mm_s)
-    written = gaitfile.save(result.gait, output_path)
+    written = None if output_path is None else gaitfile.save(result.gait, output_path)
     if as_json:
         click.echo(json_text(design_render.as_dict(result, phys, written)))
     else:

@@ -18,7 +18,7 @@ def as_dict(design, phys, written):
     """The optimize document (docs/json.md)."""
     mine, base = _numbers(design.prediction), _numbers(design.baseline_prediction)
     return {"objective": design.objective, "model": phys.model_name,
-            "robot": None if phys.robot is None else phys.robot.source, "gait_file": written.source,
+            "robot": None if phys.robot is None else phys.robot.source, "gait_file": None if written is None else written.source,
             "cycle_s": design.gait.cycle_s, "knots": len(design.gait.times_s), **mine,
             "baseline": {"gait": json_out.gait(design.baseline_gait), **base},
             "ratio": {"va": _ratio(mine["va_mm_s"], base["va_mm_s"]),
@@ -54,6 +54,6 @@ def text(design, phys, limits, written):
         f"Va {design.mix.va_mm_s:.3f} mm/s at "
         f"{design.mix.energy_mj_per_mm:.4f} mJ/mm; no forward gait needs less than "
         f"{design.energy_bound_mj_per_mm:.4f} mJ/mm",
-        f"wrote {render.gait_line(written)}",
+        f"wrote {render.gait_line(written)}" if written is not None else "no gait file written (-o FILE writes one)",
     ]
     return "\n".join(lines)

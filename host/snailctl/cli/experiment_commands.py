@@ -4,7 +4,7 @@ import sys
 import click
 
 from snailctl.cli import json_out, notebook_render
-from snailctl.cli.options import calibration_option, json_option, option, port_option
+from snailctl.cli.options import calibration_option, json_option, option, port_option, speed_limit_option
 from snailctl.errors import UsageError, exit_code_stopped_by
 from snailctl.experiment import notebook, tracking   # light: sqlite3, csv; the rest loads when a command runs
 
@@ -98,13 +98,16 @@ def experiment():
 @option("--measure", "measure_mode", type=click.Choice(["auto", "always", "never"]), default="auto",
               envvar="SNAILCTL_MEASURE", show_envvar=True, show_default=True, help="Ask for the displacement you measured after each trial (auto: when the "
               "board reports none, i.e. a real robot, on a terminal).")
+@speed_limit_option
 @json_option
-def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, measure_mode, as_json):
+def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, measure_mode, ignore_speed_limit,
+            as_json):
     """Run a protocol: fig7, fig8, fig9-cosine, fig9-cosine-line or a TOML file.
 
     Every trial is planned and checked before the first starts; each finished trial is recorded
     in the notebook at once (gait, prediction, what the board reports, calibration, firmware).
-    Ctrl-C stops the robot and keeps the trials done; --resume ID goes on.
+    Ctrl-C stops the robot and keeps the trials done; --resume ID goes on, on the experiment's own
+    port unless --port says another. `snailctl experiment list` lists the built-in protocols.
 
     \b
     Example:
@@ -115,13 +118,19 @@ def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, meas
     if (protocol is None) == (resume_id is None):
         raise UsageError("give a PROTOCOL (fig7, fig8, fig9-cosine, fig9-cosine-line or a .toml file), "
                          "or --resume ID, not both.")
-    if resume_id is not None and click.get_current_context().get_parameter_source("calibration_path") \
-            == click.core.ParameterSource.COMMANDLINE:
+    ctx = click.get_current_context()
+    if resume_id is not None and ctx.get_parameter_source("calibration_path") == click.core.ParameterSource.COMMANDLINE:
         raise UsageError("--resume goes on with the experiment's own calibration: leave --calibration out.")
+    if resume_id is not None and ignore_speed_limit:
+        raise UsageError("--resume goes on with the experiment's own protocol, its speed limit as it was: leave "
+                         "--ignore-speed-limit out.")
+    port_given = ctx.get_parameter_source("port_url") not in (click.core.ParameterSource.DEFAULT, None)
     from snailctl.experiment import protocols, runner
     from snailctl.table import calibration
     if resume_id is None:
         proto = protocols.load(protocol)
+        if ignore_speed_limit:
+            proto = protocols.without_speed_limit(proto)
         cal = calibration.load(calibration_path)
         protocols.plan(proto, cal)          # bad input: one sentence before the notebook or a port is opened
     progress = ProgressLine()
@@ -130,6 +139,7 @@ def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, meas
             if resume_id is None:
                 outcome = runner.run(book, proto, cal, port_url, progress, _asker(measure_mode))
             else:
+                port_url = port_url if port_given else book.experiment(resume_id)["port"]
                 outcome = runner.resume(book, resume_id, port_url, progress, _asker(measure_mode))
         finally:
             progress.end()
@@ -141,7 +151,7 @@ def run_cmd(protocol, resume_id, port_url, notebook_path, calibration_path, meas
             click.echo(f"notebook: {book.path}")
     if outcome.interrupted:
         click.echo(f"stopped by {outcome.stopped_by} after {len(outcome.trials)} of {outcome.trials_planned} "
-                   f"trials: `snailctl experiment run --resume {outcome.experiment_id}` goes on.", err=True)
+                   f"trials: `{runner.resume_command(outcome.experiment_id, port_url, book.path)}` goes on.", err=True)
         sys.exit(exit_code_stopped_by(outcome.stopped_by))
 
 
@@ -179,14 +189,16 @@ def measure_cmd(trial_id, measured_mm, notebook_path, as_json):
 @option("--time-unit", type=click.Choice(list(tracking.TIME_UNITS_S)), default="s", show_default=True,
               help="The time column's unit.")
 @option("--reverse", is_flag=True, help="Positions grow from head to tail in the video: flip them.")
+@option("--replace", is_flag=True, help="Replace a displacement entered by hand with the tracked one.")
 @notebook_option
 @json_option
-def track_cmd(trial_id, csv_path, time_column, foot1, foot2, foot3, unit, time_unit, reverse, notebook_path, as_json):
+def track_cmd(trial_id, csv_path, time_column, foot1, foot2, foot3, unit, time_unit, reverse, replace, notebook_path,
+              as_json):
     """Import a trial's foot trajectories from a video-tracking CSV (Tracker, Kinovea).
 
     The whole trajectory is stored; the trial's measured displacement becomes the tracked feet's
-    mean displacement from the first to the last frame (a measurement it had already is replaced,
-    and said).
+    mean displacement from the first to the last frame. A displacement entered by hand is kept:
+    the import is refused, naming it, unless --replace (an earlier tracked one is replaced, and said).
 
     \b
     Example:
@@ -196,7 +208,7 @@ def track_cmd(trial_id, csv_path, time_column, foot1, foot2, foot3, unit, time_u
                          unit=unit, time_unit=time_unit, reverse=reverse)
     measured_mm = traj.displacement_mm()
     with open_book(notebook_path) as book:
-        tid, _, replaced = book.add_trajectory(trial_id, traj, measured_mm)
+        tid, _, replaced = book.add_trajectory(trial_id, traj, measured_mm, replace=replace)
     feet, source = sorted(traj.x_mm), f"tracking:{traj.source_name}"
     if as_json:
         doc = notebook_render.measured_json(tid, measured_mm, source, replaced)
@@ -204,3 +216,42 @@ def track_cmd(trial_id, csv_path, time_column, foot1, foot2, foot3, unit, time_u
     else:
         click.echo(f"trial {tid}: {len(traj.t_s)} frames of feet {', '.join(str(f) for f in feet)} imported, "
                    f"{notebook_render.measured(measured_mm, replaced)}")
+
+
+@experiment.command("list")
+@json_option
+def list_cmd(as_json):
+    """List the built-in protocols: name, waveform, periods, phases, trials.
+
+    \b
+    Example:
+      snailctl experiment list
+      snailctl experiment show fig9-cosine-line
+    """
+    from snailctl.experiment import protocols
+    docs = [protocols.summary(name, proto) for name, proto in protocols.BUILT_IN.items()]
+    if as_json:
+        click.echo(json_out.dumps(docs))
+    else:
+        click.echo(notebook_render.protocols(docs))
+
+
+@experiment.command("show")
+@click.argument("protocol")
+@calibration_option
+@json_option
+def show_cmd(protocol, calibration_path, as_json):
+    """Show a protocol (built-in, or a TOML file) and every trial it plans, in the order they play.
+
+    \b
+    Example:
+      snailctl experiment show fig8
+      snailctl experiment show my-sweep.toml --json
+    """
+    from snailctl.experiment import protocols
+    from snailctl.table import calibration
+    proto = protocols.load(protocol)
+    trials = protocols.plan(proto, calibration.load(calibration_path))
+    doc = dict(protocols.summary(protocol, proto), protocol=proto.as_dict(),
+               trials=[protocols.trial_summary(t) for t in trials])
+    click.echo(json_out.dumps(doc) if as_json else notebook_render.protocol(doc))

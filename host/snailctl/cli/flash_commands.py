@@ -8,17 +8,30 @@ from snailctl.cli.options import json_option, option, port_option
 
 
 class _Bars:
-    """One progress bar on stderr per avrdude phase (writing, verifying)."""
+    """One progress bar on stderr per avrdude phase (writing, verifying); outside a terminal, where a bar would
+    show only its label, a line at each quarter ("writing: 25%")."""
 
-    def __init__(self):
+    def __init__(self, tty=None):
         self.phase, self.bar, self.done = None, None, 0
+        self.tty = sys.stderr.isatty() if tty is None else tty
 
     def __call__(self, phase, fraction):
         if phase != self.phase:
             self.close()
             self.phase, self.done = phase, 0
-            self.bar = click.progressbar(length=100, label=f"{phase:9}", file=sys.stderr, show_eta=False).__enter__()
-        step = int(fraction * 100) - self.done
+            if self.tty:
+                self.bar = click.progressbar(length=100, label=f"{phase:9}", file=sys.stderr,
+                                             show_eta=False).__enter__()
+            else:
+                click.echo(f"{phase}: 0%", err=True)
+        percent = int(fraction * 100)
+        if not self.tty:
+            for quarter in (25, 50, 75, 100):
+                if self.done < quarter <= percent:
+                    click.echo(f"{phase}: {quarter}%", err=True)
+            self.done = max(self.done, percent)
+            return
+        step = percent - self.done
         if step > 0:
             self.bar.update(step)
             self.done += step

@@ -61,7 +61,7 @@ def gait(g):
 
 def _prediction(p):
     slip = getattr(p, "slip_mm_per_cycle", None)
-    return {"phase_s": p.phase_s, "phase_fraction": p.phase_s / p.cycle_s, "net_mm_per_cycle": p.net_mm_per_cycle,
+    return {"phase_s": p.phase_s, "phase_T": p.phase_s / p.period_s, "net_mm_per_cycle": p.net_mm_per_cycle,
             "va_mm_s": p.va_mm_s, "pa_mw": p.pa_mw, "feet_mm_per_cycle": list(p.feet_mm_per_cycle),
             "slip_mm_per_cycle": None if slip is None else [float(x) for x in slip]}
 

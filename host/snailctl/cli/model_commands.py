@@ -97,8 +97,8 @@ def predict(gait_args, phys, calibration_path, ignore_speed_limit, as_json):
 @click.command()
 @option("--over", type=click.Choice(["phase", "period"]), default="phase", show_default=True,
         help="phase: N phases across the cycle; period: the periods of --periods at one --phase.")
-@option("--points", type=int, default=12, show_default=True, metavar="N",
-        help="Number of equidistant phases k * cycle / N (--over phase).")
+@option("--points", type=int, default=13, show_default=True, metavar="N",
+        help="Number of equidistant phases over the cycle, both ends included: k * cycle / (N - 1) (--over phase).")
 @option("--periods", "periods_text", default=None, metavar="LIST",
         help=f"Periods T in s for --over period, in place of --period  [default: {DEFAULT_PERIODS}].")
 @gait_options_optional_phase
@@ -109,7 +109,7 @@ def sweep(over, points, periods_text, gait_args, phys, calibration_path, ignore_
 
     \b
     Example:
-      snailctl sweep --points 24 --waveform cosine
+      snailctl sweep --points 9 --waveform cosine
       snailctl sweep --over period --phase T/2 --periods 0.5,1,2,5 --model dynamic --robot my-robot.toml
     """
     from snailctl.model import predictions
@@ -156,3 +156,28 @@ def calibration_cmd(calibration_path, as_json):
     cal = calibration.load(calibration_path)
     source = calibration_path or "built-in defaults"
     click.echo(json_text(json_out.calibration(cal, source)) if as_json else render.calibration(cal, source))
+
+
+@click.command("robots")
+@json_option
+def robots_cmd(as_json):
+    """List the robot files snailctl ships, each usable by its name: --robot slippery.
+
+    \b
+    Example:
+      snailctl robots
+      snailctl predict --model dynamic --period 1 --robot slippery
+    """
+    from snailctl.model import robot as robots
+    rows = []
+    for name, path in robots.shipped().items():
+        robot = robots.load(path)
+        rows.append({"name": name, "file": path, "description": robots.description(path),
+                     "feet": [dict(vars(f)) for f in robot.feet]})
+    if as_json:
+        click.echo(json_text(rows))
+        return
+    for r in rows:
+        masses = ", ".join(f"{f['mass_kg']:g}" for f in r["feet"])
+        mus = ", ".join(f"{f['mu_forward']:g}/{f['mu_backward']:g}" for f in r["feet"])
+        click.echo(f"{r['name']}: {r['description']}\n    mass_kg {masses}; mu forward/backward {mus}\n    {r['file']}")

@@ -1,6 +1,4 @@
-"""snailctl notebook: list, show and export what the lab notebook holds; check its file."""
-import csv
-import io
+"""snailctl notebook: list, show and export what the lab notebook holds; notes, tags, deleting; check its file."""
 import sys
 
 import click
@@ -14,7 +12,7 @@ from snailctl.experiment import notebook
 
 @click.group("notebook")
 def notebook_group():
-    """Read the lab notebook: its experiments and their trials.
+    """Read the lab notebook: its experiments and their trials; note, tag, export, delete.
 
     \b
     Example:
@@ -44,8 +42,9 @@ def list_cmd(notebook_path, as_json):
 @notebook_group.command("show")
 @click.argument("experiment_id", metavar="ID")
 @notebook_option
-def show_cmd(experiment_id, notebook_path):
-    """Show one experiment and its trials.
+@json_option
+def show_cmd(experiment_id, notebook_path, as_json):
+    """Show one experiment and its trials in the order played, with their notes and tags.
 
     \b
     Example:
@@ -53,40 +52,150 @@ def show_cmd(experiment_id, notebook_path):
     """
     with open_book(notebook_path) as book:
         row = book.experiment(experiment_id)
-        trials = [dict(t.row, trial_id=t.id) for t in book.trials(experiment_id)]
-    click.echo(notebook_render.experiment(row, trials))
-
-
-def _experiment_json(book, experiment_id):
-    return {"experiment_id": experiment_id, "trials": [t.as_dict() for t in book.trials(experiment_id)]}
+        trials = book.trials(experiment_id)
+        notes, tags = book.notes(row["id"]), book.tags(row["id"])
+    if as_json:
+        click.echo(json_out.dumps(notebook_render.experiment_json(row, trials, notes, tags)))
+    else:
+        click.echo(notebook_render.experiment(row, [dict(t.row, trial_id=t.id) for t in trials], notes, tags))
 
 
 @notebook_group.command("export")
 @click.argument("experiment_id", metavar="[ID]", required=False)
-@option("--format", "fmt", type=click.Choice(["csv", "json"]), default="csv", show_default=True,
-              help="CSV (one row a trial, the --json keys as its header) or JSON.")
+@option("--format", "fmt", type=click.Choice(["csv", "json", "parquet"]), default="csv", show_default=True,
+        help="CSV, JSON (a list of row objects) or Parquet (-o FILE; the parquet extra).")
+@option("--output", "-o", "output_path", metavar="FILE", default=None,
+        help="Write the export here  [default: stdout; Parquet needs a file].")
+@option("--trajectories", is_flag=True,
+        help="The tracked trajectories instead of the trials: a row a foot a frame (trial, t_s, foot, x_mm).")
 @notebook_option
-def export_cmd(experiment_id, fmt, notebook_path):
-    """Print the trials of one experiment (or of all) as CSV or JSON, for pandas or a spreadsheet.
+def export_cmd(experiment_id, fmt, output_path, trajectories, notebook_path):
+    """Export the trials of one experiment (or of all) as tidy data: one row a trial, flat columns.
+
+    Columns: experiment, experiment_name, trial, repeat, order, waveform, period_s, phase_s, phase_T
+    (phase/T), cycle_s, cycles, predicted_mm, predicted_va_mm_s, device_mm, measured_mm, measured_source
+    (hand, tracked, tracked-video, none), port, firmware_build, started_at, notes, tags. pandas reads
+    each in one call: read_csv, read_json, read_parquet.
 
     \b
     Example:
-      snailctl notebook export 1 --format csv > trials.csv
-      snailctl notebook export --format json
+      snailctl notebook export 1 -o trials.csv
+      snailctl notebook export --format parquet -o trials.parquet
+      snailctl notebook export 1 --trajectories -o feet.csv
     """
+    from snailctl.experiment import export
+    from snailctl.textfile import check_path
+    export.check(fmt, output_path)
+    if output_path is not None:
+        check_path(output_path, "export file", "output_path")
     with open_book(notebook_path) as book:
         ids = [book.experiment(experiment_id)["id"]] if experiment_id else [e["id"] for e in book.experiments()]
-        experiments = [_experiment_json(book, i) for i in ids]
-    if fmt == "json":
-        click.echo(json_out.dumps(experiments[0] if experiment_id else experiments))
-        return
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(("experiment_id", *notebook.TRIAL_KEYS))
-    for e in experiments:
-        for t in e["trials"]:
-            writer.writerow((e["experiment_id"], *("" if t[k] is None else t[k] for k in notebook.TRIAL_KEYS)))
-    click.echo(out.getvalue(), nl=False)
+        if trajectories:
+            rows, columns = export.trajectory_rows(book, ids), export.TRAJECTORY_COLUMNS
+        else:
+            rows, columns = export.trial_rows(book, ids), export.TRIAL_COLUMNS
+    if fmt == "parquet":
+        _written(lambda: export.write_parquet(rows, columns, output_path), output_path)
+    elif output_path is None:
+        click.echo(export.text(rows, columns, fmt), nl=False)
+    else:
+        data = export.text(rows, columns, fmt)
+        _written(lambda: open(output_path, "w", encoding="utf-8", newline="").write(data), output_path)
+    if output_path is not None:
+        click.echo(f"wrote {len(rows)} {'points' if trajectories else 'trials'} to {output_path}", err=True)
+
+
+def _written(write, path):
+    """Run `write`; a file that cannot be written is one sentence (exit 2)."""
+    from snailctl.errors import UsageError
+    try:
+        write()
+    except OSError as e:
+        raise UsageError(f"cannot write {path}: {e.strerror or e}.", "output_path") from None
+
+
+@notebook_group.command("note")
+@click.argument("target_id", metavar="ID")
+@click.argument("text")
+@option("--trial", "on_trial", is_flag=True, help="ID is a trial's id: note that trial, not an experiment.")
+@notebook_option
+@json_option
+def note_cmd(target_id, text, on_trial, notebook_path, as_json):
+    """Add a note to an experiment (or, with --trial, to one trial): shown by show, exported with it.
+
+    \b
+    Example:
+      snailctl notebook note 2 "new rubber feet; floor mopped"
+      snailctl notebook note 14 --trial "the tail servo stalled at the end"
+    """
+    with open_book(notebook_path) as book:
+        eid, tid = book.add_note(target_id, text, trial=on_trial)
+    if as_json:
+        click.echo(json_out.dumps({"experiment_id": eid, "trial_id": tid, "note": text.strip()}))
+    else:
+        click.echo(f"noted on {'trial ' + str(tid) if tid else 'experiment ' + str(eid)}")
+
+
+@notebook_group.command("tag")
+@click.argument("target_id", metavar="ID")
+@click.argument("tag")
+@option("--trial", "on_trial", is_flag=True, help="ID is a trial's id: tag that trial, not an experiment.")
+@option("--remove", is_flag=True, help="Remove the tag.")
+@notebook_option
+@json_option
+def tag_cmd(target_id, tag, on_trial, remove, notebook_path, as_json):
+    """Tag an experiment (or, with --trial, one trial): a word, shown by show and exported.
+
+    \b
+    Example:
+      snailctl notebook tag 2 new-feet
+      snailctl notebook tag 14 --trial outlier
+    """
+    with open_book(notebook_path) as book:
+        eid, tid, changed = book.set_tag(target_id, tag, trial=on_trial, remove=remove)
+        tags = book.tags(eid).get(tid, [])
+    what = f"trial {tid}" if tid else f"experiment {eid}"
+    if as_json:
+        click.echo(json_out.dumps({"experiment_id": eid, "trial_id": tid, "tags": tags, "changed": changed}))
+    else:
+        click.echo(f"{what}: tags {', '.join(tags) or 'none'}" + ("" if changed else " (unchanged)"))
+
+
+@notebook_group.command("delete")
+@click.argument("experiment_id", metavar="ID")
+@option("--yes", is_flag=True, help="Delete without asking.")
+@notebook_option
+@json_option
+def delete_cmd(experiment_id, yes, notebook_path, as_json):
+    """Delete an experiment whole: its trials, trajectories, notes and tags (asks first, unless --yes).
+
+    \b
+    Example:
+      snailctl notebook delete 3
+      snailctl notebook delete 3 --yes
+    """
+    from snailctl.errors import UsageError
+    with open_book(notebook_path) as book:
+        row = book.experiment(experiment_id)
+        if not yes:
+            question = (f"delete experiment {row['id']} ({row['name']}, {len(book.trials(row['id']))} trials) from "
+                        f"{book.path}?")
+            try:
+                answer = click.confirm(question, default=False, err=True)
+            except click.Abort as e:
+                if isinstance(e.__context__, EOFError):
+                    raise UsageError("no answer to the question: nothing deleted (--yes deletes without asking).",
+                                     "yes") from None
+                raise
+            if not answer:
+                click.echo("nothing deleted", err=True)
+                return
+        counts = book.delete_experiment(row["id"])
+    if as_json:
+        click.echo(json_out.dumps({"experiment_id": row["id"], "deleted": counts}))
+    else:
+        click.echo(f"deleted experiment {row['id']} ({counts['trials']} trials, {counts['trajectories']} "
+                   f"trajectories, {counts['notes']} notes, {counts['tags']} tags)")
 
 
 @notebook_group.command("check")

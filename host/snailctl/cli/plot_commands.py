@@ -2,13 +2,14 @@
 import click
 
 from snailctl.cli.experiment_commands import notebook_option, open_book
-from snailctl.cli.options import gait_options, gait_options_without_phase, make_gait, option
+from snailctl.cli.options import gait_options, gait_options_without_phase, json_option, make_gait, option
 from snailctl.errors import UsageError
 
 output_options = [
     option("--output", "-o", "output_path", metavar="FILE", default=None,
                  help="Write the figure here: PNG, SVG or PDF by the extension."),
     option("--show", is_flag=True, help="Also open the figure in a window."),
+    json_option,
 ]
 
 
@@ -16,6 +17,13 @@ def _output(fn):
     for option in reversed(output_options):
         fn = option(fn)
     return fn
+
+
+def _drawn(kind, path, show, as_json):
+    """What a plot command prints once the figure is written: nothing, or with --json the figure's file."""
+    if as_json:
+        from snailctl.cli import json_out
+        click.echo(json_out.dumps({"plot": kind, "file": None if path is None else str(path), "shown": bool(show)}))
 
 
 def _drawable(trial):
@@ -47,7 +55,7 @@ def plot():
 @gait_options
 @option("--cycles", type=int, default=1, show_default=True, metavar="N", help="Cycles to draw.")
 @_output
-def schedule(gait_args, cycles, output_path, show):
+def schedule(gait_args, cycles, output_path, show, as_json):
     """L1 and L2 against time and the model's three feet (the paper's Fig. 3, 4, 5), for any gait.
 
     \b
@@ -60,6 +68,7 @@ def schedule(gait_args, cycles, output_path, show):
         raise UsageError(f"the number of cycles to draw must be from 1 to 100, not {cycles}.", "cycles")
     from snailctl.plot import model_figures
     canvas.save(model_figures.schedule(gait, cycles), path, show)
+    _drawn("schedule", path, show, as_json)
 
 
 @plot.command()
@@ -67,7 +76,7 @@ def schedule(gait_args, cycles, output_path, show):
 @option("--friction-n", "friction_n", type=float, default=1.0, show_default=True, metavar="N",
               help="Kinetic friction on each moving foot, in N (scales Pa).")
 @_output
-def polar(gait_args, friction_n, output_path, show):
+def polar(gait_args, friction_n, output_path, show, as_json):
     """Va and Pa against the phase on the paper's polar axes (Fig. 6), for either waveform.
 
     \b
@@ -79,13 +88,14 @@ def polar(gait_args, friction_n, output_path, show):
     from snailctl.model import quasistatic as model
     from snailctl.plot import model_figures
     canvas.save(model_figures.polar(gait, model.check_friction(friction_n)), path, show)
+    _drawn("polar", path, show, as_json)
 
 
 @plot.command()
 @click.argument("trial_id", metavar="TRIAL")
 @notebook_option
 @_output
-def trajectory(trial_id, notebook_path, output_path, show):
+def trajectory(trial_id, notebook_path, output_path, show, as_json):
     """A trial's feet: the model (solid) and the tracked feet (dashed) against time (Fig. 7, 8).
 
     \b
@@ -98,13 +108,14 @@ def trajectory(trial_id, notebook_path, output_path, show):
         points = book.trajectory_points(trial.id)
     from snailctl.plot import notebook_figures
     canvas.save(notebook_figures.trajectory(trial.row, points), path, show)
+    _drawn("trajectory", path, show, as_json)
 
 
 @plot.command()
 @click.argument("experiment_id", metavar="EXPERIMENT")
 @notebook_option
 @_output
-def sweep(experiment_id, notebook_path, output_path, show):
+def sweep(experiment_id, notebook_path, output_path, show, as_json):
     """Va against the phase: the model per period, the board's and the measured points (Fig. 9).
 
     \b
@@ -119,3 +130,4 @@ def sweep(experiment_id, notebook_path, output_path, show):
         raise UsageError(f"experiment {row['id']} has no recorded trials to plot yet.")
     from snailctl.plot import notebook_figures
     canvas.save(notebook_figures.sweep(trials, f"experiment {row['id']}: {row['name']}"), path, show)
+    _drawn("sweep", path, show, as_json)

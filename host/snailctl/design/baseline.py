@@ -5,8 +5,8 @@ import math
 
 from snailctl.gait.schedule import Gait
 
-PHASES = 360        # k * cycle / 360: T/2 (k = 120) is among them
-DYNAMIC_PHASES = 24  # T/2 is k = 8
+PHASES = 361        # k * cycle / 360, both ends: T/2 (k = 120) is among them
+DYNAMIC_PHASES = 25  # k * cycle / 24: T/2 is k = 8
 
 
 def fastest_cosine_line(limits, phase_s=None):

@@ -139,7 +139,7 @@ def start(robot_path, calibration, seed=0):
         source = "the paper's robot"
     else:
         robots.load(robot_path)          # every check, with its sentence
-        with open(robot_path, "rb") as f:
+        with open(robots.resolve(robot_path), "rb") as f:
             tables = [dict(t) for t in tomllib.load(f)["foot"]]
         source = str(robot_path)
     if isinstance(seed, bool) or not isinstance(seed, int):

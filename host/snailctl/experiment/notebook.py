@@ -32,6 +32,7 @@ BUSY_TIMEOUT_S = 10.0         # how long a lock another connection holds is wait
 ID_MAX = 2 ** 63 - 1          # SQLite's largest INTEGER: every experiment and trial id is from 1 to this
 APPLICATION_ID = 0x534E4C42   # "SNLB"
 TRIAL_KEYS = ("trial_id", "waveform", "period_s", "phase_s", "cycles", "predicted_mm", "device_mm", "measured_mm")
+MEASURED_SOURCES = ("hand", "tracked", "tracked-video", "none")
 
 # MIGRATIONS[k] takes a notebook from user_version k to k + 1.
 MIGRATIONS = (
@@ -64,7 +65,22 @@ MIGRATIONS = (
     CREATE INDEX trajectory_points_by_trajectory ON trajectory_points (trajectory_id, t_s);
     """,
 )
+# Issue 19, its own step: a trial's repeat of its condition (idx is its place in the order played, as it always
+# was), and the lab's notes and tags on an experiment or one of its trials (trial_id null: the experiment's).
+LAB_DAY = """
+    ALTER TABLE trials ADD COLUMN repeat INTEGER NOT NULL DEFAULT 1;
+    CREATE TABLE notes (
+        id INTEGER PRIMARY KEY, experiment_id INTEGER NOT NULL REFERENCES experiments(id),
+        trial_id INTEGER REFERENCES trials(id), text TEXT NOT NULL, written_at TEXT NOT NULL);
+    CREATE TABLE tags (
+        id INTEGER PRIMARY KEY, experiment_id INTEGER NOT NULL REFERENCES experiments(id),
+        trial_id INTEGER REFERENCES trials(id), tag TEXT NOT NULL, tagged_at TEXT NOT NULL);
+    """
+MIGRATIONS = MIGRATIONS + (LAB_DAY,)
 VERSION = len(MIGRATIONS)
+NOTE_CHARS_MAX = 10_000       # a note: a paragraph or a few, not a file
+TAG_CHARS_MAX = 64            # a tag: a word or two
+TAGS_MAX = 100                # tags on one experiment or trial
 
 
 def default_path(environ=None):
@@ -119,9 +135,11 @@ class Trial:
         return json.loads(self.row["gait_json"])
 
     def as_dict(self):
-        """The trial in the --json schema (TRIAL_KEYS)."""
-        out = {"trial_id": self.row["id"]}
+        """The trial in the --json schema (TRIAL_KEYS): `order` its place in the order played (from 1), `repeat`
+        its repeat of its condition, `phase_T` the phase over T (the paper's axes)."""
+        out = {"trial_id": self.row["id"], "repeat": self.row.get("repeat", 1), "order": self.row["idx"] + 1}
         out.update({k: self.row[k] for k in TRIAL_KEYS[1:]})
+        out["phase_T"] = self.row["phase_s"] / self.row["period_s"]
         return out
 
 
@@ -370,13 +388,19 @@ class Notebook:
 
     # trajectories
 
-    def add_trajectory(self, trial_id, trajectory, measured_mm):
+    def add_trajectory(self, trial_id, trajectory, measured_mm, replace=False):
         """Store a tracked trajectory whole (its source text and every point) and the trial's measured mm: (the
-        trial's id, the trajectory's id, the measurement it replaced or None)."""
+        trial's id, the trajectory's id, the measurement it replaced or None). A measurement entered by hand is
+        replaced only with `replace`: UsageError naming it otherwise, and nothing is written."""
         tid, measured_mm = _id(trial_id, "trial"), check_measured(measured_mm)
 
         def work(db):
             replaced = self._replacing(db, tid)
+            if replaced is not None and not replace and measured_kind(replaced["measured_source"]) == "hand":
+                raise UsageError(
+                    f"trial {tid} has a displacement entered by hand, {replaced['measured_mm']:+.2f} mm: the tracked "
+                    f"{measured_mm:+.2f} mm would replace it; --replace replaces it (nothing was imported).",
+                    "replace")
             trajectory_id = db.execute(
                 "INSERT INTO trajectories (trial_id, source_name, source_text, columns_json, imported_at)"
                 " VALUES (?, ?, ?, ?, ?)",
@@ -404,6 +428,126 @@ class Notebook:
             if problem:
                 raise damaged(self.path, problem)
         return [(p["t_s"], p["x1_mm"], p["x2_mm"], p["x3_mm"]) for p in points]
+
+
+    # notes, tags, deleting
+
+    def _target(self, db, experiment_id, trial_id):
+        """(experiment id, trial id or None) of a note's or tag's target, read inside the write's transaction."""
+        if trial_id is not None:
+            row = db.execute("SELECT experiment_id FROM trials WHERE id = ?", (trial_id,)).fetchone()
+            if row is None:
+                raise UsageError(f"the notebook {self.path} has no trial {trial_id}.")
+            return row["experiment_id"], trial_id
+        if db.execute("SELECT 1 FROM experiments WHERE id = ?", (experiment_id,)).fetchone() is None:
+            raise UsageError(f"the notebook {self.path} has no experiment {experiment_id}.")
+        return experiment_id, None
+
+    def add_note(self, target_id, text, trial=False):
+        """A note on experiment `target_id` (or on trial `target_id`): its (experiment id, trial id or None)."""
+        tid = _id(target_id, "trial" if trial else "experiment")
+        text = check_text(text, "note", NOTE_CHARS_MAX)
+
+        def work(db):
+            eid, trial_id = self._target(db, None if trial else tid, tid if trial else None)
+            db.execute("INSERT INTO notes (experiment_id, trial_id, text, written_at) VALUES (?, ?, ?, ?)",
+                       (eid, trial_id, text, now()))
+            return eid, trial_id
+        return self._transaction(work)
+
+    def set_tag(self, target_id, tag, trial=False, remove=False):
+        """Tag experiment `target_id` (or trial `target_id`), or remove the tag: (experiment id, trial id or None,
+        whether anything changed)."""
+        tid = _id(target_id, "trial" if trial else "experiment")
+        tag = check_tag(tag)
+
+        def work(db):
+            eid, trial_id = self._target(db, None if trial else tid, tid if trial else None)
+            same = "experiment_id = ? AND trial_id IS ? AND tag = ?"
+            there = db.execute(f"SELECT count(*) FROM tags WHERE {same}", (eid, trial_id, tag)).fetchone()[0]
+            if remove:
+                db.execute(f"DELETE FROM tags WHERE {same}", (eid, trial_id, tag))
+                return eid, trial_id, bool(there)
+            if there:
+                return eid, trial_id, False
+            held = db.execute("SELECT count(*) FROM tags WHERE experiment_id = ? AND trial_id IS ?",
+                              (eid, trial_id)).fetchone()[0]
+            if held >= TAGS_MAX:
+                raise UsageError(f"{'trial' if trial else 'experiment'} {tid} has {held} tags already: at most "
+                                 f"{TAGS_MAX}.")
+            db.execute("INSERT INTO tags (experiment_id, trial_id, tag, tagged_at) VALUES (?, ?, ?, ?)",
+                       (eid, trial_id, tag, now()))
+            return eid, trial_id, True
+        return self._transaction(work)
+
+    def notes(self, experiment_id):
+        """{trial id or None (the experiment's): [note texts, oldest first]} of one experiment."""
+        out = {}
+        rows = self._rows("SELECT * FROM notes WHERE experiment_id = ? ORDER BY id", (_id(experiment_id),))
+        for r in rows:
+            self._checked("notes", r, f"note {r['id']}")
+            out.setdefault(r["trial_id"], []).append(r["text"])
+        return out
+
+    def tags(self, experiment_id):
+        """{trial id or None (the experiment's): [tags, sorted]} of one experiment."""
+        out = {}
+        rows = self._rows("SELECT * FROM tags WHERE experiment_id = ? ORDER BY tag", (_id(experiment_id),))
+        for r in rows:
+            self._checked("tags", r, f"tag {r['id']}")
+            out.setdefault(r["trial_id"], []).append(r["tag"])
+        return out
+
+    def delete_experiment(self, experiment_id):
+        """Delete an experiment whole (its trials, their trajectories, its notes and tags) in one transaction:
+        {what: rows deleted}."""
+        eid = _id(experiment_id)
+
+        def work(db):
+            if db.execute("SELECT 1 FROM experiments WHERE id = ?", (eid,)).fetchone() is None:
+                raise UsageError(f"the notebook {self.path} has no experiment {experiment_id}.")
+            trials = "SELECT id FROM trials WHERE experiment_id = ?"
+            trajectories = f"SELECT id FROM trajectories WHERE trial_id IN ({trials})"
+            counts = {}
+            for table, where in (("trajectory_points", f"trajectory_id IN ({trajectories})"),
+                                 ("trajectories", f"trial_id IN ({trials})"), ("notes", "experiment_id = ?"),
+                                 ("tags", "experiment_id = ?"), ("trials", "experiment_id = ?"),
+                                 ("experiments", "id = ?")):
+                counts[table] = db.execute(f"DELETE FROM {table} WHERE {where}", (eid,)).rowcount
+            return counts
+        return self._transaction(work)
+
+
+def check_text(text, what, chars_max):
+    """A note's text: not blank, at most `chars_max` characters, no NUL (UsageError naming `what`)."""
+    if not isinstance(text, str) or not text.strip():
+        raise UsageError(f"a {what} needs some text.", what)
+    if len(text) > chars_max:
+        raise UsageError(f"a {what} is at most {chars_max} characters, not {len(text)}.", what)
+    if "\0" in text:
+        raise UsageError(f"a {what} holds no NUL character.", what)
+    return text.strip()
+
+
+def check_tag(tag):
+    """A tag: 1 to TAG_CHARS_MAX characters of letters, digits and `-_.:/`, no space (UsageError otherwise)."""
+    text = tag if isinstance(tag, str) else ""
+    if not 1 <= len(text) <= TAG_CHARS_MAX or not all(c.isalnum() or c in "-_.:/" for c in text):
+        raise UsageError(f"a tag is 1 to {TAG_CHARS_MAX} letters, digits or -_.:/ (no space), not "
+                         f"{_shown(tag)}.", "tag")
+    return text
+
+
+def measured_kind(source):
+    """A trial's measured_source as the export says it: hand (entered, or at the prompt), tracked (a tracking
+    CSV), tracked-video (snailctl's own video tracking) or none."""
+    if source is None:
+        return "none"
+    if source.startswith("tracking:"):
+        return "tracked"
+    if source.startswith("video"):
+        return "tracked-video"
+    return "hand"
 
 
 class _ProbeDone(Exception):

@@ -15,7 +15,8 @@ from snailctl.experiment.notebook import APPLICATION_ID, MIGRATIONS, VERSION
 PROBLEMS_MAX = 50
 # How a row is named in a problem, per table (its columns as a dict, with `_n`: its place in its trajectory).
 _WHERE = {"experiments": lambda r: f"experiment {r['id']}", "trials": lambda r: f"trial {r['id']}",
-          "trajectories": lambda r: f"trajectory {r['id']}",
+          "trajectories": lambda r: f"trajectory {r['id']}", "notes": lambda r: f"note {r['id']}",
+          "tags": lambda r: f"tag {r['id']}",
           "trajectory_points": lambda r: f"trial {r['_trial']}'s tracked point {r['_n']}" if r["_trial"] is not None
           else f"trajectory {r['trajectory_id']}'s point {r['_n']}"}
 _SELECT = {"trajectory_points": "SELECT p.*, (SELECT trial_id FROM trajectories t WHERE t.id = p.trajectory_id) "

@@ -64,7 +64,7 @@ def _row(trial, record, motion, calibration, about, started_at):
     plan, pred = trial.plan, trial.prediction
     kind, device_mm, device_feet = _device(motion)
     return {
-        "idx": trial.index, "waveform": plan.gait.waveform, "period_s": plan.gait.period_s,
+        "idx": trial.index, "repeat": trial.repeat, "waveform": plan.gait.waveform, "period_s": plan.gait.period_s,
         "phase_s": trial.phase_s, "phase_label": trial.phase_label, "cycles": plan.cycles,
         "gait_json": notebook_rows.dumps(asdict(plan.gait)),
         "predicted_mm": pred.net_mm_per_cycle * plan.cycles, "predicted_va_mm_s": pred.va_mm_s,
@@ -95,11 +95,22 @@ def _state(experiment_id, state):
             "finished_at": now() if state == "done" else None}
 
 
-def _kept(book, experiment_id, error, what, ops):
+def resume_command(experiment_id, url, notebook_path=None):
+    """The command that goes on with an experiment as a shell takes it, its port (and notebook) quoted: run as
+    printed, `--resume` alone would look for an UNO on `auto` after a run on snailsim://."""
+    import shlex
+    from snailctl.experiment.notebook import default_path
+    words = ["snailctl", "experiment", "run", "--resume", str(experiment_id), "--port", str(url)]
+    if notebook_path is not None and str(notebook_path) != str(default_path()):
+        words += ["--notebook", str(notebook_path)]
+    return shlex.join(words)
+
+
+def _kept(book, experiment_id, error, what, ops, url):
     """The notebook refused to write `what` (error, a NotebookError): keep `ops` beside it; the error to raise,
     one sentence saying where they are."""
     path, why_not = book.keep(ops)
-    resume = f"`snailctl experiment run --resume {experiment_id}`"
+    resume = f"`{resume_command(experiment_id, url, book.path)}`"
     if path is None:
         return type(error)(f"cannot write {what} to the notebook {book.path}: {error.reason}; nor keep it "
                            f"({why_not}): it is lost, and {resume} plays it again.", error.reason)
@@ -108,27 +119,27 @@ def _kept(book, experiment_id, error, what, ops):
                        error.reason)
 
 
-def _record(book, experiment_id, trial, row):
+def _record(book, experiment_id, trial, row, url):
     """Write a trial that played, or keep it beside the notebook (and stop the experiment); its id."""
     op = {"op": "trial", "experiment_id": experiment_id, "row": row}
     try:
         return book.add_trial(experiment_id, row)
     except NotebookError as e:
         raise _kept(book, experiment_id, e, f"trial {trial.index + 1} of experiment {experiment_id}",
-                    [op, _state(experiment_id, "interrupted")]) from None
+                    [op, _state(experiment_id, "interrupted")], url) from None
     except KeyboardInterrupt:   # while the lock was waited for: kept too (if it was written, taking it adds nothing)
         book.keep([op])
         raise
 
 
-def _measured(book, experiment_id, trial_id, measured_mm):
+def _measured(book, experiment_id, trial_id, measured_mm, url):
     """Write what the user measured at the prompt, or keep it beside the notebook (and stop the experiment)."""
     try:
         book.set_measured(trial_id, measured_mm, "prompt")
     except NotebookError as e:
         op = {"op": "measured", "trial_id": trial_id, "measured_mm": measured_mm, "source": "prompt"}
         raise _kept(book, experiment_id, e, f"the measured displacement of trial {trial_id}",
-                    [op, _state(experiment_id, "interrupted")]) from None
+                    [op, _state(experiment_id, "interrupted")], url) from None
 
 
 def _end(book, experiment_id, state):
@@ -144,7 +155,7 @@ def _end(book, experiment_id, state):
     return None
 
 
-def _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured):
+def _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured, url):
     """Play the trials in `todo`; what stopped it early ("Ctrl-C", "SIGTERM", ...), or None."""
     left_s = sum(t.plan.frames_total for t in todo) * FRAME_S
     for trial in todo:
@@ -167,22 +178,22 @@ def _play(book, experiment_id, trials, todo, calibration, board, about, progress
             return record.stopped_by
         motion = measure.run_motion(trial.plan, record)
         row = _row(trial, record, motion, calibration, about, started_at)
-        trial_id = _record(book, experiment_id, trial, row)
+        trial_id = _record(book, experiment_id, trial, row, url)
         report(playing)
         left_s -= trial_s
         if ask_measured is not None:
             recorded = Trial(dict(row, id=trial_id, experiment_id=experiment_id), str(book.path))
             measured_mm = ask_measured(recorded, record)
             if measured_mm is not None:
-                _measured(book, experiment_id, trial_id, measured_mm)
+                _measured(book, experiment_id, trial_id, measured_mm, url)
     return None
 
 
-def _go(book, experiment_id, trials, done, calibration, board, about, progress, ask_measured):
+def _go(book, experiment_id, trials, done, calibration, board, about, progress, ask_measured, url):
     todo = [t for t in trials if t.index not in done]
     book.set_state(experiment_id, "running")
     try:
-        interrupted = _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured)
+        interrupted = _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured, url)
     except KeyboardInterrupt as e:
         interrupted = stopped_by(e)
     except NotebookError:
@@ -195,7 +206,7 @@ def _go(book, experiment_id, trials, done, calibration, board, about, progress, 
         except NotebookError:
             trials_done = "the trials done"
         raise type(e)(f"{str(e).rstrip('.')}: experiment {experiment_id} keeps {trials_done}, and "
-                      f"`snailctl experiment run --resume {experiment_id}` goes on.") from None
+                      f"`{resume_command(experiment_id, url, book.path)}` goes on.") from None
     except BaseException:
         _end(book, experiment_id, "interrupted")
         raise
@@ -216,7 +227,7 @@ def run(book, protocol, calibration, url, progress=None, ask_measured=None):
     with session.connected(url, calibration) as board:
         about = _about(board)
         experiment_id = book.add_experiment(protocol, calibration, len(trials), url, about, __version__)
-        return _go(book, experiment_id, trials, set(), calibration, board, about, progress, ask_measured)
+        return _go(book, experiment_id, trials, set(), calibration, board, about, progress, ask_measured, url)
 
 
 def resume(book, experiment_id, url, progress=None, ask_measured=None):
@@ -234,4 +245,4 @@ def resume(book, experiment_id, url, progress=None, ask_measured=None):
         if row["firmware_build"] not in (None, about["firmware_build"]):
             raise BoardError(f"experiment {row['id']} ran on firmware build {row['firmware_build']}, but the board "
                              f"on {url} has build {about['firmware_build']}: start a new experiment.")
-        return _go(book, row["id"], trials, done, calibration, board, about, progress, ask_measured)
+        return _go(book, row["id"], trials, done, calibration, board, about, progress, ask_measured, url)

@@ -207,6 +207,7 @@ def predict(gait, robot=None, friction_n=None, servos=Servos(), step_s=DEFAULT_S
 
 
 def sweep(gait, points, robot=None, friction_n=None, servos=Servos(), step_s=DEFAULT_STEP_S):
-    """Dynamic Predictions at `points` equidistant phases k * cycle / points, simulated side by side."""
+    """Dynamic Predictions at `points` equidistant phases over the cycle, both ends included (as the quasi-static
+    sweep's), simulated side by side."""
     points = model.check_points(points)
-    return _predictions(gait, np.arange(points) * (gait.cycle_s / points), robot, friction_n, servos, step_s)
+    return _predictions(gait, model.sweep_phases_s(gait.cycle_s, points), robot, friction_n, servos, step_s)

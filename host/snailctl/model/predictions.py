@@ -74,8 +74,8 @@ def predict(gait, phys=Physics()):
 
 
 def sweep_phases(gait, points, phys=Physics()):
-    """The predictions at `points` phases k * cycle / points of `gait` (a gait file: L2 delayed by k * cycle /
-    points beyond the file's own timing)."""
+    """The predictions at `points` equidistant phases over the cycle of `gait`, both ends included: k * cycle /
+    (points - 1) (a gait file: L2 delayed by that beyond the file's own timing)."""
     if phys.servos is None:
         return model.sweep(gait, points, phys.friction_n, phys.robot)
     from snailctl.model import dynamic

@@ -167,10 +167,17 @@ def check_sweep(gait, points):
     return points
 
 
+def sweep_phases_s(cycle_s, points):
+    """`points` equidistant phases over the whole cycle, both ends included: k * cycle / (points - 1), k = 0 ..
+    points - 1 (one point: phase 0). A protocol's `phases = N` means the same: 13 over 3T/2 are steps of T/8."""
+    return np.zeros(1) if points == 1 else np.arange(points) * (cycle_s / (points - 1))
+
+
 def sweep(gait, points, friction_n=None, robot=None):
-    """Predictions at `points` equidistant phases k * cycle / points, computed in one numpy pass."""
+    """Predictions at `points` equidistant phases over the cycle, both ends included (sweep_phases_s), computed in
+    one numpy pass."""
     points = check_sweep(gait, points)
-    phases_s = np.arange(points) * (gait.cycle_s / points)
+    phases_s = sweep_phases_s(gait.cycle_s, points)
     return _predictions(gait, phases_s, friction_n, robot)
 
 

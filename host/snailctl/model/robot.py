@@ -10,9 +10,12 @@
 
 Without a file the robot is the paper's (Robot.paper): equal loads, isotropic friction, no mass, no
 static-kinetic difference. A foot's friction forces in N are load_n * mu (kinetic_n, static_n).
-load() reads the given path, or returns None (the paper's robot); the CLI's --robot also reads $SNAILCTL_ROBOT.
+load() reads the given path, or a shipped robot by its name (`slippery`, `anchored`: the files in this package's
+`robots/` folder, which `snailctl robots` lists), or returns None (the paper's robot); the CLI's --robot also
+reads $SNAILCTL_ROBOT.
 """
 import math
+import pathlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -120,9 +123,45 @@ def from_dict(data, where="robot", feet=None):
     return robot
 
 
+def shipped():
+    """{name: path} of the robot files this package ships (its `robots/` folder), sorted by name."""
+    import importlib.resources
+    folder = importlib.resources.files("snailctl.model") / "robots"
+    return {p.name[:-len(".toml")]: str(p) for p in sorted(folder.iterdir(), key=lambda p: p.name)
+            if p.name.endswith(".toml")}
+
+
+def description(path):
+    """The comment lines a shipped robot file opens with, as one line."""
+    lines = []
+    for line in pathlib.Path(path).read_text(encoding="utf-8").splitlines():
+        if not line.startswith("#"):
+            break
+        lines.append(line.lstrip("#").strip())
+    return " ".join(lines)
+
+
+def resolve(path_or_name):
+    """The file a --robot value names: a shipped robot's name (no folder, no .toml) is its file in the package;
+    anything else is a path. UsageError for a bare word that names neither."""
+    text = str(path_or_name)
+    if any(c in text for c in "/\\."):
+        return text
+    robots = shipped()
+    if text in robots:
+        return robots[text]
+    import os
+    if os.path.exists(text):
+        return text
+    raise UsageError(f"there is no robot {text!r}: give a robot file (.toml) or one of the shipped robots "
+                     f"({', '.join(robots)}; `snailctl robots` lists them).", "robot_path")
+
+
 def load(path=None, feet=3):
-    """The Robot from `path`, or None (the paper's robot) for None; UsageError if bad."""
+    """The Robot from `path` (or a shipped robot's name), or None (the paper's robot) for None; UsageError if
+    bad. A shipped robot's source is its name."""
     if path is None:
         return None
-    data = read_toml(path, "robot file", FILE_BYTES_MAX, UsageError, "robot_path")
+    where = resolve(path)
+    data = read_toml(where, "robot file", FILE_BYTES_MAX, UsageError, "robot_path")
     return from_dict(data, where=str(path), feet=feet)

@@ -51,10 +51,10 @@ def schedule(gait, cycles=1):
 
 def polar_data(gait, points=POLAR_POINTS, friction_n=1.0):
     """(phase_s, Va in mm/s, Pa in mW) at `points` equidistant phases over the cycle, closed at the end."""
-    preds = model.sweep(gait, points, friction_n)
-    phase = np.array([p.phase_s for p in preds] + [gait.cycle_s])
-    va = np.array([p.va_mm_s for p in preds] + [preds[0].va_mm_s])
-    pa = np.array([p.pa_mw for p in preds] + [preds[0].pa_mw])
+    preds = model.sweep(gait, points + 1, friction_n)   # the sweep's points include the cycle's end
+    phase = np.array([p.phase_s for p in preds])
+    va = np.array([p.va_mm_s for p in preds])
+    pa = np.array([p.pa_mw for p in preds])
     return phase, va, pa
 
 

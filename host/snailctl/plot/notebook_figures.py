@@ -61,9 +61,9 @@ def trajectory(trial, points):
 
 def analytic_va(gait, points=SWEEP_POINTS):
     """(phi / T, Va in mm/s) of the model over the whole cycle, both ends included."""
-    preds = model.sweep(gait, points)
-    phase = np.array([p.phase_s for p in preds] + [gait.cycle_s])
-    va = np.array([p.va_mm_s for p in preds] + [preds[0].va_mm_s])
+    preds = model.sweep(gait, points + 1)   # the sweep's points include the cycle's end
+    phase = np.array([p.phase_s for p in preds])
+    va = np.array([p.va_mm_s for p in preds])
     return phase / gait.period_s, va
 
 

@@ -17,7 +17,7 @@ pytestmark = pytest.mark.xdist_group("cli-fit")   # one notebook of trials for t
 
 PROTOCOL = ('name = "short"\nwaveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/4", "T/2", "3T/4", "T"]\n'
             'cycles = 1\n')
-SLIPPERY = str(ROOT / "docs" / "robots" / "slippery.toml")
+SLIPPERY = "slippery"
 
 
 def invoke(*args, env):

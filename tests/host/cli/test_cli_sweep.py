@@ -35,6 +35,7 @@ EXAMPLES = {   # examples per command: about 60 s in all, in one process on the 
     "plot schedule": 15, "plot sweep": 10, "plot trajectory": 10, "notebook list": 40, "notebook show": 40, "notebook check": 30,
     "notebook export": 50, "experiment measure": 60, "experiment track": 90, "experiment run": 60, "fit": 40,
     "run": 80, "save": 50, "status": 30, "info": 15, "stop": 15, "release": 15, "forget": 20, "ports": 2, "flash": 100,
+    "robots": 2,
 }
 COMMANDS = {" ".join(path): command for path, command in leaf_commands(cli)}
 # To look further than the suite does: SWEEP_SCALE=10 multiplies the examples, SWEEP_EXPLORE=1 draws new ones each run.
@@ -103,8 +104,8 @@ GOOD = {"period_s": "1", "phase_text": "T/2", "amplitude_mm": "29", "offset_mm":
 GOOD_SPEEDS = {"speed_mm_s": {"predict": "200", "sweep": "200"}}   # --speed is the optimiser's, --servo-speed the model's
 GOOD_FILES = {   # (folder, command) -> the files of the kind it takes
     "calibration_path": lambda folder, command: [_good(folder, "cal.toml", hostile.toml_text(hostile.CALIBRATION))],
-    "robot_path": lambda folder, command: [str(ROOT / "docs" / "robots" / "slippery.toml"),
-                                           str(ROOT / "docs" / "robots" / "anchored.toml")],
+    "robot_path": lambda folder, command: ["slippery",
+                                           "anchored"],
     "gait_path": lambda folder, command: [str(ROOT / "docs" / "gaits" / "fastest.csv"),
                                           str(ROOT / "docs" / "gaits" / "cosine-line-half-period.toml")],
     "hex_path": lambda folder, command: [str(ROOT / "host" / "snailctl" / "firmware" / "snailfw.hex")],

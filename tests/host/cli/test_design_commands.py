@@ -88,8 +88,8 @@ def test_save_predict_and_sweep_take_a_gait_file():
     assert saved["gait"]["gait_file"] == str(path) and saved["autorun"] is True
     pred = json.loads(invoke("predict", "--gait", path, "--json").stdout)
     assert pred["net_mm_per_cycle"] == 64.0 and pred["gait"]["waveform"] == "file"
-    sweep = json.loads(invoke("sweep", "--gait", path, "--points", "3", "--json").stdout)
-    assert [round(p["net_mm_per_cycle"], 9) for p in sweep["points"]] == [64.0, 0.0, -64.0]
+    sweep = json.loads(invoke("sweep", "--gait", path, "--points", "4", "--json").stdout)
+    assert [round(p["net_mm_per_cycle"], 9) for p in sweep["points"]] == [64.0, 0.0, -64.0, 64.0]
     periods = json.loads(invoke("sweep", "--gait", path, "--over", "period", "--periods", "0.96,1.92", "--json").stdout)
     assert [p["va_mm_s"] for p in periods["points"]] == pytest.approx([200 / 3, 100 / 3])
     too_fast = invoke("sweep", "--gait", path, "--over", "period", "--periods", "0.5")

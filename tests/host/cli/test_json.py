@@ -44,7 +44,7 @@ COMMANDS = [
     ("sweep", ["sweep", "--points", "5"]),
     ("sweep", ["sweep", "--over", "period", "--periods", "2,5"]),
     ("sweep", ["sweep", "--gait", "docs/gaits/fastest.csv", "--points", "3"]),
-    ("predict", ["predict", "--model", "dynamic", "--period", "2", "--robot", "docs/robots/slippery.toml"]),
+    ("predict", ["predict", "--model", "dynamic", "--period", "2", "--robot", "slippery"]),
     ("run", ["run", "--dry-run", "--period", "2"]),
     pytest.param("run", ["run", "--port", "avrsim://build/firmware/snailfw.elf", "--period", "1"], marks=AVR),
     ("save", ["save", "--port", "snailsim://", "--autorun", "--cycles", "3"]),
@@ -64,9 +64,21 @@ COMMANDS = [
     pytest.param("flash", ["flash", "--port", "<emulated UNO>"], marks=AVR),
     ("fit", ["fit", "1", "--params", "backlash_mm,jitter_us"]),
     ("optimize", ["optimize", "--objective", "speed"]),
-    ("optimize", ["optimize", "--objective", "efficiency", "--speed", "20", "--robot", "docs/robots/anchored.toml"]),
+    ("optimize", ["optimize", "--objective", "efficiency", "--speed", "20", "--robot", "anchored"]),
     ("predict", ["predict", "--gait", "docs/gaits/fastest.csv"]),
     ("run", ["run", "--dry-run", "--gait", "docs/gaits/fastest.csv"]),
+    ("robots", ["robots"]),
+    ("protocols", ["experiment", "list"]),
+    ("protocol_show", ["experiment", "show", "fig8"]),
+    ("notebook_show", ["notebook", "show", "1"]),
+    ("note", ["notebook", "note", "1", "new rubber feet"]),
+    ("tag", ["notebook", "tag", "1", "pilot"]),
+    ("delete", ["notebook", "delete", "1", "--yes"]),
+    ("gait_export", ["gait", "export", "--phase", "T/2"]),
+    ("plot", ["plot", "schedule", "--phase", "T/2"]),
+    ("plot", ["plot", "polar"]),
+    ("plot", ["plot", "trajectory", "1"]),
+    ("plot", ["plot", "sweep", "1"]),
 ]
 SHORT_PROTOCOL = ('name = "short"\nwaveform = "cosine-line"\nperiods_s = [1]\nphases = ["T/4", "T/2", "3T/4"]\n'
                   'cycles = 1\n')
@@ -89,7 +101,8 @@ def invoke(args, env=None):
 def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
     monkeypatch.chdir(ROOT)
     notebook = tmp_path / "notebook.sqlite"
-    if args[0] == "notebook" or args[:2] in (["experiment", "measure"], ["experiment", "track"]):   # an experiment
+    if args[0] == "notebook" or args[:2] in (["experiment", "measure"], ["experiment", "track"], ["plot", "trajectory"],
+                                             ["plot", "sweep"]):   # an experiment
         assert invoke(["experiment", "run", "fig7", "--port", "snailsim://"], {"SNAILCTL_NOTEBOOK": str(notebook)}).exit_code == 0
     if args[0] == "fit":        # the report's shape, not where the fit ends: it stops at its start
         measured_experiment(tmp_path, {"SNAILCTL_NOTEBOOK": str(notebook)})
@@ -98,6 +111,8 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
         stubs.quasi_static_for_dynamic(monkeypatch)
     if args[0] == "optimize":   # its gait file goes to the test's own folder
         args = [*args, "-o", str(tmp_path / "gait.toml")]
+    if args[0] in ("plot", "gait"):   # the figure or gait file too
+        args = [*args, "-o", str(tmp_path / ("figure.png" if args[0] == "plot" else "gait.csv"))]
     if args[0] == "flash":      # an UNO with its bootloader, emulated behind a pty, from an empty flash
         with EmulatedUno() as uno:
             result = invoke([a if a != "<emulated UNO>" else uno.pty for a in args])

@@ -15,7 +15,7 @@ from tests.support.paths import ROOT
 
 PAPER = robots.Robot.paper(1.0)
 RNG = np.random.default_rng(14)
-ROBOTS = {"paper": PAPER, **{name: robots.load(ROOT / "docs" / "robots" / f"{name}.toml")
+ROBOTS = {"paper": PAPER, **{name: robots.load(name)
                              for name in ("anchored", "slippery")}}
 
 

@@ -13,8 +13,8 @@ from snailctl.model import robot as robots
 from snailctl.table import build, calibration
 from tests.support.paths import ROOT
 
-ANCHORED = str(ROOT / "docs" / "robots" / "anchored.toml")
-SLIPPERY = str(ROOT / "docs" / "robots" / "slippery.toml")
+ANCHORED = "anchored"
+SLIPPERY = "slippery"
 
 
 def calibration_with(max_mm_s, min_us=800.0, max_us=2200.0):

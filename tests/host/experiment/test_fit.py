@@ -57,7 +57,7 @@ def assert_recovered(result, truth, noise_mm=NOISE_MM, relative=0.05):
 
 @pytest.mark.parametrize("cycles", [1, 2])
 def test_the_trials_are_the_dynamic_models_run_from_rest(cycles):
-    slippery = robots.load("docs/robots/slippery.toml")
+    slippery = robots.load("slippery")
     servos = dynamic.Servos(speed_mm_s=180.0, jitter_mm=0.1, backlash_mm=0.4, seed=3)
     phases = np.array([0.0, 0.3, 0.75])
     t, moved = fit.trial_motion(slippery, servos, ("cosine-line", 1.0, 29.0, 113.0), phases, cycles)

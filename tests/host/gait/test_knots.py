@@ -56,7 +56,7 @@ def test_the_cubic_meets_its_knots_and_is_exact_for_a_parabola_between_them():
 
 @pytest.mark.parametrize("robot_file", [None, "anchored.toml", "slippery.toml"])
 def test_a_polyline_gait_is_integrated_exactly(robot_file):
-    robot = robots.Robot.paper(1.0) if robot_file is None else robots.load(ROOT / "docs" / "robots" / robot_file)
+    robot = robots.Robot.paper(1.0) if robot_file is None else robots.load(robot_file.removesuffix(".toml"))
     for _ in range(4):
         gait = random_gait()
         pred = model.predict(gait, robot=None if robot_file is None else robot)

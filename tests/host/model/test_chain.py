@@ -42,7 +42,7 @@ def test_equal_isotropic_feet_reduce_to_todays_model_to_1e_12(waveform, T, A, lo
     g = Gait(waveform, T, amplitude_mm=A)
     same = robot(*[(load_n, 0.3, 0.3)] * 3)
     for p, q, (feet, travel) in zip(sweep(g, 240, robot=same), sweep(g, 240, friction_n=0.3 * load_n),
-                                    _paper_reference(waveform, T, A, 113.0, np.arange(240) * g.cycle_s / 240)):
+                                    _paper_reference(waveform, T, A, 113.0, np.arange(240) * g.cycle_s / 239)):
         assert np.max(np.abs(np.array(p.feet_mm_per_cycle) - feet)) <= 1e-12 * max(1.0, np.abs(feet).max())
         assert p.net_mm_per_cycle == pytest.approx(feet.mean(), rel=1e-12, abs=1e-12)
         assert p.pa_mw == pytest.approx(0.3 * load_n * travel / g.cycle_s, rel=1e-12)

@@ -67,11 +67,11 @@ def _va(rob, T, fraction=0.5, servos=FAST, step_s=0.001):
 
 @pytest.fixture(scope="module")
 def va_as_the_masses_vanish():
-    """{phase in s: Va at each mass, 0.1 kg down to 0}, T = 1 s: one sweep a mass, its 15 phases side by side
+    """{phase in s: Va at each mass, 0.1 kg down to 0}, T = 1 s: one sweep a mass, its 16 phases (k * 0.1 s, both ends) side by side
     (as dear as one phase), shared by the phases tested."""
     out = {}
     for mass_kg in (0.1, 0.01, 0.003, 0.001, 0.0):
-        for p in dynamic.sweep(Gait("cosine-line", 1.0), 15, feet(mass_kg, 0.1, load_n=0.0981), servos=FAST,
+        for p in dynamic.sweep(Gait("cosine-line", 1.0), 16, feet(mass_kg, 0.1, load_n=0.0981), servos=FAST,
                                step_s=0.001):
             out.setdefault(round(p.phase_s, 9), []).append(p.va_mm_s)
     return out
@@ -140,7 +140,8 @@ def test_a_slow_servo_shortens_the_stroke():
 def test_sweep_is_predict_side_by_side_and_json_has_slip():
     g = Gait("cosine", 2.0)
     rob = Robot((Foot(0.1, 0.98, 0.2, 0.5, 0.25, 0.5),) * 3, source="test")
-    preds = dynamic.sweep(g, 4, rob, step_s=0.004)
+    preds = dynamic.sweep(g, 5, rob, step_s=0.004)   # 5 phases over the cycle, both ends: k * 2 s / 4
+    assert len(preds) == 5
     for k, p in enumerate(preds):
         q = dynamic.predict(Gait("cosine", 2.0, phase_s=k * 0.5), rob, step_s=0.004)
         assert p.feet_mm_per_cycle == pytest.approx(q.feet_mm_per_cycle, abs=1e-9)

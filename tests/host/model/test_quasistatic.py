@@ -32,8 +32,8 @@ def test_cosine_line_matches_the_paper(T, A, fk):
 
 @pytest.mark.parametrize("T,A", [(2.0, 29.0), (10.0, 29.0), (3.7, 12.0)])
 def test_pa_extremes_and_va_extremes_over_a_sweep(T, A):
-    # 120 phases include 0, T/2, 3T/4 and T exactly (multiples of cycle/120 = T/80).
-    preds = sweep(Gait("cosine-line", T, amplitude_mm=A), 120)
+    # 121 phases, both ends, include 0, T/2, 3T/4 and T exactly (multiples of cycle/120 = T/80).
+    preds = sweep(Gait("cosine-line", T, amplitude_mm=A), 121)
     pa = np.array([p.pa_mw for p in preds])
     va = np.array([p.va_mm_s for p in preds])
     C = A / T
@@ -58,8 +58,8 @@ def test_sweep_matches_predict_point_by_point(waveform):
     preds = sweep(g, 37, friction_n=0.8)
     assert len(preds) == 37
     for k, p in enumerate(preds):
-        q = predict(Gait(waveform, 7.0, amplitude_mm=25.0, offset_mm=110.0, phase_s=k * g.cycle_s / 37), 0.8)
-        assert p.phase_s == pytest.approx(q.phase_s, abs=1e-12)
+        q = predict(Gait(waveform, 7.0, amplitude_mm=25.0, offset_mm=110.0, phase_s=k * g.cycle_s / 36), 0.8)
+        assert p.phase_s == pytest.approx(k * g.cycle_s / 36, abs=1e-12)   # both ends: the last is the cycle
         for key in ("net_mm_per_cycle", "va_mm_s", "pa_mw"):
             assert getattr(p, key) == pytest.approx(getattr(q, key), rel=1e-12, abs=1e-12)
         assert np.allclose(p.feet_mm_per_cycle, q.feet_mm_per_cycle, atol=1e-12)
