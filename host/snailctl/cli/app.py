@@ -33,7 +33,7 @@ COMMANDS = {
     "info": ("snailctl.cli.board_commands", "info",
              "Identify the board: protocol version, firmware build, table capacity, timing."),
     "notebook": ("snailctl.cli.notebook_commands", "notebook_group",
-                 "Read the lab notebook: its experiments and their trials."),
+                 "Read the lab notebook: its experiments and their trials; note, tag, export, delete."),
     "optimize": ("snailctl.cli.design_commands", "optimize",
                  "Find the fastest gait, or the most efficient one, that the servos allow, and write it as a gait "
                  "file."),

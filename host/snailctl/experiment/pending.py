@@ -120,7 +120,7 @@ def _apply(book, db, path, ops):
     names = {c[0] for c in trial_columns}
     for op in ops:
         if op["op"] == "trial":
-            eid, row = op["experiment_id"], op["row"]
+            eid, row = op["experiment_id"], {"repeat": 1} | op["row"]   # kept before trials had repeats: the one
             problem = (f"the column {sorted(set(row) - names)[0]!r} is not a trial's" if set(row) - names
                        else notebook_rows.row_problem("the kept trial", trial_columns, dict.fromkeys(names) | row))
             if problem:

@@ -187,7 +187,7 @@ def test_predict_json_and_text():
     result = invoke("predict", "--phase", "T/2", "--json")
     assert result.exit_code == 0
     out = json.loads(result.stdout)
-    assert set(out) == {"gait", "model", "friction_n", "phase_s", "phase_fraction", "net_mm_per_cycle", "va_mm_s",
+    assert set(out) == {"gait", "model", "friction_n", "phase_s", "phase_T", "net_mm_per_cycle", "va_mm_s",
                         "pa_mw", "feet_mm_per_cycle", "slip_mm_per_cycle"}
     assert out["net_mm_per_cycle"] == pytest.approx(58.0) and out["gait"]["cycle_s"] == 15.0
     assert out["gait"] == {"waveform": "cosine-line", "period_s": 10.0, "phase_s": 5.0, "amplitude_mm": 29.0,
@@ -199,10 +199,11 @@ def test_predict_json_and_text():
 
 
 def test_sweep_json_and_table():
-    out = json.loads(invoke("sweep", "--points", "6", "--json").stdout)
+    out = json.loads(invoke("sweep", "--points", "7", "--json").stdout)
     assert out["gait"]["period_s"] == 10.0 and "phase_s" not in out["gait"]
-    points = out["points"]
-    assert len(points) == 6 and [p["phase_s"] for p in points] == pytest.approx([0, 2.5, 5, 7.5, 10, 12.5])
+    points = out["points"]   # 7 phases over the 15 s cycle, both ends: steps of T/4
+    assert len(points) == 7 and [p["phase_s"] for p in points] == pytest.approx([0, 2.5, 5, 7.5, 10, 12.5, 15])
+    assert [p["phase_T"] for p in points] == pytest.approx([0, 0.25, 0.5, 0.75, 1, 1.25, 1.5])
     assert points[2]["net_mm_per_cycle"] == pytest.approx(58.0)
     text = invoke("sweep", "--points", "4", "--waveform", "cosine").stdout.splitlines()
     assert text[1].split() == ["phase_s", "phase/T", "net_mm", "va_mm_s", "pa_mw"] and len(text) == 6

@@ -14,7 +14,8 @@ from tests.support.cli import subcommands
 from tests.support.paths import ROOT
 
 SIM = "snailsim://"
-JSON_KEYS = ["trial_id", "waveform", "period_s", "phase_s", "cycles", "predicted_mm", "device_mm", "measured_mm"]
+JSON_KEYS = ["trial_id", "repeat", "order", "waveform", "period_s", "phase_s", "cycles", "predicted_mm", "device_mm",
+             "measured_mm", "phase_T"]
 EXAMPLE_CSV = ROOT / "docs/examples/tracker-fig8-half-period.csv"
 
 
@@ -39,7 +40,8 @@ def test_fig9_cosine_line_fills_the_notebook_in_the_json_schema(nb):
     for k, t in enumerate(out["trials"]):
         assert list(t) == JSON_KEYS and t["trial_id"] == k + 1 and t["measured_mm"] is None
         assert (t["waveform"], t["period_s"], t["cycles"]) == ("cosine-line", 10.0 if k < 13 else 5.0, 2)
-        assert t["phase_s"] == (k % 13) * t["period_s"] / 8
+        assert t["phase_s"] == (k % 13) * t["period_s"] / 8 and t["phase_T"] == (k % 13) / 8
+        assert (t["order"], t["repeat"]) == (k + 1, 1)
         assert abs(t["device_mm"] - t["predicted_mm"]) < 1.0
     with notebook.Notebook(nb) as book:
         assert [t.as_dict() for t in book.trials(1)] == out["trials"]
@@ -168,16 +170,21 @@ def test_notebook_list_show_and_export(nb):
     assert listed.exit_code == 0 and len(listed.stdout.splitlines()) == 3 and "2/2" in listed.stdout
     shown = invoke("notebook", "show", "2", "--notebook", nb)
     assert shown.stdout.startswith("experiment 2: Fig. 8: cosine-line foot trajectories (done, 3 of 3 trials)")
-    one = invoke("notebook", "export", "2", "--format", "json", "--notebook", nb)
-    assert json.loads(one.stdout) == second
-    every = invoke("notebook", "export", "--format", "json", "--notebook", nb)
-    assert json.loads(every.stdout) == [first, second]
+    # the tidy export: a row a trial, the run's own numbers under the export's names
+    renamed = {"trial_id": "trial"}
+    one = json.loads(invoke("notebook", "export", "2", "--format", "json", "--notebook", nb).stdout)
+    assert [{renamed.get(k, k): r[renamed.get(k, k)] for k in JSON_KEYS} for r in one] == \
+        [{renamed.get(k, k): v for k, v in t.items()} for t in second["trials"]]
+    assert [r["measured_source"] for r in one] == ["hand", "none", "none"]
+    every = json.loads(invoke("notebook", "export", "--format", "json", "--notebook", nb).stdout)
+    assert [r["experiment"] for r in every] == [1, 1, 2, 2, 2]
     table = invoke("notebook", "export", "--format", "csv", "--notebook", nb).stdout
     rows = list(csv.DictReader(io.StringIO(table)))
-    assert table.splitlines()[0] == ",".join(["experiment_id"] + JSON_KEYS) and len(rows) == 5
-    flat = [dict(t, experiment_id=e["experiment_id"]) for e in (first, second) for t in e["trials"]]
+    assert len(rows) == 5 and table.splitlines()[0].startswith("experiment,experiment_name,trial,repeat,order,")
+    flat = [dict(t, experiment=e["experiment_id"]) for e in (first, second) for t in e["trials"]]
     for row, want in zip(rows, flat):
         for key, value in want.items():
+            key = renamed.get(key, key)
             assert (row[key] == "" if value is None else type(value)(row[key]) == value), key
     notebook.Notebook(nb.with_name("empty.sqlite")).close()
     empty = invoke("notebook", "list", "--notebook", nb.with_name("empty.sqlite"))

@@ -25,8 +25,10 @@ from tests.support.readonly import read_only, unprivileged
 
 SIM = "snailsim://"
 EXAMPLE_CSV = ROOT / "docs/examples/tracker-fig8-half-period.csv"
-GOES_ON = ("which the next snailctl command to open the notebook adds to it, and `snailctl experiment run --resume 2` "
-           "goes on.")
+def goes_on(nb):
+    """The end of the sentence: the command that goes on, with the port and the notebook the run had (issue 19)."""
+    return ("which the next snailctl command to open the notebook adds to it, and `snailctl experiment run --resume 2 "
+            f"--port snailsim:// --notebook {nb}` goes on.")
 
 
 def invoke(*args):
@@ -77,7 +79,7 @@ def test_a_lock_held_past_the_busy_timeout_keeps_the_trial_and_stops_the_run(nb,
     assert result.exit_code == 1 and played == [1, 2]          # trial 3 never started
     assert json.loads(result.stdout) == {"error": f"cannot write trial 2 of experiment 2 to the notebook {nb}: another "
                                                   f"program has held it locked for over 0.2 s; it is kept in {kept}, "
-                                                  + GOES_ON, "exit_code": 1}
+                                                  + goes_on(nb), "exit_code": 1}
     assert [op["op"] for op in kept_trials(kept)] == ["trial", "state"]
     shown = invoke("notebook", "show", "2", "--notebook", nb)
     assert shown.exit_code == 0 and shown.stderr == f"note: the notebook {nb} took in 1 trial kept in {kept}.\n"
@@ -138,7 +140,7 @@ def test_a_full_disk_keeps_the_trial_and_stops_the_run(nb, monkeypatch):
     number = trial["row"]["idx"] + 1
     assert result.exit_code == 1 and played == list(range(1, number + 1))   # no trial after the refused one
     assert one_error_line(result) == (f"cannot write trial {number} of experiment 2 to the notebook {nb}: the disk is "
-                                      f"full (database or disk is full); it is kept in {kept}, " + GOES_ON)
+                                      f"full (database or disk is full); it is kept in {kept}, " + goes_on(nb))
     assert state == {"op": "state", "experiment_id": 2, "state": "interrupted", "finished_at": None}
     monkeypatch.undo()
     listed = invoke("notebook", "list", "--json", "--notebook", nb)
@@ -181,7 +183,7 @@ def test_a_folder_turned_read_only_mid_run_keeps_the_trial_in_the_temporary_fold
     assert result.exit_code == 1 and played == [1]
     assert one_error_line(result) == (f"cannot write trial 1 of experiment 2 to the notebook {nb}: its folder "
                                       f"{nb.parent} is read-only (SQLite writes a journal file beside the notebook); "
-                                      f"it is kept in {kept}, " + GOES_ON)
+                                      f"it is kept in {kept}, " + goes_on(nb))
     assert not Path(f"{nb}.pending.jsonl").exists()
     listed = invoke("notebook", "list", "--notebook", nb)
     assert listed.exit_code == 0 and listed.stderr == f"note: the notebook {nb} took in 1 trial kept in {kept}.\n"
@@ -240,7 +242,7 @@ def test_a_measurement_typed_at_the_prompt_that_the_notebook_refuses_is_kept(nb,
     assert result.exit_code == 1 and "Traceback" not in result.output
     assert result.stderr.splitlines()[-1] == "Error: " + (
         f"cannot write the measured displacement of trial 3 to the notebook {nb}: another program has held it locked "
-        f"for over 0.2 s; it is kept in {kept}, " + GOES_ON)
+        f"for over 0.2 s; it is kept in {kept}, " + goes_on(nb))
     shown = invoke("notebook", "show", "2", "--notebook", nb)
     assert shown.stderr == f"note: the notebook {nb} took in 1 measurement kept in {kept}.\n"
     assert "+57.20" in shown.stdout.splitlines()[3] and "(interrupted, 1 of 3 trials)" in shown.stdout

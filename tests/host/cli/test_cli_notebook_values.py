@@ -60,7 +60,11 @@ def test_replacing_a_measurement_says_what_it_replaced(nb):
     assert first.exit_code == 0 and first.stdout == "trial 2: measured +57.20 mm\n"
     again = invoke("experiment", "measure", "2", "--mm", "-0.4", "--notebook", nb)
     assert again.stdout == "trial 2: measured -0.40 mm, replacing +57.20 mm (entered by hand)\n"
-    tracked = invoke("experiment", "track", "2", EXAMPLE_CSV, "--foot1", "x1", "--unit", "cm", "--notebook", nb)
+    kept = invoke("experiment", "track", "2", EXAMPLE_CSV, "--foot1", "x1", "--unit", "cm", "--notebook", nb)
+    assert kept.exit_code == 2 and kept.stdout == ""   # a hand-entered value is never replaced silently (issue 19)
+    assert kept.stderr.startswith("Error: trial 2 has a displacement entered by hand, -0.40 mm: the tracked +")
+    tracked = invoke("experiment", "track", "2", EXAMPLE_CSV, "--foot1", "x1", "--unit", "cm", "--notebook", nb,
+                     "--replace")
     assert tracked.stdout.startswith("trial 2: 151 frames of feet 1 imported, measured +")
     assert tracked.stdout.endswith(" mm, replacing -0.40 mm (entered by hand)\n")
     as_json = invoke("experiment", "measure", "2", "--mm", "3", "--notebook", nb, "--json")

@@ -52,8 +52,8 @@ def test_ctrl_c_mid_trial_keeps_the_trials_done_and_says_how_to_go_on(tmp_path):
     path = tmp_path / "nb.sqlite"
     returncode, stderr = run_signalled_during_the_third_trial(tmp_path, "SIGINT")
     assert returncode == 130, stderr
-    assert stderr.splitlines()[-1] == ("stopped by Ctrl-C after 2 of 4 trials: `snailctl experiment run --resume 1` "
-                                       "goes on.")
+    assert stderr.splitlines()[-1] == ("stopped by Ctrl-C after 2 of 4 trials: `snailctl experiment run --resume 1 "
+                                       "--port snailsim://` goes on.")
     assert "Traceback" not in stderr
     with notebook.Notebook(path) as book:
         assert book.experiment(1)["state"] == "interrupted" and [t.idx for t in book.trials(1)] == [0, 1]
@@ -66,7 +66,7 @@ def test_sigterm_mid_trial_says_so_and_exits_143(tmp_path):
     path = tmp_path / "nb.sqlite"
     returncode, stderr = run_signalled_during_the_third_trial(tmp_path, "SIGTERM")
     assert returncode == 143, stderr
-    assert stderr.splitlines()[-1] == ("stopped by SIGTERM after 2 of 4 trials: `snailctl experiment run --resume 1` "
-                                       "goes on.")
+    assert stderr.splitlines()[-1] == ("stopped by SIGTERM after 2 of 4 trials: `snailctl experiment run --resume 1 "
+                                       "--port snailsim://` goes on.")
     with notebook.Notebook(path) as book:
         assert book.experiment(1)["state"] == "interrupted" and [t.idx for t in book.trials(1)] == [0, 1]

@@ -40,10 +40,10 @@ def test_a_new_notebook_is_marked_and_at_the_current_version(tmp_path):
     path = tmp_path / "sub" / "nb.sqlite"
     notebook.Notebook(path).close()
     db = sqlite3.connect(path)
-    assert db.execute("PRAGMA user_version").fetchone()[0] == notebook.VERSION == 2
+    assert db.execute("PRAGMA user_version").fetchone()[0] == notebook.VERSION == 3
     assert db.execute("PRAGMA application_id").fetchone()[0] == notebook.APPLICATION_ID
     tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
-    assert tables == {"experiments", "trials", "trajectories", "trajectory_points"}
+    assert tables == {"experiments", "trials", "trajectories", "trajectory_points", "notes", "tags"}
 
 
 def at_version(path, version):
@@ -75,8 +75,12 @@ def test_every_earlier_version_migrates_and_keeps_its_data(tmp_path, version):
         assert book.db.execute("PRAGMA user_version").fetchone()[0] == notebook.VERSION
         if version >= 1:
             (trial,) = book.trials(1)
-            assert trial.measured_mm == 57.2 and trial.measured_source == "manual" and trial.device_mm == 115.8
+            source = "manual" if version < 2 else None   # migration 2 marks an older measurement as entered by hand
+            assert trial.measured_mm == 57.2 and trial.measured_source == source and trial.device_mm == 115.8
             assert book.trajectory_points(trial.id) == []
+            # migration 3 (issue 19): an older trial is its condition's one repeat, with no notes or tags
+            assert trial.repeat == 1 and trial.as_dict()["order"] == 1
+            assert book.notes(1) == {} and book.tags(1) == {}
         assert new_experiment(book) == (2 if version >= 1 else 1)
 
 

@@ -138,8 +138,8 @@ def test_a_board_lost_mid_experiment_keeps_the_trials_done_and_says_how_to_go_on
     with pytest.raises(BoardError) as e:
         runner.run(book, protocols.BUILT_IN["fig8"], CAL, SIM)
     assert str(e.value).startswith("the board on snailsim:// reset during the run (servo power dip?): ")
-    assert str(e.value).endswith(": experiment 1 keeps its 1 trial done, and `snailctl experiment run --resume 1` "
-                                 "goes on.")
+    assert str(e.value).endswith(": experiment 1 keeps its 1 trial done, and `snailctl experiment run --resume 1 "
+                                 f"--port snailsim:// --notebook {book.path}` goes on.")
     assert book.experiment(1)["state"] == "interrupted" and [t.idx for t in book.trials(1)] == [0]
     monkeypatch.setattr(SnailsimSerial, "sleep", sleep)
     assert [t.idx for t in runner.resume(book, 1, SIM).trials] == [0, 1, 2]
