@@ -307,7 +307,11 @@ def order_played(protocol):
         shuffle = random.Random(protocol.seed).shuffle
         for block in blocks:
             shuffle(block)
-    return [trial for block in blocks for trial in block]
+    played, seen = [], {}
+    for k, _ in (trial for block in blocks for trial in block):   # a condition's repeats count in the order played
+        seen[k] = seen.get(k, 0) + 1
+        played.append((k, seen[k]))
+    return played
 
 
 def plan(protocol, calibration):
