@@ -115,6 +115,20 @@ def test_make_command(line, tmp_path):
         assert all(f in done.stdout for f in figures)
 
 
+@pytest.mark.xdist_group("readme")   # after the commands: it reads the Parquet export they wrote
+def test_the_pandas_example_reads_the_export(work):
+    """The README's ```python pandas block, in the folder where its commands ran: the repeated protocol's export."""
+    text = (ROOT / "README.md").read_text()
+    (block,) = re.findall(r"```python pandas\n(.*?)```", text, flags=re.S)
+    if not (work / "trials.parquet").exists():
+        pytest.skip("the README's commands did not run in this process (run tests/test_readme.py whole)")
+    done = subprocess.run([sys.executable, "-c", block], capture_output=True, text=True, timeout=120, cwd=work)
+    assert done.returncode == 0, done.stderr
+    rows = [line.split() for line in done.stdout.splitlines()[2:]]   # the header and the index names first
+    # docs/examples/repeated-randomised.toml: 2 periods x 3 phases, each played 3 times
+    assert len(rows) == 6 and all(row[-1] == "3" for row in rows), done.stdout
+
+
 def test_the_python_example_runs():
     text = (ROOT / "README.md").read_text()
     (block,) = re.findall(r"```python\n(.*?)```", text, flags=re.S)

@@ -184,6 +184,7 @@ def delete_cmd(experiment_id, yes, notebook_path, as_json):
                 answer = click.confirm(question, default=False, err=True)
             except click.Abort as e:
                 if isinstance(e.__context__, EOFError):
+                    click.echo(err=True)   # the question's line ends, the error has its own
                     raise UsageError("no answer to the question: nothing deleted (--yes deletes without asking).",
                                      "yes") from None
                 raise

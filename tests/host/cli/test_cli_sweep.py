@@ -35,7 +35,8 @@ EXAMPLES = {   # examples per command: about 60 s in all, in one process on the 
     "plot schedule": 15, "plot sweep": 10, "plot trajectory": 10, "notebook list": 40, "notebook show": 40, "notebook check": 30,
     "notebook export": 50, "experiment measure": 60, "experiment track": 90, "experiment run": 60, "fit": 40,
     "run": 80, "save": 50, "status": 30, "info": 15, "stop": 15, "release": 15, "forget": 20, "ports": 2, "flash": 100,
-    "robots": 2,
+    "robots": 2, "experiment list": 2, "experiment show": 20, "notebook note": 20, "notebook tag": 20,
+    "notebook delete": 15,
 }
 COMMANDS = {" ".join(path): command for path, command in leaf_commands(cli)}
 # To look further than the suite does: SWEEP_SCALE=10 multiplies the examples, SWEEP_EXPLORE=1 draws new ones each run.
@@ -100,7 +101,7 @@ GOOD = {"period_s": "1", "phase_text": "T/2", "amplitude_mm": "29", "offset_mm":
         "friction_n": "1", "speed_mm_s": "20", "accel_mm_s2": "3000", "jitter_us": "2", "backlash_mm": "0.5",
         "seed": "0", "measured_mm": "12.5", "time_column": "t", "foot1": "x1", "foot2": "x2", "foot3": "x3",
         "trial_id": "1", "experiment_id": "1", "resume_id": "1", "params_text": "mu_backward", "periods_text": "1,2",
-        "port_url": "snailsim://"}
+        "port_url": "snailsim://", "text": "new rubber feet", "tag": "pilot", "target_id": "1"}
 GOOD_SPEEDS = {"speed_mm_s": {"predict": "200", "sweep": "200"}}   # --speed is the optimiser's, --servo-speed the model's
 GOOD_FILES = {   # (folder, command) -> the files of the kind it takes
     "calibration_path": lambda folder, command: [_good(folder, "cal.toml", hostile.toml_text(hostile.CALIBRATION))],
@@ -166,7 +167,9 @@ def _values(name, folder, big, command):
         return st.one_of(st.just(str(folder / "nb.sqlite")), st.just(str(folder / "nb.sqlite")), special)
     if name == "port_url":
         return st.just("snailsim://") if command == "flash" else _port(folder, big)
-    if name in ("trial_id", "experiment_id", "resume_id"):
+    if name in ("text", "tag"):
+        return _text(hostile.NAME_TEXT + ["", " ", "a" * 20000, "two words", "\x00"])
+    if name in ("trial_id", "experiment_id", "resume_id", "target_id"):
         return _text(hostile.ID_TEXT)
     if name == "phase_text":
         return _text(hostile.PHASE_TEXT + hostile.NUMBER_TEXT)
