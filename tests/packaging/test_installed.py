@@ -79,7 +79,10 @@ def walks_one_cycle(stdout):
     (["sweep", "--points", "4"], lambda out: "phase_s" in out),
     (["run", "--phase", "T/2", "--dry-run"], walks_one_cycle),
     (["--version"], lambda out: "wire protocol v" in out),
-], ids=["predict", "sweep", "run", "version"])
+    (["predict", "--waveform", "cosine", "--phase", "T/4", "--robot", "anchored", "--json"],   # a shipped robot
+     lambda out: json.loads(out)["va_mm_s"] > 1),
+    (["robots", "--json"], lambda out: [r["name"] for r in json.loads(out)] == ["anchored", "slippery"]),
+], ids=["predict", "sweep", "run", "version", "robot by name", "robots"])
 def test_commands_work_from_another_directory(installed, args, holds):
     bin_dir, work = installed
     done = run([bin_dir / "snailctl", *args], cwd=work, env=clean_env(bin_dir))
