@@ -72,12 +72,12 @@ def test_the_polar_figure_is_va_and_pa_of_the_sweep(waveform):
     gait = Gait(waveform, 5.0)
     fig = model_figures.polar(gait, friction_n=2.0)
     got = lines(fig)
-    preds = model.sweep(gait, model_figures.POLAR_POINTS, 2.0)
+    preds = model.sweep(gait, model_figures.POLAR_POINTS + 1, 2.0)   # the sweep's phases, both ends: a closed curve
     theta = got["va"].get_xdata()
-    assert np.allclose(theta[:-1], [2 * math.pi * p.phase_s / gait.cycle_s for p in preds], atol=1e-12)
-    assert theta[-1] == pytest.approx(2 * math.pi)
-    assert list(got["va"].get_ydata()[:-1]) == [p.va_mm_s for p in preds]
-    assert list(got["pa"].get_ydata()[:-1]) == [p.pa_mw for p in preds]
+    assert np.allclose(theta, [2 * math.pi * p.phase_s / gait.cycle_s for p in preds], atol=1e-12)
+    assert theta[0] == 0 and theta[-1] == pytest.approx(2 * math.pi)
+    assert list(got["va"].get_ydata()) == [p.va_mm_s for p in preds]
+    assert list(got["pa"].get_ydata()) == [p.pa_mw for p in preds]
     assert fig.axes[0].get_title() == "mean velocity Va (mm/s) against phi"
     if waveform == "cosine-line":      # the paper's Fig. 6: +-4A/3T at T/2 and T
         va = dict(zip(np.round(theta / (2 * math.pi) * 1.5, 6), got["va"].get_ydata()))
@@ -112,8 +112,9 @@ def test_the_sweep_figure_is_the_model_the_boards_and_the_measured_points(book):
     for period in (10.0, 5.0):
         gait = Gait("cosine", period)
         x, va = got[f"analytic T={period:g}"].get_data()
-        preds = model.sweep(gait, notebook_figures.SWEEP_POINTS)
-        assert list(va[:-1]) == [p.va_mm_s for p in preds] and np.allclose(x[:-1], [p.phase_s / period for p in preds])
+        preds = model.sweep(gait, notebook_figures.SWEEP_POINTS + 1)   # both ends: phi/T from 0 to the cycle's end
+        assert list(va) == [p.va_mm_s for p in preds] and np.allclose(x, [p.phase_s / period for p in preds])
+        assert x[-1] == pytest.approx(gait.cycle_s / period)
         mine = [t for t in trials if t["period_s"] == period]
         dx, dva = got[f"device T={period:g}"].get_data()
         assert list(dx) == [t["phase_s"] / period for t in mine] and len(dx) == 9
