@@ -545,7 +545,7 @@ def measured_kind(source):
         return "none"
     if source.startswith("tracking:"):
         return "tracked"
-    if source.startswith("video"):
+    if source.startswith(("tracked-video", "video")):   # the video helper's source (snailctl.video)
         return "tracked-video"
     return "hand"
 

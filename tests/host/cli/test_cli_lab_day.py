@@ -216,3 +216,10 @@ def test_trajectories_export_in_long_format(lab, tmp_path):
         first = next(r for r in csv.DictReader(f))
     start = feet[feet["t_s"] == feet["t_s"].min()].set_index("foot")["x_mm"]
     assert start[1] == pytest.approx(float(first["x1"]) * 10) and start[3] == pytest.approx(float(first["x3"]) * 10)
+
+
+@pytest.mark.parametrize("source, kind", [(None, "none"), ("manual", "hand"), ("prompt", "hand"),
+                                          ("tracking:feet.csv", "tracked"), ("tracked-video", "tracked-video")])
+def test_the_exports_measured_source_says_how_it_was_measured(source, kind):
+    from snailctl.experiment.notebook import measured_kind
+    assert measured_kind(source) == kind
