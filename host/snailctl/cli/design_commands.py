@@ -64,10 +64,10 @@ def optimize(objective, speed_mm_s, robot_path, model_name, friction_n, accel_mm
              output_path, as_json):
     """Find the fastest gait, or the most efficient one, that the servos allow, and write it as a gait file.
 
-    The gait file is written only where -o names it. Searches every periodic gait within the calibration's pulse range and servo speed (max_mm_s), and
-    reports its Va, Pa and friction energy per mm beside the best cosine-line (best phase, fastest
-    period the servos allow) under the same limits, with the ratio and the lower bound on energy per
-    mm of any gait.
+    Searches every periodic gait within the calibration's pulse range and servo speed (max_mm_s),
+    and reports its Va, Pa and friction energy per mm beside the best cosine-line (best phase,
+    fastest period the servos allow) under the same limits, with the ratio and the lower bound on
+    energy per mm of any gait. The gait file is written only where -o names it.
 
     \b
     Example:

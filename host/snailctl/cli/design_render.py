@@ -18,7 +18,8 @@ def as_dict(design, phys, written):
     """The optimize document (docs/json.md)."""
     mine, base = _numbers(design.prediction), _numbers(design.baseline_prediction)
     return {"objective": design.objective, "model": phys.model_name,
-            "robot": None if phys.robot is None else phys.robot.source, "gait_file": None if written is None else written.source,
+            "robot": None if phys.robot is None else phys.robot.source,
+            "gait_file": None if written is None else written.source,
             "cycle_s": design.gait.cycle_s, "knots": len(design.gait.times_s), **mine,
             "baseline": {"gait": json_out.gait(design.baseline_gait), **base},
             "ratio": {"va": _ratio(mine["va_mm_s"], base["va_mm_s"]),

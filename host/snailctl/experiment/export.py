@@ -85,7 +85,8 @@ def text(rows, columns, fmt):
     """CSV (a header of the columns, empty for a null) or JSON (a list of row objects) of `rows`."""
     names = [c for c, _ in columns]
     if fmt == "json":
-        return json.dumps([{k: notebook_rows.finite_or_none(r[k]) for k in names} for r in rows], allow_nan=False) + "\n"
+        rows = [{k: notebook_rows.finite_or_none(r[k]) for k in names} for r in rows]
+        return json.dumps(rows, allow_nan=False) + "\n"
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(names)

@@ -198,8 +198,9 @@ def from_dict(data, where="protocol", folder=None):
     trials = conditions * repeats
     if trials > TRIALS_MAX:
         times = f" times {repeats} repeats" if repeats > 1 else ""
-        raise _bad(where, f"{len(periods)} periods times {conditions // len(periods)} phases{times} is {trials} trials: "
-                          f"a protocol has at most {TRIALS_MAX}")
+        phases_n = conditions // len(periods)
+        raise _bad(where, f"{len(periods)} periods times {phases_n} phases{times} is {trials} trials: a protocol has "
+                          f"at most {TRIALS_MAX}")
     if knot_gait is not None:
         segments = len(knot_gait.polyline()[0]) - 1
         if trials * segments > SEGMENTS_MAX:
