@@ -223,3 +223,17 @@ def test_trajectories_export_in_long_format(lab, tmp_path):
 def test_the_exports_measured_source_says_how_it_was_measured(source, kind):
     from snailctl.experiment.notebook import measured_kind
     assert measured_kind(source) == kind
+
+
+def test_a_resumed_random_experiment_plays_the_rest_in_the_same_order(tmp_path):
+    from snailctl.experiment import notebook
+    protocol, nb = tmp_path / "p.toml", tmp_path / "nb"
+    protocol.write_text(REPEATED.replace("seed = 7\n", ""))   # the seed drawn, and kept with the experiment
+    first = json.loads(invoke("experiment", "run", protocol, "--port", SIM, "--notebook", nb, "--json").stdout)
+    played = [(t["order"], t["repeat"], t["period_s"], t["phase_s"]) for t in first["trials"]]
+    with notebook.Notebook(nb) as book:   # as Ctrl-C after trial 5 leaves it
+        book.db.execute("DELETE FROM trials WHERE idx >= 5")
+        book.db.execute("UPDATE experiments SET state = 'interrupted'")
+    assert invoke("experiment", "run", "--resume", "1", "--notebook", nb).exit_code == 0
+    shown = json.loads(invoke("notebook", "show", "1", "--json", "--notebook", nb).stdout)["trials"]
+    assert [(t["order"], t["repeat"], t["period_s"], t["phase_s"]) for t in shown] == played
