@@ -82,7 +82,7 @@ DAMAGE = [
     ("column", lambda p: sql(p, "ALTER TABLE trials DROP COLUMN measured_source"), EVERY,
      r"its table trials has no column measured_source"),
     ("version", lambda p: sql(p, "PRAGMA user_version = -1"), EVERY,
-     r"its schema version \(PRAGMA user_version\) is -1, which no snailctl writes \(this one knows 0 to 3\)"),
+     r"its schema version \(PRAGMA user_version\) is -1, which no snailctl writes \(this one knows 0 to 4\)"),
     ("version 0", lambda p: sql(p, "PRAGMA user_version = 0"), EVERY,
      r"its schema version \(PRAGMA user_version\) is 0, but it holds the table experiments of a later version"),
     ("gait not JSON", lambda p: sql(p, "UPDATE trials SET gait_json = '{\"waveform\": \"cosine-line\", ' WHERE id = 1"),
