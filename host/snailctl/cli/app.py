@@ -38,7 +38,7 @@ COMMANDS = {
     "info": ("snailctl.cli.board_commands", "info",
              "Identify the board: protocol version, firmware build, table capacity, timing."),
     "notebook": ("snailctl.cli.notebook_commands", "notebook_group",
-                 "Read the lab notebook: its experiments and their trials."),
+                 "Read the lab notebook: its experiments and their trials; note, tag, export, delete."),
     "optimize": ("snailctl.cli.design_commands", "optimize",
                  "Find the fastest gait, or the most efficient one, that the servos allow, and write it as a gait "
                  "file."),
@@ -49,6 +49,8 @@ COMMANDS = {
                 "Predict the motion of one gait: the quasi-static friction model, or the dynamic one."),
     "release": ("snailctl.cli.board_commands", "release",
                 "Stop sending pulses: the servos go limp, as after power-up."),
+    "robots": ("snailctl.cli.model_commands", "robots_cmd",
+               "List the robot files snailctl ships, each usable by its name: --robot slippery."),
     "run": ("snailctl.cli.board_commands", "run",
             "Plan a gait, check it, upload it, play it and summarise the motion."),
     "save": ("snailctl.cli.store_commands", "save",

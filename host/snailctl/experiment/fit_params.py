@@ -148,7 +148,7 @@ def start(robot_path, calibration, seed=0):
         source = "the paper's robot"
     else:
         robots.load(robot_path)          # every check, with its sentence
-        with open(robot_path, "rb") as f:
+        with open(robots.resolve(robot_path), "rb") as f:
             data = tomllib.load(f)
         tables = [dict(t) for t in data["foot"]]
         servos = dict(data.get("servos", {}))
