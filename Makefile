@@ -10,7 +10,8 @@ SNAILCTL := $(VENV)/bin/snailctl
 
 # Debian packages the build and the tests need; `make deps` installs the missing ones when root.
 APT_PACKAGES := gcc-avr avr-libc binutils-avr avrdude arduino-core-avr arduino-mk \
-                simavr libsimavr-dev libelf-dev clang libclang-rt-14-dev pkg-config python3-venv
+                simavr libsimavr-dev libelf-dev clang libclang-rt-14-dev pkg-config python3-venv \
+                chromium-headless-shell
 
 .PHONY: help deps venv lock generate generate-check test demo bench bench-all bench-host clean
 help:
@@ -49,7 +50,7 @@ $(BUILD)/.deps-ok: Makefile
 
 # The .venv holds the versions the tests were run with: host/constraints.txt, which `make lock` writes.
 LOCK := $(ROOT)/host/constraints.txt
-EXTRAS := test,plot,fit,optimize
+EXTRAS := test,plot,fit,optimize,serve,record
 venv: $(VENV)/.installed
 $(VENV)/.installed: host/pyproject.toml $(LOCK)
 	@mkdir -p $(BUILD)

@@ -9,7 +9,7 @@ import snailctl
 
 PACKAGE = pathlib.Path(snailctl.__file__).parent
 ORDER = ["errors", "observer", "wire", "textfile", "gait", "table", "model", "design", "simboard", "urlhandler", "board",
-         "experiment", "plot", "cli"]
+         "experiment", "serve", "plot", "cli"]
 SOURCES = sorted(PACKAGE.rglob("*.py"))
 
 

@@ -13,7 +13,7 @@ model's (snailctl.model.measure.run_motion).
 import contextlib
 from dataclasses import dataclass
 
-from snailctl.board import ports
+from snailctl.board import ports, served
 from snailctl.board.client import BoardClient
 from snailctl.errors import BoardError, Terminated, UsageError, stopped_by
 from snailctl.table.build import ramp_frames as build_ramp_frames
@@ -77,8 +77,11 @@ class RunRecord:
 @contextlib.contextmanager
 def connected(url, calibration=None, progress=None):
     """An identified BoardClient on the port `url` (auto, a path or a URL), closed afterwards: the one place
-    that opens a port. `calibration`: the simulated servos' on snailsim:// (ports.open_port); give the plan's."""
-    port = ports.open_port(url, calibration)
+    that opens a port. `calibration`: the simulated servos' on snailsim:// (ports.open_port); give the plan's.
+    A port that a `snailctl serve` owns is not opened: the client speaks through the owner (board.served), as to
+    a real board (no observer: the owner's board runs on its own clock), and the calibration is the owner's."""
+    served_port = served.find(url) if isinstance(url, str) else None
+    port = (ports.OpenPort(served_port, url) if served_port is not None else ports.open_port(url, calibration))
     try:
         board = BoardClient(port.serial, name=port.name, observer=port.observer)
         _report(progress, "connecting")

@@ -48,6 +48,8 @@ COMMANDS = {
             "Plan a gait, check it, upload it, play it and summarise the motion."),
     "save": ("snailctl.cli.store_commands", "save",
              "Plan a gait, check it, upload it and save it in the board's EEPROM."),
+    "serve": ("snailctl.cli.serve_commands", "serve",
+              "Open the board once and keep it: serve the bench page, and let every other snailctl talk through it."),
     "status": ("snailctl.cli.board_commands", "status",
                "Show the board's state, progress, pulses, faults, saved table and link counters."),
     "stop": ("snailctl.cli.board_commands", "stop", "Stop playing: the servos hold their current pulses."),
