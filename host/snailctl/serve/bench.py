@@ -3,9 +3,9 @@ thread, its state handed to listeners each frame; commands queued to that thread
 goes past the queue.
 
 Every use of the board (this thread, the emergency stop, the relay of other snailctl commands: board.served)
-holds the one LinkLock for one exchange at a time. A frame: let 20 ms pass on the board's clock (a virtual
-board's own, advanced here; a real board's, waited for), STATUS, the observer's pulses and feet where it has
-them, then the state (serve.state) to each listener. With `paced`, frames follow the wall clock (a person
+holds the one LinkLock for one exchange at a time. A frame: on to the next 20 ms of the board's clock (a
+virtual board's own, advanced here; a real board's, waited for), STATUS (its pulses), the observer's feet where
+the board simulates them, then the state (serve.state) to each listener. With `paced`, frames follow the wall clock (a person
 watches); without, they run as fast as the board does (tests step them: tick()).
 
 emergency_stop() sends STOP at once from the caller's thread, ahead of every waiting holder of the lock, and
@@ -20,9 +20,9 @@ import threading
 import time
 
 from snailctl.board.served import LinkLock
-from snailctl.errors import BoardError, SnailError, UsageError
+from snailctl.errors import BoardError, SnailError
 from snailctl.serve import state as states
-from snailctl.wire.defs import FRAME_S, State
+from snailctl.wire.defs import FRAME_S
 
 log = logging.getLogger("snailctl.serve")
 COMMANDS_QUEUED_MAX = 16     # commands waiting for the board thread; more are refused (busy), never dropped silently
@@ -51,7 +51,8 @@ class Bench:
         self._commands = queue.Queue(COMMANDS_QUEUED_MAX)
         self._thread = None
         self._closing = threading.Event()
-        self._wall_t0 = None
+        self._t0_host = time.monotonic()
+        self._next_frame_s = None     # a virtual board's clock at the next frame: a frame every 20 ms of it
 
     # The board under the lock.
     def locked(self, call, *args, since=None, urgent=False):
@@ -62,25 +63,26 @@ class Bench:
             return call(*args)
 
     def clock_s(self):
+        """The board's clock: a virtual board's own, else the host's since the bench began (a real board's
+        STATUS has no clock)."""
         return self.observer.clock_s() if self.observer is not None else time.monotonic() - self._t0_host
 
     # Frames.
     def tick(self):
-        """One frame: 20 ms on the board's clock, then its state to every listener; the state."""
+        """One frame: on to the next 20 ms of the board's clock, then its state to every listener; the state."""
         if self.observer is not None:
-            self.locked(self.board.sleep, FRAME_S)
+            now_s = self.locked(self.clock_s)
+            self._next_frame_s = now_s + FRAME_S if self._next_frame_s is None else self._next_frame_s + FRAME_S
+            if self._next_frame_s > now_s:
+                self.locked(self.board.sleep, self._next_frame_s - now_s)
+            else:                                # behind (a long command): on from now
+                self._next_frame_s = now_s
         status = self.locked(self.board.status)
-        board_time_s = self.locked(self.clock_s) if self.observer is not None else time.monotonic() - self._t0_host
-        pulses_us, feet, source = None, None, "model"
+        board_time_s = self.locked(self.clock_s)
+        pulses_us, feet = states.status_pulses_us(status), None
         if self.observer is not None:
-            pulses = self.locked(self.observer.pulses)
-            pulses_us = states.last_pulses_us(pulses)
-            if len(pulses) > 4 * states.FRAMES_PER_S:
-                self.locked(self.observer.clear_pulses)   # kept bounded: the bench needs the last frame only
             feet = self.locked(self.observer.feet_mm)
-            source = "simulated" if feet is not None else "model"
-        if pulses_us is None:
-            pulses_us = states.status_pulses_us(status)
+        source = "simulated" if feet is not None else "model"
         if feet is None:
             feet = self._model_feet.add(*(pulses_us or (None, None)))
         fields = states.frame_state(status, board_time_s, pulses_us, feet, source, self.calibration)
@@ -144,14 +146,14 @@ class Bench:
             except queue.Empty:
                 break
             future.set_exception(Cancelled("an emergency stop cancelled the command"))
-        asked_s = self.locked(self.clock_s, urgent=True) if self.observer is not None else None
+        asked_s = self.locked(self.clock_s, urgent=True)
         self.locked(self.board.stop, urgent=True)
         if self.motion is not None:
             self.motion.stopped()
         status = self.locked(self.board.status, urgent=True)
-        answered_s = self.locked(self.clock_s, urgent=True) if self.observer is not None else None
-        fields = {"state": states.STATE_NAMES.get(status["state"]), "asked_board_time_s": asked_s,
-                  "held_board_time_s": answered_s, "estops": self.estops}
+        held_s = self.locked(self.clock_s, urgent=True)
+        fields = {"state": states.STATE_NAMES.get(status["state"]), "asked_board_time_s": round(asked_s, 4),
+                  "held_board_time_s": round(held_s, 4), "estops": self.estops}
         self._tell("command", {"method": "emergency_stop", "params": [], **fields})
         return fields
 
@@ -172,7 +174,6 @@ class Bench:
     # The thread.
     def start(self):
         """Run frames and commands on a thread of its own until close()."""
-        self._t0_host = time.monotonic()
         self._thread = threading.Thread(target=self._loop, name="snailctl-bench", daemon=True)
         self._thread.start()
         return self
@@ -205,12 +206,3 @@ class Bench:
         with contextlib.suppress(queue.Empty):
             while True:
                 self._commands.get_nowait()[3].set_exception(Cancelled("the server is stopping"))
-
-    _t0_host = time.monotonic()
-
-
-def state_name(state):
-    return State(state).name
-
-
-__all__ = ["Bench", "Cancelled", "COMMANDS_QUEUED_MAX", "UsageError"]

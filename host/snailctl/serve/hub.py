@@ -33,7 +33,7 @@ class Client:
         self.frames = collections.deque(maxlen=FRAMES_QUEUED_MAX)
         self.notifications = 0
         self.dropped_frames = 0
-        self._last_offer_s = None
+        self._sent_s = None          # the board time of the last state sent: the next waits min_gap_s past it
         self._wake = asyncio.Event()
 
     def offer(self, fields):
@@ -43,12 +43,12 @@ class Client:
         self.frames.append(frame_row(fields))
         self.latest = fields
         t = fields["board_time_s"]
-        if self._last_offer_s is None or t - self._last_offer_s >= self.min_gap_s - 1e-9 or t < self._last_offer_s:
-            self._last_offer_s = t
+        if self._sent_s is None or t - self._sent_s >= self.min_gap_s - 1e-9 or t < self._sent_s:
             self._wake.set()
 
     def full_state(self):
         self.sent = dict(self.latest or {})
+        self._sent_s = self.sent.get("board_time_s")
         self.frames.clear()
         return self.sent
 
@@ -63,7 +63,7 @@ class Client:
             changed = states.changes(self.sent, latest)
             changed["frames"] = list(self.frames)
             self.frames.clear()
-            self.sent = dict(latest)
+            self.sent, self._sent_s = dict(latest), latest["board_time_s"]
             self.notifications += 1
             await self.send(dumps({"jsonrpc": "2.0", "method": "notify_state_update",
                                    "params": [changed, latest["board_time_s"]]}))

@@ -7,8 +7,6 @@ quasi-static model, frame by frame (ModelFeet): what the robot would do if its f
 """
 import math
 
-import numpy as np
-
 from snailctl.model import quasistatic
 from snailctl.simboard.servo import Feet
 from snailctl.wire.defs import FRAME_S, State
@@ -86,15 +84,6 @@ def operating_point(gait):
     p = quasistatic.predict(gait)
     return {"phase_s": round(float(gait.phase_s), 4), "period_s": float(gait.period_s),
             "va_mm_s": round(float(p.va_mm_s), 4) if math.isfinite(p.va_mm_s) else 0.0}
-
-
-def last_pulses_us(pulses):
-    """The last frame's (tail, head) in us of an observer's (frames, 2) array of ticks, or None (no frame, or no
-    pulse on a channel)."""
-    if pulses is None or len(pulses) == 0:
-        return None
-    tail, head = (np.asarray(pulses[-1], dtype=float) * US_PER_TICK).tolist()
-    return None if not tail or not head else (tail, head)
 
 
 FRAMES_PER_S = round(1 / FRAME_S)
