@@ -87,7 +87,7 @@ class Bench:
             feet = self._model_feet.add(*(pulses_us or (None, None)))
         fields = states.frame_state(status, board_time_s, pulses_us, feet, source, self.calibration)
         if self.motion is not None:
-            fields["motion"] = self.motion.state()
+            fields["motion"] = self.motion.state(status)
         fields["estops"] = self.estops
         self.state = fields
         self.frames += 1

@@ -1,80 +1,79 @@
-"""What the bench plays and how a command changes it, by today's firmware: a built-in gait as a table; a new phase,
-period or speed is a new table (STOP, upload, START until STOP: the board ramps from where it holds).
+"""What the bench plays and how a command changes it: snailctl.live's Driver (LIVE: a new phase, period or speed
+while the robot walks, slewed within the servos' speed, no stop), each of its calls made holding the bench's lock
+from start to end, so an emergency stop comes before or after a change, never inside one.
 
-The speed is turned into a phase on the branch from T/2 (forward, fastest) through 3T/4 to T (backward, fastest),
-where the model's Va falls from +Va(T/2) to Va(T) (module serve.state, va_curve); a speed beyond the branch's
-reach is refused in one sentence with the reach.
+Each frame the bench adds what plays (state()): the phase now (slewing toward its target, from LIVE_STATUS), the
+period, the model's Va there, and the model's Va(phase) over one cycle at that period (serve.state.va_curve).
 """
-import dataclasses
-
-import numpy as np
-
-from snailctl.errors import UsageError
-from snailctl.model import quasistatic
+from snailctl.live.driver import Driver
+from snailctl.model import predictions
 from snailctl.serve import state as states
-from snailctl.table import build
+from snailctl.table import live as tlive
+from snailctl.wire.defs import State
 
-BRANCH_POINTS = 41     # phases from T/2 to T the speed is interpolated between
-
-
-def speed_branch(gait):
-    """(phases_s, va_mm_s) on the branch T/2 -> T of `gait`'s period, Va falling."""
-    phases = np.linspace(gait.period_s / 2, gait.period_s, BRANCH_POINTS)
-    va = [quasistatic.predict(dataclasses.replace(gait, phase_s=float(p))).va_mm_s for p in phases]
-    return phases, np.array(va)
+SPEEDS_KEPT_MAX = 1000
 
 
-def phase_for_speed(gait, speed_mm_s):
-    """The phase on the branch (module docstring) at which `gait` walks `speed_mm_s` by the model; UsageError
-    (field speed_mm_s) beyond its reach."""
-    phases, va = speed_branch(gait)
-    top, bottom = float(va.max()), float(va.min())
-    if not bottom - 1e-9 <= speed_mm_s <= top + 1e-9:
-        raise UsageError(f"{speed_mm_s:g} mm/s is beyond this gait's reach at T = {gait.period_s:g} s: "
-                         f"from {bottom:.3g} to {top:.3g} mm/s.", "speed_mm_s")
-    order = np.argsort(va)
-    return float(np.interp(speed_mm_s, va[order], phases[order]))
-
-
-class TableMotion:
-    """The gait the bench plays (module docstring): `gait` to begin with, nothing playing until a command."""
+class DriverMotion:
+    """The Driver of `bench`'s board playing `gait` within the bench's calibration (module docstring)."""
 
     def __init__(self, bench, gait):
         self.bench = bench
+        self.driver = Driver(bench.board, gait, bench.calibration)
         self.gait = gait
         self.playing = False
-        self._curve = states.va_curve(gait)
-        self._point = states.operating_point(gait)
+        self._curves = {}
+        self._speeds = {}
 
-    def state(self):
-        return {"playing": self.playing, "waveform": self.gait.waveform, "amplitude_mm": self.gait.amplitude_mm,
-                "offset_mm": self.gait.offset_mm, "curve": self._curve, **self._point}
+    def _call(self, since, call, *args):
+        self.bench.locked(call, *args, since=since)
+        return self.point()
+
+    def set_phase(self, since, phase_s):
+        point = self._call(since, self.driver.set_phase, phase_s)
+        self.playing = True
+        return point
+
+    def set_speed(self, since, speed_mm_s):
+        point = self._call(since, self.driver.set_speed, speed_mm_s)
+        self.playing = True
+        return point
+
+    def set_period(self, since, period_s):
+        return self._call(since, self.driver.set_period, period_s)
 
     def stopped(self):
         self.playing = False
 
-    def set_phase(self, since, phase_s):
-        return self._play(since, dataclasses.replace(self.gait, phase_s=float(phase_s)))
+    def point(self):
+        """Where the robot is asked to play: the target phase, the period, the model's Va there."""
+        d = self.driver
+        return {"phase_s": round(d.phase_s, 4), "period_s": round(d.period_s, 4),
+                "va_mm_s": round(self._va(d.period_s, d.phase_s), 4)}
 
-    def set_period(self, since, period_s):
-        ratio = self.gait.phase_s / self.gait.period_s
-        return self._play(since, dataclasses.replace(self.gait, period_s=float(period_s),
-                                                     phase_s=float(period_s) * ratio))
+    def _va(self, period_s, phase_s):
+        key = (round(period_s, 6), round(phase_s, 6))
+        if key not in self._speeds:
+            if len(self._speeds) >= SPEEDS_KEPT_MAX:
+                self._speeds.clear()
+            self._speeds[key] = float(predictions.predict(self.driver.gait_at(period_s, phase_s)).va_mm_s)
+        return self._speeds[key]
 
-    def set_speed(self, since, speed_mm_s):
-        return self.set_phase(since, phase_for_speed(self.gait, float(speed_mm_s)))
-
-    def _play(self, since, gait):
-        plan = build.make_plan(gait, self.bench.calibration, cycles=None, saved=True)   # until STOP
-        if gait.period_s != self.gait.period_s:
-            self._curve = states.va_curve(gait)
-        self.gait, self._point = gait, states.operating_point(gait)
-        locked = self.bench.locked
-        status = locked(self.bench.board.status, since=since)
-        if status["state"] in (states.State.RAMP, states.State.RUN):
-            locked(self.bench.board.stop, since=since)
-        if locked(self.bench.board.status, since=since)["table_crc32"] != plan.table.crc32:
-            locked(self.bench.board.upload, plan.table, since=since)
-        locked(self.bench.board.start, plan.cycles, since=since)
-        self.playing = True
-        return self._point
+    def state(self, status):
+        """What plays in this frame (`status`: its STATUS), JSON-ready."""
+        d = self.driver
+        period_s, target_s = d.period_s, d.phase_s
+        phase_s = target_s
+        if d.table is not None and status["state"] in (State.RAMP, State.RUN):
+            live = self.bench.locked(self.bench.board.live_status)
+            cycle_s = tlive.cycle_of_step(live["step"], d.table)
+            phase_s = tlive.phase_of(live["delay"], cycle_s, d.table)
+            target_s = tlive.phase_of(live["delay_target"], cycle_s, d.table)
+        key = round(period_s, 6)
+        if key not in self._curves:
+            self._curves = {key: states.va_curve(d.gait_at(period_s, 0.0))}
+        return {"playing": self.playing and status["state"] in (State.RAMP, State.RUN),
+                "waveform": getattr(self.gait, "waveform", "file"),
+                "phase_s": round(phase_s, 4), "target_phase_s": round(target_s, 4), "period_s": round(period_s, 4),
+                "cycle_s": round(d.cycle_s(period_s), 4), "va_mm_s": round(self._va(period_s, phase_s), 4),
+                "curve": self._curves[key]}

@@ -11,7 +11,7 @@ from snailctl.board import served, session
 from snailctl.serve import app as apps
 from snailctl.serve.bench import Bench
 from snailctl.serve.hub import Hub
-from snailctl.serve.motion import TableMotion
+from snailctl.serve.motion import DriverMotion
 
 # uvicorn's own log lines (a request, a websocket) stay quiet: snailctl's -v says what matters.
 UVICORN_LOG_LEVEL = "warning"
@@ -44,7 +44,7 @@ def serve(settings, calibration, gait, on_ready=None, recorders=()):
                                 f"{', ' + existing['http'] if existing.get('http') else ''}): use that one")
     with contextlib.ExitStack() as stack:
         board = stack.enter_context(session.connected(settings.url, calibration))
-        bench = Bench(board, calibration, lambda b: TableMotion(b, gait), paced=settings.paced)
+        bench = Bench(board, calibration, lambda b: DriverMotion(b, gait), paced=settings.paced)
         hub = Hub(settings.rate_hz)
         bench.listeners.append(hub.on_bench)
         for recorder in recorders:

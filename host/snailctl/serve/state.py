@@ -79,11 +79,4 @@ def va_curve(gait, points=CURVE_POINTS):
             "va_mm_s": [round(p.va_mm_s, 4) if math.isfinite(p.va_mm_s) else 0.0 for p in predictions]}
 
 
-def operating_point(gait):
-    """The gait's (phase_s, Va) by the model, JSON-ready."""
-    p = quasistatic.predict(gait)
-    return {"phase_s": round(float(gait.phase_s), 4), "period_s": float(gait.period_s),
-            "va_mm_s": round(float(p.va_mm_s), 4) if math.isfinite(p.va_mm_s) else 0.0}
-
-
 FRAMES_PER_S = round(1 / FRAME_S)

@@ -45,10 +45,10 @@ def check(name, doc):
 @pytest.fixture
 def bench():
     from snailctl.serve.bench import Bench
-    from snailctl.serve.motion import TableMotion
+    from snailctl.serve.motion import DriverMotion
     gait = Gait("cosine-line", 2.0, phase_s=1.0)
     with session.connected("snailsim://", calibration.DEFAULT) as board:
-        yield Bench(board, calibration.DEFAULT, lambda b: TableMotion(b, gait), paced=False)
+        yield Bench(board, calibration.DEFAULT, lambda b: DriverMotion(b, gait), paced=False)
 
 
 def make_client(bench, rate_hz=25, **kwargs):

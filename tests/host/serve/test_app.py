@@ -34,15 +34,16 @@ def test_subscribe_gives_the_full_state_then_only_changes_with_the_board_time(be
         assert rows == [t for t in times if t <= stamps[-1]]
 
 
-def _walked_mm(bench, cycles):
-    """How far foot 2 of the simulated robot walks in `cycles` whole cycles once the board plays (after the ramp)."""
-    while bench.tick()["state"] != "RUN":
+def _walked_mm(bench, cycles, seen):
+    """How far foot 2 of the simulated robot walks in `cycles` whole cycles once the board plays (after the ramp);
+    the state of every frame is added to `seen`."""
+    while seen.add(bench.tick()["state"]) or bench.state["state"] != "RUN":
         pass
     first = bench.state["cycles_done"] + 1
-    while bench.tick()["cycles_done"] < first:
+    while seen.add(bench.tick()["state"]) or bench.state["cycles_done"] < first:
         pass
     x0 = bench.state["feet_mm"][1]
-    while bench.tick()["cycles_done"] < first + cycles:
+    while seen.add(bench.tick()["state"]) or bench.state["cycles_done"] < first + cycles:
         pass
     return bench.state["feet_mm"][1] - x0
 
@@ -53,10 +54,12 @@ def test_a_speed_walks_the_robot_and_its_opposite_walks_it_back(bench):
         rpc = Rpc(ws)
         point = check("operating_point", check("reply", rpc.call("motion.set_speed", speed_mm_s=5.0))["result"])
         assert 1.0 <= point["phase_s"] < 1.5 and point["va_mm_s"] == pytest.approx(5.0, abs=0.05)
-        forward = _walked_mm(bench, 2)
+        forward = _walked_mm(bench, 2, set())
         point = rpc.call("motion.set_speed", speed_mm_s=-5.0)["result"]
         assert 1.5 < point["phase_s"] <= 2.0 and point["va_mm_s"] == pytest.approx(-5.0, abs=0.05)
-        backward = _walked_mm(bench, 2)
+        between = set()
+        backward = _walked_mm(bench, 2, between)
+        assert between == {"RUN"}              # reversed while it walks: no stop, no ramp
     # The simulated robot (a second implementation: its servos and feet) walks 5 mm/s for 6 s each way.
     assert forward == pytest.approx(30, rel=0.05) and backward == pytest.approx(-30, rel=0.05), (forward, backward)
 
@@ -68,7 +71,9 @@ def test_a_speed_beyond_reach_is_refused_in_one_sentence_and_nothing_is_sent(ben
         frames = bench.board.status()["frames_ok"]
         error = check("error", rpc.call("motion.set_speed", speed_mm_s=50.0))["error"]
         assert error["code"] == -32602
-        assert error["message"].startswith("50 mm/s is beyond this gait's reach at T = 2 s: from -")
+        reach = 4 * 29 / (3 * 2)           # the paper's 4A/3T at T = 2 s
+        assert error["message"] == (f"+50 mm/s is beyond this gait's reach: at T = 2 s the cosine-line drive walks "
+                                    f"from -{reach:.2f} mm/s to +{reach:.2f} mm/s over the phases T/2 to T.")
         assert bench.board.status()["frames_ok"] == frames + 1      # only this STATUS: nothing was sent
         for bad in ({"speed_mm_s": "fast"}, {"speed_mm_s": 1e308}, {}):
             assert check("error", rpc.call("motion.set_speed", **bad))["error"]["code"] == -32602

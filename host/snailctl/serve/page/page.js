@@ -104,7 +104,7 @@ function drawCurve() {
   const c = $("curve"), g = c.getContext("2d"), m = bench.state.motion;
   g.clearRect(0, 0, c.width, c.height);
   if (!m || !m.curve) return;
-  const ph = m.curve.phase_s, va = m.curve.va_mm_s, cycle = 1.5 * m.period_s;
+  const ph = m.curve.phase_s, va = m.curve.va_mm_s, cycle = m.cycle_s;
   const top = Math.max(1e-9, ...va.map(Math.abs)) * 1.1;
   const x = (p) => p / cycle * c.width, y = (v) => c.height / 2 - v / top * (c.height / 2 - 6);
   g.strokeStyle = "#ccc"; g.beginPath(); g.moveTo(0, y(0)); g.lineTo(c.width, y(0)); g.stroke();
