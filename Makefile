@@ -86,7 +86,7 @@ generate-check: venv
 # REQUIRE_AVR_BUILD: a test marked avr fails, not skips, without the build (the prerequisites have just made it).
 TEST_WORKERS ?= $(shell echo $$(( $$(nproc 2>/dev/null || echo 1) + 1 )))
 test: deps venv generate-check firmware-test firmware-package-check harness-selftest fuzz-smoke
-	REQUIRE_AVR_BUILD=1 $(PYTEST) -q -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder tests
+	REQUIRE_AVR_BUILD=1 REQUIRE_BROWSER=1 $(PYTEST) -q -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder tests
 
 # The toolchain comes first, also under `make -j`.
 firmware-test firmware-package-check harness-selftest fuzz-smoke firmware harness: | deps

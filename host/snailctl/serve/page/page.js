@@ -1,6 +1,7 @@
 // The bench page: one websocket (JSON-RPC 2.0), the robot, its pulses and Va(phi) drawn as frames arrive.
 "use strict";
-const bench = window.bench = { state: {}, frames: [], notifications: 0, framesSeen: 0, rpcId: 0, pending: new Map() };
+const bench = window.bench = { state: {}, frames: [], notifications: 0, framesSeen: 0, rpcId: 0, pending: new Map(),
+                               states: [], lastEstop: null };
 const HISTORY_S = 10;                 // pulses shown: the last 10 s of board time
 const FOOT_COLOURS = ["#d62728", "#2ca02c", "#1f77b4"];   // foot 1 red, foot 2 green, foot 3 blue (the paper's)
 const $ = (id) => document.getElementById(id);
@@ -38,6 +39,7 @@ ws.onmessage = (event) => {
 };
 
 function apply(changes, frames) {
+  if (changes.state) bench.states.push([changes.board_time_s, changes.state]);   // every change of state seen
   Object.assign(bench.state, changes);
   for (const f of frames) bench.frames.push(f);
   bench.framesSeen += frames.length;
@@ -116,7 +118,8 @@ function drawCurve() {
 }
 
 // Controls. EMERGENCY STOP acts on the press, with no confirmation.
-function estop(event) { if (event) event.preventDefault(); call("bench.emergency_stop").then((r) => say(`stopped: ${r.state}`), (e) => say(e.message)); }
+function estop(event) { if (event) event.preventDefault(); call("bench.emergency_stop").then((r) => { bench.lastEstop = r; say(`stopped: ${r.state}`); },
+                                                         (e) => say(e.message)); }
 $("estop").addEventListener("pointerdown", estop);
 $("estop").addEventListener("keydown", (e) => { if (e.key === "Enter" || e.key === " ") estop(e); });
 $("release").addEventListener("click", () => act("motion.release"));
