@@ -57,6 +57,13 @@ def quasi_static_for_dynamic(monkeypatch=None):
             monkeypatch.setattr(dynamic, name, stand_in)
 
 
+def serve_without_serving(monkeypatch):
+    """Make snailctl serve return where it would start serving: its checks, the board's port opened, the bench
+    made and closed, no web server, no registry entry (tests/host/serve and tests/browser serve for real)."""
+    from snailctl.serve import server
+    monkeypatch.setattr(server, "_run", lambda web_server, started: None)
+
+
 def command(*args):
     """(argv, environment additions) of snailctl `args` in a child with both stand-ins."""
     return [sys.executable, "-m", "tests.support.stubs", *map(str, args)], {"PYTHONPATH": str(ROOT)}

@@ -86,8 +86,8 @@ def _alive(pid):
 
 def read_entry(url, directory=None):
     """The live registry entry (a dict: url, pid, socket, http) of `url`, or None; a stale one is removed."""
-    if not hasattr(socket, "AF_UNIX"):
-        return None
+    if os.name == "nt":
+        return None       # no Unix sockets: every command opens its port
     directory = runtime_dir() if directory is None else directory
     entry_path, _ = _paths(url, directory)
     try:

@@ -9,7 +9,8 @@ The same examples on every machine (derandomize, no example database); the only 
 in a temporary folder, nothing touches the network. Skipped: what needs avrdude or the AVR build (flash writes
 nothing: its port is always snailsim://, which it refuses after checking the hex file; no avrsim:// URL is
 generated). Costs kept down, not paths: the dynamic model takes at most SWEEP_STEPS_MAX steps (a longer cycle is
-its own refusal, one sentence), the fit stops at its start (tests/support/stubs.py), the optimiser tries two cycle
+its own refusal, one sentence), the fit stops at its start and serve where it would begin serving
+(tests/support/stubs.py), the optimiser tries two cycle
 lengths, and valid inputs that are merely long (a protocol of 1000 trials, 1000 points of the dynamic model)
 are not generated: their bounds are docs/reliability.md's. Examples and time: EXAMPLES below, about 60 s in all.
 """
@@ -35,6 +36,7 @@ EXAMPLES = {   # examples per command: about 60 s in all, in one process on the 
     "plot schedule": 15, "plot sweep": 10, "plot trajectory": 10, "notebook list": 40, "notebook show": 40, "notebook check": 30,
     "notebook export": 50, "experiment measure": 60, "experiment track": 90, "experiment run": 60, "fit": 40,
     "run": 80, "save": 50, "status": 30, "info": 15, "stop": 15, "release": 15, "forget": 20, "ports": 2, "flash": 100,
+    "serve": 30,
 }
 COMMANDS = {" ".join(path): command for path, command in leaf_commands(cli)}
 # To look further than the suite does: SWEEP_SCALE=10 multiplies the examples, SWEEP_EXPLORE=1 draws new ones each run.
@@ -80,6 +82,7 @@ def cheap(monkeypatch):
     monkeypatch.setattr(dynamic, "STEPS_MAX", SWEEP_STEPS_MAX)
     monkeypatch.setattr(construct, "CYCLE_FRAMES", (48, 72))
     stubs.fit_without_optimising(monkeypatch)
+    stubs.serve_without_serving(monkeypatch)
     monkeypatch.setenv("MPLBACKEND", "Agg")
 
 
