@@ -89,6 +89,73 @@ def export_cmd(experiment_id, fmt, notebook_path):
     click.echo(out.getvalue(), nl=False)
 
 
+@notebook_group.command("sessions")
+@notebook_option
+@json_option
+def sessions_cmd(notebook_path, as_json):
+    """List the live sessions (snailctl serve): id, frames kept and dropped, when, where.
+
+    \b
+    Example:
+      snailctl notebook sessions --json
+    """
+    from snailctl.experiment import live_record
+    with open_book(notebook_path) as book:
+        rows = live_record.sessions(book)
+    if as_json:
+        click.echo(json_out.dumps(rows))
+        return
+    for r in rows:
+        click.echo(f"{r['id']:>4}  {r['kind']:<5}  {r['frames']:>7} frames ({r['frames_dropped']} dropped)  "
+                   f"{r['started_at']} - {r['finished_at'] or 'running'}  {r['port']}")
+
+
+@notebook_group.command("export-session")
+@click.argument("session_id", metavar="ID")
+@option("--format", "fmt", type=click.Choice(["csv", "json", "mcap"]), default="csv", show_default=True,
+        help="CSV (one row a 20 ms frame), JSON (the session, its frames and commands) or MCAP (Foxglove Studio).")
+@option("-o", "--output", "output_path", metavar="FILE", default=None,
+        help="Write to FILE (needed for MCAP); default: standard output.")
+@notebook_option
+def export_session_cmd(session_id, fmt, output_path, notebook_path):
+    """Export one live session: every frame (pulses, feet, phase) and every command, as CSV, JSON or MCAP.
+
+    \b
+    Example:
+      snailctl notebook export-session 1 --format mcap -o session.mcap
+      snailctl notebook export-session 1 --format csv > frames.csv
+    """
+    from snailctl.errors import UsageError
+    from snailctl.experiment import live_export, live_record
+    from snailctl.textfile import check_path
+    if fmt == "mcap" and output_path is None:
+        raise UsageError("MCAP is binary: give the file to write with -o FILE.", "output_path")
+    if output_path is not None:
+        check_path(output_path, "output file", "output_path")
+    with open_book(notebook_path) as book:
+        row, frames, events = live_record.session(book, session_id)
+    if fmt == "mcap":
+        try:
+            import mcap  # noqa: F401
+        except ImportError:
+            raise UsageError("MCAP needs the mcap package: pip install 'snailctl[record]'.") from None
+        try:
+            count = live_export.write_mcap(output_path, row, frames, events)
+        except OSError as e:
+            raise UsageError(f"cannot write {output_path}: {e.strerror or e}.", "output_path") from None
+        click.echo(f"wrote {count} messages of live session {row['id']} to {output_path}", err=True)
+        return
+    text = live_export.csv_text(frames) if fmt == "csv" else json_out.dumps(live_export.document(row, frames, events))
+    if output_path is None:
+        click.echo(text, nl=fmt != "csv")
+        return
+    try:
+        with open(output_path, "w", encoding="utf-8") as f:
+            f.write(text if fmt == "csv" else text + "\n")
+    except OSError as e:
+        raise UsageError(f"cannot write {output_path}: {e.strerror or e}.", "output_path") from None
+
+
 @notebook_group.command("check")
 @notebook_option
 @json_option

@@ -2,6 +2,7 @@
 import click
 
 from snailctl.cli import parse
+from snailctl.cli.experiment_commands import notebook_option
 from snailctl.cli.options import calibration_option, gait_options_optional_phase, make_gait, option, port_option
 from snailctl.errors import UsageError
 
@@ -28,13 +29,16 @@ def host_port(text):
         help="Notifications a second to each page (20-50), on the board's clock.")
 @gait_options_optional_phase
 @calibration_option
-def serve(port_url, http, token, stop_on_disconnect, rate_hz, gait_args, calibration_path):
+@notebook_option
+def serve(port_url, http, token, stop_on_disconnect, rate_hz, gait_args, calibration_path, notebook_path):
     """Open the board once and keep it: serve the bench page, and let every other snailctl talk through it.
 
     While it runs, `snailctl status --port URL` (and every other command given the same port) speaks to
     the board through this process instead of opening the port, so an UNO is not reset (`-v` says so).
     The page shows the robot, both pulses and Va(phase), and steers it: a speed slider, direction
     buttons, keys, EMERGENCY STOP and RELEASE (docs/live.md). Ctrl-C stops the robot (hold) and ends it.
+    The session is recorded in the lab notebook (every frame and command): `snailctl notebook
+    sessions` lists them, `snailctl notebook export-session ID --format mcap` writes one for Foxglove.
 
     \b
     Example:
@@ -53,4 +57,15 @@ def serve(port_url, http, token, stop_on_disconnect, rate_hz, gait_args, calibra
         click.echo(f"serving {port_url} on {url} (other snailctl commands given --port {port_url} talk through it; "
                    "Ctrl-C stops)", err=True)
 
-    server.serve(settings, cal, gait, on_ready=ready)
+    def recorder(board):
+        from snailctl.serve.record import SessionRecorder
+        record = SessionRecorder(notebook_path, "serve", board.name, _gait_doc(gait), cal, board.info)
+        click.echo(f"recording live session {record.session_id} in {record.path}", err=True)
+        return record
+
+    server.serve(settings, cal, gait, on_ready=ready, recorder=recorder)
+
+
+def _gait_doc(gait):
+    from snailctl.cli import json_out
+    return json_out.gait(gait)

@@ -63,6 +63,21 @@ MIGRATIONS = (
         x1_mm REAL, x2_mm REAL, x3_mm REAL);
     CREATE INDEX trajectory_points_by_trajectory ON trajectory_points (trajectory_id, t_s);
     """,
+    """
+    CREATE TABLE live_sessions (
+        id INTEGER PRIMARY KEY, kind TEXT NOT NULL CHECK (kind IN ('serve', 'drive')), port TEXT NOT NULL,
+        gait_json TEXT NOT NULL, calibration_json TEXT NOT NULL, firmware_build TEXT, protocol_version INTEGER,
+        host_version TEXT NOT NULL, frames INTEGER NOT NULL, frames_dropped INTEGER NOT NULL,
+        started_at TEXT NOT NULL, finished_at TEXT);
+    CREATE TABLE live_frames (
+        session_id INTEGER NOT NULL REFERENCES live_sessions(id), board_time_s REAL NOT NULL, state TEXT NOT NULL,
+        tail_us REAL, head_us REAL, x1_mm REAL, x2_mm REAL, x3_mm REAL, phase_s REAL, period_s REAL,
+        va_mm_s REAL);
+    CREATE INDEX live_frames_by_session ON live_frames (session_id, board_time_s);
+    CREATE TABLE live_events (
+        session_id INTEGER NOT NULL REFERENCES live_sessions(id), board_time_s REAL NOT NULL, method TEXT NOT NULL,
+        params_json TEXT NOT NULL, outcome_json TEXT NOT NULL);
+    """,
 )
 VERSION = len(MIGRATIONS)
 

@@ -128,13 +128,15 @@ class Bench:
                 result = call(since, *args)
             except SnailError as e:
                 future.set_exception(e)
-                self._tell("command", {"method": name, "params": list(args), "error": str(e)})
+                self._tell("command", {"method": name, "params": list(args), "error": str(e),
+                                       "board_time_s": self.state.get("board_time_s")})
             except Exception as e:        # a bug: the future says so, the board thread goes on
                 log.exception("command %s failed", name)
                 future.set_exception(BoardError(f"{name} failed: {e}"))
             else:
                 future.set_result(result)
-                self._tell("command", {"method": name, "params": list(args)})
+                self._tell("command", {"method": name, "params": list(args), "result": result,
+                                       "board_time_s": self.state.get("board_time_s")})
 
     def emergency_stop(self):
         """STOP now, ahead of the queue (module docstring); the board's time and state right after, and the frames
@@ -154,7 +156,8 @@ class Bench:
         held_s = self.locked(self.clock_s, urgent=True)
         fields = {"state": states.STATE_NAMES.get(status["state"]), "asked_board_time_s": round(asked_s, 4),
                   "held_board_time_s": round(held_s, 4), "estops": self.estops}
-        self._tell("command", {"method": "emergency_stop", "params": [], **fields})
+        self._tell("command", {"method": "emergency_stop", "params": [], "board_time_s": fields["asked_board_time_s"],
+                               **fields})
         return fields
 
     def release(self, since=None):

@@ -33,9 +33,10 @@ def page_url(host, port, token=None):
     return f"http://{shown}:{port}/" + (f"?token={token}" if token else "")
 
 
-def serve(settings, calibration, gait, on_ready=None, recorders=()):
+def serve(settings, calibration, gait, on_ready=None, recorder=None):
     """Serve until interrupted (KeyboardInterrupt or Terminated leave through here, after cleanup).
-    on_ready(page_url, relay) is called once the page is served; each recorder is a bench listener with close()."""
+    on_ready(page_url, relay) is called once the page is served; recorder(board), once the board is connected and
+    before anything is sent, gives the session's recorder (serve.record.SessionRecorder) or None."""
     import uvicorn
     apps.check_bind(settings.host, settings.http_port, settings.token, settings.rate_hz)
     existing = served.read_entry(settings.url)
@@ -47,9 +48,10 @@ def serve(settings, calibration, gait, on_ready=None, recorders=()):
         bench = Bench(board, calibration, lambda b: DriverMotion(b, gait), paced=settings.paced)
         hub = Hub(settings.rate_hz)
         bench.listeners.append(hub.on_bench)
-        for recorder in recorders:
-            bench.listeners.append(recorder.on_bench)
-            stack.callback(recorder.close)
+        record = None if recorder is None else recorder(board)
+        if record is not None:
+            bench.listeners.append(record.on_bench)
+            stack.callback(record.close)
         info = {"port": board.name, "board": dict(board.info or {}), "calibration": calibration.as_dict()}
         app = apps.make_app(bench, hub, info, settings.host, settings.token, settings.stop_on_disconnect)
         config = uvicorn.Config(app, host=settings.host, port=settings.http_port, log_level=UVICORN_LOG_LEVEL,
