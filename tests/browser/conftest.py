@@ -39,7 +39,8 @@ class Server:
     """`snailctl serve --port URL --http 127.0.0.1:0` in a process of its own; `url` is the page it printed."""
 
     def __init__(self, port_url, runtime_dir, *args):
-        env = dict(os.environ, SNAILCTL_RUNTIME_DIR=str(runtime_dir))
+        env = dict(os.environ, SNAILCTL_RUNTIME_DIR=str(runtime_dir),
+                   SNAILCTL_NOTEBOOK=str(runtime_dir / "notebook.sqlite"))
         self.proc = subprocess.Popen([sys.executable, "-m", "snailctl", "serve", "--port", port_url, "--http",
                                       "127.0.0.1:0", *args], stderr=subprocess.PIPE, text=True, env=env)
         deadline = time.monotonic() + 60

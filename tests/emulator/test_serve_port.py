@@ -18,12 +18,13 @@ def snailctl(*args, env):
 
 def test_commands_through_serve_do_not_reset_the_uno(tmp_path):
     require(ELF, "firmware")
-    env = dict(os.environ, SNAILCTL_RUNTIME_DIR=str(tmp_path))
+    env = dict(os.environ, SNAILCTL_RUNTIME_DIR=str(tmp_path / "run"), SNAILCTL_NOTEBOOK=str(tmp_path / "nb.sqlite"))
+    (tmp_path / "run").mkdir(mode=0o700)
     with EmulatedUno(ELF) as uno:
         server = subprocess.Popen([sys.executable, "-m", "snailctl", "serve", "--port", uno.pty, "--http",
                                    "127.0.0.1:0"], env=env, stderr=subprocess.PIPE, text=True)
         try:
-            os.environ[served.RUNTIME_ENV] = str(tmp_path)
+            os.environ[served.RUNTIME_ENV] = str(tmp_path / "run")
             deadline = time.monotonic() + 60
             while served.read_entry(uno.pty) is None:
                 assert server.poll() is None and time.monotonic() < deadline, server.stderr.read()
@@ -40,7 +41,7 @@ def test_commands_through_serve_do_not_reset_the_uno(tmp_path):
             server.terminate()
             server.wait(timeout=30)
         assert server.returncode != 0 and "Stopped by SIGTERM." in server.stderr.read()
-        assert not list(tmp_path.iterdir())                     # its entry and socket removed
+        assert not list((tmp_path / "run").iterdir())           # its entry and socket removed
         done = snailctl("status", "--port", uno.pty, env=env)   # the control: alone, a command resets the UNO
         assert done.returncode == 0, done.stderr
         assert uno.resets().count("external") == 2

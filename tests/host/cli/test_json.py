@@ -57,6 +57,7 @@ COMMANDS = [
     ("ports", ["ports"]),
     ("experiment", ["experiment", "run", "fig7", "--port", "snailsim://"]),
     ("notebook", ["notebook", "list"]),
+    ("sessions", ["notebook", "sessions"]),
     ("check", ["notebook", "check"]),
     ("measured", ["experiment", "measure", "1", "--mm", "57.2"]),
     ("measured", ["experiment", "track", "1", "docs/examples/tracker-fig8-half-period.csv", "--foot1", "x1", "--unit",

@@ -76,7 +76,8 @@ def test_every_earlier_version_migrates_and_keeps_its_data(tmp_path, version):
         assert book.db.execute("PRAGMA user_version").fetchone()[0] == notebook.VERSION
         if version >= 1:
             (trial,) = book.trials(1)
-            assert trial.measured_mm == 57.2 and trial.measured_source == "manual" and trial.device_mm == 115.8
+            source = "manual" if version < 2 else None     # version 2 set it for the trials before it
+            assert trial.measured_mm == 57.2 and trial.measured_source == source and trial.device_mm == 115.8
             assert book.trajectory_points(trial.id) == []
         assert new_experiment(book) == (2 if version >= 1 else 1)
 
