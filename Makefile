@@ -95,11 +95,16 @@ firmware-test firmware-package-check harness-selftest fuzz-smoke firmware harnes
 bench: firmware harness $(FUZZ_BIN) venv
 	@$(PY) bench/report.py
 
-bench-all: bench-firmware bench-emulator bench-hil bench-experiment bench-fuzz bench-host bench-design
+bench-all: bench-firmware bench-emulator bench-hil bench-experiment bench-fuzz bench-host bench-design bench-live
 
 # The host: snailsim:// speed, a dry run as a whole process, the three start-up ratios (bench/startup.py).
 bench-host: venv
 	$(PY) bench/snailsim_speed.py
+
+# snailctl serve: e-stop latency, notification lag with 10 clients, the server's CPU at 50 Hz (README "Live").
+.PHONY: bench-live
+bench-live: venv firmware harness
+	$(PY) bench/live_bench.py --avrsim
 
 # The optimiser's gaits beside the best cosine-line, and how long each optimisation takes (docs/gaits.md).
 .PHONY: bench-design

@@ -86,8 +86,13 @@ def host_rows():
     return out
 
 
+def live_rows():
+    rows = json.loads(sh(PY, "bench/live_bench.py", "--avrsim").splitlines()[-1])
+    return [row(r["figure"], r["measured"], r["unit"], r["limit"]) for r in rows]
+
+
 def main():
-    rows = firmware_rows() + emulator_rows() + fuzz_rows() + host_rows()
+    rows = firmware_rows() + emulator_rows() + fuzz_rows() + host_rows() + live_rows()
     width = max(len(r["figure"]) for r in rows)
     print(f"{'figure':<{width}}  {'measured':>12}  {'unit':<12} {'limit':>10}  ratio")
     for r in rows:

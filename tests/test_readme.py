@@ -59,8 +59,21 @@ def test_snailctl_command(line, work):
             assert done.returncode == 0, done.stderr
             assert board.app_flash()[1] > 0
         return
-    env = dict(os.environ, SNAILCTL_PORT="snailsim://", SNAILCTL_NOTEBOOK=str(work / "notebook.sqlite"))
+    env = dict(os.environ, SNAILCTL_PORT="snailsim://", SNAILCTL_NOTEBOOK=str(work / "notebook.sqlite"),
+               SNAILCTL_RUNTIME_DIR=str(work / "run"))
+    (work / "run").mkdir(mode=0o700, exist_ok=True)
     argv = [str(SNAILCTL), *args]
+    if args[0] == "serve":     # serves until stopped: started, a command through it, then SIGTERM (the robot holds)
+        server = subprocess.Popen([*argv, "--http", "127.0.0.1:0"], env=env, stderr=subprocess.PIPE, text=True,
+                                  cwd=work)
+        lines = [server.stderr.readline() for _ in range(2)]
+        assert any("serving snailsim:// on http://127.0.0.1:" in line for line in lines), lines
+        through = subprocess.run([str(SNAILCTL), "-v", "status", "--port", "snailsim://"], env=env,
+                                 capture_output=True, text=True, timeout=60, cwd=work)
+        assert through.returncode == 0 and "through snailctl serve" in through.stderr, through.stderr
+        server.terminate()
+        assert server.wait(timeout=30) == 143 and "Stopped by SIGTERM." in server.stderr.read()
+        return
     if args[0] == "fit" or "dynamic" in args:   # that it runs, prints and writes: the numbers are tested elsewhere
         argv, extra = stubs.command(*args)
         env.update(extra)
@@ -72,9 +85,10 @@ def test_snailctl_command(line, work):
 # `make bench-all`'s parts, and those of them bench/report.py (`make bench`) runs itself: bench-firmware, and the
 # scripts of bench-fuzz (firmware_fuzz_speed.py) and bench-host (snailsim_speed.py), reports included.
 BENCH_ALL_PARTS = ["bench-firmware", "bench-emulator", "bench-hil", "bench-experiment", "bench-fuzz", "bench-host",
-                   "bench-design"]
+                   "bench-design", "bench-live"]
 RUN_BY_MAKE_BENCH = {"bench-firmware": '"bench-firmware"', "bench-fuzz": "bench/firmware_fuzz_speed.py",
-                     "bench-host": "bench/snailsim_speed.py"}   # what bench/report.py runs of each
+                     "bench-host": "bench/snailsim_speed.py",
+                     "bench-live": "bench/live_bench.py"}   # what bench/report.py runs of each
 
 
 def bench_all_parts():

@@ -67,5 +67,6 @@ def serve(port_url, http, token, stop_on_disconnect, rate_hz, gait_args, calibra
 
 
 def _gait_doc(gait):
-    from snailctl.cli import json_out
-    return json_out.gait(gait)
+    """The gait as the notebook keeps a trial's (a built-in Gait's or a KnotGait's fields: gaitfile.from_json)."""
+    import dataclasses
+    return dataclasses.asdict(gait)

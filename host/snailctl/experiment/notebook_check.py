@@ -17,7 +17,10 @@ PROBLEMS_MAX = 50
 _WHERE = {"experiments": lambda r: f"experiment {r['id']}", "trials": lambda r: f"trial {r['id']}",
           "trajectories": lambda r: f"trajectory {r['id']}",
           "trajectory_points": lambda r: f"trial {r['_trial']}'s tracked point {r['_n']}" if r["_trial"] is not None
-          else f"trajectory {r['trajectory_id']}'s point {r['_n']}"}
+          else f"trajectory {r['trajectory_id']}'s point {r['_n']}",
+          "live_sessions": lambda r: f"live session {r['id']}",
+          "live_frames": lambda r: f"live session {r['session_id']}'s frame {r['_n']}",
+          "live_events": lambda r: f"live session {r['session_id']}'s command {r['_n']}"}
 _SELECT = {"trajectory_points": "SELECT p.*, (SELECT trial_id FROM trajectories t WHERE t.id = p.trajectory_id) "
                                 "AS _trial FROM trajectory_points p ORDER BY p.trajectory_id, p.rowid"}
 COUNTED = ("experiments", "trials", "trajectories")
@@ -52,7 +55,8 @@ def _rows_problems(db, table, columns):
     try:
         for r in db.execute(_SELECT.get(table, f"SELECT * FROM {table}")):
             row = dict(r)
-            row["_n"] = places[row.get("trajectory_id")] = places.get(row.get("trajectory_id"), 0) + 1
+            key = row.get("trajectory_id", row.get("session_id"))    # a place in its trajectory or live session
+            row["_n"] = places[key] = places.get(key, 0) + 1
             where = _WHERE[table](row)
             problem = notebook_rows.row_problem(where, columns, row)
             if problem is None:
