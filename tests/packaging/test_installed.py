@@ -61,8 +61,10 @@ def clean_env(bin_dir):
 
 def test_the_wheel_holds_every_subpackage_and_nothing_of_the_tests(wheel):
     names = zipfile.ZipFile(wheel).namelist()
-    for package in ("wire", "gait", "design", "board", "cli", "urlhandler", "simboard", "experiment", "plot"):
+    for package in ("wire", "gait", "design", "board", "cli", "urlhandler", "simboard", "experiment", "plot", "live",
+                    "serve"):
         assert f"snailctl/{package}/__init__.py" in names, package
+    assert {f"snailctl/serve/page/{name}" for name in ("index.html", "page.js", "page.css")} <= set(names)
     assert "snailctl/__main__.py" in names and "snailctl/urlhandler/protocol_snailsim.py" in names
     assert not [n for n in names if n.startswith(("tests/", "golden/")) or "vectors" in n]
 
@@ -129,6 +131,13 @@ def test_gait_files_work_and_optimize_says_how_to_get_scipy(installed):
     done = run([bin_dir / "snailctl", "optimize", "-o", "fast.toml"], cwd=work, env=env)   # no optimize extra
     assert done.returncode == 2 and not (work / "fast.toml").exists()
     assert done.stderr == "Error: the optimiser needs scipy: pip install 'snailctl[optimize]'.\n"
+
+
+def test_serve_says_how_to_get_its_extra(installed):
+    bin_dir, work = installed
+    done = run([bin_dir / "snailctl", "serve", "--port", "snailsim://"], cwd=work, env=clean_env(bin_dir))
+    assert done.returncode == 2
+    assert done.stderr == "Error: snailctl serve needs starlette and uvicorn: pip install 'snailctl[serve]'.\n"
 
 
 def test_python_dash_m_snailctl(installed):

@@ -45,6 +45,11 @@ def serve(port_url, http, token, stop_on_disconnect, rate_hz, gait_args, calibra
       snailctl serve --port snailsim://
       snailctl serve --port /dev/ttyACM0 --http 0.0.0.0:8765 --token "$(cat ~/.snailctl-token)"
     """
+    try:
+        import starlette  # noqa: F401
+        import uvicorn  # noqa: F401
+    except ImportError:
+        raise UsageError("snailctl serve needs starlette and uvicorn: pip install 'snailctl[serve]'.") from None
     from snailctl.serve import server
     from snailctl.table import calibration
     host, port = host_port(http)

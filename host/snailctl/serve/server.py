@@ -7,7 +7,7 @@ command does; the registry entry and its socket are removed.
 import contextlib
 import dataclasses
 
-from snailctl.board import served, session
+from snailctl.board import ports, served, session
 from snailctl.serve import app as apps
 from snailctl.serve.bench import Bench
 from snailctl.serve.hub import Hub
@@ -39,7 +39,7 @@ def serve(settings, calibration, gait, on_ready=None, recorder=None):
     before anything is sent, gives the session's recorder (serve.record.SessionRecorder) or None."""
     import uvicorn
     apps.check_bind(settings.host, settings.http_port, settings.token, settings.rate_hz)
-    existing = served.read_entry(settings.url)
+    existing = served.read_entry(ports.resolve(settings.url))     # `auto`: the UNO's device path
     if existing is not None:
         raise served.BoardError(f"{settings.url} is served already by snailctl serve (pid {existing['pid']}"
                                 f"{', ' + existing['http'] if existing.get('http') else ''}): use that one")
@@ -60,7 +60,7 @@ def serve(settings, calibration, gait, on_ready=None, recorder=None):
         stack.callback(_stop_if_walking, bench)
         bench.start()
         stack.callback(bench.close)
-        relay = served.LinkRelay(board, settings.url, bench.lock, http=None)
+        relay = served.LinkRelay(board, board.name, bench.lock, http=None)   # the port as opened
 
         async def started():
             port = server.servers[0].sockets[0].getsockname()[1] if server.servers else settings.http_port

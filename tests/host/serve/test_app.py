@@ -201,3 +201,17 @@ def test_the_page_is_served_with_its_controls(bench):
             assert f'data-test-id="{test_id}"' in page.text
         assert "EMERGENCY STOP" in page.text
         assert "confirm(" not in client.get("/page.js").text    # the stop asks nothing
+
+
+@pytest.mark.parametrize("stop_on_disconnect, state_after", [(False, "RUN"), (True, "HOLD")])
+def test_when_the_last_client_goes_the_robot_walks_on_or_stops(bench, stop_on_disconnect, state_after):
+    client, hub = make_client(bench, stop_on_disconnect=stop_on_disconnect)
+    with client:
+        with client.websocket_connect(WS, headers=ORIGIN) as ws:
+            Rpc(ws).call("motion.set_speed", speed_mm_s=5.0)
+            while bench.tick()["state"] != "RUN":
+                pass
+        while hub.clients:                          # the server has seen it go
+            time.sleep(0.01)
+        states = {bench.tick()["state"] for _ in range(10)}
+    assert states == {state_after}
