@@ -1,6 +1,8 @@
 """What the bench plays and how a command changes it: snailctl.live's Driver (LIVE: a new phase, period or speed
 while the robot walks, slewed within the servos' speed, no stop), each of its calls made holding the bench's lock
-from start to end, so an emergency stop comes before or after a change, never inside one.
+from start to end, so an emergency stop comes before or after a change, never inside one. Before each, the board's
+table is checked to be the Driver's: a command through the server (`snailctl run --port` the same port) may have
+replaced it, and the Driver then uploads its own again (from a stop: the board ramps).
 
 Each frame the bench adds what plays (state()): the phase now (slewing toward its target, from LIVE_STATUS), the
 period, the model's Va there, and the model's Va(phase) over one cycle at that period (serve.state.va_curve).
@@ -26,7 +28,12 @@ class DriverMotion:
         self._speeds = {}
 
     def _call(self, since, call, *args):
-        self.bench.locked(call, *args, since=since)
+        def checked():
+            d = self.driver
+            if d.table is not None and self.bench.board.status()["table_crc32"] != d.table.crc32:
+                d.table = None     # another command (a run through the server) replaced it: upload it again
+            return call(*args)
+        self.bench.locked(checked, since=since)
         return self.point()
 
     def set_phase(self, since, phase_s):

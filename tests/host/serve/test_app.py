@@ -215,3 +215,20 @@ def test_when_the_last_client_goes_the_robot_walks_on_or_stops(bench, stop_on_di
             time.sleep(0.01)
         states = {bench.tick()["state"] for _ in range(10)}
     assert states == {state_after}
+
+
+def test_a_table_another_command_uploaded_is_replaced_before_the_next_change(bench):
+    from snailctl.table import build, calibration
+    from snailctl.gait.schedule import Gait
+    client, _ = make_client(bench)
+    with client, client.websocket_connect(WS, headers=ORIGIN) as ws:
+        rpc = Rpc(ws)
+        rpc.call("motion.set_speed", speed_mm_s=5.0)
+        driver_crc = bench.motion.driver.table.crc32
+        other = build.make_plan(Gait("cosine", 3.0, phase_s=1.0), calibration.DEFAULT, cycles=1).table
+        bench.board.stop()
+        bench.board.upload(other)                   # as `snailctl run` through the server would
+        assert check("reply", rpc.call("motion.set_speed", speed_mm_s=-5.0))
+        assert bench.board.status()["table_crc32"] == driver_crc != other.crc32
+        while bench.tick()["state"] != "RUN":
+            pass
