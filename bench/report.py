@@ -87,7 +87,7 @@ def host_rows():
 
 
 def live_rows():
-    rows = json.loads(sh(PY, "bench/live_bench.py", "--avrsim").splitlines()[-1])
+    rows = json.loads(sh(PY, "bench/live_bench.py").splitlines()[-1])   # snailsim:// (make bench-live adds avrsim://)
     return [row(r["figure"], r["measured"], r["unit"], r["limit"]) for r in rows]
 
 

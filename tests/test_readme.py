@@ -120,7 +120,8 @@ def test_make_command(line, tmp_path):
         report = (ROOT / "bench" / "report.py").read_text()
         assert all(runs in report for runs in RUN_BY_MAKE_BENCH.values()), "make bench no longer runs them all"
         args = [part for part in BENCH_ALL_PARTS if part not in RUN_BY_MAKE_BENCH]
-    done = subprocess.run(["make", "-s", *args], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    done = subprocess.run(["make", "-s", *args], cwd=ROOT, capture_output=True, text=True,
+                          timeout=600 if args == ["bench"] else 300)   # make bench: the live bench's 25 s too
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     if args == ["bench"]:      # one table, and the same rows as JSON (the numbers are the bench's, not a test's)
         rows = json.loads((ROOT / "build" / "bench.json").read_text())
