@@ -18,6 +18,9 @@ from snailctl.errors import (EXIT_OK, EXIT_USAGE, SnailError, Terminated, UsageE
 # Every command: its module, its attribute there, and the first paragraph of its help (the line `snailctl --help`
 # shows; tests/host/cli/test_cli.py holds each equal to the command's own).
 COMMANDS = {
+    "calibrate": ("snailctl.cli.calibrate_commands", "calibrate",
+                  "Calibrate the servos without a text editor: jog each, measure L at three or more pulses, write "
+                  "the file."),
     "calibration": ("snailctl.cli.model_commands", "calibration_cmd",
                     "Print the servo calibration in effect (from --calibration, $SNAILCTL_CALIBRATION or built in)."),
     "drive": ("snailctl.cli.live_commands", "drive",
@@ -57,12 +60,15 @@ COMMANDS = {
     "stop": ("snailctl.cli.board_commands", "stop", "Stop playing: the servos hold their current pulses."),
     "sweep": ("snailctl.cli.model_commands", "sweep",
               "Predict the motion at N equidistant phases over one cycle, or at several periods for one phase."),
+    "track": ("snailctl.cli.video_commands", "track_cmd",
+              "Track the feet's coloured markers in a video and give their positions along the rail in mm."),
 }
 
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 # A core error's field -> the click parameter that carries it, where their names differ.
 _PARAMETER_OF_FIELD = {"phase_s": "phase_text", "periods": "periods_text", "params": "params_text",
-                      "experiment_id": "resume_id", "target_speed_mm_s": "speed_text"}
+                      "experiment_id": "resume_id", "target_speed_mm_s": "speed_text", "camera": "camera_spec",
+                      "feet": "feet_text", "video": "video_path"}
 
 
 # The signals that end snailctl as Ctrl-C does: the board is stopped (the servos hold), then exit 128 + the

@@ -12,13 +12,19 @@ The notebook is checked before the port opens (damage, a lock, a read-only file 
 played but that the notebook then refuses (locked past its busy timeout, full, read-only, damaged) is kept
 beside it (snailctl.experiment.pending), the experiment stops before its next trial, and the one sentence
 says where the trial is; the next command that opens the notebook adds it.
+
+With a camera (snailctl.video.camera: the virtual one, on a virtual board, filming each trial when it ends; or a
+real one, snailctl.video.capture, opened before the port and filming each trial while it plays), each trial's
+video goes into NOTEBOOK.videos/ beside the notebook, the video tracked, and its path, SHA-256, tracked feet and displacement
+stored with the trial (measured_source "tracked-video").
 """
+import contextlib
 from dataclasses import asdict, dataclass
 
 from snailctl import __version__
 from snailctl.board import session
 from snailctl.errors import BoardError, NotebookError, SnailError, UsageError, stopped_by
-from snailctl.experiment import notebook_rows, protocols
+from snailctl.experiment import notebook_rows, protocols, tracking
 from snailctl.experiment.notebook import Trial, now
 from snailctl.model import measure
 from snailctl.wire.defs import FRAME_S
@@ -144,8 +150,44 @@ def _end(book, experiment_id, state):
     return None
 
 
-def _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured):
-    """Play the trials in `todo`; what stopped it early ("Ctrl-C", "SIGTERM", ...), or None."""
+def _videos_folder(book):
+    folder = book.videos_folder()
+    try:
+        folder.mkdir(exist_ok=True)
+    except OSError as e:
+        raise UsageError(f"cannot make the videos' folder {folder}: {e.strerror or e}.", "camera") from None
+    return folder
+
+
+def _film(book, experiment_id, trial, trial_id, record, camera, filmed=None):
+    """Film a trial that played with the virtual `camera` (or take what a real one `filmed` while it played),
+    track the video, and store the video's record, the tracked feet and the displacement they give with it."""
+    from snailctl.video import camera as cameras, track   # OpenCV: only for an experiment with a camera
+    folder = _videos_folder(book)
+    name = f"experiment-{experiment_id}-trial-{trial_id}{camera.extension}"
+    if filmed is not None:
+        recording = filmed.moved_to(folder / name)
+        tracked = track.track(recording.path)      # the markers in the tracker's default colours and distance
+    else:
+        recording = cameras.film(camera, trial.plan, record, folder / name)
+        tracked = track.track(recording.path, **cameras.tracking_options(camera))
+    trajectory = tracking.from_video(tracked, track.tracker_text(tracked))
+    video = {"path": f"{folder.name}/{name}", "sha256": recording.sha256, "camera": camera.spec,
+             "frames": recording.frames, "fps": recording.fps}
+    try:
+        book.add_video_trajectory(trial_id, trajectory, trajectory.displacement_mm(), video)
+    except NotebookError as e:   # the trial is recorded; its video is on the disk, for `experiment track` later
+        refused = _end(book, experiment_id, "interrupted")
+        kept = "" if refused is None else " (nor could it mark the experiment interrupted)"
+        raise type(e)(f"cannot write the video of trial {trial_id} to the notebook {book.path}: {e.reason}{kept}; "
+                      f"the video is {recording.path}, and `snailctl experiment track {trial_id} {recording.path}` "
+                      "stores it.", e.reason) from None
+
+
+def _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured, camera=None,
+          grabber=None):
+    """Play the trials in `todo`; what stopped it early ("Ctrl-C", "SIGTERM", ...), or None. A real camera's
+    `grabber` films each trial from just before it starts to just after it stops."""
     left_s = sum(t.plan.frames_total for t in todo) * FRAME_S
     for trial in todo:
         trial_s = trial.plan.frames_total * FRAME_S
@@ -162,14 +204,26 @@ def _play(book, experiment_id, trials, todo, calibration, board, about, progress
 
         report(0)
         started_at = now()
-        record = session.run(board, trial.plan, progress=on_event)
+        if grabber is not None:
+            grabber.begin(_videos_folder(book) / f"experiment-{experiment_id}-filming{camera.extension}")
+        try:
+            record = session.run(board, trial.plan, progress=on_event)
+        except BaseException:
+            if grabber is not None:
+                grabber.abandon()           # the trial did not end: neither does its video
+            raise
         if record.interrupted:
+            if grabber is not None:
+                grabber.abandon()
             return record.stopped_by
+        filmed = grabber.end() if grabber is not None else None
         motion = measure.run_motion(trial.plan, record)
         row = _row(trial, record, motion, calibration, about, started_at)
         trial_id = _record(book, experiment_id, trial, row)
         report(playing)
         left_s -= trial_s
+        if camera is not None:
+            _film(book, experiment_id, trial, trial_id, record, camera, filmed)
         if ask_measured is not None:
             recorded = Trial(dict(row, id=trial_id, experiment_id=experiment_id), str(book.path))
             measured_mm = ask_measured(recorded, record)
@@ -178,11 +232,13 @@ def _play(book, experiment_id, trials, todo, calibration, board, about, progress
     return None
 
 
-def _go(book, experiment_id, trials, done, calibration, board, about, progress, ask_measured):
+def _go(book, experiment_id, trials, done, calibration, board, about, progress, ask_measured, camera=None,
+        grabber=None):
     todo = [t for t in trials if t.index not in done]
     book.set_state(experiment_id, "running")
     try:
-        interrupted = _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured)
+        interrupted = _play(book, experiment_id, trials, todo, calibration, board, about, progress, ask_measured,
+                            camera, grabber)
     except KeyboardInterrupt as e:
         interrupted = stopped_by(e)
     except NotebookError:
@@ -205,21 +261,41 @@ def _go(book, experiment_id, trials, done, calibration, board, about, progress, 
     return Outcome(experiment_id, book.trials(experiment_id), len(trials), bool(interrupted), interrupted)
 
 
-def run(book, protocol, calibration, url, progress=None, ask_measured=None):
+def check_camera(camera, url):
+    """A virtual camera films a virtual board only (snailctl.video.camera): UsageError before the port is opened."""
+    if camera is not None:
+        from snailctl.board import ports
+        from snailctl.video import camera as cameras
+        cameras.check_board(camera, url, ports.scheme(url))
+
+
+def _filming(camera):
+    """A real camera (snailctl.video.capture.DeviceCamera) opened and reading, before the port opens: a Grabber
+    to use as a context; nothing for the virtual camera, which films each trial after it ends."""
+    from snailctl.video import capture   # no OpenCV until a camera opens
+    if not isinstance(camera, capture.DeviceCamera):
+        return contextlib.nullcontext()
+    return camera.open()
+
+
+def run(book, protocol, calibration, url, progress=None, ask_measured=None, camera=None):
     """Plan, check, then play every trial of `protocol` on the board at `url` (opened once), recording each
     in `book`.
 
     ask_measured(trial, record), if given, is called after each trial (the notebook's Trial, the session's
-    RunRecord) and returns the displacement the user measured in mm, or None to skip."""
+    RunRecord) and returns the displacement the user measured in mm, or None to skip. camera (a
+    snailctl.video.camera.VirtualCamera), if given, films each trial, and the tracked video measures it."""
     trials = protocols.plan(protocol, calibration)
+    check_camera(camera, url)
     book.check_writable()
-    with session.connected(url, calibration) as board:
+    with _filming(camera) as grabber, session.connected(url, calibration) as board:
         about = _about(board)
         experiment_id = book.add_experiment(protocol, calibration, len(trials), url, about, __version__)
-        return _go(book, experiment_id, trials, set(), calibration, board, about, progress, ask_measured)
+        return _go(book, experiment_id, trials, set(), calibration, board, about, progress, ask_measured, camera,
+                   grabber)
 
 
-def resume(book, experiment_id, url, progress=None, ask_measured=None):
+def resume(book, experiment_id, url, progress=None, ask_measured=None, camera=None):
     """Play the trials an interrupted experiment still misses, with its own protocol and calibration."""
     row = book.experiment(experiment_id)
     if row["state"] == "done":
@@ -228,10 +304,11 @@ def resume(book, experiment_id, url, progress=None, ask_measured=None):
     calibration = book.decoded(row, "calibration_json")
     trials = protocols.plan(protocol, calibration)
     done = {t.idx for t in book.trials(row["id"])}
+    check_camera(camera, url)
     book.check_writable()
-    with session.connected(url, calibration) as board:
+    with _filming(camera) as grabber, session.connected(url, calibration) as board:
         about = _about(board)
         if row["firmware_build"] not in (None, about["firmware_build"]):
             raise BoardError(f"experiment {row['id']} ran on firmware build {row['firmware_build']}, but the board "
                              f"on {url} has build {about['firmware_build']}: start a new experiment.")
-        return _go(book, row["id"], trials, done, calibration, board, about, progress, ask_measured)
+        return _go(book, row["id"], trials, done, calibration, board, about, progress, ask_measured, camera, grabber)

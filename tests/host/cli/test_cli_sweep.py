@@ -26,17 +26,17 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from snailctl.cli import cli
-from tests.support import hostile, stubs
+from tests.support import hostile, stubs, videos
 from tests.support.cli import leaf_commands
 from tests.support.paths import ROOT
 
 SWEEP_STEPS_MAX = 6000   # the dynamic model's steps (a cycle of up to 4 s at its 2 ms step, with its warm-up)
 EXAMPLES = {   # examples per command: about 60 s in all, in one process on the 2-core machine
-    "calibration": 80, "predict": 150, "sweep": 60, "gait export": 90, "optimize": 20, "plot polar": 12,
+    "calibrate": 30, "calibration": 80, "predict": 150, "sweep": 60, "gait export": 90, "optimize": 20, "plot polar": 12,
     "plot schedule": 15, "plot sweep": 10, "plot trajectory": 10, "notebook list": 40, "notebook show": 40, "notebook check": 30,
     "notebook export": 50, "experiment measure": 60, "experiment track": 90, "experiment run": 60, "fit": 40,
     "run": 80, "save": 50, "status": 30, "info": 15, "stop": 15, "release": 15, "forget": 20, "ports": 2, "flash": 100,
-    "drive": 40, "serve": 30, "notebook sessions": 10, "notebook export-session": 40,
+    "drive": 40, "track": 40, "serve": 30, "notebook sessions": 10, "notebook export-session": 40,
 }
 COMMANDS = {" ".join(path): command for path, command in leaf_commands(cli)}
 # To look further than the suite does: SWEEP_SCALE=10 multiplies the examples, SWEEP_EXPLORE=1 draws new ones each run.
@@ -71,7 +71,9 @@ def lab(tmp_path_factory):
         assert run.invoke(cli, args, env=env).exit_code == 0
     big = where / "big"
     big.mkdir()
-    return where / "nb.sqlite", hostile.make_big_files(big)
+    files = hostile.make_big_files(big)
+    files["small.mp4"] = videos.small(big / "small.mp4").path
+    return where / "nb.sqlite", files
 
 
 @pytest.fixture
@@ -102,7 +104,7 @@ GOOD = {"period_s": "1", "phase_text": "T/2", "amplitude_mm": "29", "offset_mm":
         "friction_n": "1", "speed_mm_s": "20", "accel_mm_s2": "3000", "jitter_us": "2", "backlash_mm": "0.5",
         "seed": "0", "measured_mm": "12.5", "time_column": "t", "foot1": "x1", "foot2": "x2", "foot3": "x3",
         "trial_id": "1", "experiment_id": "1", "resume_id": "1", "params_text": "mu_backward", "periods_text": "1,2",
-        "port_url": "snailsim://"}
+        "port_url": "snailsim://", "bootstrap": "0", "step_us": "10"}
 GOOD_SPEEDS = {"speed_mm_s": {"predict": "200", "sweep": "200"}}   # --speed is the optimiser's, --servo-speed the model's
 GOOD_FILES = {   # (folder, command) -> the files of the kind it takes
     "calibration_path": lambda folder, command: [_good(folder, "cal.toml", hostile.toml_text(hostile.CALIBRATION))],
@@ -117,6 +119,7 @@ GOOD_FILES = {   # (folder, command) -> the files of the kind it takes
     "output_path": lambda folder, command: [str(folder / n) for n in (
         ("f.png", "f.svg") if command.startswith("plot") else ("o.toml", "o.csv"))],
     "calibration_out": lambda folder, command: [str(folder / "c.toml")],
+    "commands_path": lambda folder, command: [str(ROOT / "docs" / "examples" / "calibrate-session.txt")],
 }
 
 
@@ -181,6 +184,14 @@ def _values(name, folder, big, command):
                         max_size=4).map(",".join)
     if name in ("time_column", "foot1", "foot2", "foot3"):
         return _text(hostile.NAME_TEXT)
+    if name == "video_path":
+        return st.one_of(special, st.sampled_from([big["small.mp4"], big["rows-track.csv"]]))
+    if name in ("feet_text", "fiducials"):
+        return _text(["red,green,blue", "red,red,blue", "red,green", "yellow", "blue", "pink", "red,green,blue,cyan",
+                      ""] + hostile.NAME_TEXT)
+    if name == "camera_spec":   # the cheapest camera that films, and cameras refused
+        return _text(["snailsim://?fps=1&width=640&height=64", "snailsim://?noise=1e308", "snailsim://?codec=H264",
+                      "snailsim://?bogus=1", "snailsim://host", "0", "http://camera", ""])
     return _number()
 
 
