@@ -10,7 +10,8 @@ SNAILCTL := $(VENV)/bin/snailctl
 
 # Debian packages the build and the tests need; `make deps` installs the missing ones when root.
 APT_PACKAGES := gcc-avr avr-libc binutils-avr avrdude arduino-core-avr arduino-mk \
-                simavr libsimavr-dev libelf-dev clang libclang-rt-14-dev pkg-config python3-venv
+                simavr libsimavr-dev libelf-dev clang libclang-rt-14-dev pkg-config python3-venv \
+                chromium-headless-shell
 
 .PHONY: help deps venv lock generate generate-check test demo bench bench-all bench-host clean
 help:
@@ -49,7 +50,7 @@ $(BUILD)/.deps-ok: Makefile
 
 # The .venv holds the versions the tests were run with: host/constraints.txt, which `make lock` writes.
 LOCK := $(ROOT)/host/constraints.txt
-EXTRAS := test,plot,fit,optimize,video,parquet
+EXTRAS := test,plot,fit,optimize,video,parquet,serve,record
 venv: $(VENV)/.installed
 $(VENV)/.installed: host/pyproject.toml $(LOCK)
 	@mkdir -p $(BUILD)
@@ -85,7 +86,7 @@ generate-check: venv
 # REQUIRE_AVR_BUILD: a test marked avr fails, not skips, without the build (the prerequisites have just made it).
 TEST_WORKERS ?= $(shell echo $$(( $$(nproc 2>/dev/null || echo 1) + 1 )))
 test: deps venv generate-check firmware-test firmware-package-check harness-selftest fuzz-smoke
-	REQUIRE_AVR_BUILD=1 $(PYTEST) -q -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder tests
+	REQUIRE_AVR_BUILD=1 REQUIRE_BROWSER=1 $(PYTEST) -q -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder tests
 
 # The toolchain comes first, also under `make -j`.
 firmware-test firmware-package-check harness-selftest fuzz-smoke firmware harness: | deps
@@ -94,13 +95,18 @@ firmware-test firmware-package-check harness-selftest fuzz-smoke firmware harnes
 bench: firmware harness $(FUZZ_BIN) venv
 	@$(PY) bench/report.py
 
-bench-all: bench-firmware bench-emulator bench-hil bench-experiment bench-fuzz bench-host bench-design
+bench-all: bench-firmware bench-emulator bench-hil bench-experiment bench-fuzz bench-host bench-design bench-live
 
 # The host: snailsim:// speed, a dry run as a whole process, the three start-up ratios (bench/startup.py), and the
 # video tracker's time for a 1080p frame on one core (bench/video_speed.py).
 bench-host: venv
 	$(PY) bench/snailsim_speed.py
 	$(PY) bench/video_speed.py
+
+# snailctl serve: e-stop latency, notification lag with 10 clients, the server's CPU at 50 Hz (README "Live").
+.PHONY: bench-live
+bench-live: venv firmware harness
+	$(PY) bench/live_bench.py --avrsim
 
 # The optimiser's gaits beside the best cosine-line, and how long each optimisation takes (docs/gaits.md).
 .PHONY: bench-design

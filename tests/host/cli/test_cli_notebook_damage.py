@@ -132,7 +132,7 @@ def test_a_damaged_notebook_under_json_is_a_json_error(nb):
 
 def test_notebook_check_says_ok(nb):
     result = invoke("notebook", "check", "--notebook", nb)
-    assert result.exit_code == 0 and result.stdout == (f"{nb}: ok (PRAGMA integrity_check: ok; schema version 4; "
+    assert result.exit_code == 0 and result.stdout == (f"{nb}: ok (PRAGMA integrity_check: ok; schema version 5; "
                                                        "1 experiment, 2 trials, 1 trajectory)\n")
     out = json.loads(invoke("notebook", "check", "--notebook", nb, "--json").stdout)
     jsonschema.validate(out, SCHEMAS["check"])

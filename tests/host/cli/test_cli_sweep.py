@@ -9,7 +9,8 @@ The same examples on every machine (derandomize, no example database); the only 
 in a temporary folder, nothing touches the network. Skipped: what needs avrdude or the AVR build (flash writes
 nothing: its port is always snailsim://, which it refuses after checking the hex file; no avrsim:// URL is
 generated). Costs kept down, not paths: the dynamic model takes at most SWEEP_STEPS_MAX steps (a longer cycle is
-its own refusal, one sentence), the fit stops at its start (tests/support/stubs.py), the optimiser tries two cycle
+its own refusal, one sentence), the fit stops at its start and serve where it would begin serving
+(tests/support/stubs.py), the optimiser tries two cycle
 lengths, and valid inputs that are merely long (a protocol of 1000 trials, 1000 points of the dynamic model)
 are not generated: their bounds are docs/reliability.md's. Examples and time: EXAMPLES below, about 60 s in all.
 """
@@ -37,7 +38,7 @@ EXAMPLES = {   # examples per command: about 60 s in all, in one process on the 
     "run": 80, "save": 50, "status": 30, "info": 15, "stop": 15, "release": 15, "forget": 20, "ports": 2, "flash": 100,
     "robots": 2, "experiment list": 2, "experiment show": 20, "notebook note": 20, "notebook tag": 20,
     "notebook delete": 15,
-    "drive": 40, "track": 40,
+    "drive": 40, "track": 40, "serve": 30, "notebook sessions": 10, "notebook export-session": 40,
 }
 COMMANDS = {" ".join(path): command for path, command in leaf_commands(cli)}
 # To look further than the suite does: SWEEP_SCALE=10 multiplies the examples, SWEEP_EXPLORE=1 draws new ones each run.
@@ -85,6 +86,7 @@ def cheap(monkeypatch):
     monkeypatch.setattr(dynamic, "STEPS_MAX", SWEEP_STEPS_MAX)
     monkeypatch.setattr(construct, "CYCLE_FRAMES", (48, 72))
     stubs.fit_without_optimising(monkeypatch)
+    stubs.serve_without_serving(monkeypatch)
     monkeypatch.setenv("MPLBACKEND", "Agg")
 
 
