@@ -40,3 +40,10 @@ def _rank(item):
 
 def pytest_collection_modifyitems(items):
     items.sort(key=_rank)   # stable: within a rank, the collection's order
+
+
+@pytest.fixture(autouse=True)
+def _own_data_home(tmp_path_factory, monkeypatch):
+    """No test writes the user's own lab notebook: the default one ($XDG_DATA_HOME/snailctl/notebook.sqlite, which
+    `drive`, `serve` and the experiments record into) lies in a fresh folder for each test and its children."""
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path_factory.mktemp("data-home")))

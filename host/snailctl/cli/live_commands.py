@@ -1,8 +1,10 @@
 """snailctl drive: steer a board live, from the keys of a terminal or from drive lines on stdin (snailctl.live)."""
+import dataclasses
 import sys
 
 import click
 
+from snailctl.cli.experiment_commands import notebook_option
 from snailctl.cli.options import (calibration_option, gait_options_optional_phase, json_option, make_gait, option,
                                   port_option, speed_limit_option)
 from snailctl.errors import SnailError, exit_code_stopped_by, stopped_by
@@ -17,8 +19,9 @@ KEYS_HELP = "up/down faster/slower, left/right backward/forward, space stops, r 
 @speed_limit_option
 @option("--speed-step", "speed_step_text", default=None, metavar="MM_S",
         help="How much an up or down key changes the speed  [default: an eighth of the gait's reach].")
+@notebook_option
 @json_option
-def drive(gait_args, port_url, calibration_path, ignore_speed_limit, speed_step_text, as_json):
+def drive(gait_args, port_url, calibration_path, ignore_speed_limit, speed_step_text, notebook_path, as_json):
     """Steer the robot live: speed and direction while it walks, without stopping it.
 
     In a terminal: up/down faster/slower, left/right backward/forward, space stops (the servos hold),
@@ -27,7 +30,8 @@ def drive(gait_args, port_url, calibration_path, ignore_speed_limit, speed_step_
     `wait 20s` (on the board's clock), `stop`, `release`, `quit`; a bad or refused line is one sentence on
     stderr and is skipped (exit 2 at the end). Each change is checked before it is sent: a period or a
     phase the servos could not follow is refused. --phase or --speed starts walking at once. --json
-    prints one JSON object a line for each state change (docs/live.md).
+    prints one JSON object a line for each state change (docs/live.md). The session is recorded in the lab
+    notebook (every state the board reported, every command and its outcome): `snailctl notebook sessions`.
 
     \b
     Example:
@@ -48,6 +52,10 @@ def drive(gait_args, port_url, calibration_path, ignore_speed_limit, speed_step_
         if step is None and terminal and not driver.knots:
             from snailctl.model import speed
             step = max(abs(x) for x in speed.reach(driver.gait_at(driver.period_s))) / 8
+        from snailctl.serve.record import SessionRecorder
+        recorder = SessionRecorder(notebook_path, "drive", board.name, dataclasses.asdict(gait), cal, board.info)
+        _record_commands(driver, recorder)
+        driver.subscribe(recorder.add_frame)
         try:
             if as_json:
                 from snailctl.cli.json_out import dumps
@@ -57,9 +65,38 @@ def drive(gait_args, port_url, calibration_path, ignore_speed_limit, speed_step_
             refused = _keys(driver, step, not as_json) if terminal else _lines(driver)
         except KeyboardInterrupt as e:   # Ctrl-C, SIGTERM, SIGHUP, SIGQUIT: the servos hold
             board.stop()
+            _close(recorder)
             sys.exit(exit_code_stopped_by(stopped_by(e)))
+        except BaseException:
+            _close(recorder)
+            raise
+        _close(recorder)
     if refused:
         sys.exit(2)
+
+
+def _close(recorder):
+    recorder.close()
+    if recorder.error is not None:
+        click.echo(f"Error: the live session {recorder.session_id} could not all be written to {recorder.path}: "
+                   f"{recorder.error}.", err=True)
+
+
+COMMANDS = ("set_phase", "set_period", "set_speed", "stop", "release", "wait")
+
+
+def _record_commands(driver, recorder):
+    """Every command the driver is given (a line, a key) goes into the session's record with its outcome."""
+    for name in COMMANDS:
+        def recorded(*args, _call=getattr(driver, name), _name=name.removeprefix("set_")):
+            try:
+                result = _call(*args)
+            except SnailError as e:
+                recorder.add_event(driver.t_s(), _name, list(args), {"error": str(e)})
+                raise
+            recorder.add_event(driver.t_s(), _name, list(args), {"ok": True})
+            return result
+        setattr(driver, name, recorded)
 
 
 def _lines(driver):

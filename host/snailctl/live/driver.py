@@ -156,6 +156,10 @@ class Driver:
         observer = self.board.observer
         return observer.clock_s() if observer is not None else time.monotonic()
 
+    def t_s(self):
+        """The time of state()'s t_s now: the virtual board's clock, or seconds since the Driver began."""
+        return self._clock() - (0.0 if self.board.observer is not None else self._t0)
+
     def apply(self, command):
         """Play one drive line (snailctl.live.commands.Command); False for quit, else True."""
         name = command.name
@@ -199,7 +203,7 @@ class Driver:
             "cycle_s": self.cycle_s(period_s), "target_phase_s": target_s,
             "speed_mm_s": self._speed(period_s, phase_s) if state in (State.RAMP, State.RUN) else 0.0,
             "pulses_us": pulses, "feet_mm": None if feet is None else [float(x) for x in feet],
-            "t_s": self._clock() - (0.0 if observer is not None else self._t0),
+            "t_s": self.t_s(),
             "clock": "board" if observer is not None else "host",
             "cycles_done": st["cycles_done"], "frame_in_cycle": st["frame_in_cycle"],
             "faults": [f.name for f in Fault if st["faults"] & f]}

@@ -120,3 +120,22 @@ def test_the_keys_of_a_terminal(terminal):
     assert terminal.proc.wait(timeout=30) == 0
     assert "Traceback" not in terminal.proc.stderr.read().decode()
     assert line
+
+
+def test_a_drive_session_is_recorded_in_the_notebook(tmp_path):
+    """Every state the Driver reported (its JSON lines, independently printed) and every command with its outcome,
+    in the notebook's live session, as serve's are."""
+    import sqlite3
+    nb = tmp_path / "nb.sqlite"
+    result = drive("phase T/2\nwait 20s\nperiod 0.01s\nphase T\nwait 20s\nstop\n", "--json", "--notebook", str(nb))
+    assert result.exit_code == 2, result.output            # the period the servos cannot follow: refused, the rest plays
+    states = [json.loads(line) for line in result.stdout.splitlines()]
+    with sqlite3.connect(nb) as db:
+        (kind, frames, finished), = db.execute("SELECT kind, frames, finished_at FROM live_sessions").fetchall()
+        rows = db.execute("SELECT board_time_s, state, x2_mm FROM live_frames ORDER BY rowid").fetchall()
+        events = db.execute("SELECT method, params_json, outcome_json FROM live_events ORDER BY rowid").fetchall()
+    assert kind == "drive" and finished is not None and frames == len(rows) == len(states)
+    assert [(t, s, x) for t, s, x in rows] == [(st["t_s"], st["state"], st["feet_mm"][1]) for st in states]
+    assert [m for m, _, _ in events] == ["phase", "wait", "period", "phase", "wait", "stop"]
+    assert json.loads(events[0][1]) == [5.0] and json.loads(events[2][2])["error"].startswith("the period must be from")
+    assert all(json.loads(o) == {"ok": True} for m, _, o in events if m != "period")
