@@ -155,10 +155,20 @@ class Terminal:
                 except OSError:
                     assert False, f"the terminal closed: {self.seen[-2000:]!r}"
 
+    def type(self, text, then):
+        """Type `text` a character at a time and wait until `then` shows once more than before."""
+        before = len(re.findall(then, self.seen))
+        for ch in text:
+            os.write(self.master, ch.encode())
+        self._until(then, before, text)
+
     def key(self, key, then):
         """Press `key` and wait until `then` shows once more than before."""
         before = len(re.findall(then, self.seen))
         os.write(self.master, key.encode())
+        self._until(then, before, key)
+
+    def _until(self, then, before, key):
         deadline = time.monotonic() + 180
         while len(re.findall(then, self.seen)) <= before:
             assert time.monotonic() < deadline, f"no {then!r} after {key!r}: {self.seen[-2000:]!r}"
@@ -185,10 +195,12 @@ def test_keys_on_a_terminal_jog_measure_and_write(truth_url, tmp_path):
                 assert last.group(1) == servo
                 us = float(last.group(2))
                 assert float(last.group(3)) == pytest.approx(true_mm(servo, us), abs=0.01)
-                term.key("m", r"in mm: ")
-                for ch in f"{true_mm(servo, us):.3f}\r":
-                    os.write(term.master, ch.encode())
-                term.wait_for(rf"{servo}: \d+ points?")
+                asked = r"L[12] at ([\d.]+) us, in mm: "
+                term.key("m", asked)
+                us = float(term.wait_for(asked)[-1].group(1))   # the pulse the point is taken at, as the prompt says
+                # the answer, then the point counted and the status line after it, before the next key
+                counted = rf"{servo}: \d+ points?\r?\n[^\n]*step \d+ us"
+                term.type(f"{true_mm(servo, us):.3f}\r", counted)
     term.key("d", r"calibration written to")
     assert term.close() == 0
     assert_the_truth(out)

@@ -107,7 +107,7 @@ def test_5_every_command_takes_json_but_the_export_whose_format_is_json():
     from tests.support.cli import leaf_commands
     lacking = [" ".join(path) for path, command in leaf_commands(cli)
                if not any(p.name == "as_json" for p in command.params)]
-    assert lacking == ["notebook export"]
+    assert sorted(lacking) == ["notebook export", "notebook export-session", "serve"]   # as docs/json.md says
 
 
 def test_7_sweep_points_include_both_ends_as_a_protocols_phases():

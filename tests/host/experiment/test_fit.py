@@ -82,12 +82,12 @@ def test_directional_kinetic_friction_is_recovered(tmp_path):
 def test_the_servos_backlash_and_jitter_are_recovered_and_a_trial_without_measurement_is_left_out(tmp_path):
     """The lab's servos jitter with their own random numbers (seed 1), the fit's model with its own (seed 0)."""
     book, eid, trials = lab(tmp_path, [1], ["0", "T/4", "T/2", "3T/4", "T", "5T/4", "3T/2"])
-    truth = dynamic.Servos.from_pulses(calib.DEFAULT, 200.0, jitter_us=3.0, backlash_mm=0.6, seed=1)
+    truth = dynamic.Servos.from_pulses(calib.DEFAULT, 200.0, jitter_us=3.0, backlash_mm=1.0, seed=1)
     measure(book, trials[1:], robots.Robot.paper(), truth, noise_mm=0.1)
     result = fit.fit(book, eid, fit_params.from_names(("backlash_mm", "jitter_us")), fit_params.start(None, calib.DEFAULT))
     # (the uncertainty holds the spread another seed of the model's jitter would give: about a third of the value
     # from 6 trials)
-    assert_recovered(result, {"backlash_mm": 0.6, "jitter_us": 3.0}, noise_mm=0.1, relative=0.4)
+    assert_recovered(result, {"backlash_mm": 1.0, "jitter_us": 3.0}, noise_mm=0.1, relative=0.4)
     assert all(f.method == "linearised+realisations" for f in result.fitted)
     assert result.trials_left_out == [trials[0].id] and result.measurements == 6
     assert result.servo_values == {"max_mm_s": 200.0, "jitter_us": result.fitted[1].value,

@@ -1,6 +1,7 @@
 """The page's websocket (snailctl.serve.app, rpc, hub) on snailsim://, the bench stepped in virtual time: the
 subscription, changes only and throttled on the board's clock, the commands, the safety rules, docs/live.md."""
 import asyncio
+import concurrent.futures
 import time
 
 import pytest
@@ -185,7 +186,10 @@ def test_a_client_that_stops_reading_blocks_no_one_and_gets_the_latest():
         for task in tasks:
             task.cancel()
         return slow, fast, stuck, got
-    slow, fast, stuck, got = asyncio.run(main())
+    # its own thread, so its own event loop: Playwright's sync API (tests/browser, on the same xdist worker) keeps
+    # one marked running on the main thread for the whole session
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        slow, fast, stuck, got = pool.submit(asyncio.run, main()).result()
     assert len(stuck) == 1                          # its first notification never finished sending
     assert len(slow.frames) == FRAMES_QUEUED_MAX and slow.frames[-1][0] == 999 * FRAME_S   # bounded, the latest
     assert slow.latest["feet_mm"] == [999, 0, 0]

@@ -16,7 +16,7 @@ def played(url, cycles=1):
 
 
 @pytest.mark.parametrize("url", ["snailsim://", "snailsim://?deadband_us=2",
-                                 "snailsim://?robot=docs/robots/slippery.toml"])
+                                 "snailsim://?robot=host/snailctl/model/robots/slippery.toml"])
 def test_one_row_a_frame_of_pulses_ending_where_the_feet_are(url, monkeypatch):
     from tests.support.paths import ROOT
     monkeypatch.chdir(ROOT)
