@@ -25,8 +25,8 @@ SPEC = ROOT / "protocol" / "PROTOCOL.md"
 BEGIN_MARK = "<!-- BEGIN GENERATED: protocol/generate.py -->"
 END_MARK = "<!-- END GENERATED -->"
 
-SIZES = {"u8": 1, "u16": 2, "u32": 4}
-STRUCT = {"u8": "B", "u16": "H", "u32": "I"}
+SIZES = {"u8": 1, "u16": 2, "u32": 4, "i16": 2, "i32": 4}
+STRUCT = {"u8": "B", "u16": "H", "u32": "I", "i16": "h", "i32": "i"}
 
 
 def load():
@@ -150,7 +150,7 @@ def check(d):
                      if f["name"] == "header"]) == t["header_size"],
          f"BEGIN's header field must be table.header_size ({t['header_size']}) bytes"),
     ]
-    for kind in ("status", "state", "boot"):
+    for kind in ("status", "state", "boot", "imu"):
         codes = [s["code"] for s in d[kind]]
         relations.append((len(set(codes)) == len(codes) and all(0 <= c < 256 for c in codes),
                           f"the {kind} codes must be distinct and fit a u8"))
@@ -213,6 +213,15 @@ def c_header(d):
     for s in d["boot"]:
         define(f"SNAIL_BOOT_{s['name']}", s["code"])
     lines.append("")
+    lines.append("// Sensor states in STATUS.imu.")
+    for s in d["imu"]:
+        define(f"SNAIL_IMU_{s['name']}", s["code"])
+    lines.append("")
+    lines.append("// The slip detector and the feedback (PROTOCOL.md, \"Slip detection and feedback\").")
+    for key, value in d["feedback"].items():
+        if isinstance(value, int):
+            define(f"SNAIL_FB_{key.upper()}", f"{value}UL" if value > 32767 else value)
+    lines.append("")
     lines.append("// The EEPROM record of the saved table: offsets in bytes.")
     e = d["eeprom"]
     for key in ("size", "magic", "version", "table_offset", "byte_write_us"):
@@ -258,6 +267,8 @@ def py_module(d):
     e = d["eeprom"]
     for key in ("size", "magic", "version", "table_offset", "byte_write_us"):
         out.append(f"EEPROM_{key.upper()} = {e[key]:#x}" if key == "magic" else f"EEPROM_{key.upper()} = {e[key]}")
+    for key, value in d["feedback"].items():
+        out.append(f"FB_{key.upper()} = {value}")
     out.append(f"EEPROM_RECORD_FIELDS = {tuple(f['name'] for f in e['record'])!r}")
     out.append(f"EEPROM_RECORD_STRUCT = '<{''.join(STRUCT[f['type']] for f in e['record'])}'")
     hdr = t["header"]
@@ -286,6 +297,7 @@ def py_module(d):
     enum("Status", d["status"], "code")
     enum("State", d["state"], "code")
     enum("Boot", d["boot"], "code")
+    enum("Imu", d["imu"], "code")
     out.append("class Fault(IntEnum):")
     for s in d["fault"]:
         out.append(f"    {s['name']} = {1 << s['bit']}")
@@ -301,6 +313,10 @@ def py_module(d):
     out.append("BOOT_TEXT = {")
     for s in d["boot"]:
         out.append(f"    Boot.{s['name']}: {s['text']!r},")
+    out.append("}")
+    out.append("IMU_TEXT = {")
+    for s in d["imu"]:
+        out.append(f"    Imu.{s['name']}: {s['text']!r},")
     out.append("}")
     out.append("FAULT_TEXT = {")
     for s in d["fault"]:
@@ -357,6 +373,10 @@ def md_tables(d):
     out += [f"| {s['code']} | `{s['name']}` | {s['text']} |" for s in d["state"]]
     out += ["", "## Boot codes", "", "| code | name | meaning |", "|---|---|---|"]
     out += [f"| {s['code']} | `{s['name']}` | {s['text']} |" for s in d["boot"]]
+    out += ["", "## Sensor states (STATUS.imu)", "", "| code | name | meaning |", "|---|---|---|"]
+    out += [f"| {s['code']} | `{s['name']}` | {s['text']} |" for s in d["imu"]]
+    out += ["", "## Slip detection and feedback constants", "", "| name | value | meaning |", "|---|---|---|"]
+    out += [f"| `feedback.{k}` | {v} | {d['feedback_doc'].get(k, '')} |" for k, v in d["feedback"].items()]
     e = d["eeprom"]
     out += ["", "## The EEPROM record", "",
             f"{e['size']} bytes; magic 0x{e['magic']:02X}, version {e['version']}, the table at byte "

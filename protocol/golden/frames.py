@@ -7,7 +7,7 @@ from snailctl.gait.schedule import Gait
 from snailctl.table import build, calibration
 from snailctl.wire import messages
 from snailctl.wire.codec import FrameDecoder, cobs_encode, crc16, crc32, encode_frame
-from snailctl.wire.defs import MAGIC, VERSION, Boot, Fault, Msg, State, Status
+from snailctl.wire.defs import FB_MODE_ADAPT, FB_MODE_DETECT, MAGIC, VERSION, Boot, Fault, Imu, Msg, State, Status
 
 from golden import eeprom_images
 
@@ -26,13 +26,16 @@ def _frames():
     req, rep = messages.pack_request, messages.pack_reply
     R = {m: messages.reply_msg(m) for m in Msg}
     identify = dict(magic=MAGIC, proto_version=VERSION, build_id=0x1A2B3C4D, table_capacity=144,
-                    table_max_bytes=596, tick_ns=500, frame_us=20000, baud=115200, chunk_data_max=48, channels=2)
+                    table_max_bytes=596, tick_ns=500, frame_us=20000, baud=115200, chunk_data_max=48, channels=2,
+                    sensors=1)
     status = dict(state=int(State.RUN), faults=0, cycles_done=3, frame_in_cycle=412, ch0_ticks=3517,
                   ch1_ticks=2246, frames_ok=61, crc_errors=2, resyncs=1, duplicates=1, table_crc32=t.crc32,
-                  saved_crc32=0, autorun=0, boot=int(Boot.NONE))
+                  saved_crc32=0, autorun=0, boot=int(Boot.NONE), imu=int(Imu.OK), slip_events=3,
+                  slip_um=0x00012345)
     booted = dict(status, state=int(State.RAMP), faults=int(Fault.WATCHDOG), cycles_done=0, frame_in_cycle=0,
                   ch0_ticks=3000, ch1_ticks=3000, frames_ok=1, crc_errors=0, resyncs=0, duplicates=0,
-                  saved_crc32=t.crc32, autorun=1, boot=int(Boot.AUTORUN))
+                  saved_crc32=t.crc32, autorun=1, boot=int(Boot.AUTORUN), imu=int(Imu.NONE), slip_events=0,
+                  slip_um=0)
     ok = Status.OK
     return [
         ("identify_request", 0, Msg.IDENTIFY, req(Msg.IDENTIFY)),
@@ -76,6 +79,20 @@ def _frames():
         ("live_status_request", 25, Msg.LIVE_STATUS, req(Msg.LIVE_STATUS)),
         ("live_status_reply", 25, R[Msg.LIVE_STATUS], rep(Msg.LIVE_STATUS, ok, step=t.step, delay=0x01234567,
                                                           delay_target=t.wrap // 2, slew=0x00ABCDEF, pos=0x7F000001)),
+        ("feedback_request", 26, Msg.FEEDBACK, req(Msg.FEEDBACK, mode=FB_MODE_ADAPT, window_start=0x5555,
+                                                    window_end=0xAAAB, travel_um=58000, event_um=3000, target_um=300,
+                                                    gain=1311, step_min=t.step // 2, step_max=t.step * 2)),
+        ("feedback_request_backward", 26, Msg.FEEDBACK, req(Msg.FEEDBACK, mode=FB_MODE_DETECT, window_start=0xF000,
+                                                             window_end=0x1000, travel_um=-41250, event_um=1,
+                                                             target_um=0, gain=0, step_min=t.step, step_max=t.step)),
+        ("feedback_reply", 26, R[Msg.FEEDBACK], rep(Msg.FEEDBACK, ok)),
+        ("feedback_reply_no_imu", 26, R[Msg.FEEDBACK], rep(Msg.FEEDBACK, Status.NO_IMU)),
+        ("feedback_reply_bad_feedback", 26, R[Msg.FEEDBACK], rep(Msg.FEEDBACK, Status.BAD_FEEDBACK)),
+        ("feedback_status_request", 27, Msg.FEEDBACK_STATUS, req(Msg.FEEDBACK_STATUS)),
+        ("feedback_status_reply", 27, R[Msg.FEEDBACK_STATUS], rep(Msg.FEEDBACK_STATUS, ok, mode=FB_MODE_ADAPT,
+                                                                  imu=int(Imu.OK), samples=0x00C0FFEE, accel=-1234,
+                                                                  bias=87, cycles=40, last_slip_um=-512,
+                                                                  slip_events=2, slip_um=4321, step=t.step)),
         ("test_hang_request", 22, Msg.TEST_HANG, req(Msg.TEST_HANG)),
         ("test_hang_reply_unknown", 22, R[Msg.TEST_HANG], rep(Msg.TEST_HANG, Status.UNKNOWN_MSG)),
         ("unknown_reply", 17, messages.reply_msg(0x55), bytes([Status.UNKNOWN_MSG])),

@@ -41,6 +41,21 @@ EEPROM_MAGIC = 0x5e
 EEPROM_VERSION = 1
 EEPROM_TABLE_OFFSET = 16
 EEPROM_BYTE_WRITE_US = 3300
+FB_TWI_ADDRESS = 104
+FB_WHO_AM_I = 104
+FB_SAMPLE_HZ = 200
+FB_SAMPLES_PER_FRAME = 4
+FB_LSB_PER_G = 16384
+FB_UM_PER_LSB_SAMPLE2_Q16 = 981
+FB_SETTLE = 3277
+FB_REST_SAMPLES_MIN = 4
+FB_TRAVEL_MAX_UM = 1000000
+FB_GAIN_CHANGE_MAX_Q16 = 4096
+FB_ERROR_MAX_UM = 16000
+FB_LOST_AFTER = 8
+FB_MODE_OFF = 0
+FB_MODE_DETECT = 1
+FB_MODE_ADAPT = 2
 EEPROM_RECORD_FIELDS = ('magic', 'version', 'flags', 'reserved', 'cycles', 'length', 'table_crc32', 'record_crc16')
 EEPROM_RECORD_STRUCT = '<BBBBIHIH'
 TABLE_HEADER_FIELDS = ('format', 'samples', 'step', 'ramp_ticks', 'ch0_min_ticks', 'ch0_max_ticks', 'ch0_home_ticks', 'ch1_min_ticks', 'ch1_max_ticks', 'ch1_home_ticks')
@@ -69,6 +84,8 @@ class Msg(IntEnum):
     RELEASE = 10
     LIVE = 11
     LIVE_STATUS = 12
+    FEEDBACK = 13
+    FEEDBACK_STATUS = 14
     TEST_HANG = 112
 
 
@@ -90,6 +107,8 @@ class Status(IntEnum):
     EEPROM_FAIL = 14
     HELD_OUTSIDE = 15
     BAD_LIVE = 16
+    NO_IMU = 17
+    BAD_FEEDBACK = 18
 
 
 class State(IntEnum):
@@ -104,6 +123,12 @@ class Boot(IntEnum):
     LOADED = 1
     AUTORUN = 2
     CORRUPT = 3
+
+
+class Imu(IntEnum):
+    NONE = 0
+    OK = 1
+    LOST = 2
 
 
 class Fault(IntEnum):
@@ -131,6 +156,8 @@ STATUS_TEXT = {
     Status.EEPROM_FAIL: 'the EEPROM did not read back what was written',
     Status.HELD_OUTSIDE: 'the servos hold pulses outside the limits of the table to start',
     Status.BAD_LIVE: 'the live change is out of range (step, delay or slew)',
+    Status.NO_IMU: 'no sensor answers: slip detection and feedback need one',
+    Status.BAD_FEEDBACK: 'the feedback request is out of range (mode, window, travel, threshold, gain or step range)',
 }
 STATE_TEXT = {
     State.IDLE: 'idle, no pulses',
@@ -144,6 +171,11 @@ BOOT_TEXT = {
     Boot.AUTORUN: 'the saved table was loaded and started',
     Boot.CORRUPT: 'a saved record failed its checks and was ignored',
 }
+IMU_TEXT = {
+    Imu.NONE: 'no sensor answered at power-up',
+    Imu.OK: 'the sensor is read at sample_hz',
+    Imu.LOST: 'the sensor stopped answering; slip detection and feedback are off',
+}
 FAULT_TEXT = {
     Fault.CLAMPED: "a pulse was clamped to the table's limits since the last start",
     Fault.RX_OVERFLOW: 'the receive buffer overflowed and bytes were lost',
@@ -154,17 +186,19 @@ FAULT_TEXT = {
 # Per message: (request fields, reply fields); a field is (name, type, size or None, always).
 # Type 'bytes' with size None takes the rest of the payload.
 FIELDS = {
-    Msg.IDENTIFY: ([], [('magic', 'u32', 4, False), ('proto_version', 'u8', 1, False), ('build_id', 'u32', 4, False), ('table_capacity', 'u16', 2, False), ('table_max_bytes', 'u16', 2, False), ('tick_ns', 'u16', 2, False), ('frame_us', 'u16', 2, False), ('baud', 'u32', 4, False), ('chunk_data_max', 'u8', 1, False), ('channels', 'u8', 1, False)]),
+    Msg.IDENTIFY: ([], [('magic', 'u32', 4, False), ('proto_version', 'u8', 1, False), ('build_id', 'u32', 4, False), ('table_capacity', 'u16', 2, False), ('table_max_bytes', 'u16', 2, False), ('tick_ns', 'u16', 2, False), ('frame_us', 'u16', 2, False), ('baud', 'u32', 4, False), ('chunk_data_max', 'u8', 1, False), ('channels', 'u8', 1, False), ('sensors', 'u8', 1, False)]),
     Msg.BEGIN: ([('table_crc32', 'u32', 4, False), ('header', 'bytes', 20, False)], [('chunks', 'u16', 2, False)]),
     Msg.CHUNK: ([('index', 'u16', 2, False), ('data', 'bytes', None, False)], []),
     Msg.COMMIT: ([], [('table_crc32', 'u32', 4, True)]),
     Msg.START: ([('cycles', 'u32', 4, False)], []),
     Msg.STOP: ([], []),
-    Msg.STATUS: ([], [('state', 'u8', 1, False), ('faults', 'u8', 1, False), ('cycles_done', 'u32', 4, False), ('frame_in_cycle', 'u16', 2, False), ('ch0_ticks', 'u16', 2, False), ('ch1_ticks', 'u16', 2, False), ('frames_ok', 'u16', 2, False), ('crc_errors', 'u16', 2, False), ('resyncs', 'u16', 2, False), ('duplicates', 'u16', 2, False), ('table_crc32', 'u32', 4, False), ('saved_crc32', 'u32', 4, False), ('autorun', 'u8', 1, False), ('boot', 'u8', 1, False)]),
+    Msg.STATUS: ([], [('state', 'u8', 1, False), ('faults', 'u8', 1, False), ('cycles_done', 'u32', 4, False), ('frame_in_cycle', 'u16', 2, False), ('ch0_ticks', 'u16', 2, False), ('ch1_ticks', 'u16', 2, False), ('frames_ok', 'u16', 2, False), ('crc_errors', 'u16', 2, False), ('resyncs', 'u16', 2, False), ('duplicates', 'u16', 2, False), ('table_crc32', 'u32', 4, False), ('saved_crc32', 'u32', 4, False), ('autorun', 'u8', 1, False), ('boot', 'u8', 1, False), ('imu', 'u8', 1, False), ('slip_events', 'u16', 2, False), ('slip_um', 'u32', 4, False)]),
     Msg.SAVE: ([('autorun', 'u8', 1, False), ('cycles', 'u32', 4, False)], [('saved_crc32', 'u32', 4, True)]),
     Msg.FORGET: ([], []),
     Msg.RELEASE: ([], []),
     Msg.LIVE: ([('step', 'u32', 4, False), ('delay', 'u32', 4, False), ('slew', 'u32', 4, False)], []),
     Msg.LIVE_STATUS: ([], [('step', 'u32', 4, False), ('delay', 'u32', 4, False), ('delay_target', 'u32', 4, False), ('slew', 'u32', 4, False), ('pos', 'u32', 4, False)]),
+    Msg.FEEDBACK: ([('mode', 'u8', 1, False), ('window_start', 'u16', 2, False), ('window_end', 'u16', 2, False), ('travel_um', 'i32', 4, False), ('event_um', 'u16', 2, False), ('target_um', 'u16', 2, False), ('gain', 'u16', 2, False), ('step_min', 'u32', 4, False), ('step_max', 'u32', 4, False)], []),
+    Msg.FEEDBACK_STATUS: ([], [('mode', 'u8', 1, False), ('imu', 'u8', 1, False), ('samples', 'u32', 4, False), ('accel', 'i16', 2, False), ('bias', 'i16', 2, False), ('cycles', 'u32', 4, False), ('last_slip_um', 'i32', 4, False), ('slip_events', 'u16', 2, False), ('slip_um', 'u32', 4, False), ('step', 'u32', 4, False)]),
     Msg.TEST_HANG: ([], []),
 }

@@ -11,7 +11,7 @@ from snailctl.wire import defs as P
 from snailctl.wire.defs import FIELDS, Msg, Status
 
 NAK = P.NAK_MSG | P.REPLY_FLAG
-_STRUCT = {"u8": "B", "u16": "H", "u32": "I"}
+_STRUCT = {"u8": "B", "u16": "H", "u32": "I", "i16": "h", "i32": "i"}
 
 
 class BadLength(ValueError):
