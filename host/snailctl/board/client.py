@@ -340,6 +340,36 @@ class BoardClient:
             raise ProtocolError(f"the board on {self.name} refused LIVE_STATUS: {P.STATUS_TEXT[status]}")
         return fields
 
+    def feedback(self, mode, window_start=0, window_end=1, travel_um=1, event_um=1, target_um=0, gain=0,
+                 step_min=0, step_max=0):
+        """FEEDBACK: set the slip detector and the speed feedback (PROTOCOL.md, "Slip detection and feedback").
+        BoardError for a board without a sensor (NO_IMU), without a table, or firmware without feedback;
+        ProtocolError for a refused request (the host's checks come first)."""
+        status, _ = self.request(Msg.FEEDBACK, allowed=tuple(Status), mode=mode, window_start=window_start,
+                                 window_end=window_end, travel_um=travel_um, event_um=event_um, target_um=target_um,
+                                 gain=gain, step_min=step_min, step_max=step_max)
+        if status == Status.NO_IMU:
+            raise BoardError(f"the board on {self.name} has no accelerometer that answers, so it cannot feel a "
+                             "slip: fit an MPU-6050 to the body (docs/feedback.md) or run without --feedback")
+        if status == Status.NO_TABLE:
+            raise BoardError(f"the board on {self.name} has no table in use: upload one first")
+        if status == Status.UNKNOWN_MSG:
+            raise BoardError(f"the board on {self.name} runs a snailfw without slip feedback: update its firmware "
+                             "with `snailctl flash`")
+        if status != Status.OK:
+            raise ProtocolError(f"the board on {self.name} refused FEEDBACK: {P.STATUS_TEXT[status]}")
+
+    def feedback_status(self):
+        """The FEEDBACK_STATUS fields: mode, imu, samples, accel, bias, cycles, last_slip_um, slip_events,
+        slip_um, step."""
+        status, fields = self.request(Msg.FEEDBACK_STATUS, allowed=tuple(Status))
+        if status == Status.UNKNOWN_MSG:
+            raise BoardError(f"the board on {self.name} runs a snailfw without slip feedback: update its firmware "
+                             "with `snailctl flash`")
+        if status != Status.OK:
+            raise ProtocolError(f"the board on {self.name} refused FEEDBACK_STATUS: {P.STATUS_TEXT[status]}")
+        return fields
+
     def status(self):
         """The STATUS fields: state, faults, cycles_done, frame_in_cycle, pulses, counters, table_crc32,
         saved_crc32, autorun, boot."""
