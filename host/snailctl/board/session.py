@@ -13,10 +13,12 @@ model's (snailctl.model.measure.run_motion).
 import contextlib
 from dataclasses import dataclass
 
+from snailctl.board import feedback as fb
 from snailctl.board import ports, served
 from snailctl.board.client import BoardClient
 from snailctl.errors import BoardError, Terminated, UsageError, stopped_by
 from snailctl.table.build import ramp_frames as build_ramp_frames
+from snailctl.wire import defs as P
 from snailctl.wire.defs import FRAME_S, State
 
 POLL_S = 0.5
@@ -36,6 +38,7 @@ class Progress:
     cycle: int = 0
     cycles: int = 0
     seconds_left: float = None
+    feedback: object = None    # with slip feedback: the last cycle the board evaluated (board.feedback.CycleRecord)
 
 
 def _report(progress, *args, **kwargs):
@@ -66,6 +69,8 @@ class RunRecord:
     feet_mm: tuple = None     # a simulated robot's feet: ((x1, x2, x3) when playback began, or None if it did
                               # not, (x1, x2, x3) at the end) in mm; None where the board simulates none
     feet_frames_mm: object = None   # a simulated robot's feet after each frame of `pulses`, a (frames, 3) array
+    feedback: dict = None     # with slip feedback: the board's slip_events, slip_mm and the period played at the end
+    feedback_cycles: tuple = ()   # with slip feedback: a board.feedback.CycleRecord per cycle evaluated
 
     def as_dict(self):
         """The record's fields for a document (the pulses and feet left out: they are the motion's input)."""
@@ -73,7 +78,8 @@ class RunRecord:
                 "frame_in_cycle": self.frame_in_cycle, "duration_s": self.duration_s,
                 "table_crc32": f"{self.table_crc32:08x}", "faults": self.faults, "interrupted": self.interrupted,
                 "terminated": self.terminated, "autorun": self.autorun,
-                "build_id": None if self.build_id is None else f"{self.build_id:08x}", "link": self.link}
+                "build_id": None if self.build_id is None else f"{self.build_id:08x}", "link": self.link,
+                **({} if self.feedback is None else {"feedback": self.feedback})}
 
 
 @contextlib.contextmanager
@@ -96,19 +102,27 @@ def connected(url, calibration=None, progress=None):
     port.close()
 
 
-def _wait(board, the_plan, progress, poll_s):
-    """Poll STATUS until the board holds after the last cycle; the last status."""
+def _wait(board, the_plan, progress, poll_s, watcher=None, slowest_step=None):
+    """Poll STATUS until the board holds after the last cycle; the last status. With a feedback `watcher` the
+    period changes as the board plays: it polls FEEDBACK_STATUS too, three times a cycle, and the time allowed is
+    the run's at the slowest step the feedback may take."""
     table, cycles = the_plan.table, the_plan.cycles
     ramp = build_ramp_frames(table)
     cycle_frames = table.cycle_frames
     total_s = the_plan.frames_total * FRAME_S
     limit_s = total_s * 1.5 + 10.0
+    if watcher is not None:
+        limit_s = (ramp + cycles * table.wrap / slowest_step) * FRAME_S * 1.5 + 10.0
     waited_s, frames_ok = 0.0, None
     while True:
         wait_s = _next_poll_s(total_s - waited_s, total_s, poll_s)
+        if watcher is not None:
+            wait_s = max(FRAME_S, min(wait_s, watcher.cycle_s() / 3))
         board.sleep(wait_s)
         waited_s += wait_s
         st = board.status()
+        if watcher is not None:
+            watcher.poll(board, waited_s)
         if frames_ok is not None and 0 < (frames_ok - st["frames_ok"]) % 65536 < 32768:
             raise BoardError(f"the board on {board.name} reset during the run (servo power dip?)")
         frames_ok = st["frames_ok"]
@@ -116,9 +130,12 @@ def _wait(board, the_plan, progress, poll_s):
             _report(progress, "ramping", min(ramp, round(waited_s / FRAME_S)), ramp, 0, cycles,
                     (the_plan.frames_total - min(ramp, waited_s / FRAME_S)) * FRAME_S)
         elif st["state"] == State.RUN or (st["state"] == State.HOLD and st["cycles_done"] >= cycles):
+            if watcher is not None:
+                cycle_frames = watcher.cycle_s() / FRAME_S
             done = min(cycles * cycle_frames, st["cycles_done"] * cycle_frames + st["frame_in_cycle"])
             _report(progress, "playing", int(done), int(cycles * cycle_frames), min(cycles, st["cycles_done"] + 1),
-                    cycles, (cycles * cycle_frames - done) * FRAME_S)
+                    cycles, (cycles * cycle_frames - done) * FRAME_S,
+                    watcher.cycles[-1] if watcher is not None and watcher.cycles else None)
         if st["state"] == State.HOLD and st["cycles_done"] >= cycles:
             return st
         if st["table_crc32"] != table.crc32:
@@ -198,15 +215,32 @@ def _check_virtual_frames(the_plan, name):
                          "simulated and kept: use fewer cycles.", "cycles")
 
 
-def run(board, the_plan, progress=None, poll_s=POLL_S, autorun=False):
+def check_sensor(board):
+    """BoardError, before anything is sent, for a board whose IDENTIFY says it found no accelerometer."""
+    if not (board.info or {}).get("sensors", 0) & 1:
+        raise BoardError(f"the board on {board.name} found no accelerometer at power-up, so it cannot feel a slip: "
+                         "fit an MPU-6050 to the body (docs/feedback.md), or run without --feedback")
+
+
+def run(board, the_plan, progress=None, poll_s=POLL_S, autorun=False, feedback=None):
     """Upload, verify and play the plan's cycles on the connected `board`; what it did (RunRecord). Ctrl-C
-    sends STOP (the servos hold) and ends the run as interrupted.
+    sends STOP (the servos hold) and ends the run as interrupted. With `feedback` (board.feedback.FeedbackPlan)
+    the board detects slip, and in mode adapt changes its speed, as it plays (FEEDBACK before START; a board
+    without a sensor refuses it in one sentence before anything plays).
 
     With autorun, the table is also saved (before playing) to play the same cycles at every power-up. On a virtual
     board (one with an observer) a run longer than VIRTUAL_FRAMES_MAX frames is refused before anything is sent."""
     if board.observer is not None:
         _check_virtual_frames(the_plan, board.name)
+    if feedback is not None:
+        check_sensor(board)
     crc = _upload_verified(board, the_plan.table, progress, to_start=True)
+    watcher = None
+    if feedback is not None:
+        board.feedback(**feedback.fields)
+        watcher = fb.Watcher(the_plan.table, fb.cycle_per_period(the_plan.gait))
+    elif (board.info or {}).get("sensors", 0) & 1:
+        board.feedback(P.FB_MODE_OFF)   # a feedback left on by an earlier run would change this one's speed
     if autorun:
         _save_verified(board, the_plan.table, True, the_plan.cycles)
     observer = board.observer
@@ -218,7 +252,8 @@ def run(board, the_plan, progress=None, poll_s=POLL_S, autorun=False):
     interrupted = terminated = False
     by = None
     try:
-        st = _wait(board, the_plan, progress, poll_s)
+        st = _wait(board, the_plan, progress, poll_s, watcher,
+                   None if feedback is None else feedback.fields["step_min"])
     except KeyboardInterrupt as e:   # Ctrl-C, or SIGTERM, SIGHUP, SIGQUIT (Terminated): the servos hold
         board.stop()
         st, interrupted, terminated, by = board.status(), True, isinstance(e, Terminated), stopped_by(e)
@@ -227,13 +262,18 @@ def run(board, the_plan, progress=None, poll_s=POLL_S, autorun=False):
     if observer is not None and observer.feet_mm() is not None:
         feet = (observer.playback_start_feet_mm(), observer.feet_mm())
     counters = {k: st[k] for k in ("frames_ok", "crc_errors", "resyncs", "duplicates")}
+    summary = None
+    if watcher is not None:
+        watcher.poll(board, None)
+        summary = watcher.summary()
     return RunRecord(
         port=board.name, cycles=the_plan.cycles, cycles_done=st["cycles_done"], frame_in_cycle=part,
         duration_s=(st["cycles_done"] * the_plan.table.cycle_frames + part) * FRAME_S, table_crc32=crc,
         faults=st["faults"], link=dict(board.link.as_dict(), board=counters), interrupted=interrupted,
         terminated=terminated, stopped_by=by, autorun=bool(autorun), build_id=board.info["build_id"] if board.info else None,
         board_state=st["state"], pulses=None if observer is None else observer.pulses(), feet_mm=feet,
-        feet_frames_mm=None if observer is None else observer.feet_frames_mm())
+        feet_frames_mm=None if observer is None else observer.feet_frames_mm(), feedback=summary,
+        feedback_cycles=tuple(watcher.cycles) if watcher is not None else ())
 
 
 def identify(board):

@@ -7,8 +7,9 @@ import click
 from click.core import ParameterSource
 
 from snailctl.cli import render
-from snailctl.cli.options import (calibration_option, gait_options, json_option, json_text, make_gait, option,
-                                  port_option, speed_limit_option)
+from snailctl.cli.experiment_commands import notebook_option
+from snailctl.cli.options import (calibration_option, feedback_options, gait_options, json_option, json_text,
+                                  make_gait, option, port_option, speed_limit_option)
 from snailctl.cli.progress import ProgressDisplay
 from snailctl.errors import UsageError, exit_code_stopped_by
 
@@ -25,9 +26,12 @@ from snailctl.errors import UsageError, exit_code_stopped_by
         help="Also save the table to play the same cycles at every power-up (see `snailctl save`).")
 @calibration_option
 @speed_limit_option
+@feedback_options
+@notebook_option
 @json_option
 @click.pass_context
-def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ignore_speed_limit, as_json):
+def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ignore_speed_limit, feedback,
+        slip_target_mm, slip_event_mm, robot_path, notebook_path, as_json):
     """Plan a gait, check it, upload it, play it and summarise the motion.
 
     Everything is checked before a port is opened: bad input sends nothing to the board. Ctrl-C
@@ -40,6 +44,7 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
       snailctl run --phase T/2 --dry-run
       snailctl run --phase 3T/4 --period 8 --cycles 3 --port /dev/ttyACM0
       snailctl run --phase T/2 --cycles 10 --autorun --port /dev/ttyACM0
+      snailctl run --phase T/2 --period 1.3 --cycles 40 --feedback slip --port /dev/ttyACM0
     """
     from snailctl.board import session
     from snailctl.model import measure
@@ -47,12 +52,20 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
     gait = make_gait(gait_args)
     cal = calibration.load(calibration_path)
     the_plan = build.make_plan(gait, cal, cycles, ignore_speed_limit=ignore_speed_limit)
+    fb_plan = _feedback_plan(ctx, the_plan, feedback, slip_target_mm, slip_event_mm, robot_path)
     url = _dry_run_url(ctx, port_url) if dry_run else port_url
     session.check_run(url, the_plan)
     with contextlib.ExitStack() as stack:
         progress = None if as_json else stack.enter_context(ProgressDisplay())
+        book = None if fb_plan is None else stack.enter_context(_feedback_book(notebook_path))
         board = stack.enter_context(session.connected(url, cal, progress))
-        record = session.run(board, the_plan, progress=progress, autorun=autorun)
+        run_id = None if book is None else _start_feedback_record(book, board, gait, cal, fb_plan)
+        record = None
+        try:
+            record = session.run(board, the_plan, progress=progress, autorun=autorun, feedback=fb_plan)
+        finally:
+            if run_id is not None:
+                _finish_feedback_record(book, run_id, record)
     motion = measure.run_motion(the_plan, record)
     if as_json:
         click.echo(json_text(_json_out().run(gait, record, motion)))
@@ -60,6 +73,47 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
         click.echo(render.run_summary(gait, record, motion))
     if record.interrupted:
         sys.exit(exit_code_stopped_by(record.stopped_by))
+
+
+def _feedback_plan(ctx, the_plan, feedback, target_mm, event_mm, robot_path):
+    """The FEEDBACK request for --feedback (None without it), checked before the port opens; the slip options
+    and --robot without --feedback are refused (they would do nothing)."""
+    if feedback is None:
+        given = [name for name, param in (("--slip-target", "slip_target_mm"), ("--slip-event", "slip_event_mm"),
+                                          ("--robot", "robot_path"))
+                 if ctx.get_parameter_source(param) == ParameterSource.COMMANDLINE]
+        if given:
+            raise UsageError(f"{' and '.join(given)} {'set' if len(given) > 1 else 'sets'} the slip feedback: add "
+                             "--feedback slip (or detect), or leave them out.")
+        return None
+    from snailctl.board import feedback as fb
+    from snailctl.model import robot as robots
+    robot = None if robot_path is None else robots.load(robot_path)
+    return fb.make(the_plan, robot, feedback, target_mm, event_mm)
+
+
+@contextlib.contextmanager
+def _feedback_book(notebook_path):
+    """The notebook a feedback run is recorded in, checked writable before the port opens."""
+    from snailctl.experiment import notebook
+    with notebook.open_notebook(notebook_path) as book:
+        book.check_writable()
+        yield book
+
+
+def _start_feedback_record(book, board, gait, cal, fb_plan):
+    import dataclasses
+
+    from snailctl import __version__
+    from snailctl.experiment import feedback_record
+    request = dict(fb_plan.fields, window=dataclasses.asdict(fb_plan.window))
+    return feedback_record.start(book, board.name, dataclasses.asdict(gait), cal, request, board.info, __version__)
+
+
+def _finish_feedback_record(book, run_id, record):
+    from snailctl.experiment import feedback_record
+    cycles = [] if record is None else [c.as_dict() for c in record.feedback_cycles]
+    feedback_record.finish(book, run_id, cycles, None if record is None else record.feedback)
 
 
 def _json_out():

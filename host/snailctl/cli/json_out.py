@@ -100,7 +100,9 @@ def run(g, record, motion):
             "table_crc32": hex32(r.table_crc32), "faults": fault_names(r.faults), "interrupted": r.interrupted,
             "terminated": r.terminated, "autorun": r.autorun,
             "board_state": None if r.board_state is None else _name(State, r.board_state),
-            "build_id": None if r.build_id is None else hex32(r.build_id), "link": r.link}
+            "build_id": None if r.build_id is None else hex32(r.build_id), "link": r.link,
+            **({} if r.feedback is None else {"feedback": dict(r.feedback), "feedback_cycles": [
+                c.as_dict() for c in r.feedback_cycles]})}
 
 
 def save(g, result):

@@ -220,6 +220,43 @@ def sessions_cmd(notebook_path, as_json):
                    f"{r['started_at']} - {r['finished_at'] or 'running'}  {r['port']}")
 
 
+@notebook_group.command("feedback")
+@click.argument("run_id", metavar="[ID]", required=False)
+@notebook_option
+@json_option
+def feedback_cmd(run_id, notebook_path, as_json):
+    """List the runs with slip feedback (snailctl run --feedback), or show one run's cycles: the period the board
+    played and the slip it estimated, cycle by cycle.
+
+    \b
+    Example:
+      snailctl notebook feedback
+      snailctl notebook feedback 1 --json
+    """
+    from snailctl.experiment import feedback_record
+    with open_book(notebook_path) as book:
+        if run_id is None:
+            rows = feedback_record.runs(book)
+        else:
+            row, cycles = feedback_record.run(book, run_id)
+    if run_id is None:
+        if as_json:
+            click.echo(json_out.dumps(rows))
+            return
+        for r in rows:
+            period = "-" if r["period_s"] is None else f"{r['period_s']:.3f} s"
+            click.echo(f"{r['id']:>4}  {r['cycles']:>4} cycles  {r['slip_events'] or 0:>3} slip events  "
+                       f"{r['slip_mm'] or 0:7.2f} mm slipped  period {period} at the end  {r['started_at']}  {r['port']}")
+        return
+    if as_json:
+        click.echo(json_out.dumps(dict(row, cycles=cycles)))
+        return
+    click.echo(f"feedback run {row['id']} on {row['port']}, {row['started_at']}: {row['cycles']} cycles evaluated")
+    for c in cycles:
+        click.echo(f"  cycle {c['cycle']:>4}: period {c['period_s']:.3f} s, slip {c['slip_mm']:+.2f} mm"
+                   f"{'  slip event' if c['event'] else ''}")
+
+
 @notebook_group.command("export-session")
 @click.argument("session_id", metavar="ID")
 @option("--format", "fmt", type=click.Choice(["csv", "json", "mcap"]), default="csv", show_default=True,

@@ -183,6 +183,23 @@ friction_option = option(
 json_option = option("--json", "as_json", is_flag=True, help="Print JSON instead of text (docs/json.md).")
 
 
+def feedback_options(f):
+    """--feedback, --slip-target, --slip-event and --robot (the host's robot, for the body's predicted motion)."""
+    for decorator in reversed((
+            option("--feedback", "feedback", type=click.Choice(["slip", "detect"]), default=None,
+                   help="With the board's accelerometer: `slip` walks as fast as the floor allows without slipping "
+                        "(the board adapts its speed every cycle), `detect` only counts the slips (docs/feedback.md)."),
+            option("--slip-target", "slip_target_mm", type=float, default=0.3, show_default=True, metavar="MM",
+                   help="--feedback slip: the slip a cycle to aim at."),
+            option("--slip-event", "slip_event_mm", type=float, default=3.0, show_default=True, metavar="MM",
+                   help="--feedback: a cycle short by more than this counts as a slip."),
+            option("--robot", "robot_path", metavar="FILE", default=None,
+                   help="--feedback: the robot (a file or a shipped name: `snailctl robots`) whose feet's friction "
+                        "order predicts when the body moves; default: the paper's."))):
+        f = decorator(f)
+    return f
+
+
 def json_text(doc):
     """A --json document as its text, strict JSON (json_out.dumps: no NaN or Infinity; json is imported for --json
     only)."""

@@ -18,6 +18,7 @@ class ProgressDisplay:
         self.stream = stream or sys.stderr
         self.tty = self.stream.isatty()
         self.phase, self.bar, self.shown = None, None, 0
+        self.cycle_shown = None
 
     def __call__(self, event):
         if event.phase != self.phase:
@@ -31,8 +32,17 @@ class ProgressDisplay:
                 self.shown = 0
             else:
                 click.echo(text, file=self.stream)
+        fb = event.feedback
+        if fb is not None and fb.cycle != self.cycle_shown:   # slip feedback: the period and slip of each cycle
+            self.cycle_shown = fb.cycle
+            line = (f"feedback cycle {fb.cycle}: period {fb.period_s:.3f} s, slip {fb.slip_mm:+.2f} mm"
+                    f"{' (slip event)' if fb.event else ''}")
+            if self.bar is not None:
+                self.bar.label = line
+            else:
+                click.echo(line, file=self.stream)
         if self.bar is not None:
-            if event.phase == "playing":
+            if event.phase == "playing" and fb is None:
                 self.bar.label = (f"cycle {event.cycle} of {event.cycles}, "
                                   f"{event.seconds_left or 0:.0f} s left")
             self.bar.update(max(0, event.done - self.shown))

@@ -72,6 +72,11 @@ def run_summary(gait, result, motion):
         feet = ", ".join(f"{_f(x, 2):+.2f}" for x in motion.measured_feet_mm)
         lines.append(f"measured: {_f(motion.measured_mm, 2):+.2f} mm (pulses on D9/D10 through the model; "
                      f"feet {feet} mm)")
+    if result.feedback is not None:
+        f = result.feedback
+        lines.append(f"feedback: period {f['period_s']:.3f} s at the end, {f['slip_events']} slip "
+                     f"event{'' if f['slip_events'] == 1 else 's'}, {f['slip_mm']:.2f} mm slipped in all over "
+                     f"{f['cycles_evaluated']} cycles the board evaluated")
     if result.faults:
         lines.append(f"faults: {faults(result.faults)}")
     lines.append(f"link: {link(result.link)}")

@@ -98,7 +98,19 @@ LAB_DAY = """
         id INTEGER PRIMARY KEY, experiment_id INTEGER NOT NULL REFERENCES experiments(id),
         trial_id INTEGER REFERENCES trials(id), tag TEXT NOT NULL, tagged_at TEXT NOT NULL);
     """
-MIGRATIONS = MIGRATIONS + (LAB_DAY,)
+# Issue 22: a run with slip feedback (`snailctl run --feedback`): the request the board was given, its final sums,
+# and every cycle its detector evaluated (the period it played and the slip it estimated).
+FEEDBACK = """
+    CREATE TABLE feedback_runs (
+        id INTEGER PRIMARY KEY, port TEXT NOT NULL, gait_json TEXT NOT NULL, calibration_json TEXT NOT NULL,
+        request_json TEXT NOT NULL, firmware_build TEXT, host_version TEXT NOT NULL, cycles INTEGER NOT NULL,
+        slip_events INTEGER, slip_mm REAL, period_s REAL, started_at TEXT NOT NULL, finished_at TEXT);
+    CREATE TABLE feedback_cycles (
+        run_id INTEGER NOT NULL REFERENCES feedback_runs(id), cycle INTEGER NOT NULL, board_time_s REAL,
+        period_s REAL NOT NULL, slip_mm REAL NOT NULL, event INTEGER NOT NULL);
+    CREATE INDEX feedback_cycles_by_run ON feedback_cycles (run_id, cycle);
+    """
+MIGRATIONS = MIGRATIONS + (LAB_DAY, FEEDBACK)
 VERSION = len(MIGRATIONS)
 NOTE_CHARS_MAX = 10_000       # a note: a paragraph or a few, not a file
 TAG_CHARS_MAX = 64            # a tag: a word or two

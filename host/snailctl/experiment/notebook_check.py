@@ -21,7 +21,9 @@ _WHERE = {"experiments": lambda r: f"experiment {r['id']}", "trials": lambda r: 
           else f"trajectory {r['trajectory_id']}'s point {r['_n']}",
           "live_sessions": lambda r: f"live session {r['id']}",
           "live_frames": lambda r: f"live session {r['session_id']}'s frame {r['_n']}",
-          "live_events": lambda r: f"live session {r['session_id']}'s command {r['_n']}"}
+          "live_events": lambda r: f"live session {r['session_id']}'s command {r['_n']}",
+          "feedback_runs": lambda r: f"feedback run {r['id']}",
+          "feedback_cycles": lambda r: f"feedback run {r['run_id']}'s cycle {r['_n']}"}
 _SELECT = {"trajectory_points": "SELECT p.*, (SELECT trial_id FROM trajectories t WHERE t.id = p.trajectory_id) "
                                 "AS _trial FROM trajectory_points p ORDER BY p.trajectory_id, p.rowid"}
 COUNTED = ("experiments", "trials", "trajectories")
@@ -56,7 +58,7 @@ def _rows_problems(db, table, columns):
     try:
         for r in db.execute(_SELECT.get(table, f"SELECT * FROM {table}")):
             row = dict(r)
-            key = row.get("trajectory_id", row.get("session_id"))    # a place in its trajectory or live session
+            key = row.get("trajectory_id", row.get("session_id", row.get("run_id")))   # its place in its parent
             row["_n"] = places[key] = places.get(key, 0) + 1
             where = _WHERE[table](row)
             problem = notebook_rows.row_problem(where, columns, row)
