@@ -249,7 +249,7 @@ def feedback_cmd(run_id, notebook_path, as_json):
                        f"{r['slip_mm'] or 0:7.2f} mm slipped  period {period} at the end  {r['started_at']}  {r['port']}")
         return
     if as_json:
-        click.echo(json_out.dumps(dict(row, cycles=cycles)))
+        click.echo(json_out.dumps(dict(row, per_cycle=cycles)))
         return
     click.echo(f"feedback run {row['id']} on {row['port']}, {row['started_at']}: {row['cycles']} cycles evaluated")
     for c in cycles:
