@@ -16,9 +16,11 @@ from snailctl.model import slip
 from snailctl.model import robot as robots
 from snailctl.table import build
 from snailctl.table import calibration as calib
+from snailctl.wire import defs as P
 
 A, B = 29.0, 113.0
 FRAME_OF_CYCLE = 1 / slip.WINDOW_POINTS
+SAMPLES = P.TABLE_SAMPLES_MAX    # a table's samples a cycle (build_table's default)
 
 
 def _table(period_s, phase_s, waveform="cosine-line"):
@@ -29,17 +31,17 @@ def _table(period_s, phase_s, waveform="cosine-line"):
 @pytest.mark.parametrize("robot", [None, "slippery"])
 def test_forward_window_is_the_middle_third_and_travel_two_amplitudes(robot):
     w = slip.body_window(_table(10.0, 5.0), calib.DEFAULT, None if robot is None else robots.load(robot))
-    # the table's samples are 1/144 of a cycle apart; the window's edges are where the strokes meet
-    assert w.start == pytest.approx(1 / 3, abs=2 / 144)
-    assert w.end == pytest.approx(2 / 3, abs=2 / 144)
+    # the table's samples are 1/SAMPLES of a cycle apart; the window's edges are where the strokes meet
+    assert w.start == pytest.approx(1 / 3, abs=2 / SAMPLES)
+    assert w.end == pytest.approx(2 / 3, abs=2 / SAMPLES)
     assert w.travel_mm == pytest.approx(2 * A, abs=0.05)
-    assert w.rest_fraction == pytest.approx(2 / 3, abs=3 / 144)
+    assert w.rest_fraction == pytest.approx(2 / 3, abs=3 / SAMPLES)
 
 
 def test_backward_window_is_the_first_third_and_travel_minus_two_amplitudes():
     w = slip.body_window(_table(10.0, 10.0), calib.DEFAULT, None)
-    assert w.start == pytest.approx(0.0, abs=2 / 144) or w.start == pytest.approx(1.0, abs=2 / 144)
-    assert w.end == pytest.approx(1 / 3, abs=2 / 144)
+    assert w.start == pytest.approx(0.0, abs=2 / SAMPLES) or w.start == pytest.approx(1.0, abs=2 / SAMPLES)
+    assert w.end == pytest.approx(1 / 3, abs=2 / SAMPLES)
     assert w.travel_mm == pytest.approx(-2 * A, abs=0.05)
 
 
