@@ -153,6 +153,18 @@ def from_dict(data, where="robot", feet=None):
     return robot
 
 
+def to_toml(robot):
+    """A robot file's text for `robot` (every foot's keys, and its [servos]), as from_dict reads it back."""
+    lines = [f"# {robot.source}"]
+    for foot in robot.feet:
+        lines.append("[[foot]]")
+        lines += [f"{k} = {v!r}" for k, v in vars(foot).items()]
+    if robot.servos:
+        lines.append("[servos]")
+        lines += [f"{k} = {float(v)!r}" for k, v in robot.servos.items()]
+    return "\n".join(lines) + "\n"
+
+
 def shipped():
     """{name: path} of the robot files this package ships (its `robots/` folder), sorted by name."""
     import importlib.resources

@@ -117,6 +117,15 @@ def _without_mass(robot):
     return dataclasses.replace(robot, feet=tuple(dataclasses.replace(f, mass_kg=0.0) for f in robot.feet))
 
 
+def friction_scaled(robot, factor):
+    """`robot` on a floor whose every friction coefficient is `factor` times its own (the masses and loads kept)."""
+    if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not 0 < factor <= 1e3:
+        raise UsageError(f"the friction factor must be a number above 0, at most 1000, not {factor!r}.")
+    keys = ("mu_forward", "mu_backward", "mu_static_forward", "mu_static_backward")
+    feet = tuple(dataclasses.replace(f, **{k: getattr(f, k) * factor for k in keys}) for f in robot.feet)
+    return dataclasses.replace(robot, feet=feet, source=f"{robot.source}, friction x {factor:g}")
+
+
 def at_period(gait, period_s):
     """`gait` at another period with its phase the same fraction of the cycle."""
     return Gait(gait.waveform, period_s, gait.amplitude_mm, gait.offset_mm, gait.phase_s * period_s / gait.period_s)
