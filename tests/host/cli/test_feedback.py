@@ -1,0 +1,89 @@
+"""run --feedback as a user meets it: the refusals (one sentence, nothing sent), and the issue's proof on snailsim://: a
+board robot whose friction the host is not told, 40 cycles from a slow start, and the period it settles at within
+10 % of the fastest period at which that robot does not slip, found independently by a sweep of the dynamic model
+(snailctl.model.slip.fastest_without_slip on the board's robot file), while it slips less than 1 % of its travel.
+
+The board's robot is slippery.toml with every friction coefficient 0.8 times its own: the host plans with the paper's
+robot (which feet hold is all it needs) and learns the floor only through the board's accelerometer."""
+import json
+import sqlite3
+import statistics
+
+import pytest
+from click.testing import CliRunner
+
+from snailctl.board import feedback as fb
+from snailctl.board import session
+from snailctl.cli import cli
+from snailctl.errors import BoardError
+from snailctl.gait.schedule import Gait
+from snailctl.model import robot as robots
+from snailctl.model import slip
+from snailctl.table import build, calibration
+
+A, B = 29.0, 113.0
+FLOOR = 0.8          # the board's floor: slippery.toml's friction times this (the host is not told)
+
+
+def invoke(args):
+    return CliRunner().invoke(cli, args, env={"SNAILCTL_PORT": None})
+
+
+@pytest.fixture(scope="module")
+def floor_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("floor") / "floor.toml"
+    path.write_text(robots.to_toml(slip.friction_scaled(robots.load("slippery"), FLOOR)))
+    return path
+
+
+@pytest.fixture(scope="module")
+def fastest_s(floor_file):
+    """The sweep's answer, on the board's robot: the shortest period of cosine-line at T/2 that does not slip."""
+    return slip.fastest_without_slip(Gait("cosine-line", 1.0, A, B, 0.5), robots.load(str(floor_file)), 0.8, 2.0)
+
+
+def test_slip_options_without_feedback_are_refused():
+    result = invoke(["run", "--dry-run", "--slip-event", "2"])
+    assert result.exit_code == 2
+    assert result.output == ("Error: --slip-event sets the slip feedback: add --feedback slip (or detect), "
+                             "or leave them out.\n")
+
+
+def test_a_gait_that_walks_nowhere_is_refused_before_the_port_opens():
+    result = invoke(["run", "--waveform", "cosine", "--phase", "0", "--feedback", "slip", "--port", "/dev/nonexistent"])
+    assert result.exit_code == 2
+    assert "does not move in this gait" in result.output and result.output.count("\n") == 1
+
+
+def test_a_board_without_a_sensor_refuses_and_nothing_is_sent():
+    the_plan = build.make_plan(Gait("cosine-line", 2.0, A, B, 1.0), calibration.DEFAULT, 2)
+    plan = fb.make(the_plan)
+    with session.connected("snailsim://", calibration.DEFAULT) as board:
+        with pytest.raises(BoardError, match="found no accelerometer"):
+            session.run(board, the_plan, feedback=plan)
+        assert board.status()["table_crc32"] == 0      # no table went up
+    result = invoke(["run", "--dry-run", "--feedback", "slip"])
+    assert result.exit_code == 1 and result.output.count("Error:") == 1 and "accelerometer" in result.output
+
+
+def test_feedback_settles_near_the_fastest_period_without_slip(floor_file, fastest_s, tmp_path):
+    book = tmp_path / "notebook.sqlite"
+    result = invoke(["run", "--phase", "T/2", "--period", "1.3", "--cycles", "40", "--feedback", "slip",
+                     "--port", f"snailsim://?robot={floor_file}&imu=1&seed=3", "--notebook", str(book), "--json"])
+    assert result.exit_code == 0, result.output
+    out = json.loads(result.stdout)
+    cycles = out["feedback_cycles"]
+    assert out["feedback"]["cycles_evaluated"] >= 38 and out["feedback"]["cycles_missed"] == 0
+    settled = statistics.median(c["period_s"] for c in cycles[-10:])
+    assert abs(settled / fastest_s - 1) < 0.10, (settled, fastest_s)
+    # the slip of the settled cycles, by the dynamic model on the board's robot at the periods played
+    floor = robots.load(str(floor_file))
+    slipped = sum(max(0.0, slip.slip_per_cycle(Gait("cosine-line", c["period_s"], A, B, c["period_s"] / 2), floor)[0])
+                  for c in cycles[-10:])
+    assert slipped < 0.01 * 2 * A * 10
+    # the notebook holds the run and each cycle the host saw, as --json gave them
+    db = sqlite3.connect(book)
+    rows = db.execute("SELECT cycle, period_s, slip_mm, event FROM feedback_cycles ORDER BY cycle").fetchall()
+    assert [(c["cycle"], c["period_s"], c["slip_mm"], int(c["event"])) for c in cycles] == rows
+    (events,), = db.execute("SELECT slip_events FROM feedback_runs").fetchall()
+    assert events == out["feedback"]["slip_events"]
