@@ -58,7 +58,8 @@ class SimBoard:
     """The whole simulated board; the snailsim:// port drives it with write(), read_ready() and advance()."""
 
     def __init__(self, calibration, boot_ms=300, s_per_60_degrees=0.1, deadband_us=0.0,
-                 faults=None, baud=P.BAUD, build_id=0, eeprom=None, test_hooks=False, robot=None):
+                 faults=None, baud=P.BAUD, build_id=0, eeprom=None, test_hooks=False, robot=None, imu=False,
+                 imu_seed=0, imu_lost_s=None):
         self.calibration = calibration
         self.now_ns = 0
         self.boot_ns = int(boot_ms * 1_000_000)
@@ -76,13 +77,20 @@ class SimBoard:
         self._next_tick_ns = self.boot_ns
         self._servo_args = (s_per_60_degrees, deadband_us)
         self.robot = robot  # None: the paper's quasi-static feet; else the dynamic model's
+        if imu and robot is None:
+            raise ValueError("the accelerometer needs a robot: its body moves as the dynamic model says")
+        self._imu = (bool(imu), imu_seed)
+        self._imu_lost_ns = None if imu_lost_s is None else round(imu_lost_s * 1e9)
+        self.sensor = None          # the body's accelerometer (snailctl.model.imu.BodySensor), with imu
         self.set_calibration(calibration)
         self._power_up()
 
     def _power_up(self):
         """A fresh firmware (RAM cleared) that reads the EEPROM record; the servos stay where they are."""
         self.player = Player()
-        self.link = Link(self.player, self._board[0], self.eeprom, self._board[1])
+        found = self.sensor is not None and self._sensor_answers(self.now_ns)   # WHO_AM_I
+        self.link = Link(self.player, self._board[0], self.eeprom, self._board[1], found)
+        self._reads = None          # (frame, reads) of the frame on the pins, for the detector once it ends
         self.booted = self.link.dispatcher.power_up()
         self._follow()              # the frames before the reset keep the feet they moved
         self._pulses, self._feet_frames = [], []
@@ -105,6 +113,14 @@ class SimBoard:
         self.servos = [Servo(c.us0, *self._servo_args) for c in calibration.channels]
         self._unfollowed, self._unfollowed_frames = [], 0   # frames played that the servos have not followed yet
         self.feet = make_feet(self.robot, *self._lengths_mm())
+        if self._imu[0]:
+            from snailctl.model.imu import BodySensor   # only imu=1 needs it
+            self.sensor = BodySensor(self.robot, calibration, seed=self._imu[1],
+                                     start_us=[s.position_us for s in self.servos])
+            self.feet = SensorFeet(self.sensor)
+
+    def _sensor_answers(self, t_ns):
+        return self.sensor is not None and (self._imu_lost_ns is None or t_ns < self._imu_lost_ns)
 
     def _lengths_mm(self):
         return tuple(float(self.calibration.us_to_mm(ch, s.position_us)) for ch, s in enumerate(self.servos))
@@ -189,7 +205,9 @@ class SimBoard:
         if self._underrun:
             self._underrun = False
             self.player.faults |= Fault.UNDERRUN
-        was = self.player.state
+        p = self.player
+        was, pos = p.state, p.pos
+        self._next_phase = (pos, p.table.samples) if was == State.RUN and pos != p.table.wrap else None
         self._next = (self.player.tick(),)
         self._next_starts_run = was == State.RAMP and self.player.state == State.RUN
 
@@ -197,12 +215,19 @@ class SimBoard:
         """The frame interrupt takes the frame computed one frame ago (a hung main loop computed none:
         the pins repeat the last frame, an underrun), then the main loop computes the next one."""
         starts_run = False
+        if self.sensor is not None and not self.link.hung and self._reads is not None:
+            self.link.dispatcher.feedback_frame(*self._reads)   # the main loop, before it computes a frame
+        self._reads = None
         if self._next is not None:
             (self._out,), self._next = self._next, None
+            self._out_phase = self._next_phase
             starts_run = self._next_starts_run
         else:
             self._underrun = True
+            self._out_phase = None
         pulses = self._out
+        if self.sensor is not None:
+            self._sense(pulses)
         if pulses is not None:   # the servos follow it with the frames before and after (_follow)
             self._pulses.append(pulses)
             self._unfollowed.append(pulses)
@@ -216,7 +241,8 @@ class SimBoard:
     def _quiet_frames(self, t_ns, t_byte, t_reset):
         """How many frames from the next one on pass with nothing else happening (no byte, no reset, the
         player in RUN or HOLD, the main loop not hung): they can be played in one vectorised step."""
-        if self.link.hung or self.player.state not in (State.RUN, State.HOLD) or self._next is None \
+        if self.sensor is not None or self.link.hung or self.player.state not in (State.RUN, State.HOLD) \
+                or self._next is None \
                 or self._next_starts_run:
             return 1
         until = min(x for x in (t_ns, t_byte, t_reset) if x is not None)
@@ -236,11 +262,29 @@ class SimBoard:
         if self._unfollowed_frames >= FOLLOW_FRAMES_MAX:
             self._follow()
 
+    def _sense(self, pulses):
+        """The frame that begins now on the pins: the model of the body takes its pulses and runs to its end (the
+        feet after it, as feet_frames_mm() gives them); the main loop reads the sensor samples_per_frame times."""
+        start = self._next_tick_ns
+        self.sensor.add_frame(start, pulses)
+        self.sensor.advance(start + FRAME_NS)
+        if pulses is not None:
+            self._feet_frames.append(np.array([self.sensor.feet_mm()]))
+        if self.link.hung:
+            return
+        feedback = self.link.dispatcher.feedback
+        reads = []
+        for j in range(P.FB_SAMPLES_PER_FRAME):
+            t = start + j * FRAME_NS // P.FB_SAMPLES_PER_FRAME
+            reads.append(feedback.read(self.sensor.accel_lsb(t) if self._sensor_answers(t) else None))
+        self._reads = (self._out_phase, reads)
+
     def _follow(self):
         """The servos and the feet through the frames played since they last moved (frames without pulses move
         nothing): the same positions as frame by frame, at the cost of one batch for a whole run rather than
         one a STATUS poll."""
-        if not self._unfollowed:
+        if not self._unfollowed or self.sensor is not None:   # a sensor's feet follow frame by frame
+            self._unfollowed, self._unfollowed_frames = [], 0
             return
         out = np.concatenate([np.asarray(p, dtype=np.int64).reshape(-1, 2) for p in self._unfollowed])
         self._unfollowed, self._unfollowed_frames = [], 0
@@ -278,3 +322,13 @@ class SimBoard:
     def playback_start_feet_mm(self):
         """The feet when the last START's ramp ended and playback began, None before that."""
         return self._run_start_feet
+
+
+class SensorFeet:
+    """The feet of the body sensor's own chain (imu): they follow frame by frame (SimBoard._sense)."""
+
+    def __init__(self, sensor):
+        self._sensor = sensor
+
+    def positions_mm(self):
+        return self._sensor.feet_mm()

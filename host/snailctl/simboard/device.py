@@ -1,10 +1,12 @@
 """The simulated device's message dispatcher: the semantics of PROTOCOL.md, as the firmware has them.
 
 Upload into a staging table (BEGIN, CHUNK, COMMIT), swap it in only when its CRC-32 and samples
-check out and nothing is playing; START, STOP, RELEASE, LIVE (a new step and L2 delay while playing) and STATUS drive the player; SAVE and FORGET write
+check out and nothing is playing; START, STOP, RELEASE, LIVE (a new step and L2 delay while playing) and STATUS drive the player;
+FEEDBACK and FEEDBACK_STATUS the slip detector (simboard.feedback); SAVE and FORGET write
 the EEPROM record (snailctl.wire.eeprom) and power-up reads it (boot()). TEST_HANG hangs the device (its
 watchdog resets it) only with test hooks on, as a SNAILFW_TEST_HOOKS build; else UNKNOWN_MSG.
 """
+from snailctl.simboard.feedback import SlipFeedback
 from snailctl.wire import eeprom as record
 from snailctl.wire import messages, table as tbl
 from snailctl.wire import defs as P
@@ -21,8 +23,9 @@ def _u16(n):
 class Dispatcher:
     """Executes one valid request frame at a time; `counters` is the link's (for STATUS)."""
 
-    def __init__(self, player, counters, build_id=0, eeprom=None, test_hooks=False):
+    def __init__(self, player, counters, build_id=0, eeprom=None, test_hooks=False, imu_found=False):
         self.player = player
+        self.feedback = SlipFeedback(imu_found)   # the accelerometer, the slip detector and the feedback
         self.counters = counters
         self.build_id = build_id
         self.eeprom = eeprom
@@ -61,7 +64,7 @@ class Dispatcher:
             "table_capacity": P.TABLE_SAMPLES_MAX,
             "table_max_bytes": P.TABLE_HEADER_SIZE + tbl.body_size(P.TABLE_SAMPLES_MAX),
             "tick_ns": P.TICK_NS, "frame_us": P.FRAME_US, "baud": P.BAUD,
-            "chunk_data_max": P.CHUNK_DATA_MAX, "channels": P.TABLE_CHANNELS}
+            "chunk_data_max": P.CHUNK_DATA_MAX, "channels": P.TABLE_CHANNELS, "sensors": self.feedback.sensors}
 
     def _begin(self, table_crc32, header):
         self._uploading = False
@@ -120,6 +123,7 @@ class Dispatcher:
         if not self.player.held_within(self.player.table):
             return Status.HELD_OUTSIDE, {}
         self.player.start(cycles)
+        self.feedback.start()
         self.starts += 1
         return Status.OK, {}
 
@@ -151,7 +155,19 @@ class Dispatcher:
             "frames_ok": _u16(c.frames_ok), "crc_errors": _u16(c.crc_errors),
             "resyncs": _u16(c.resyncs), "duplicates": _u16(c.duplicates),
             "table_crc32": self.table_crc32, "saved_crc32": self._saved.saved_crc32,
-            "autorun": int(self._saved.autorun), "boot": int(self.boot)}
+            "autorun": int(self._saved.autorun), "boot": int(self.boot), "imu": int(self.feedback.imu),
+            "slip_events": self.feedback.slip_events & 0xFFFF, "slip_um": min(self.feedback.slip_um, 0xFFFFFFFF)}
+
+    def _feedback(self, **fields):
+        return self.feedback.request(self.player, **fields), {}
+
+    def feedback_frame(self, phase, reads):
+        """The detector's frame work: phase (pos, samples) of a frame played in RUN, else None; its reads."""
+        if phase is not None:
+            self.feedback.frame(phase[0], phase[1], reads, self.player)
+
+    def _feedback_status(self):
+        return Status.OK, self.feedback.status_fields(self.player)
 
     # The saved table.
     def power_up(self):
@@ -163,6 +179,7 @@ class Dispatcher:
             self.table_crc32 = booted.table.crc32
             if booted.autorun:
                 self.player.start(booted.cycles)
+                self.feedback.start()
                 self.starts += 1
         return booted
 

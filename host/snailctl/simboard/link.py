@@ -14,9 +14,9 @@ from snailctl.simboard.device import HANG, Dispatcher
 class Link:
     """Receives bytes, returns the reply bytes to send; owns the dispatcher and the reply cache."""
 
-    def __init__(self, player, build_id=0, eeprom=None, test_hooks=False):
+    def __init__(self, player, build_id=0, eeprom=None, test_hooks=False, imu_found=False):
         self.decoder = FrameDecoder()
-        self.dispatcher = Dispatcher(player, self, build_id, eeprom, test_hooks)
+        self.dispatcher = Dispatcher(player, self, build_id, eeprom, test_hooks, imu_found)
         self.hung = False
         self.frames_ok = 0
         self.duplicates = 0

@@ -18,6 +18,15 @@ URL options (all optional):
                the simulated robot is as the host believes it), else the default calibration. The URL's
                wins: it simulates a robot the host's calibration does not describe
   test_hooks   1 = behave as a SNAILFW_TEST_HOOKS build: TEST_HANG hangs until the watchdog resets it
+  imu          1 = an MPU-6050 on the body (IDENTIFY.sensors bit 0, STATUS.imu OK, FEEDBACK's slip detector and
+               feedback): snailctl.model.imu.BodySensor, fed by the board's own pulses, reads the body's
+               acceleration, and the feet follow that sensor's chain (its servos are the dynamic model's, at the
+               calibration's max_mm_s; speed= and deadband_us= then do not apply). Needs robot= (refused without
+               it: the body's acceleration needs the feet's masses). Without it: no sensor (FEEDBACK's modes other
+               than off answer NO_IMU)
+  imu_seed     the sensor noise's seed (default 0; needs imu=1)
+  imu_lost_s   the sensor stops answering this many virtual seconds after power-up (STATUS.imu LOST after
+               feedback.lost_after failed reads; needs imu=1)
 The robot and the calibration are fixed when the port opens: nothing changes the simulated servos afterwards.
 The host's view beyond the serial line is `port.observer` (snailctl.observer.BoardObserver). Extras for
 tests and dry runs: sleep(s), clock_s, simulated_feet(), playback_start_feet(), received_bytes(), pulses(),
@@ -36,13 +45,13 @@ from snailctl.simboard.eeprom import Eeprom
 from snailctl.table import calibration as calib
 from snailctl.urlhandler import URLOptionError, check_eeprom_file
 
-_FLOAT_OPTIONS = {"boot_ms": 300.0, "speed": 0.1, "deadband_us": 0.0, "drop": 0.0, "corrupt": 0.0}
-_INT_OPTIONS = {"seed": 0, "realtime": 0, "test_hooks": 0}
+_FLOAT_OPTIONS = {"boot_ms": 300.0, "speed": 0.1, "deadband_us": 0.0, "drop": 0.0, "corrupt": 0.0, "imu_lost_s": None}
+_INT_OPTIONS = {"seed": 0, "realtime": 0, "test_hooks": 0, "imu": 0, "imu_seed": 0}
 _TEXT_OPTIONS = {"eeprom": None, "robot": None, "calibration": None}
 # Each number's bound (from 0): a minute's boot, a servo slower than 10 s per 60 degrees, a deadband of the whole
-# pulse range, probabilities, a 32-bit seed, the flags.
+# pulse range, probabilities, 32-bit seeds, the flags, a sensor lost within a day.
 _MAXIMA = {"boot_ms": 60_000, "speed": 10, "deadband_us": 2000, "drop": 1, "corrupt": 1, "seed": 2**32 - 1,
-           "realtime": 1, "test_hooks": 1}
+           "realtime": 1, "test_hooks": 1, "imu": 1, "imu_seed": 2**32 - 1, "imu_lost_s": 86_400}
 
 
 def parse_options(url):
@@ -70,6 +79,11 @@ def parse_options(url):
         options[key] = value
     if options["drop"] + options["corrupt"] > 1:
         raise URLOptionError("snailsim:// options drop + corrupt must not exceed 1")
+    if options["imu"] and options["robot"] is None:
+        raise URLOptionError("snailsim:// option imu=1 needs robot=<file>: the accelerometer feels the body move as "
+                             "the dynamic model moves it, which needs the feet's masses and friction")
+    if not options["imu"] and (options["imu_lost_s"] is not None or options["imu_seed"]):
+        raise URLOptionError("snailsim:// options imu_lost_s= and imu_seed= need imu=1")
     return options
 
 
@@ -106,7 +120,8 @@ class Serial(SerialBase):
         self.board = SimBoard(
             calibration, boot_ms=o["boot_ms"], s_per_60_degrees=o["speed"], deadband_us=o["deadband_us"],
             faults=Faults(o["seed"], o["drop"], o["corrupt"]), baud=self._baudrate, eeprom=eeprom,
-            test_hooks=o["test_hooks"], robot=robot)
+            test_hooks=o["test_hooks"], robot=robot, imu=o["imu"], imu_seed=o["imu_seed"],
+            imu_lost_s=o["imu_lost_s"])
         self._wall_t0 = time.monotonic()
         self.is_open = True
 
