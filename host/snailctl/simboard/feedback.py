@@ -36,6 +36,7 @@ class SlipFeedback:
         self.bias = 0
         self.cycles = self.last_slip_um = self.slip_events = self.slip_um = 0
         self._disarm()
+        self._after_start = False
 
     def _disarm(self):
         self._rest_sum = self._rest_n = 0
@@ -91,6 +92,7 @@ class SlipFeedback:
         self.cycles = self.slip_events = self.slip_um = 0
         self.last_slip_um = 0
         self._disarm()
+        self._after_start = True                  # the first window after START is not armed
 
     def status_fields(self, player):
         return {"mode": self.mode, "imu": int(self.imu), "samples": self.samples & 0xFFFFFFFF,
@@ -117,12 +119,13 @@ class SlipFeedback:
             self._rest_n += len(a)
         else:
             if not self._in_window:
-                if self._rest_n >= P.FB_REST_SAMPLES_MIN:
+                if self._rest_n >= P.FB_REST_SAMPLES_MIN and not self._after_start:
                     self.bias = _div0(self._rest_sum, self._rest_n)
                     self._armed = True
                     self._v = self._x = 0
                 else:
                     self._armed = False
+                self._after_start = False
                 self._rest_sum = self._rest_n = 0
             if self._armed:
                 for value in a:
