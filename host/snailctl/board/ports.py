@@ -24,7 +24,8 @@ urlhandler.register()
 AUTO = "auto"
 SIM_URL = "snailsim://"
 VIRTUAL_SCHEMES = ("snailsim", "avrsim")   # URL handlers whose port carries a BoardObserver
-SERVO_SCHEMES = ("snailsim",)   # URL handlers that simulate servos, built with a calibration (the emulator has none)
+SERVO_SCHEMES = ("snailsim", "avrsim")   # URL handlers built with a calibration: snailsim's servos, avrsim's
+                                        # body model (robot=; the emulator itself has none)
 UNO_USB_IDS = {   # VID:PID: what a board with it is (its ATmega16U2 for an Arduino, else the clone's chip)
     (0x2341, 0x0043): "Arduino UNO R3",
     (0x2341, 0x0001): "Arduino UNO",

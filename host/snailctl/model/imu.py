@@ -29,6 +29,7 @@ SMPLRT_DIV 4, ACCEL_CONFIG 0:
 Times are integer nanoseconds on the caller's clock (0 = the sensor's power-up, a point of its grid).
 """
 import math
+from collections import deque
 
 import numpy as np
 
@@ -44,6 +45,7 @@ NOISE_G_RT_HZ = 400e-6               # accelerometer noise density, g / sqrt(Hz)
 LSB_PER_G = P.FB_LSB_PER_G
 STANDARD_GRAVITY = 9.80665           # m/s^2 per g
 INT16 = (-32768, 32767)
+RECORD_S = 600                       # record=True keeps the last 10 minutes
 
 
 def noise_bandwidth_hz(corner_hz=DLPF_HZ):
@@ -76,9 +78,12 @@ class BodySensor:
     robot: a snailctl.model.robot.Robot (3 feet); calibration: the servos' pulse -> length map; servos: the
     dynamic model's Servos (default: the calibration's slower max_mm_s, no jitter, no backlash); seed: the
     noise's; noise_g_rt_hz: the noise density (0: none); start_us: the servos' pulses at power-up (default:
-    the calibration's us0, as the simulated board's servos)."""
+    the calibration's us0, as the simulated board's servos); record: keep every frame given (frames: start ns,
+    ticks) and every register value (registers: ns, LSB, and quiet_registers: the same without noise) of the
+    last RECORD_S seconds, for comparing two boards' sensors."""
 
-    def __init__(self, robot, calibration, servos=None, seed=0, noise_g_rt_hz=NOISE_G_RT_HZ, start_us=None):
+    def __init__(self, robot, calibration, servos=None, seed=0, noise_g_rt_hz=NOISE_G_RT_HZ, start_us=None,
+                 record=False):
         if len(robot.feet) != 3:
             raise ValueError(f"the body sensor needs a robot of 3 feet, not {len(robot.feet)}")
         self.calibration = calibration
@@ -102,6 +107,10 @@ class BodySensor:
         self._out = {0: 0}                                 # the filter's output (LSB) at register times
         self._frame_start_ns = None
         self.late_frames = 0                               # frames whose ramp began after the model had run on
+        self.frames = deque(maxlen=RECORD_S * 50) if record else None
+        self.registers = deque(maxlen=RECORD_S * P.FB_SAMPLE_HZ) if record else None
+        self.quiet_registers = deque(maxlen=RECORD_S * P.FB_SAMPLE_HZ) if record else None
+        self._yq = [0.0, 0.0, 0.0, 0.0]                    # the noiseless filter's x1, x2, y1, y2
 
     @property
     def now_ns(self):
@@ -115,6 +124,8 @@ class BodySensor:
         if self._frame_start_ns is not None and start_ns <= self._frame_start_ns:
             raise ValueError(f"frames must come in time order: {start_ns} ns after {self._frame_start_ns} ns")
         self._frame_start_ns = start_ns
+        if self.frames is not None:
+            self.frames.append((start_ns, None if ticks is None else tuple(int(t) for t in ticks)))
         begin = start_ns + FRAME_NS
         if begin < self._now_ns:
             self.late_frames += 1
@@ -152,8 +163,15 @@ class BodySensor:
             self._x = [x0, self._x[0]]
             self._y = [y0, self._y[0]]
             self._now_ns = t
+            if self.registers is not None:
+                q = self._yq
+                yq = b[0] * accel_g + b[1] * q[0] + b[2] * q[1] - a[1] * q[2] - a[2] * q[3]
+                self._yq = [accel_g, q[0], yq, q[2]]
             if t % REGISTER_NS == 0:
                 self._out[t] = int(lsb_from_g(y0))
+                if self.registers is not None:
+                    self.registers.append((t, self._out[t]))
+                    self.quiet_registers.append((t, int(lsb_from_g(yq))))
 
     def accel_lsb(self, t_ns):
         """ACCEL_XOUT as read at t_ns (at or after the last read's register time): the model runs on to it."""

@@ -116,7 +116,7 @@ class SimBoard:
         if self._imu[0]:
             from snailctl.model.imu import BodySensor   # only imu=1 needs it
             self.sensor = BodySensor(self.robot, calibration, seed=self._imu[1],
-                                     start_us=[s.position_us for s in self.servos])
+                                     start_us=[s.position_us for s in self.servos], record=True)
             self.feet = SensorFeet(self.sensor)
 
     def _sensor_answers(self, t_ns):

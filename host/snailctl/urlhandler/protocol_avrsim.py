@@ -2,6 +2,7 @@
 
     avrsim://[<elf>][?mode=stepped|free|realtime][&eeprom=<file>][&slice_us=<us>]
              [&isr_stats=1][&stack_paint=1][&emu=<snail-emu>][&board=uno[&reset_on_open=0][&bootloader=<hex>]]
+             [&imu=1[&robot=<file>[&imu_seed=<n>][&calibration=<file>]]]
 
 `<elf>` is relative to the working directory or absolute (`avrsim:///abs/fw.elf`); `avrsim://`
 alone means `build/firmware/snailfw.elf`. The emulator is the harness program `snail-emu` (built
@@ -17,6 +18,10 @@ harness` builds beside snail-emu, or `bootloader=<hex>`), the ELF as the applica
 the port opens (the DTR pulse; the chip is then held in reset for its 65 ms start-up time, and the
 bootloader listens until its watchdog ends it); `reset_on_open=0` is an UNO with its auto-reset cut,
 which starts the application at once. `resets()` lists what the bootloader saw.
+`imu=1` attaches snail-emu's virtual MPU-6050 (--imu); with `robot=<file>` too (stepped mode only) the
+acceleration it reads comes from the body model (snailctl.urlhandler.imu_feed: snailctl.model.imu.BodySensor
+fed by the frames measured on D9/D10, its servos those of the host's calibration or the URL's calibration=,
+its noise seeded by imu_seed=, default 0), set before every slice of emulated time (at most 5 ms).
 
 Time. In `stepped` mode (the default) the emulator runs only when this object grants it time, so
 every timeout is in emulated seconds and a run is deterministic whatever the machine's load:
@@ -40,6 +45,7 @@ Beyond the pyserial API:
     wire_bytes()          (bytes written to the firmware, bytes it sent) since open (stepped mode)
     resets()              board=uno: the resets and boots so far, as Reset and Boot (emu_process)
     app_flash()           (CRC-32, bytes used) of the flash below the boot section
+    body_sensor()         robot=: the body model behind the virtual accelerometer (imu_feed), else None
 
 A Frame holds `start_cycle` (the CPU cycle of the frame's first rising edge; 16 per us) and the
 high time of each channel in ticks of 0.5 us, as measured (`ch0_ticks`, tail, D9; `ch1_ticks`,
@@ -74,7 +80,9 @@ PTY_BYTES_S = 5.0                         # wall-clock limit for reported bytes 
 MEASURES = {"isr_stats": "--isr-stats", "stack_paint": "--stack-paint"}  # URL option: harness flag
 BOARDS = ("bare", "uno")                  # board=bare: the chip alone, the application from reset
 _OPTIONS_TEXT = (f"mode={'|'.join(MODES)}, eeprom=<file>, slice_us=<us>, isr_stats=0|1, stack_paint=0|1, "
-                 f"emu=<{EMU_NAME}>, board=bare|uno, reset_on_open=0|1, bootloader=<hex>")
+                 f"emu=<{EMU_NAME}>, board=bare|uno, reset_on_open=0|1, bootloader=<hex>, imu=0|1, robot=<file>, "
+                 "imu_seed=<n>, calibration=<file>")
+IMU_SEED_MAX = 2**32 - 1
 
 
 @dataclass(frozen=True)
@@ -87,6 +95,9 @@ class EmuURL:
     slice_us: int = 1000
     flags: tuple = ()
     emu: str = None
+    robot: str = None           # with imu=1: the body model's robot file (imu_feed)
+    imu_seed: int = 0
+    calibration: str = None
 
 
 def parse_url(url):
@@ -96,6 +107,7 @@ def parse_url(url):
         raise URLOptionError(f"expected a URL of the form avrsim://<firmware.elf>?mode=stepped, not {url!r}")
     mode, eeprom, slice_us, measures, emu = "stepped", None, 1000, {}, None
     board, reset_on_open, bootloader = "bare", None, None
+    imu, robot, imu_seed, calibration = False, None, None, None
     for option, values in urllib.parse.parse_qs(parts.query, keep_blank_values=True).items():
         value = values[-1]
         if option == "board" and value in BOARDS:
@@ -115,16 +127,32 @@ def parse_url(url):
             measures[option] = value == "1"
         elif option == "emu" and value:
             emu = value
+        elif option == "imu" and value in ("0", "1"):
+            imu = value == "1"
+        elif option in ("robot", "calibration") and value:
+            robot, calibration = (value, calibration) if option == "robot" else (robot, value)
+        elif option == "imu_seed" and value.isdigit() and int(value) <= IMU_SEED_MAX:
+            imu_seed = int(value)
         else:
             raise URLOptionError(f"avrsim:// does not understand the option {option}={value!r} ({_OPTIONS_TEXT})")
     flags = tuple(flag for option, flag in MEASURES.items() if measures.get(option))
     if board == "bare" and (reset_on_open is not None or bootloader is not None):
         raise URLOptionError("reset_on_open= and bootloader= need board=uno (the bare chip has no bootloader, "
                              "and nothing resets it when the port opens)")
+    if (robot or imu_seed is not None or calibration) and not imu:
+        raise URLOptionError("robot=, imu_seed= and calibration= need imu=1 (they drive the virtual accelerometer)")
+    if (imu_seed is not None or calibration) and not robot:
+        raise URLOptionError("imu_seed= and calibration= need robot=<file>: without it the accelerometer reads "
+                             "what the host sets")
+    if robot and mode != "stepped":
+        raise URLOptionError("robot= needs mode=stepped: the body model runs on the emulated clock")
+    if imu:
+        flags += ("--imu",)
     if board == "uno":
         flags += ("--uno",) + (("--no-reset-on-open",) if reset_on_open is False else ()) + (
             ("--bootloader", bootloader) if bootloader else ())
-    return EmuURL(Path(parts.netloc + parts.path or DEFAULT_ELF), mode, eeprom, slice_us, flags, emu)
+    return EmuURL(Path(parts.netloc + parts.path or DEFAULT_ELF), mode, eeprom, slice_us, flags, emu, robot,
+                  imu_seed or 0, calibration)
 
 
 ELF_MAGIC = b"\x7fELF"
@@ -172,8 +200,11 @@ class Serial(SerialBase):
 
     BAUDRATES = (P.BAUD,)
 
-    def __init__(self, *args, **kwargs):
+    def __init__(self, *args, calibration=None, **kwargs):
+        """The pyserial Serial's arguments, and the calibration of the body model's servos (robot=)."""
         self.observer = EmuObserver(self)
+        self._calibration = calibration
+        self._imu_feed = None       # robot=: the body model behind the virtual accelerometer
         self._harness = None
         self._pty = None
         self._mode = "stepped"
@@ -197,6 +228,7 @@ class Serial(SerialBase):
         elf = find_elf(url.elf)
         executable = find_emulator(url)
         self._mode, self._slice_us = url.mode, url.slice_us
+        self._imu_feed = _imu_feed(url, self._calibration)
         self._harness = HarnessProcess(executable, elf, self._mode, url.eeprom, url.flags)
         try:
             self._pty = serial.Serial(self._harness.pty_path, P.BAUD, timeout=0)
@@ -328,6 +360,12 @@ class Serial(SerialBase):
         with self._harness.frames_lock:
             self._harness.frames.clear()
 
+    def body_sensor(self):
+        """robot=: the body model behind the virtual accelerometer (snailctl.model.imu.BodySensor, recording its
+        last 10 minutes), else None."""
+        self._check_open()
+        return None if self._imu_feed is None else self._imu_feed.sensor
+
     def save_eeprom(self):
         """Write the emulated EEPROM to the eeprom= file now."""
         self._check_open()
@@ -389,7 +427,22 @@ class Serial(SerialBase):
 
     def _grant(self, microseconds, until_written=None):
         """Let the emulator run `microseconds` (or, with until_written, until the firmware has written that
-        many bytes in all and gone quiet, whichever is first)."""
+        many bytes in all and gone quiet, whichever is first); with robot=, in slices the body model feeds."""
+        if self._imu_feed is not None:
+            self._imu_feed.grant(self, microseconds, until_written)
+        else:
+            self._grant_once(microseconds, until_written)
+
+    def frames_since(self, start_cycle):
+        """The frames measured so far that started after start_cycle (clear_pulses() does not lose them here)."""
+        with self._harness.frames_lock:
+            frames = self._harness.frames
+            i = len(frames)
+            while i > 0 and frames[i - 1].start_cycle > start_cycle:
+                i -= 1
+            return frames[i:]
+
+    def _grant_once(self, microseconds, until_written=None):
         command = f"RUN {max(1, int(microseconds))} {self._host_bytes}"
         if until_written is not None:
             command += f" {until_written}"
@@ -421,6 +474,22 @@ class Serial(SerialBase):
             return self._pty.read(size)
         finally:
             self._pty.timeout = 0
+
+
+def _imu_feed(url, calibration):
+    """The ImuFeed of an avrsim:// URL with robot=, else None; URLOptionError for a bad robot or calibration."""
+    if not url.robot:
+        return None
+    from snailctl.errors import UsageError
+    from snailctl.model import robot as robots
+    from snailctl.table import calibration as calib
+    from snailctl.urlhandler.imu_feed import ImuFeed
+    try:
+        robot = robots.load(url.robot)
+        calibration = calib.load(url.calibration) if url.calibration else calibration or calib.DEFAULT
+    except UsageError as e:
+        raise URLOptionError(str(e)) from None
+    return ImuFeed(robot, calibration, url.imu_seed)
 
 
 class EmuObserver(PortObserver):

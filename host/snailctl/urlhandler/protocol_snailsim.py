@@ -29,7 +29,8 @@ URL options (all optional):
                feedback.lost_after failed reads; needs imu=1)
 The robot and the calibration are fixed when the port opens: nothing changes the simulated servos afterwards.
 The host's view beyond the serial line is `port.observer` (snailctl.observer.BoardObserver). Extras for
-tests and dry runs: sleep(s), clock_s, simulated_feet(), playback_start_feet(), received_bytes(), pulses(),
+tests and dry runs: sleep(s), clock_s, simulated_feet(), body_sensor(), playback_start_feet(), received_bytes(),
+pulses(),
 eeprom_image(), save_eeprom(), power_cut(), and `board`, the snailctl.simboard.board.SimBoard itself.
 """
 import time
@@ -224,6 +225,11 @@ class Serial(SerialBase):
     def simulated_feet_frames(self):
         """Ground truth over time: the feet (x1, x2, x3) in mm after each frame of pulses(), a (frames, 3) array."""
         return self._board().feet_frames_mm()
+
+    def body_sensor(self):
+        """imu=1: the body's accelerometer (snailctl.model.imu.BodySensor, recording its last 10 minutes), else
+        None."""
+        return self._board().sensor
 
     def received_bytes(self):
         """Every byte the host has written to this device (faults or not)."""
