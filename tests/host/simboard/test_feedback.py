@@ -255,3 +255,26 @@ def test_a_lost_sensor_stops_detection_and_the_pulses_go_on_as_without_one():
     with pytest.raises(BoardError, match="no accelerometer that answers"):
         board.feedback(**settings())
     assert pulses.tolist() == runs[1][1].tolist()
+
+
+def test_adapt_on_snailsim_applies_the_controllers_step_after_each_window_as_live_does():
+    table, (start, end, travel) = cosine_line(1.4)
+    fastest = build.table_step(1.5 * 1.0, SAMPLES)        # the step of T = 1 s
+    port, board = client(ROBOT + "&imu_seed=6")
+    board.upload(table)
+    board.feedback(ADAPT, start, end, travel, event_um=3000, target_um=3000, gain=2000, step_min=table.step,
+                   step_max=fastest)
+    board.start(0)
+    seen = []                                             # (cycles, last_slip_um, step) after each evaluation
+    while len(seen) < 6:
+        port.sleep(0.1)
+        fs = board.feedback_status()
+        if not seen or fs["cycles"] != seen[-1][0]:
+            seen.append((fs["cycles"], fs["last_slip_um"], fs["step"]))
+    board.stop()
+    assert seen[0] == (0, 0, table.step)
+    for (_, _, step), (_, s, new) in zip(seen, seen[1:]):
+        e = max(-16000, min(16000, s - 3000))
+        r = max(-4096, min(4096, int(2000 * e / 1000)))
+        assert new == max(table.step, min(fastest, step - (step * r >> 16)))
+    assert seen[-1][2] > table.step and board.live_status()["step"] == seen[-1][2]
