@@ -16,6 +16,9 @@ within tolerances derived here from the sensor's noise and the boards' timing:
   981 / 65536 um, VIF = 1 / (2 x 48.9 Hz x 5 ms) = 2.04 the variance a sum of the correlated samples gains.
   Two boards' means over n cycles then differ by less than 3 sqrt(2) sigma / sqrt(n), plus what their feet
   differ by (the model's timing: 0.1 mm a cycle allowed).
+- Without the noise (imu_noise_ug=0 on both) each cycle's estimate agrees within EDGE_UM: the samples of the two
+  boards sit up to a frame's 4 samples apart at the window's edges, where the body is not quite at rest (the
+  velocity the window leaves, up to 1,500 LSB sample at T = 1 s) x u: 90 um; 150 um allowed (20 um measured).
 test_the_agreement_check_holds_between_two_seeds_of_snailsim runs the same comparison on snailsim twice (other
 seeds), the check of the check while the firmware has no FEEDBACK.
 """
@@ -40,6 +43,7 @@ from tests.support.paths import ELF, EMU, require
 PERIOD_S = 1.0
 CYCLES = 10
 TIMING_S = 0.005
+EDGE_UM = 150
 MODEL_MM_PER_CYCLE = 0.1
 ROBOT = "robot=slippery&imu=1"
 
@@ -138,7 +142,12 @@ def check_agreement(url_a, url_b, detect=True):
     sigma = slip_sigma_um(window_samples, cycle_samples - window_samples)
     mean_a, mean_b = np.mean(slips_a[:n]), np.mean(slips_b[:n])
     assert abs(mean_a - mean_b) < 3 * math.sqrt(2) * sigma / math.sqrt(n) + 1000 * MODEL_MM_PER_CYCLE
-    return mean_a, mean_b, sigma
+    # The same without the noise: cycle by cycle.
+    (quiet_a, _), (quiet_b, _) = (walk(url + "&imu_noise_ug=0", table, window) for url in (url_a, url_b))
+    n = min(len(quiet_a), len(quiet_b))
+    assert n >= CYCLES - 2 and quiet_a[1] > 1000        # T = 1 s slips: the estimate is no zero that agrees anyway
+    assert max(abs(a - b) for a, b in zip(quiet_a[:n], quiet_b[:n])) < EDGE_UM
+    return mean_a, mean_b, sigma, quiet_a[n - 1], quiet_b[n - 1]
 
 
 def test_avrsim_and_snailsim_feel_the_same_body():
@@ -151,11 +160,12 @@ def test_avrsim_and_snailsim_feel_the_same_body():
 def test_avrsim_and_snailsim_feel_the_same_body_and_estimate_the_same_slip():
     require(ELF, "firmware")
     require(EMU, "harness")
-    mean_avr, mean_sim, sigma = check_agreement(f"avrsim://{ELF}?emu={EMU}&{ROBOT}&imu_seed=1",
-                                                f"snailsim://?{ROBOT}&imu_seed=2")
-    print(f"slip a cycle: avrsim {mean_avr:.0f} um, snailsim {mean_sim:.0f} um, sigma a cycle {sigma:.0f} um")
+    mean_avr, mean_sim, sigma, quiet_avr, quiet_sim = check_agreement(
+        f"avrsim://{ELF}?emu={EMU}&{ROBOT}&imu_seed=1", f"snailsim://?{ROBOT}&imu_seed=2")
+    print(f"slip a cycle: avrsim {mean_avr:.0f} um, snailsim {mean_sim:.0f} um, sigma a cycle {sigma:.0f} um; "
+          f"without noise {quiet_avr} and {quiet_sim} um")
 
 
 def test_the_agreement_check_holds_between_two_seeds_of_snailsim():
-    mean_a, mean_b, sigma = check_agreement(f"snailsim://?{ROBOT}&imu_seed=3", f"snailsim://?{ROBOT}&imu_seed=4")
+    mean_a, mean_b, sigma, _, _ = check_agreement(f"snailsim://?{ROBOT}&imu_seed=3", f"snailsim://?{ROBOT}&imu_seed=4")
     print(f"slip a cycle: {mean_a:.0f} um and {mean_b:.0f} um, sigma a cycle {sigma:.0f} um")

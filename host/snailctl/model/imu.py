@@ -96,7 +96,8 @@ class BodySensor:
         self._chain = dynamic.Chain(robot, lengths, h)
         self._knots = [(-FRAME_NS, lengths[0].copy())]   # the command's corners (ns, lengths), oldest first
         self._command = lengths[0].copy()                  # the command at the last knot
-        self._recent = [lengths[0].copy()] * SMOOTH_STEPS   # the polyline's last values, one a step
+        self._recent = np.tile(lengths[0], (SMOOTH_STEPS, 1))  # the polyline's last values, one a step (a ring)
+        self._ring_at = 0
         self._now_ns = 0                                   # the model has run up to here
         self._v_body = 0.0                                 # foot 2's velocity at _now_ns, mm/s
         self._b, self._a = butterworth2(DLPF_HZ, 1e9 / STEP_NS)
@@ -152,8 +153,9 @@ class BodySensor:
         b, a = self._b, self._a
         while self._now_ns + STEP_NS <= t_ns:
             t = self._now_ns + STEP_NS
-            self._recent = self._recent[1:] + [self._command_at(t)]
-            lengths = self._servo.follow((sum(self._recent) / SMOOTH_STEPS)[None, :], t / 1e9)
+            self._recent[self._ring_at] = self._command_at(t)
+            self._ring_at = (self._ring_at + 1) % SMOOTH_STEPS
+            lengths = self._servo.follow(self._recent.mean(axis=0)[None, :], t / 1e9)
             self._chain.step(lengths)
             v = float(self._chain.u[0] + self._chain.c[0, 1])
             accel_g = (v - self._v_body) / (STEP_NS / 1e9) / 1000.0 / STANDARD_GRAVITY

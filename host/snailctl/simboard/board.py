@@ -59,7 +59,7 @@ class SimBoard:
 
     def __init__(self, calibration, boot_ms=300, s_per_60_degrees=0.1, deadband_us=0.0,
                  faults=None, baud=P.BAUD, build_id=0, eeprom=None, test_hooks=False, robot=None, imu=False,
-                 imu_seed=0, imu_lost_s=None):
+                 imu_seed=0, imu_lost_s=None, imu_noise_g_rt_hz=None):
         self.calibration = calibration
         self.now_ns = 0
         self.boot_ns = int(boot_ms * 1_000_000)
@@ -79,7 +79,7 @@ class SimBoard:
         self.robot = robot  # None: the paper's quasi-static feet; else the dynamic model's
         if imu and robot is None:
             raise ValueError("the accelerometer needs a robot: its body moves as the dynamic model says")
-        self._imu = (bool(imu), imu_seed)
+        self._imu = (bool(imu), imu_seed, imu_noise_g_rt_hz)
         self._imu_lost_ns = None if imu_lost_s is None else round(imu_lost_s * 1e9)
         self.sensor = None          # the body's accelerometer (snailctl.model.imu.BodySensor), with imu
         self.set_calibration(calibration)
@@ -115,7 +115,9 @@ class SimBoard:
         self.feet = make_feet(self.robot, *self._lengths_mm())
         if self._imu[0]:
             from snailctl.model.imu import BodySensor   # only imu=1 needs it
-            self.sensor = BodySensor(self.robot, calibration, seed=self._imu[1],
+            from snailctl.model import imu as body
+            noise = body.NOISE_G_RT_HZ if self._imu[2] is None else self._imu[2]
+            self.sensor = BodySensor(self.robot, calibration, seed=self._imu[1], noise_g_rt_hz=noise,
                                      start_us=[s.position_us for s in self.servos], record=True)
             self.feet = SensorFeet(self.sensor)
 

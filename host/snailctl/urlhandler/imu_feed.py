@@ -8,7 +8,7 @@ chip's power-up): before each slice it sends the register value the model gives 
 firmware reads, whenever it reads within the slice, what the simulated board's firmware would read at that
 time (x along the rail, y 0, z 1 g of gravity). Stepped mode only: the model runs on the emulated clock.
 """
-from snailctl.model.imu import LSB_PER_G, REGISTER_NS, BodySensor
+from snailctl.model.imu import LSB_PER_G, NOISE_G_RT_HZ, REGISTER_NS, BodySensor
 from snailctl.urlhandler.emu_process import CPU_HZ
 
 NS_PER_CYCLE_NUM, NS_PER_CYCLE_DEN = 1_000_000_000, CPU_HZ   # 62.5 ns a cycle at 16 MHz
@@ -21,8 +21,8 @@ def cycle_to_ns(cycle):
 class ImuFeed:
     """The body model behind one avrsim:// port's virtual sensor."""
 
-    def __init__(self, robot, calibration, seed=0, record=True):
-        self.sensor = BodySensor(robot, calibration, seed=seed, record=record)
+    def __init__(self, robot, calibration, seed=0, record=True, noise_g_rt_hz=NOISE_G_RT_HZ):
+        self.sensor = BodySensor(robot, calibration, seed=seed, record=record, noise_g_rt_hz=noise_g_rt_hz)
         self._last_start = -1          # the start cycle of the last frame fed
         self._sent = None              # the acceleration the emulator holds, LSB
         self.lines_sent = 0

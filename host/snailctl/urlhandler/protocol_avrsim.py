@@ -2,7 +2,7 @@
 
     avrsim://[<elf>][?mode=stepped|free|realtime][&eeprom=<file>][&slice_us=<us>]
              [&isr_stats=1][&stack_paint=1][&emu=<snail-emu>][&board=uno[&reset_on_open=0][&bootloader=<hex>]]
-             [&imu=1[&robot=<file>[&imu_seed=<n>][&calibration=<file>]]]
+             [&imu=1[&robot=<file>[&imu_seed=<n>][&imu_noise_ug=<n>][&calibration=<file>]]]
 
 `<elf>` is relative to the working directory or absolute (`avrsim:///abs/fw.elf`); `avrsim://`
 alone means `build/firmware/snailfw.elf`. The emulator is the harness program `snail-emu` (built
@@ -21,7 +21,7 @@ which starts the application at once. `resets()` lists what the bootloader saw.
 `imu=1` attaches snail-emu's virtual MPU-6050 (--imu); with `robot=<file>` too (stepped mode only) the
 acceleration it reads comes from the body model (snailctl.urlhandler.imu_feed: snailctl.model.imu.BodySensor
 fed by the frames measured on D9/D10, its servos those of the host's calibration or the URL's calibration=,
-its noise seeded by imu_seed=, default 0), set before every slice of emulated time (at most 5 ms).
+its noise seeded by imu_seed=, default 0, of imu_noise_ug= ug/sqrt(Hz), default 400), set before every slice of emulated time (at most 5 ms).
 
 Time. In `stepped` mode (the default) the emulator runs only when this object grants it time, so
 every timeout is in emulated seconds and a run is deterministic whatever the machine's load:
@@ -81,8 +81,9 @@ MEASURES = {"isr_stats": "--isr-stats", "stack_paint": "--stack-paint"}  # URL o
 BOARDS = ("bare", "uno")                  # board=bare: the chip alone, the application from reset
 _OPTIONS_TEXT = (f"mode={'|'.join(MODES)}, eeprom=<file>, slice_us=<us>, isr_stats=0|1, stack_paint=0|1, "
                  f"emu=<{EMU_NAME}>, board=bare|uno, reset_on_open=0|1, bootloader=<hex>, imu=0|1, robot=<file>, "
-                 "imu_seed=<n>, calibration=<file>")
+                 "imu_seed=<n>, imu_noise_ug=<n>, calibration=<file>")
 IMU_SEED_MAX = 2**32 - 1
+IMU_NOISE_UG_MAX = 100_000
 
 
 @dataclass(frozen=True)
@@ -98,6 +99,7 @@ class EmuURL:
     robot: str = None           # with imu=1: the body model's robot file (imu_feed)
     imu_seed: int = 0
     calibration: str = None
+    imu_noise_ug: int = 400
 
 
 def parse_url(url):
@@ -107,7 +109,7 @@ def parse_url(url):
         raise URLOptionError(f"expected a URL of the form avrsim://<firmware.elf>?mode=stepped, not {url!r}")
     mode, eeprom, slice_us, measures, emu = "stepped", None, 1000, {}, None
     board, reset_on_open, bootloader = "bare", None, None
-    imu, robot, imu_seed, calibration = False, None, None, None
+    imu, robot, imu_seed, calibration, noise = False, None, None, None, None
     for option, values in urllib.parse.parse_qs(parts.query, keep_blank_values=True).items():
         value = values[-1]
         if option == "board" and value in BOARDS:
@@ -133,17 +135,21 @@ def parse_url(url):
             robot, calibration = (value, calibration) if option == "robot" else (robot, value)
         elif option == "imu_seed" and value.isdigit() and int(value) <= IMU_SEED_MAX:
             imu_seed = int(value)
+        elif option == "imu_noise_ug" and value.isdigit() and int(value) <= IMU_NOISE_UG_MAX:
+            noise = int(value)
         else:
             raise URLOptionError(f"avrsim:// does not understand the option {option}={value!r} ({_OPTIONS_TEXT})")
     flags = tuple(flag for option, flag in MEASURES.items() if measures.get(option))
     if board == "bare" and (reset_on_open is not None or bootloader is not None):
         raise URLOptionError("reset_on_open= and bootloader= need board=uno (the bare chip has no bootloader, "
                              "and nothing resets it when the port opens)")
-    if (robot or imu_seed is not None or calibration) and not imu:
-        raise URLOptionError("robot=, imu_seed= and calibration= need imu=1 (they drive the virtual accelerometer)")
-    if (imu_seed is not None or calibration) and not robot:
-        raise URLOptionError("imu_seed= and calibration= need robot=<file>: without it the accelerometer reads "
-                             "what the host sets")
+    model = (imu_seed, calibration, noise)
+    if (robot or any(x is not None for x in model)) and not imu:
+        raise URLOptionError("robot=, imu_seed=, imu_noise_ug= and calibration= need imu=1 (they drive the virtual "
+                             "accelerometer)")
+    if any(x is not None for x in model) and not robot:
+        raise URLOptionError("imu_seed=, imu_noise_ug= and calibration= need robot=<file>: without it the "
+                             "accelerometer reads what the host sets")
     if robot and mode != "stepped":
         raise URLOptionError("robot= needs mode=stepped: the body model runs on the emulated clock")
     if imu:
@@ -152,7 +158,7 @@ def parse_url(url):
         flags += ("--uno",) + (("--no-reset-on-open",) if reset_on_open is False else ()) + (
             ("--bootloader", bootloader) if bootloader else ())
     return EmuURL(Path(parts.netloc + parts.path or DEFAULT_ELF), mode, eeprom, slice_us, flags, emu, robot,
-                  imu_seed or 0, calibration)
+                  imu_seed or 0, calibration, 400 if noise is None else noise)
 
 
 ELF_MAGIC = b"\x7fELF"
@@ -489,7 +495,7 @@ def _imu_feed(url, calibration):
         calibration = calib.load(url.calibration) if url.calibration else calibration or calib.DEFAULT
     except UsageError as e:
         raise URLOptionError(str(e)) from None
-    return ImuFeed(robot, calibration, url.imu_seed)
+    return ImuFeed(robot, calibration, url.imu_seed, noise_g_rt_hz=url.imu_noise_ug * 1e-6)
 
 
 class EmuObserver(PortObserver):

@@ -25,6 +25,7 @@ URL options (all optional):
                it: the body's acceleration needs the feet's masses). Without it: no sensor (FEEDBACK's modes other
                than off answer NO_IMU)
   imu_seed     the sensor noise's seed (default 0; needs imu=1)
+  imu_noise_ug the sensor's noise density in ug/sqrt(Hz) (default 400, the datasheet's; 0: none; needs imu=1)
   imu_lost_s   the sensor stops answering this many virtual seconds after power-up (STATUS.imu LOST after
                feedback.lost_after failed reads; needs imu=1)
 The robot and the calibration are fixed when the port opens: nothing changes the simulated servos afterwards.
@@ -46,13 +47,15 @@ from snailctl.simboard.eeprom import Eeprom
 from snailctl.table import calibration as calib
 from snailctl.urlhandler import URLOptionError, check_eeprom_file
 
-_FLOAT_OPTIONS = {"boot_ms": 300.0, "speed": 0.1, "deadband_us": 0.0, "drop": 0.0, "corrupt": 0.0, "imu_lost_s": None}
+_FLOAT_OPTIONS = {"boot_ms": 300.0, "speed": 0.1, "deadband_us": 0.0, "drop": 0.0, "corrupt": 0.0, "imu_lost_s": None,
+                  "imu_noise_ug": 400.0}
 _INT_OPTIONS = {"seed": 0, "realtime": 0, "test_hooks": 0, "imu": 0, "imu_seed": 0}
 _TEXT_OPTIONS = {"eeprom": None, "robot": None, "calibration": None}
 # Each number's bound (from 0): a minute's boot, a servo slower than 10 s per 60 degrees, a deadband of the whole
 # pulse range, probabilities, 32-bit seeds, the flags, a sensor lost within a day.
 _MAXIMA = {"boot_ms": 60_000, "speed": 10, "deadband_us": 2000, "drop": 1, "corrupt": 1, "seed": 2**32 - 1,
-           "realtime": 1, "test_hooks": 1, "imu": 1, "imu_seed": 2**32 - 1, "imu_lost_s": 86_400}
+           "realtime": 1, "test_hooks": 1, "imu": 1, "imu_seed": 2**32 - 1, "imu_lost_s": 86_400,
+           "imu_noise_ug": 100_000}
 
 
 def parse_options(url):
@@ -83,8 +86,9 @@ def parse_options(url):
     if options["imu"] and options["robot"] is None:
         raise URLOptionError("snailsim:// option imu=1 needs robot=<file>: the accelerometer feels the body move as "
                              "the dynamic model moves it, which needs the feet's masses and friction")
-    if not options["imu"] and (options["imu_lost_s"] is not None or options["imu_seed"]):
-        raise URLOptionError("snailsim:// options imu_lost_s= and imu_seed= need imu=1")
+    if not options["imu"] and (options["imu_lost_s"] is not None or options["imu_seed"]
+                               or options["imu_noise_ug"] != _FLOAT_OPTIONS["imu_noise_ug"]):
+        raise URLOptionError("snailsim:// options imu_lost_s=, imu_seed= and imu_noise_ug= need imu=1")
     return options
 
 
@@ -122,7 +126,7 @@ class Serial(SerialBase):
             calibration, boot_ms=o["boot_ms"], s_per_60_degrees=o["speed"], deadband_us=o["deadband_us"],
             faults=Faults(o["seed"], o["drop"], o["corrupt"]), baud=self._baudrate, eeprom=eeprom,
             test_hooks=o["test_hooks"], robot=robot, imu=o["imu"], imu_seed=o["imu_seed"],
-            imu_lost_s=o["imu_lost_s"])
+            imu_lost_s=o["imu_lost_s"], imu_noise_g_rt_hz=o["imu_noise_ug"] * 1e-6)
         self._wall_t0 = time.monotonic()
         self.is_open = True
 

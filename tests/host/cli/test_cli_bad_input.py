@@ -116,7 +116,7 @@ PORT_USAGE_ROWS = [
     ("url_bad_emu_option", ["--port", "avrsim://?bogus=1"], "avrsim:// does not understand the option bogus='1'"),
     ("url_bad_emu_mode", ["--port", "avrsim://?mode=fast"], "avrsim:// does not understand the option mode='fast'"),
     ("url_sim_imu_without_robot", ["--port", "snailsim://?imu=1"], "snailsim:// option imu=1 needs robot=<file>"),
-    ("url_emu_robot_without_imu", ["--port", "avrsim://?robot=slippery"], "robot=, imu_seed= and calibration= need imu=1"),
+    ("url_emu_robot_without_imu", ["--port", "avrsim://?robot=slippery"], "robot=, imu_seed=, imu_noise_ug= and calibration= need imu=1"),
 ]
 
 

@@ -192,6 +192,7 @@ def test_without_imu_the_board_has_no_sensor_and_refuses_detection_with_no_imu()
 @pytest.mark.parametrize("options, words", [
     ("imu=1", "imu=1 needs robot=<file>"),
     ("robot=slippery&imu_lost_s=2", "need imu=1"),
+    ("robot=slippery&imu_noise_ug=0", "need imu=1"),
     ("robot=slippery&imu=2", "imu must be a number from 0 to 1"),
     ("robot=slippery&imu=1&imu_lost_s=-1", "imu_lost_s must be a number from 0 to 86400"),
 ])
@@ -259,7 +260,7 @@ def test_a_lost_sensor_stops_detection_and_the_pulses_go_on_as_without_one():
 
 def test_adapt_on_snailsim_applies_the_controllers_step_after_each_window_as_live_does():
     table, (start, end, travel) = cosine_line(1.4)
-    fastest = build.table_step(1.5 * 1.0, SAMPLES)        # the step of T = 1 s
+    fastest = build.table_step(1.5 * 1.0, table.samples)  # the step of T = 1 s
     port, board = client(ROBOT + "&imu_seed=6")
     board.upload(table)
     board.feedback(ADAPT, start, end, travel, event_um=3000, target_um=3000, gain=2000, step_min=table.step,

@@ -99,6 +99,7 @@ def test_a_grant_until_written_stops_when_the_harness_stops_early():
 @pytest.mark.parametrize("url, words", [
     ("avrsim://fw.elf?robot=slippery", "need imu=1"),
     ("avrsim://fw.elf?imu=1&imu_seed=3", "need robot=<file>"),
+    ("avrsim://fw.elf?imu=1&robot=slippery&imu_noise_ug=100001", "does not understand the option imu_noise_ug"),
     ("avrsim://fw.elf?imu=1&robot=slippery&mode=free", "robot= needs mode=stepped"),
     ("avrsim://fw.elf?imu=1&robot=slippery&imu_seed=-1", "does not understand the option imu_seed='-1'"),
     ("avrsim://fw.elf?imu=2", "does not understand the option imu='2'"),
