@@ -77,11 +77,11 @@ MODES = ("stepped", "free", "realtime")
 BYTE_BITS_SIMAVR = 11                     # simavr paces a UART byte as 11 bits
 WIRE_US_PER_BYTE = 10 * 1e6 / P.BAUD      # fastest a byte can arrive: 10 bits at the protocol's baud rate
 PTY_BYTES_S = 5.0                         # wall-clock limit for reported bytes to reach the pty
-MEASURES = {"isr_stats": "--isr-stats", "stack_paint": "--stack-paint"}  # URL option: harness flag
+MEASURES = {"isr_stats": "--isr-stats", "stack_paint": "--stack-paint", "imu": "--imu"}  # URL option: harness flag
 BOARDS = ("bare", "uno")                  # board=bare: the chip alone, the application from reset
-_OPTIONS_TEXT = (f"mode={'|'.join(MODES)}, eeprom=<file>, slice_us=<us>, isr_stats=0|1, stack_paint=0|1, "
-                 f"emu=<{EMU_NAME}>, board=bare|uno, reset_on_open=0|1, bootloader=<hex>, imu=0|1, robot=<file>, "
-                 "imu_seed=<n>, imu_noise_ug=<n>, calibration=<file>")
+_OPTIONS_TEXT = (f"mode={'|'.join(MODES)}, eeprom=<file>, slice_us=<us>, isr_stats=0|1, stack_paint=0|1, imu=0|1, "
+                 f"emu=<{EMU_NAME}>, board=bare|uno, reset_on_open=0|1, bootloader=<hex>"
+                 ", robot=<file>, imu_seed=<n>, imu_noise_ug=<n>, calibration=<file>")
 IMU_SEED_MAX = 2**32 - 1
 IMU_NOISE_UG_MAX = 100_000
 
@@ -109,7 +109,7 @@ def parse_url(url):
         raise URLOptionError(f"expected a URL of the form avrsim://<firmware.elf>?mode=stepped, not {url!r}")
     mode, eeprom, slice_us, measures, emu = "stepped", None, 1000, {}, None
     board, reset_on_open, bootloader = "bare", None, None
-    imu, robot, imu_seed, calibration, noise = False, None, None, None, None
+    robot, imu_seed, calibration, noise = None, None, None, None
     for option, values in urllib.parse.parse_qs(parts.query, keep_blank_values=True).items():
         value = values[-1]
         if option == "board" and value in BOARDS:
@@ -129,8 +129,6 @@ def parse_url(url):
             measures[option] = value == "1"
         elif option == "emu" and value:
             emu = value
-        elif option == "imu" and value in ("0", "1"):
-            imu = value == "1"
         elif option in ("robot", "calibration") and value:
             robot, calibration = (value, calibration) if option == "robot" else (robot, value)
         elif option == "imu_seed" and value.isdigit() and int(value) <= IMU_SEED_MAX:
@@ -143,6 +141,7 @@ def parse_url(url):
     if board == "bare" and (reset_on_open is not None or bootloader is not None):
         raise URLOptionError("reset_on_open= and bootloader= need board=uno (the bare chip has no bootloader, "
                              "and nothing resets it when the port opens)")
+    imu = measures.get("imu", False)
     model = (imu_seed, calibration, noise)
     if (robot or any(x is not None for x in model)) and not imu:
         raise URLOptionError("robot=, imu_seed=, imu_noise_ug= and calibration= need imu=1 (they drive the virtual "
@@ -152,8 +151,6 @@ def parse_url(url):
                              "accelerometer reads what the host sets")
     if robot and mode != "stepped":
         raise URLOptionError("robot= needs mode=stepped: the body model runs on the emulated clock")
-    if imu:
-        flags += ("--imu",)
     if board == "uno":
         flags += ("--uno",) + (("--no-reset-on-open",) if reset_on_open is False else ()) + (
             ("--bootloader", bootloader) if bootloader else ())
