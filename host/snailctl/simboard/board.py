@@ -77,8 +77,6 @@ class SimBoard:
         self._next_tick_ns = self.boot_ns
         self._servo_args = (s_per_60_degrees, deadband_us)
         self.robot = robot  # None: the paper's quasi-static feet; else the dynamic model's
-        if imu and robot is None:
-            raise ValueError("the accelerometer needs a robot: its body moves as the dynamic model says")
         self._imu = (bool(imu), imu_seed, imu_noise_g_rt_hz)
         self._imu_lost_ns = None if imu_lost_s is None else round(imu_lost_s * 1e9)
         self.sensor = None          # the body's accelerometer (snailctl.model.imu.BodySensor), with imu
@@ -113,7 +111,9 @@ class SimBoard:
         self.servos = [Servo(c.us0, *self._servo_args) for c in calibration.channels]
         self._unfollowed, self._unfollowed_frames = [], 0   # frames played that the servos have not followed yet
         self.feet = make_feet(self.robot, *self._lengths_mm())
-        if self._imu[0]:
+        if self._imu[0] and self.robot is None:
+            self.sensor = StillSensor()
+        elif self._imu[0]:
             from snailctl.model.imu import BodySensor   # only imu=1 needs it
             from snailctl.model import imu as body
             noise = body.NOISE_G_RT_HZ if self._imu[2] is None else self._imu[2]
@@ -270,7 +270,7 @@ class SimBoard:
         start = self._next_tick_ns
         self.sensor.add_frame(start, pulses)
         self.sensor.advance(start + FRAME_NS)
-        if pulses is not None:
+        if pulses is not None and isinstance(self.feet, SensorFeet):
             self._feet_frames.append(np.array([self.sensor.feet_mm()]))
         if self.link.hung:
             return
@@ -285,7 +285,7 @@ class SimBoard:
         """The servos and the feet through the frames played since they last moved (frames without pulses move
         nothing): the same positions as frame by frame, at the cost of one batch for a whole run rather than
         one a STATUS poll."""
-        if not self._unfollowed or self.sensor is not None:   # a sensor's feet follow frame by frame
+        if not self._unfollowed or isinstance(self.feet, SensorFeet):   # a sensor's feet follow frame by frame
             self._unfollowed, self._unfollowed_frames = [], 0
             return
         out = np.concatenate([np.asarray(p, dtype=np.int64).reshape(-1, 2) for p in self._unfollowed])
@@ -324,6 +324,22 @@ class SimBoard:
     def playback_start_feet_mm(self):
         """The feet when the last START's ramp ended and playback began, None before that."""
         return self._run_start_feet
+
+
+class StillSensor:
+    """imu=1 without a robot file: a sensor that answers and reads 0 along the rail (the paper's robot is massless:
+    there is no acceleration to model), as avrsim's imu=1 reads what the host sets, 0 until it does."""
+
+    frames = registers = quiet_registers = None
+
+    def add_frame(self, start_ns, ticks):
+        pass
+
+    def advance(self, t_ns):
+        pass
+
+    def accel_lsb(self, t_ns):
+        return 0
 
 
 class SensorFeet:

@@ -21,11 +21,12 @@ URL options (all optional):
   imu          1 = an MPU-6050 on the body (IDENTIFY.sensors bit 0, STATUS.imu OK, FEEDBACK's slip detector and
                feedback): snailctl.model.imu.BodySensor, fed by the board's own pulses, reads the body's
                acceleration, and the feet follow that sensor's chain (its servos are the dynamic model's, at the
-               calibration's max_mm_s; speed= and deadband_us= then do not apply). Needs robot= (refused without
-               it: the body's acceleration needs the feet's masses). Without it: no sensor (FEEDBACK's modes other
-               than off answer NO_IMU)
-  imu_seed     the sensor noise's seed (default 0; needs imu=1)
-  imu_noise_ug the sensor's noise density in ug/sqrt(Hz) (default 400, the datasheet's; 0: none; needs imu=1)
+               calibration's max_mm_s; speed= and deadband_us= then do not apply). Without robot= the sensor
+               answers and reads 0 (the paper's robot is massless: nothing to accelerate), as avrsim's imu=1 alone.
+               Without imu=1: no sensor (FEEDBACK's modes other than off answer NO_IMU)
+  imu_seed     the sensor noise's seed (default 0; needs imu=1 and robot=)
+  imu_noise_ug the sensor's noise density in ug/sqrt(Hz) (default 400, the datasheet's; 0: none; needs imu=1
+               and robot=)
   imu_lost_s   the sensor stops answering this many virtual seconds after power-up (STATUS.imu LOST after
                feedback.lost_after failed reads; needs imu=1)
 The robot and the calibration are fixed when the port opens: nothing changes the simulated servos afterwards.
@@ -83,9 +84,10 @@ def parse_options(url):
         options[key] = value
     if options["drop"] + options["corrupt"] > 1:
         raise URLOptionError("snailsim:// options drop + corrupt must not exceed 1")
-    if options["imu"] and options["robot"] is None:
-        raise URLOptionError("snailsim:// option imu=1 needs robot=<file>: the accelerometer feels the body move as "
-                             "the dynamic model moves it, which needs the feet's masses and friction")
+    if options["imu"] and options["robot"] is None and (
+            options["imu_seed"] or options["imu_noise_ug"] != _FLOAT_OPTIONS["imu_noise_ug"]):
+        raise URLOptionError("snailsim:// options imu_seed= and imu_noise_ug= need robot=<file>: without it the "
+                             "sensor reads 0 (the paper's robot has no mass to accelerate)")
     if not options["imu"] and (options["imu_lost_s"] is not None or options["imu_seed"]
                                or options["imu_noise_ug"] != _FLOAT_OPTIONS["imu_noise_ug"]):
         raise URLOptionError("snailsim:// options imu_lost_s=, imu_seed= and imu_noise_ug= need imu=1")

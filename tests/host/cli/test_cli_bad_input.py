@@ -115,7 +115,8 @@ PORT_USAGE_ROWS = [
     ("url_bad_sim_value", ["--port", "snailsim://?speed=fast"], "snailsim:// option speed needs a number, not 'fast'"),
     ("url_bad_emu_option", ["--port", "avrsim://?bogus=1"], "avrsim:// does not understand the option bogus='1'"),
     ("url_bad_emu_mode", ["--port", "avrsim://?mode=fast"], "avrsim:// does not understand the option mode='fast'"),
-    ("url_sim_imu_without_robot", ["--port", "snailsim://?imu=1"], "snailsim:// option imu=1 needs robot=<file>"),
+    ("url_sim_imu_seed_without_robot", ["--port", "snailsim://?imu=1&imu_seed=3"],
+     "snailsim:// options imu_seed= and imu_noise_ug= need robot=<file>"),
     ("url_emu_robot_without_imu", ["--port", "avrsim://?robot=slippery"], "robot=, imu_seed=, imu_noise_ug= and calibration= need imu=1"),
 ]
 

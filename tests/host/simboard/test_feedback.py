@@ -190,7 +190,7 @@ def test_without_imu_the_board_has_no_sensor_and_refuses_detection_with_no_imu()
 
 
 @pytest.mark.parametrize("options, words", [
-    ("imu=1", "imu=1 needs robot=<file>"),
+    ("imu=1&imu_noise_ug=0", "need robot=<file>"),
     ("robot=slippery&imu_lost_s=2", "need imu=1"),
     ("robot=slippery&imu_noise_ug=0", "need imu=1"),
     ("robot=slippery&imu=2", "imu must be a number from 0 to 1"),
@@ -199,6 +199,21 @@ def test_without_imu_the_board_has_no_sensor_and_refuses_detection_with_no_imu()
 def test_bad_imu_options_are_refused_in_a_sentence(options, words):
     with pytest.raises(URLOptionError, match=words.replace("(", r"\(")):
         serial.serial_for_url("snailsim://?" + options, baudrate=P.BAUD)
+
+
+def test_imu_without_a_robot_is_a_sensor_that_reads_zero_and_a_window_then_misses_its_whole_travel():
+    table, (start, end, travel) = cosine_line(1.4)
+    port, board = client("imu=1")
+    assert board.identify()["sensors"] == 1 and board.status()["imu"] == Imu.OK
+    board.upload(table)
+    board.feedback(DETECT, start, end, travel, event_um=3000)
+    board.start(3)
+    while board.status()["state"] != State.HOLD:
+        port.sleep(0.25)
+    fs = board.feedback_status()
+    assert fs["accel"] == 0 and fs["bias"] == 0 and fs["cycles"] >= 1 and fs["last_slip_um"] == travel
+    walked = port.simulated_feet()[1] - port.playback_start_feet()[1]
+    assert walked == pytest.approx(3 * travel / 1000, abs=0.01)         # the paper's feet walk 3 x 2A
 
 
 def test_with_imu_the_board_reads_its_sensor_four_times_a_frame_and_refuses_feedback_without_a_table():
