@@ -4,7 +4,7 @@ derivation, from the table the board plays (snailctl.table.player's pulses) and 
 import numpy as np
 
 from snailctl.model import quasistatic
-from snailctl.table.player import pulses_at
+from snailctl.table.player import SHIFT
 from snailctl.wire.defs import TABLE_PHASE_FRAC_BITS
 
 POINTS = 8192   # phases over the cycle
@@ -16,9 +16,19 @@ def body_path_mm(table, calibration, points=POINTS):
     wrap = table.samples << TABLE_PHASE_FRAC_BITS
     pos = np.arange(points + 1, dtype=np.int64) * wrap // points
     pos[-1] = 0
-    lengths = [calibration.us_to_mm(ch, pulses_at(samples, pos) / 2) for ch, samples in enumerate((table.ch0, table.ch1))]
+    lengths = [calibration.us_to_mm(ch, _pulses(samples, pos) / 2) for ch, samples in enumerate((table.ch0, table.ch1))]
     _, x2, _ = quasistatic.feet_from_lengths(*lengths)
     return np.asarray(x2) - x2[0]
+
+
+def _pulses(samples, pos):
+    """The player's interpolation in ticks, not rounded: at this many phases whole ticks would move the two channels
+    in turn, and Eq. 3 moves the body only while both move (as a deadband's lumps do)."""
+    s = np.asarray(samples, dtype=np.int64)
+    i = pos >> TABLE_PHASE_FRAC_BITS
+    f = (pos >> 8) & 0xFFFF
+    j = np.where(i + 1 < len(s), i + 1, 0)
+    return (s[i] * (65536 - f) + s[j] * f) / float(1 << SHIFT)
 
 
 def window(table, calibration, points=POINTS):
