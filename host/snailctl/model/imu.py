@@ -76,8 +76,8 @@ class BodySensor:
     """The body's accelerometer and the feet of one robot driven by servo frames (see the module docstring).
 
     robot: a snailctl.model.robot.Robot (3 feet); calibration: the servos' pulse -> length map; servos: the
-    dynamic model's Servos (default: the calibration's slower max_mm_s, no jitter, no backlash); seed: the
-    noise's; noise_g_rt_hz: the noise density (0: none); start_us: the servos' pulses at power-up (default:
+    dynamic model's Servos (default: the robot file's [servos], else the calibration's, as predict takes them);
+    seed: the noise's; noise_g_rt_hz: the noise density (0: none); start_us: the servos' pulses at power-up (default:
     the calibration's us0, as the simulated board's servos); record: keep every frame given (frames: start ns,
     ticks) and every register value (registers: ns, LSB, and quiet_registers: the same without noise) of the
     last RECORD_S seconds, for comparing two boards' sensors."""
@@ -87,8 +87,9 @@ class BodySensor:
         if len(robot.feet) != 3:
             raise ValueError(f"the body sensor needs a robot of 3 feet, not {len(robot.feet)}")
         self.calibration = calibration
-        if servos is None:
-            servos = dynamic.Servos(speed_mm_s=min(c.max_mm_s for c in calibration.channels))
+        if servos is None:   # as predict --model dynamic takes them: the robot file's [servos], else the calibration's
+            from snailctl.model.predictions import servos_for
+            servos = servos_for("dynamic", calibration, robot_servos=robot.servos)
         start_us = [c.us0 for c in calibration.channels] if start_us is None else list(start_us)
         lengths = np.array([[float(calibration.us_to_mm(ch, us)) for ch, us in enumerate(start_us)]])
         h = STEP_NS / 1e9

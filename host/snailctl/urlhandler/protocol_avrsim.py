@@ -21,7 +21,8 @@ which starts the application at once. `resets()` lists what the bootloader saw.
 `imu=1` attaches snail-emu's virtual MPU-6050 (--imu); with `robot=<file>` too (stepped mode only) the
 acceleration it reads comes from the body model (snailctl.urlhandler.imu_feed: snailctl.model.imu.BodySensor
 fed by the frames measured on D9/D10, its servos those of the host's calibration or the URL's calibration=,
-its noise seeded by imu_seed=, default 0, of imu_noise_ug= ug/sqrt(Hz), default 400), set before every slice of emulated time (at most 5 ms).
+its noise seeded by imu_seed=, default 0, of imu_noise_ug= ug/sqrt(Hz), default 400), set before every slice
+of emulated time (at most 5 ms).
 
 Time. In `stepped` mode (the default) the emulator runs only when this object grants it time, so
 every timeout is in emulated seconds and a run is deterministic whatever the machine's load:

@@ -20,8 +20,9 @@ URL options (all optional):
   test_hooks   1 = behave as a SNAILFW_TEST_HOOKS build: TEST_HANG hangs until the watchdog resets it
   imu          1 = an MPU-6050 on the body (IDENTIFY.sensors bit 0, STATUS.imu OK, FEEDBACK's slip detector and
                feedback): snailctl.model.imu.BodySensor, fed by the board's own pulses, reads the body's
-               acceleration, and the feet follow that sensor's chain (its servos are the dynamic model's, at the
-               calibration's max_mm_s; speed= and deadband_us= then do not apply). Without robot= the sensor
+               acceleration, and the feet follow that sensor's chain (its servos are the dynamic model's, as
+               predict --model dynamic takes them: the robot file's [servos], else the calibration's; speed= and
+               deadband_us= then do not apply). Without robot= the sensor
                answers and reads 0 (the paper's robot is massless: nothing to accelerate), as avrsim's imu=1 alone.
                Without imu=1: no sensor (FEEDBACK's modes other than off answer NO_IMU)
   imu_seed     the sensor noise's seed (default 0; needs imu=1 and robot=)
