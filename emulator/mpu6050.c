@@ -80,7 +80,7 @@ static void on_twi(struct avr_irq_t *irq, uint32_t value, void *param)
 		/* a repeated START keeps the pointer: a driver writes it, then reads from there */
 		p->selected = 0;
 		p->bytes_in = 0;
-		if ((m.u.twi.addr >> 1) == p->addr) {
+		if ((m.u.twi.addr >> 1) == p->addr && p->answering) {
 			p->selected = m.u.twi.addr;
 			p->transactions++;
 			ack(p);
@@ -116,6 +116,7 @@ void mpu6050_init(avr_t *avr, mpu6050_t *p, uint8_t addr7)
 	p->addr = addr7;
 	p->accel_g[2] = 1.0;   /* at rest on a level bench: 1 g up, until the host says otherwise */
 	p->temp_c = 25.0;
+	p->answering = 1;
 	power_up(p);
 	p->irq = avr_alloc_irq(&avr->irq_pool, 0, 2, irq_names);
 	avr_irq_register_notify(p->irq + TWI_IRQ_OUTPUT, on_twi, p);
@@ -129,4 +130,11 @@ void mpu6050_set_accel(mpu6050_t *p, double x_g, double y_g, double z_g)
 	p->accel_g[1] = y_g;
 	p->accel_g[2] = z_g;
 	latch(p);
+}
+
+void mpu6050_set_answering(mpu6050_t *p, int on)
+{
+	p->answering = on != 0;
+	if (!p->answering)
+		p->selected = 0;
 }

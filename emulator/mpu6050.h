@@ -31,6 +31,7 @@ typedef struct mpu6050_t {
 	int bytes_in;              /* data bytes written since the address (the first sets the pointer) */
 	double accel_g[3];         /* the host's acceleration along x, y, z in g */
 	double temp_c;
+	int answering;             /* 0: the part ignores its address (not acknowledged), as when unplugged */
 	uint64_t transactions, bytes_read, bytes_written;
 } mpu6050_t;
 
@@ -40,6 +41,10 @@ void mpu6050_init(avr_t *avr, mpu6050_t *p, uint8_t addr7);
 // The acceleration the part measures from now on, in g (latched into the output registers while awake,
 // saturated at the range's ends as the ADC is).
 void mpu6050_set_accel(mpu6050_t *p, double x_g, double y_g, double z_g);
+
+// on 0: the part stops answering (its address is not acknowledged: a master sees a NACK); on 1 it answers
+// again, its registers as they were.
+void mpu6050_set_answering(mpu6050_t *p, int on);
 
 // LSB per g at the range ACCEL_CONFIG selects (16384 at +-2 g, halving with each range).
 unsigned mpu6050_lsb_per_g(const mpu6050_t *p);

@@ -34,6 +34,8 @@
 //   NOW | SAVE_EEPROM | FLASH | BOOT_FLASH | QUIT (save EEPROM, exit) | CUT (exit at once: a power cut, no save)
 //   STATS                            the ISR, STACK and IMU lines of the measurements on, then AT
 //   IMU <x_g> <y_g> <z_g>            --imu: the acceleration the MPU-6050 measures from now on, in g
+//   IMU_ANSWER 0|1                   --imu: 0 makes the MPU-6050 stop answering (its address NACKed, as if
+//                                    unplugged), 1 makes it answer again
 //
 // --imu: a virtual MPU-6050 at 0x68 on the TWI (A4 SDA, A5 SCL), as a GY-521 on the robot's body (mpu6050.h).
 #include <errno.h>
@@ -192,6 +194,18 @@ static void run_command(char *line)
 		h.granted += us * EMU_CYCLES_PER_US;
 		if (h.granted <= h.avr->cycle)
 			grant_done();
+	} else if (strncmp(line, "IMU_ANSWER ", 11) == 0) {
+		int on;
+		char end;
+		if (!h.imu_on) {
+			fprintf(h.ctl, "ERR IMU_ANSWER needs --imu\n");
+			fflush(h.ctl);
+		} else if (sscanf(line, "IMU_ANSWER %d %c", &on, &end) != 1 || (on != 0 && on != 1)) {
+			fprintf(h.ctl, "ERR IMU_ANSWER takes 0 or 1: %s\n", line);
+			fflush(h.ctl);
+		} else {
+			mpu6050_set_answering(&h.imu, on);
+		}
 	} else if (strncmp(line, "IMU ", 4) == 0) {
 		double g[3];
 		char end;

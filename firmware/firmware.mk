@@ -11,8 +11,8 @@ FW_TEST_ELF := $(FW_BUILD)/snailfw-test.elf
 
 # The logic (plain C++, also built and unit-tested with the host's g++) and the registers-only layer
 # (hw_*: the only files that include avr-libc's register headers; firmware-layer-check holds to it).
-FW_CORE := crc cobs link table player next_frame store device
-FW_HW := hw_uart hw_pwm hw_board hw_watchdog hw_eeprom
+FW_CORE := crc cobs link table player next_frame store imu slip device
+FW_HW := hw_uart hw_pwm hw_board hw_watchdog hw_eeprom hw_twi
 FW_HEADERS := $(wildcard $(FW_SKETCH)/*.h)
 FW_FLASH_MAX := 16384
 FW_RAM_MAX := 1600

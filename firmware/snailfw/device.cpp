@@ -15,6 +15,26 @@ void device_init(Device* dev, const LinkCounters* counters) {
   dev->saved_autorun = 0;
   dev->saved_crc32 = 0;
   dev->hang = 0;
+  imu_probe(&dev->imu, 0);  // no sensor until setup probes the bus
+  slip_init(&dev->slip);
+  for (uint8_t i = 0; i < 2; i++) {
+    dev->frame_run[i] = 0;
+    dev->frame_phase[i] = 0;
+  }
+}
+
+void device_frame(Device* dev, uint8_t run, uint32_t pos) {
+  int16_t a[SNAIL_FB_SAMPLES_PER_FRAME];
+  uint8_t sensed = imu_take_frame(&dev->imu, a);
+  if (!sensed) dev->slip.p.mode = SNAIL_FB_MODE_OFF;  // LOST: detection and feedback stop
+  if (sensed && dev->frame_run[1] && slip_frame(&dev->slip, dev->frame_phase[1], a) &&
+      dev->slip.p.mode == SNAIL_FB_MODE_ADAPT) {
+    dev->player.step = slip_adapt(&dev->slip, dev->player.step);  // as LIVE: delay and slew unchanged
+  }
+  dev->frame_run[1] = dev->frame_run[0];
+  dev->frame_phase[1] = dev->frame_phase[0];
+  dev->frame_run[0] = run;
+  dev->frame_phase[0] = run ? slip_phase(pos, dev->player.n) : 0;
 }
 
 // What the EEPROM holds now: a valid record sets saved_crc32 and saved_autorun, anything else clears them.
@@ -62,6 +82,8 @@ static int8_t request_size(uint8_t msg) {
     case SNAIL_MSG_RELEASE: return SNAIL_RELEASE_REQ_SIZE;
     case SNAIL_MSG_LIVE: return SNAIL_LIVE_REQ_SIZE;
     case SNAIL_MSG_LIVE_STATUS: return SNAIL_LIVE_STATUS_REQ_SIZE;
+    case SNAIL_MSG_FEEDBACK: return SNAIL_FEEDBACK_REQ_SIZE;
+    case SNAIL_MSG_FEEDBACK_STATUS: return SNAIL_FEEDBACK_STATUS_REQ_SIZE;
 #ifdef SNAILFW_TEST_HOOKS
     case SNAIL_MSG_TEST_HANG: return SNAIL_TEST_HANG_REQ_SIZE;
 #endif
@@ -74,7 +96,7 @@ static uint8_t length_ok(uint8_t msg, uint8_t len, int8_t size) {
   return len == size;
 }
 
-static uint8_t identify(uint8_t* f) {
+static uint8_t identify(uint8_t* f, uint8_t sensors) {
   le_put_u32(f + SNAIL_IDENTIFY_REP_MAGIC, SNAIL_MAGIC);
   f[SNAIL_IDENTIFY_REP_PROTO_VERSION] = SNAIL_PROTO_VERSION;
   le_put_u32(f + SNAIL_IDENTIFY_REP_BUILD_ID, (uint32_t)SNAILFW_BUILD_ID);
@@ -85,6 +107,7 @@ static uint8_t identify(uint8_t* f) {
   le_put_u32(f + SNAIL_IDENTIFY_REP_BAUD, SNAIL_BAUD);
   f[SNAIL_IDENTIFY_REP_CHUNK_DATA_MAX] = SNAIL_CHUNK_DATA_MAX;
   f[SNAIL_IDENTIFY_REP_CHANNELS] = SNAIL_TABLE_CHANNELS;
+  f[SNAIL_IDENTIFY_REP_SENSORS] = sensors;
   return SNAIL_IDENTIFY_REP_SIZE;
 }
 
@@ -105,7 +128,40 @@ static uint8_t status(const Device* dev, uint8_t* f) {
   le_put_u32(f + SNAIL_STATUS_REP_SAVED_CRC32, dev->saved_crc32);
   f[SNAIL_STATUS_REP_AUTORUN] = dev->saved_autorun;
   f[SNAIL_STATUS_REP_BOOT] = dev->boot;
+  f[SNAIL_STATUS_REP_IMU] = dev->imu.state;
+  le_put_u16(f + SNAIL_STATUS_REP_SLIP_EVENTS, dev->slip.events);
+  le_put_u32(f + SNAIL_STATUS_REP_SLIP_UM, dev->slip.slip_um);
   return SNAIL_STATUS_REP_SIZE;
+}
+
+// FEEDBACK: mode off always OK; otherwise NO_IMU without a sensor that answers, NO_TABLE without a table,
+// BAD_FEEDBACK out of range (PROTOCOL.md), else the detector (and the controller) from the next frame on.
+static uint8_t feedback(Device* dev, const uint8_t* payload) {
+  SlipParams p;
+  slip_parse(payload, &p);
+  if (p.mode != SNAIL_FB_MODE_OFF) {
+    if (dev->imu.state != SNAIL_IMU_OK) return SNAIL_ST_NO_IMU;
+    const uint8_t* table = table_in_use(&dev->tables);
+    if (!table) return SNAIL_ST_NO_TABLE;
+    if (!slip_params_ok(&p, table[SNAIL_HDR_SAMPLES])) return SNAIL_ST_BAD_FEEDBACK;
+  }
+  slip_set(&dev->slip, &p);
+  return SNAIL_ST_OK;
+}
+
+static uint8_t feedback_status(const Device* dev, uint8_t* f) {
+  const Slip* s = &dev->slip;
+  f[SNAIL_FEEDBACK_STATUS_REP_MODE] = dev->imu.state == SNAIL_IMU_OK ? s->p.mode : SNAIL_FB_MODE_OFF;
+  f[SNAIL_FEEDBACK_STATUS_REP_IMU] = dev->imu.state;
+  le_put_u32(f + SNAIL_FEEDBACK_STATUS_REP_SAMPLES, dev->imu.samples);
+  le_put_u16(f + SNAIL_FEEDBACK_STATUS_REP_ACCEL, (uint16_t)dev->imu.last);
+  le_put_u16(f + SNAIL_FEEDBACK_STATUS_REP_BIAS, (uint16_t)(int16_t)s->bias);
+  le_put_u32(f + SNAIL_FEEDBACK_STATUS_REP_CYCLES, s->cycles);
+  le_put_u32(f + SNAIL_FEEDBACK_STATUS_REP_LAST_SLIP_UM, (uint32_t)s->last_slip_um);
+  le_put_u16(f + SNAIL_FEEDBACK_STATUS_REP_SLIP_EVENTS, s->events);
+  le_put_u32(f + SNAIL_FEEDBACK_STATUS_REP_SLIP_UM, s->slip_um);
+  le_put_u32(f + SNAIL_FEEDBACK_STATUS_REP_STEP, dev->player.step);
+  return SNAIL_FEEDBACK_STATUS_REP_SIZE;
 }
 
 // LIVE: the player's verdict on the new step, delay and slew for the table in use.
@@ -164,7 +220,7 @@ uint8_t device_handle(void* ctx, uint8_t msg, const uint8_t* payload, uint8_t le
   } else if (!length_ok(msg, len, size)) {
     st = SNAIL_ST_BAD_LENGTH;
   } else if (msg == SNAIL_MSG_IDENTIFY) {
-    n = identify(fields);
+    n = identify(fields, dev->imu.state != SNAIL_IMU_NONE);
   } else if (msg == SNAIL_MSG_BEGIN) {
     uint16_t chunks = 0;
     st = table_begin(&dev->tables, le_u32(payload + SNAIL_BEGIN_REQ_TABLE_CRC32),
@@ -177,13 +233,17 @@ uint8_t device_handle(void* ctx, uint8_t msg, const uint8_t* payload, uint8_t le
   } else if (msg == SNAIL_MSG_COMMIT) {
     uint32_t crc = 0;
     st = table_commit(&dev->tables, player_busy(&dev->player), &crc);
-    if (st == SNAIL_ST_OK) player_table_changed(&dev->player, table_in_use(&dev->tables));
+    if (st == SNAIL_ST_OK) {
+      player_table_changed(&dev->player, table_in_use(&dev->tables));
+      dev->slip.p.mode = SNAIL_FB_MODE_OFF;  // the window and travel were the old table's
+    }
     le_put_u32(fields + SNAIL_COMMIT_REP_TABLE_CRC32, crc);
     body[0] = st;
     return 1 + SNAIL_COMMIT_REP_SIZE;  // table_crc32 is sent with any status
   } else if (msg == SNAIL_MSG_START) {
     st = player_start(&dev->player, table_in_use(&dev->tables),
                       le_u32(payload + SNAIL_START_REQ_CYCLES));
+    if (st == SNAIL_ST_OK) slip_start(&dev->slip);
   } else if (msg == SNAIL_MSG_STOP) {
     player_stop(&dev->player);
   } else if (msg == SNAIL_MSG_RELEASE) {
@@ -192,6 +252,10 @@ uint8_t device_handle(void* ctx, uint8_t msg, const uint8_t* payload, uint8_t le
     st = live(dev, payload);
   } else if (msg == SNAIL_MSG_LIVE_STATUS) {
     n = live_status(dev, fields);
+  } else if (msg == SNAIL_MSG_FEEDBACK) {
+    st = feedback(dev, payload);
+  } else if (msg == SNAIL_MSG_FEEDBACK_STATUS) {
+    n = feedback_status(dev, fields);
   } else if (msg == SNAIL_MSG_SAVE) {
     uint32_t saved = 0;
     st = save(dev, payload, &saved);

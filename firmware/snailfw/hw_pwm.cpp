@@ -3,6 +3,7 @@
 
 #include <avr/interrupt.h>
 #include <avr/io.h>
+#include <util/atomic.h>
 
 #include "config.h"
 
@@ -25,6 +26,12 @@ void pwm_init(NextFrame* next) {
   TIFR1 = (1 << TOV1);
   TIMSK1 = (1 << TOIE1);
   TCCR1B = WGM_MODE14_B | (1 << CS11);  // prescaler 8: 0.5 us ticks
+}
+
+uint16_t pwm_frame_ticks(void) {
+  uint16_t t;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { t = TCNT1; }
+  return t;
 }
 
 // The frame interrupt, at TOP: copies the frame the main loop computed (next_frame_refill) into the

@@ -10,4 +10,8 @@
 // of each pin only at its compare match, once the pulse in progress has ended: never a runt.
 void pwm_init(NextFrame* next);
 
+// Timer1 ticks since the current frame began (TCNT1, 0..39999), read with interrupts held off (the frame
+// interrupt's 16-bit OCR writes share TCNT1's TEMP register).
+uint16_t pwm_frame_ticks(void);
+
 #endif  // SNAILFW_HW_PWM_H

@@ -3,6 +3,7 @@
 #include "hw_board.h"
 #include "hw_eeprom.h"
 #include "hw_pwm.h"
+#include "hw_twi.h"
 #include "hw_uart.h"
 #include "hw_watchdog.h"
 #include "link.h"
@@ -12,21 +13,30 @@ static Link serial_link;
 static Device device;
 static NextFrame next_frame;
 
-// The main loop's frame work: the player's next frame, one frame ahead of the interrupt.
-static void refill(void*) { next_frame_refill(&next_frame, &device.player); }
+// The main loop's frame work: the player's next frame, one frame ahead of the interrupt, the readings of the
+// frame just ended to the slip detector, and the sensor's next read when its time has come.
+static void refill(void*) {
+  uint8_t run = device.player.state == SNAIL_STATE_RUN;
+  uint32_t pos = device.player.pos;
+  if (next_frame_refill(&next_frame, &device.player)) device_frame(&device, run, pos);
+  imu_service(&device.imu, pwm_frame_ticks());
+  board_tick(device.imu.state == SNAIL_IMU_OK);
+}
 
 void setup() {
   board_init();
   link_init(&serial_link);
   device_init(&device, &serial_link.counters);
-  device_boot(&device, &eeprom_hw, watchdog_caused_reset() ? SNAIL_FAULT_WATCHDOG : 0);
   uart_init();
+  twi_init();
+  board_enable_interrupts();  // the TWI's interrupt runs the probe; Timer1 is not running yet
+  imu_probe(&device.imu, &twi_hw);
+  device_boot(&device, &eeprom_hw, watchdog_caused_reset() ? SNAIL_FAULT_WATCHDOG : 0);
   next_frame_init(&next_frame);
   refill(0);
   eeprom_set_busy_hook(refill, 0);
   pwm_init(&next_frame);
   watchdog_start();
-  board_enable_interrupts();
 }
 
 void loop() {

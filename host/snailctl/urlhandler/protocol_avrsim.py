@@ -1,7 +1,7 @@
 """pyserial URL handler `avrsim://`: the real firmware ELF, run in simavr, is the device.
 
     avrsim://[<elf>][?mode=stepped|free|realtime][&eeprom=<file>][&slice_us=<us>]
-             [&isr_stats=1][&stack_paint=1][&emu=<snail-emu>][&board=uno[&reset_on_open=0][&bootloader=<hex>]]
+             [&isr_stats=1][&stack_paint=1][&imu=1][&emu=<snail-emu>][&board=uno[&reset_on_open=0][&bootloader=<hex>]]
 
 `<elf>` is relative to the working directory or absolute (`avrsim:///abs/fw.elf`); `avrsim://`
 alone means `build/firmware/snailfw.elf`. The emulator is the harness program `snail-emu` (built
@@ -12,6 +12,8 @@ Opening starts a fresh emulated chip (as a real UNO resets when its port opens);
 `isr_stats=1` times every Timer1 overflow interrupt (CPU cycles, vector taken to end of RETI, plus
 the hardware's 4-cycle interrupt response); `stack_paint=1` fills the SRAM above .bss with 0xA5
 before the firmware starts, to find the stack's high-water mark. Both are read with `stats()`.
+`imu=1` puts a virtual MPU-6050 on the TWI (A4/A5, address 0x68: the robot's accelerometer), at rest (1 g up)
+until `imu_accel()` says otherwise; `imu_answering(False)` makes it stop answering (unplugged), True again.
 `board=uno` runs the whole UNO: optiboot in the boot section with the UNO's fuses (the one `make
 harness` builds beside snail-emu, or `bootloader=<hex>`), the ELF as the application, and a reset when
 the port opens (the DTR pulse; the chip is then held in reset for its 65 ms start-up time, and the
@@ -40,6 +42,8 @@ Beyond the pyserial API:
     wire_bytes()          (bytes written to the firmware, bytes it sent) since open (stepped mode)
     resets()              board=uno: the resets and boots so far, as Reset and Boot (emu_process)
     app_flash()           (CRC-32, bytes used) of the flash below the boot section
+    imu_accel(x, y, z)    imu=1: the acceleration the sensor measures from now on, in g (x along the rail)
+    imu_answering(on)     imu=1: False makes the sensor NACK its address from now on, True answer again
 
 A Frame holds `start_cycle` (the CPU cycle of the frame's first rising edge; 16 per us) and the
 high time of each channel in ticks of 0.5 us, as measured (`ch0_ticks`, tail, D9; `ch1_ticks`,
@@ -71,9 +75,9 @@ MODES = ("stepped", "free", "realtime")
 BYTE_BITS_SIMAVR = 11                     # simavr paces a UART byte as 11 bits
 WIRE_US_PER_BYTE = 10 * 1e6 / P.BAUD      # fastest a byte can arrive: 10 bits at the protocol's baud rate
 PTY_BYTES_S = 5.0                         # wall-clock limit for reported bytes to reach the pty
-MEASURES = {"isr_stats": "--isr-stats", "stack_paint": "--stack-paint"}  # URL option: harness flag
+MEASURES = {"isr_stats": "--isr-stats", "stack_paint": "--stack-paint", "imu": "--imu"}  # URL option: harness flag
 BOARDS = ("bare", "uno")                  # board=bare: the chip alone, the application from reset
-_OPTIONS_TEXT = (f"mode={'|'.join(MODES)}, eeprom=<file>, slice_us=<us>, isr_stats=0|1, stack_paint=0|1, "
+_OPTIONS_TEXT = (f"mode={'|'.join(MODES)}, eeprom=<file>, slice_us=<us>, isr_stats=0|1, stack_paint=0|1, imu=0|1, "
                  f"emu=<{EMU_NAME}>, board=bare|uno, reset_on_open=0|1, bootloader=<hex>")
 
 
@@ -335,7 +339,8 @@ class Serial(SerialBase):
 
     def stats(self):
         """The measurements the URL turned on, now: emulated_s, and isr_count, isr_min_cycles,
-        isr_mean_cycles, isr_max_cycles (isr_stats=1), stack_used_bytes, stack_free_bytes (stack_paint=1)."""
+        isr_mean_cycles, isr_max_cycles (isr_stats=1), stack_used_bytes, stack_free_bytes (stack_paint=1),
+        imu_transactions, imu_bytes_read, imu_bytes_written, imu_awake (imu=1: the sensor's TWI traffic)."""
         self._check_open()
         out = {}
         for word, rest in self._harness.ask_lines("STATS", "AT"):
@@ -345,6 +350,9 @@ class Serial(SerialBase):
                            isr_mean_cycles=float(values[2]), isr_max_cycles=int(values[3]))
             elif word == "STACK":
                 out.update(stack_used_bytes=int(values[0]), stack_free_bytes=int(values[1]))
+            elif word == "IMU":
+                out.update(imu_transactions=int(values[0]), imu_bytes_read=int(values[1]),
+                           imu_bytes_written=int(values[2]), imu_awake=values[3] == "1")
             elif word == "AT":
                 out["emulated_s"] = int(values[0]) / CPU_HZ
             else:
@@ -368,6 +376,19 @@ class Serial(SerialBase):
         self._check_open()
         crc, used = self._harness.ask("FLASH", "FLASH").split()
         return int(crc, 16), int(used)
+
+    def imu_accel(self, x_g, y_g, z_g):
+        """imu=1: the acceleration the virtual MPU-6050 measures from now on, in g (x along the rail, + toward
+        the head); SerialException if the port has no sensor or a value is not finite."""
+        self._check_open()
+        self._harness._send(f"IMU {float(x_g)!r} {float(y_g)!r} {float(z_g)!r}")
+        self._harness.ask("NOW", "AT")   # an ERR comes first
+
+    def imu_answering(self, on):
+        """imu=1: False makes the sensor stop answering (its address not acknowledged), True answer again."""
+        self._check_open()
+        self._harness._send(f"IMU_ANSWER {1 if on else 0}")
+        self._harness.ask("NOW", "AT")
 
     def power_cut(self):
         """End the emulator at once, as if the board lost power: the EEPROM file is not saved."""
