@@ -136,7 +136,7 @@ static uint8_t status(const Device* dev, uint8_t* f) {
 
 // FEEDBACK: mode off always OK; otherwise NO_IMU without a sensor that answers, NO_TABLE without a table,
 // BAD_FEEDBACK out of range (PROTOCOL.md), else the detector (and the controller) from the next frame on.
-static uint8_t feedback(Device* dev, const uint8_t* payload) {
+static uint8_t __attribute__((noinline)) feedback(Device* dev, const uint8_t* payload) {
   SlipParams p;
   slip_parse(payload, &p);
   if (p.mode != SNAIL_FB_MODE_OFF) {

@@ -10,12 +10,24 @@ static uint8_t status_of(uint8_t msg, uint8_t len) {
   return n >= 1 ? body[0] : 0xFF;
 }
 
+// Without a sensor (the fixture probes none), a mode other than off is refused whatever else it says.
+static void payload_mode_detect_is_no_imu(void) {
+  uint8_t payload[SNAIL_FEEDBACK_REQ_SIZE] = {0};
+  uint8_t body[LINK_REPLY_BODY_MAX];
+  for (uint8_t mode = 1; mode < 4; mode++) {
+    payload[SNAIL_FEEDBACK_REQ_MODE] = mode;
+    CHECK_EQ(fx_request(SNAIL_MSG_FEEDBACK, payload, sizeof payload, body), 1);
+    CHECK_EQ(body[0], SNAIL_ST_NO_IMU);
+  }
+}
+
 static void lengths(void) {
   fx_reset();
   const uint8_t fixed[][2] = {{SNAIL_MSG_IDENTIFY, 0}, {SNAIL_MSG_BEGIN, 24}, {SNAIL_MSG_COMMIT, 0},
                               {SNAIL_MSG_START, 4}, {SNAIL_MSG_STOP, 0}, {SNAIL_MSG_STATUS, 0},
                               {SNAIL_MSG_SAVE, 5}, {SNAIL_MSG_FORGET, 0}, {SNAIL_MSG_RELEASE, 0},
-                              {SNAIL_MSG_LIVE, 12}, {SNAIL_MSG_LIVE_STATUS, 0}};
+                              {SNAIL_MSG_LIVE, 12}, {SNAIL_MSG_LIVE_STATUS, 0}, {SNAIL_MSG_FEEDBACK, 23},
+                              {SNAIL_MSG_FEEDBACK_STATUS, 0}};
   for (uint8_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++) {
     uint8_t msg = fixed[i][0];
     uint8_t size = fixed[i][1];
@@ -28,7 +40,9 @@ static void lengths(void) {
   CHECK_EQ(status_of(SNAIL_MSG_CHUNK, 3), SNAIL_ST_NO_UPLOAD);
   CHECK_EQ(status_of(SNAIL_MSG_CHUNK, 50), SNAIL_ST_NO_UPLOAD);
   CHECK_EQ(status_of(0x00, 0), SNAIL_ST_UNKNOWN_MSG);
-  CHECK_EQ(status_of(0x0D, 0), SNAIL_ST_UNKNOWN_MSG);
+  CHECK_EQ(status_of(0x0F, 0), SNAIL_ST_UNKNOWN_MSG);
+  CHECK_EQ(status_of(SNAIL_MSG_FEEDBACK, 23), SNAIL_ST_OK);  // mode off, always
+  payload_mode_detect_is_no_imu();
   CHECK_EQ(status_of(SNAIL_MSG_LIVE, 12), SNAIL_ST_NO_TABLE);
   CHECK_EQ(status_of(SNAIL_MSG_TEST_HANG, 0), SNAIL_ST_UNKNOWN_MSG);  // not a SNAILFW_TEST_HOOKS build
   CHECK_EQ(status_of(0x81, 0), SNAIL_ST_UNKNOWN_MSG);
@@ -48,8 +62,8 @@ static void identify(void) {
   CHECK_EQ(f[3], 'F');
   CHECK_EQ(f[SNAIL_IDENTIFY_REP_PROTO_VERSION], SNAIL_PROTO_VERSION);
   CHECK(le_u32(f + SNAIL_IDENTIFY_REP_BUILD_ID) == (uint32_t)SNAILFW_BUILD_ID);
-  CHECK_EQ(le_u16(f + SNAIL_IDENTIFY_REP_TABLE_CAPACITY), 144);
-  CHECK_EQ(le_u16(f + SNAIL_IDENTIFY_REP_TABLE_MAX_BYTES), 20 + 4 * 144);
+  CHECK_EQ(le_u16(f + SNAIL_IDENTIFY_REP_TABLE_CAPACITY), 128);
+  CHECK_EQ(le_u16(f + SNAIL_IDENTIFY_REP_TABLE_MAX_BYTES), 20 + 4 * 128);
   CHECK_EQ(le_u16(f + SNAIL_IDENTIFY_REP_TICK_NS), 500);
   CHECK_EQ(le_u16(f + SNAIL_IDENTIFY_REP_FRAME_US), 20000);
   CHECK(le_u32(f + SNAIL_IDENTIFY_REP_BAUD) == 115200UL);

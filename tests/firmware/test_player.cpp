@@ -73,7 +73,7 @@ static void gait_exactness(void) {
   const uint16_t periods[] = {20, 37, 100, 200};
   for (uint8_t p = 0; p < 4; p++) {
     for (uint8_t q = 0; q <= 5; q++) {
-      Gait g = {periods[p], q, 144};
+      Gait g = {periods[p], q, 128};
       if (!start_gait(&g, 0)) continue;
       uint16_t frames = (uint16_t)((75u * periods[p] + 9) / 10);  // a whole cycle, rounded up
       double worst = 0;
@@ -296,7 +296,7 @@ static void cycles(void) {
   }
   CHECK(pulses);
 
-  static const Gait g = {37, 2, 144};  // T = 3.7 s: a 277.5-frame cycle
+  static const Gait g = {37, 2, 128};  // T = 3.7 s: a 277.5-frame cycle
   for (uint8_t goal = 1; goal <= 2; goal++) {
     if (!start_gait(&g, goal)) return;
     frames = 0;
@@ -315,7 +315,7 @@ static void cycles(void) {
 }
 
 static void drift(void) {
-  static const Gait g = {37, 1, 144};
+  static const Gait g = {37, 1, 128};
   if (!start_gait(&g, 0)) return;
   uint16_t out[2];
   for (uint32_t m = 0; m < 180000UL; m++) fx_tick(out);

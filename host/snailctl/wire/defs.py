@@ -24,7 +24,7 @@ DELIMITER = 0
 
 TABLE_FORMAT = 1
 TABLE_SAMPLES_MIN = 2
-TABLE_SAMPLES_MAX = 144
+TABLE_SAMPLES_MAX = 128
 TABLE_HEADER_SIZE = 20
 TABLE_SAMPLE_UNITS_PER_TICK = 8
 TABLE_SAMPLE_MAX = 40000
@@ -62,9 +62,9 @@ TABLE_HEADER_FIELDS = ('format', 'samples', 'step', 'ramp_ticks', 'ch0_min_ticks
 TABLE_HEADER_STRUCT = '<BBIHHHHHHH'
 
 # Derived values (protocol/generate.py checks every relation between them): the only definitions.
-TABLE_BYTES_MAX = 596   # header_size + 2 * channels * samples_max
+TABLE_BYTES_MAX = 532   # header_size + 2 * channels * samples_max
 EEPROM_RECORD_SIZE = 16
-EEPROM_SAVE_WRITES_MAX = 613   # byte writes of a SAVE at most
+EEPROM_SAVE_WRITES_MAX = 549   # byte writes of a SAVE at most
 FRAME_S = FRAME_US / 1e6
 TICKS_PER_US = 1000 / TICK_NS
 REPLY_TIMEOUT_S = REPLY_TIMEOUT_MS / 1e3
