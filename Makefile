@@ -95,7 +95,12 @@ firmware-test firmware-package-check harness-selftest fuzz-smoke firmware harnes
 bench: firmware harness $(FUZZ_BIN) venv
 	@$(PY) bench/report.py
 
-bench-all: bench-firmware bench-emulator bench-hil bench-experiment bench-fuzz bench-host bench-design bench-live
+bench-all: bench-firmware bench-firmware-imu bench-emulator bench-hil bench-experiment bench-fuzz bench-host bench-design bench-live
+
+# The frame interrupt while snailfw reads its MPU-6050 (min/mean/max cycles) and a read's bus time, in simavr.
+.PHONY: bench-firmware-imu
+bench-firmware-imu: venv firmware harness
+	$(PY) bench/firmware_imu.py
 
 # The host: snailsim:// speed, a dry run as a whole process, the three start-up ratios (bench/startup.py), and the
 # video tracker's time for a 1080p frame on one core (bench/video_speed.py).

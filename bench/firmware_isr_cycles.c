@@ -116,6 +116,6 @@ int main(int argc, char** argv) {
   }
   printf("isr_worst_cycles %lu\n", all);
   printf("isr refill_worst_cycles %lu (main loop, once a frame; a frame is 320000 cycles)\n", refill_all);
-  printf("isr commit_worst_cycles %lu (COMMIT of a 596-byte table: CRC-32 and sample check)\n", commit_worst);
+  printf("isr commit_worst_cycles %lu (COMMIT of the largest table, 500 bytes: CRC-32 and sample check)\n", commit_worst);
   return all ? 0 : 1;
 }

@@ -75,7 +75,7 @@ int main(void) {
   GPIOR0 = 1;  // IDLE
   frames(5);
   GPIOR0 = 2;  // RAMP over the widest range at the largest ramp, both channels
-  load(144, ((uint32_t)144 << 24) / 2 - 1, SNAIL_TABLE_RAMP_MAX, 1000, 5000, 1000);
+  load(SNAILFW_TABLE_CAPACITY, ((uint32_t)SNAILFW_TABLE_CAPACITY << 24) / 2 - 1, SNAIL_TABLE_RAMP_MAX, 1000, 5000, 1000);
   player_start(&device.player, table_in_use(&device.tables), 0);
   frames(100);
   GPIOR0 = 3;  // RUN: zigzag samples, clamped every frame, a wrap every other frame
@@ -90,7 +90,7 @@ int main(void) {
   }
   GPIOR0 = 5;  // RUN with an odd step over the largest table
   player_release(&device.player);
-  load(144, 123456789UL, 1, 2000, 4000, 3000);
+  load(SNAILFW_TABLE_CAPACITY, 123456789UL, 1, 2000, 4000, 3000);
   player_start(&device.player, table_in_use(&device.tables), 0);
   frames(2000);
   GPIOR0 = 6;  // the main loop late: the interrupt finds no frame ready (underrun), five times
@@ -105,8 +105,8 @@ int main(void) {
   }
   GPIOR0 = 8;  // LIVE while RUN: an odd step, the head's delay slewing up and down across pos (both branches)
   player_release(&device.player);
-  load(144, 123456789UL, 1, 2000, 4000, 3000);
-  player_live(&device.player, table_in_use(&device.tables), 98765432UL, ((uint32_t)144 << 24) - 1, 1);
+  load(SNAILFW_TABLE_CAPACITY, 123456789UL, 1, 2000, 4000, 3000);
+  player_live(&device.player, table_in_use(&device.tables), 98765432UL, ((uint32_t)SNAILFW_TABLE_CAPACITY << 24) - 1, 1);
   player_start(&device.player, table_in_use(&device.tables), 0);
   frames(20);
   player_live(&device.player, table_in_use(&device.tables), 234567891UL, 12345UL, 3456789UL);

@@ -20,6 +20,7 @@ SNAILCTL = Path(PY).with_name("snailctl")
 ELF = ROOT / "build" / "firmware" / "snailfw.elf"
 FUZZ_BIN = ROOT / "build" / "fuzz" / "fuzz_device"
 OUT = ROOT / "build" / "bench.json"
+P_SAMPLE_HZ = 200   # protocol/snailproto.toml feedback.sample_hz
 
 
 def sh(*args, **kwargs):
@@ -55,7 +56,18 @@ def firmware_rows():
             row("RAM (data + bss)", ram, "bytes", ram_max),
             row("Timer1 interrupt, worst case", isr, "cycles", 400),
             row("frame refill in the main loop, worst case (vs a frame)", refill, "cycles", 320_000),
-            row("COMMIT of a 596-byte table, against one CHUNK's wire time", commit / 16_000, "ms", 62 * 10 / 115.2)]
+            row("COMMIT of a 500-byte table, against one CHUNK's wire time", commit / 16_000, "ms", 62 * 10 / 115.2)]
+
+
+def imu_rows():
+    """The frame interrupt while the MPU-6050 is read (the firmware in simavr), and a read's bus time against the
+    5 ms between reads."""
+    v = dict(line.split() for line in sh(PY, "bench/firmware_imu.py").splitlines())
+    return [row("Timer1 interrupt, worst case, sensor read at 200 Hz (avrsim)", int(v["isr_sensor_max"]), "cycles", 400),
+            row("Timer1 interrupt, mean, sensor read (avrsim)", float(v["isr_sensor_mean"]), "cycles", 400),
+            row("one sensor read on the TWI, START to STOP (simavr's timing), vs 5 ms", float(v["twi_read_mean"]) / 16,
+                "us", 5000),
+            row("sensor reads a second (feedback.sample_hz)", float(v["reads_per_s"]), "1/s", P_SAMPLE_HZ, floor=True)]
 
 
 def emulator_rows():
@@ -97,7 +109,7 @@ def video_rows():
 
 
 def main():
-    rows = firmware_rows() + emulator_rows() + fuzz_rows() + host_rows() + video_rows() + live_rows()
+    rows = firmware_rows() + imu_rows() + emulator_rows() + fuzz_rows() + host_rows() + video_rows() + live_rows()
     width = max(len(r["figure"]) for r in rows)
     print(f"{'figure':<{width}}  {'measured':>12}  {'unit':<12} {'limit':>10}  ratio")
     for r in rows:

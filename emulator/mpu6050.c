@@ -74,8 +74,19 @@ static void on_twi(struct avr_irq_t *irq, uint32_t value, void *param)
 	avr_twi_msg_irq_t m;
 	m.u.v = value;
 
-	if (m.u.twi.msg & TWI_COND_STOP)
+	if (m.u.twi.msg & TWI_COND_STOP) {
 		p->selected = 0;
+		if (p->in_txn) {
+			uint64_t d = p->avr->cycle - p->txn_start;
+			p->txn_count++;
+			p->txn_cycles += d;
+			if (!p->txn_min || d < p->txn_min)
+				p->txn_min = d;
+			if (d > p->txn_max)
+				p->txn_max = d;
+			p->in_txn = 0;
+		}
+	}
 	if (m.u.twi.msg & TWI_COND_START) {
 		/* a repeated START keeps the pointer: a driver writes it, then reads from there */
 		p->selected = 0;
@@ -83,6 +94,10 @@ static void on_twi(struct avr_irq_t *irq, uint32_t value, void *param)
 		if ((m.u.twi.addr >> 1) == p->addr && p->answering) {
 			p->selected = m.u.twi.addr;
 			p->transactions++;
+			if (!p->in_txn) {
+				p->in_txn = 1;
+				p->txn_start = p->avr->cycle;
+			}
 			ack(p);
 		}
 	}
@@ -117,6 +132,7 @@ void mpu6050_init(avr_t *avr, mpu6050_t *p, uint8_t addr7)
 	p->accel_g[2] = 1.0;   /* at rest on a level bench: 1 g up, until the host says otherwise */
 	p->temp_c = 25.0;
 	p->answering = 1;
+	p->avr = avr;
 	power_up(p);
 	p->irq = avr_alloc_irq(&avr->irq_pool, 0, 2, irq_names);
 	avr_irq_register_notify(p->irq + TWI_IRQ_OUTPUT, on_twi, p);
@@ -137,4 +153,12 @@ void mpu6050_set_answering(mpu6050_t *p, int on)
 	p->answering = on != 0;
 	if (!p->answering)
 		p->selected = 0;
+}
+
+void mpu6050_txn_stats(const mpu6050_t *p, uint64_t *count, uint64_t *min, double *mean, uint64_t *max)
+{
+	*count = p->txn_count;
+	*min = p->txn_min;
+	*max = p->txn_max;
+	*mean = p->txn_count ? (double)p->txn_cycles / (double)p->txn_count : 0.0;
 }

@@ -33,6 +33,9 @@ typedef struct mpu6050_t {
 	double temp_c;
 	int answering;             /* 0: the part ignores its address (not acknowledged), as when unplugged */
 	uint64_t transactions, bytes_read, bytes_written;
+	struct avr_t *avr;
+	int in_txn;                /* between a START that addressed the part and the STOP that ends it */
+	uint64_t txn_start, txn_count, txn_cycles, txn_min, txn_max;   /* START to STOP, in CPU cycles */
 } mpu6050_t;
 
 // Attaches the part to the AVR's TWI; its registers as after power-up (asleep).
@@ -45,6 +48,9 @@ void mpu6050_set_accel(mpu6050_t *p, double x_g, double y_g, double z_g);
 // on 0: the part stops answering (its address is not acknowledged: a master sees a NACK); on 1 it answers
 // again, its registers as they were.
 void mpu6050_set_answering(mpu6050_t *p, int on);
+
+// The bus time of the transactions addressed to the part, START to STOP, in CPU cycles: count, min, mean, max.
+void mpu6050_txn_stats(const mpu6050_t *p, uint64_t *count, uint64_t *min, double *mean, uint64_t *max);
 
 // LSB per g at the range ACCEL_CONFIG selects (16384 at +-2 g, halving with each range).
 unsigned mpu6050_lsb_per_g(const mpu6050_t *p);

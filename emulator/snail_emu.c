@@ -25,6 +25,7 @@
 //   STACK <max used> <free>          --stack-paint: stack high-water mark in bytes, same times
 //   IMU <transactions> <read> <written> <awake>   --imu: the virtual MPU-6050's TWI traffic (transactions
 //                                    addressed to it, data bytes read and written) and 1 if not asleep, same times
+//   TWI <count> <min> <mean> <max>   --imu: the bus time of those transactions, START to STOP, in CPU cycles
 // stdin (control):
 //   RUN <us> [<pty_bytes_read> [<until_written>]]   stepped mode: emulate <us> more microseconds, first
 //                                    waiting until the host's bytes (counted since start) have been read;
@@ -135,6 +136,13 @@ static void report_stats(void)
 		fprintf(h.ctl, "IMU %llu %llu %llu %d\n", (unsigned long long)h.imu.transactions,
 				(unsigned long long)h.imu.bytes_read, (unsigned long long)h.imu.bytes_written,
 				!(h.imu.regs[MPU6050_REG_PWR_MGMT_1] & MPU6050_PWR_SLEEP));
+	if (h.imu_on) {
+		uint64_t n, lo, hi;
+		double mean;
+		mpu6050_txn_stats(&h.imu, &n, &lo, &mean, &hi);
+		fprintf(h.ctl, "TWI %llu %llu %.1f %llu\n", (unsigned long long)n, (unsigned long long)lo, mean,
+				(unsigned long long)hi);
+	}
 }
 
 // Ends the process: measurements, then the farewell line (if any), then the EEPROM file (if save).

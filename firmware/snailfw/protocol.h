@@ -25,7 +25,7 @@
 
 #define SNAIL_TABLE_FORMAT 1
 #define SNAIL_TABLE_SAMPLES_MIN 2
-#define SNAIL_TABLE_SAMPLES_MAX 128
+#define SNAIL_TABLE_SAMPLES_MAX 120
 #define SNAIL_TABLE_HEADER_SIZE 20
 #define SNAIL_TABLE_SAMPLE_UNITS_PER_TICK 8
 #define SNAIL_TABLE_SAMPLE_MAX 40000UL
@@ -37,7 +37,7 @@
 #define SNAIL_TABLE_PULSE_MAX_TICKS 5000
 #define SNAIL_TABLE_CHANNELS 2
 #define SNAIL_TABLE_RAM_BUDGET_BYTES 1200
-#define SNAIL_TABLE_BYTES_MAX 532  // header_size + 2 * channels * samples_max
+#define SNAIL_TABLE_BYTES_MAX 500  // header_size + 2 * channels * samples_max
 
 // Table header field offsets (bytes from the start of the table).
 #define SNAIL_HDR_FORMAT 0  // u8
@@ -138,7 +138,7 @@
 #define SNAIL_EEPROM_REC_TABLE_CRC32 10  // u32
 #define SNAIL_EEPROM_REC_RECORD_CRC16 14  // u16
 #define SNAIL_EEPROM_RECORD_SIZE 16
-#define SNAIL_EEPROM_SAVE_WRITES_MAX 549  // byte writes of a SAVE at most
+#define SNAIL_EEPROM_SAVE_WRITES_MAX 517  // byte writes of a SAVE at most
 
 // Fault bits in STATUS.faults.
 #define SNAIL_FAULT_CLAMPED (1u << 0)

@@ -8,7 +8,7 @@
 #include "link.h"
 
 // The bytes of a whole table (header + body), produced one at a time so that no copy of a
-// 532-byte table is needed in the AVR's 2 KB of RAM.
+// 500-byte table is needed in the AVR's 2 KB of RAM.
 struct TableSource {
   uint16_t len;
   uint8_t (*byte_at)(const void* ctx, uint16_t offset);

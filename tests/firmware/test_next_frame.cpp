@@ -58,9 +58,9 @@ static void board_reset(void) {
   refill();
 }
 
-// The largest table (128 samples a channel, 532 bytes: a SAVE of 549 writes, 1.8 s), 300 frames a cycle.
+// The largest table (120 samples a channel, 500 bytes: a SAVE of 517 writes, 1.7 s), 300 frames a cycle.
 static uint16_t wave(const void*, uint8_t ch, uint8_t k) { return (uint16_t)(8u * (2000u + 7u * k + 500u * ch)); }
-static const TableSpec big = {128, ((uint32_t)128 << 24) / 300, 50, {1000, 1000}, {5000, 5000}, {3000, 3000}, wave, 0};
+static const TableSpec big = {120, ((uint32_t)120 << 24) / 300, 50, {1000, 1000}, {5000, 5000}, {3000, 3000}, wave, 0};
 
 // Plays the big table for `frames` frames after START, with a SAVE (autorun) sent at frame save_at (0: none).
 static uint32_t play(uint16_t frames, uint16_t save_at, uint32_t* save_frames) {
@@ -145,13 +145,13 @@ static void save_leaves_playback_undisturbed(void) {
   CHECK_EQ(underruns, 0);
   yield_in_writes = true;
   uint32_t with_save = play(300, 40, &save_frames);
-  CHECK(save_frames >= 85);  // the SAVE took 1.8 s of frames (90) (549 writes of 3.3 ms)...
+  CHECK(save_frames >= 80);  // the SAVE took 1.7 s of frames (85: 517 writes of 3.3 ms)...
   CHECK_EQ(underruns, 0);
   CHECK_EQ(fx_device.player.faults & SNAIL_FAULT_UNDERRUN, 0);
   CHECK(with_save == plain);  // ...and every frame is the one the plain run played
   yield_in_writes = false;    // a SAVE that blocks the main loop, as before the busy hook
   uint32_t blocked = play(300, 40, &save_frames);
-  CHECK(underruns >= 85);
+  CHECK(underruns >= 80);
   CHECK(blocked != plain);
   CHECK_EQ(fx_device.player.faults & SNAIL_FAULT_UNDERRUN, SNAIL_FAULT_UNDERRUN);
 }

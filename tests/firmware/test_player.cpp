@@ -73,7 +73,7 @@ static void gait_exactness(void) {
   const uint16_t periods[] = {20, 37, 100, 200};
   for (uint8_t p = 0; p < 4; p++) {
     for (uint8_t q = 0; q <= 5; q++) {
-      Gait g = {periods[p], q, 128};
+      Gait g = {periods[p], q, 120};
       if (!start_gait(&g, 0)) continue;
       uint16_t frames = (uint16_t)((75u * periods[p] + 9) / 10);  // a whole cycle, rounded up
       double worst = 0;
@@ -296,7 +296,7 @@ static void cycles(void) {
   }
   CHECK(pulses);
 
-  static const Gait g = {37, 2, 128};  // T = 3.7 s: a 277.5-frame cycle
+  static const Gait g = {37, 2, 120};  // T = 3.7 s: a 277.5-frame cycle
   for (uint8_t goal = 1; goal <= 2; goal++) {
     if (!start_gait(&g, goal)) return;
     frames = 0;
@@ -304,9 +304,10 @@ static void cycles(void) {
       fx_tick(out);
       frames++;
     }
-    // ceil(goal * 277.5) frames at phases below goal cycles (the rounded step makes the cycle a hair
-    // shorter than 277.5 frames), then the closing frame at phase goal exactly: sample 0.
-    CHECK_EQ(frames, goal == 1 ? 279 : 556);
+    // ceil(goal * 277.50001) frames at phases below goal cycles (the step, 120 << 25 / 555 = 7255012.3
+    // rounded down, makes the cycle a hair longer than 277.5 frames), then the closing frame at phase goal
+    // exactly: sample 0.
+    CHECK_EQ(frames, goal == 1 ? 279 : 557);
     CHECK(fx_device.player.cycles_done == goal);
     uint16_t first[2] = {gait_sample(&g, 0, 0), gait_sample(&g, 1, 0)};
     CHECK_EQ(out[0], (uint16_t)((first[0] + 4) / 8));
@@ -315,7 +316,7 @@ static void cycles(void) {
 }
 
 static void drift(void) {
-  static const Gait g = {37, 1, 128};
+  static const Gait g = {37, 1, 120};
   if (!start_gait(&g, 0)) return;
   uint16_t out[2];
   for (uint32_t m = 0; m < 180000UL; m++) fx_tick(out);

@@ -36,7 +36,7 @@ static uint16_t first_pulse(void) {
 
 static void good_uploads(void) {
   static const RampCtx ctx = {2000, 0, 0};
-  const uint8_t sizes[] = {2, 3, 12, 13, 100, 127, 128};
+  const uint8_t sizes[] = {2, 3, 12, 13, 100, 119, 120};
   for (uint8_t i = 0; i < sizeof sizes; i++) {
     fx_reset();
     TableSpec spec = make_spec(sizes[i], &ctx);
@@ -63,11 +63,11 @@ static void keeps_previous(uint8_t (*bad)(const TableSource* b), uint8_t want) {
   static const RampCtx a_ctx = {2000, 0, 0};
   static const RampCtx b_ctx = {2500, 0, 0};
   fx_reset();
-  TableSpec a = make_spec(128, &a_ctx);
+  TableSpec a = make_spec(120, &a_ctx);
   TableSource a_src = fx_spec_source(&a);
   CHECK_EQ(fx_upload(&a_src), SNAIL_ST_OK);
   uint32_t a_crc = fx_source_crc32(&a_src);
-  TableSpec b = make_spec(128, &b_ctx);
+  TableSpec b = make_spec(120, &b_ctx);
   TableSource b_src = fx_spec_source(&b);
   CHECK_EQ(bad(&b_src), want);
   CHECK(status_crc32() == a_crc);
@@ -108,14 +108,14 @@ static uint8_t wrong_crc(const TableSource* b) {
 
 static uint8_t poisoned(const TableSource*) {
   static const RampCtx p_ctx = {2500, 40001, 77};
-  TableSpec p = make_spec(128, &p_ctx);
+  TableSpec p = make_spec(120, &p_ctx);
   TableSource src = fx_spec_source(&p);
   return fx_upload(&src);
 }
 
 static uint8_t limit_sample(const TableSource*) {
   static const RampCtx p_ctx = {2500, 40000, 77};  // the largest sample is fine
-  TableSpec p = make_spec(128, &p_ctx);
+  TableSpec p = make_spec(120, &p_ctx);
   TableSource src = fx_spec_source(&p);
   return fx_upload(&src) == SNAIL_ST_OK ? SNAIL_ST_OK : 0xFF;
 }
@@ -162,7 +162,7 @@ static void __attribute__((noinline)) bad_limits(const TableSpec* s) {
 static void bad_headers(void) {
   static const RampCtx ctx = {2000, 0, 0};
   fx_reset();
-  TableSpec s = make_spec(128, &ctx);
+  TableSpec s = make_spec(120, &ctx);
   CHECK_EQ(header_status(s), SNAIL_ST_OK);
   bad_format();
   TableSpec t = s;
@@ -171,11 +171,11 @@ static void bad_headers(void) {
   t.n = 145;
   CHECK_EQ(header_status(t), SNAIL_ST_BAD_HEADER);
   t = s;
-  t.step = (((uint32_t)128 << 24) + 65534UL) / 65535UL;  // 65535 frames a cycle
+  t.step = (((uint32_t)120 << 24) + 65534UL) / 65535UL;  // 65535 frames a cycle
   CHECK_EQ(header_status(t), SNAIL_ST_OK);
   t.step--;
   CHECK_EQ(header_status(t), SNAIL_ST_BAD_HEADER);
-  t.step = (uint32_t)128 << 23;  // two frames a cycle
+  t.step = (uint32_t)120 << 23;  // two frames a cycle
   CHECK_EQ(header_status(t), SNAIL_ST_OK);
   t.step++;
   CHECK_EQ(header_status(t), SNAIL_ST_BAD_HEADER);
@@ -239,7 +239,7 @@ void suite_table(void) {
   keeps_previous(commit_while_running, SNAIL_ST_BUSY);
   fx_reset();
   static const RampCtx ctx = {2000, 0, 0};
-  TableSpec s = make_spec(128, &ctx);
+  TableSpec s = make_spec(120, &ctx);
   TableSource src = fx_spec_source(&s);
   CHECK_EQ(limit_sample(&src), SNAIL_ST_OK);
   bad_headers();

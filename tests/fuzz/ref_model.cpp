@@ -131,7 +131,7 @@ int ref_tick(RefPlayer* p, uint32_t out[2]) {
 // ---- Dispatcher (PROTOCOL.md "Requests, replies", "Uploading a table").
 int ref_header_status(const uint8_t* h) {
   uint64_t n = h[1], step = ref_u32(h + 2), ramp = ref_u16(h + 6);
-  if (h[0] != 1 || n < 2 || n > 144) return SNAIL_ST_BAD_HEADER;
+  if (h[0] != 1 || n < 2 || n > 120) return SNAIL_ST_BAD_HEADER;
   uint64_t wrap = n << 24;
   if (step * 65535 < wrap || step > wrap / 2) return SNAIL_ST_BAD_HEADER;  // 2..65535 frames
   if (ramp < 1 || ramp > 50) return SNAIL_ST_BAD_HEADER;
@@ -153,6 +153,10 @@ static int request_len_ok(uint8_t msg, size_t len) {
 #ifdef SNAIL_MSG_LIVE
     case SNAIL_MSG_LIVE: return len == 12;
     case SNAIL_MSG_LIVE_STATUS: return len == 0;
+#endif
+#ifdef SNAIL_MSG_FEEDBACK
+    case SNAIL_MSG_FEEDBACK: return len == 23;
+    case SNAIL_MSG_FEEDBACK_STATUS: return len == 0;
 #endif
 #ifdef SNAIL_MSG_SAVE
     case SNAIL_MSG_SAVE: return len == 5;
@@ -242,14 +246,19 @@ static size_t identify(uint8_t* f) {
   put32(f, SNAIL_MAGIC);
   f[4] = SNAIL_PROTO_VERSION;
   put32(f + 5, 0);  // build id: the fuzz build passes none
-  put16(f + 9, 144);
-  put16(f + 11, 20 + 4 * 144);
+  put16(f + 9, 120);
+  put16(f + 11, 20 + 4 * 120);
   put16(f + 13, 500);
   put16(f + 15, 20000);
   put32(f + 17, 115200);
   f[21] = 48;
   f[22] = 2;
+#ifdef SNAIL_MSG_FEEDBACK
+  f[23] = 0;  // sensors: the fuzz target probes no bus
+  return 24;
+#else
   return 23;
+#endif
 }
 
 static size_t status(const RefDevice* d, uint8_t* f) {
@@ -270,7 +279,14 @@ static size_t status(const RefDevice* d, uint8_t* f) {
   put32(f + 24, d->has_saved ? d->saved_crc : 0);
   f[28] = (uint8_t)(d->has_saved && d->saved_autorun);
   f[29] = d->boot;
+#ifdef SNAIL_MSG_FEEDBACK
+  f[30] = SNAIL_IMU_NONE;
+  put16(f + 31, 0);  // slip_events: no sensor, no detection
+  put32(f + 33, 0);  // slip_um
+  return 37;
+#else
   return 30;
+#endif
 #else
   return 24;
 #endif
@@ -288,6 +304,19 @@ static int save(RefDevice* d, const uint8_t* pl, uint8_t* f) {
   d->saved_crc = d->in_use_crc;
   put32(f, d->saved_crc);
   return SNAIL_ST_OK;
+}
+#endif
+
+#ifdef SNAIL_MSG_FEEDBACK
+// Without a sensor (PROTOCOL.md): mode off is always OK, any other mode NO_IMU; the status shows no sensor,
+// nothing read, nothing evaluated, and the player's step.
+static int feedback(const uint8_t* pl) { return pl[0] == SNAIL_FB_MODE_OFF ? SNAIL_ST_OK : SNAIL_ST_NO_IMU; }
+
+static size_t feedback_status(const RefDevice* d, uint8_t* f) {
+  for (int i = 0; i < 28; i++) f[i] = 0;
+  f[1] = SNAIL_IMU_NONE;
+  put32(f + 24, (uint32_t)d->player.live_step);
+  return 28;
 }
 #endif
 
@@ -338,6 +367,12 @@ size_t ref_execute(RefDevice* d, uint8_t msg, const uint8_t* pl, size_t len, uin
     st = live(d, pl);
   } else if (msg == SNAIL_MSG_LIVE_STATUS) {
     n = live_status(d, f);
+#endif
+#ifdef SNAIL_MSG_FEEDBACK
+  } else if (msg == SNAIL_MSG_FEEDBACK) {
+    st = feedback(pl);
+  } else if (msg == SNAIL_MSG_FEEDBACK_STATUS) {
+    n = feedback_status(d, f);
 #endif
 #ifdef SNAIL_MSG_SAVE
   } else if (msg == SNAIL_MSG_SAVE) {

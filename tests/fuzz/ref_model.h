@@ -5,7 +5,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define REF_TABLE_MAX (20 + 4 * 144)
+#define REF_TABLE_MAX (20 + 4 * 120)
 #define REF_WIRE_MAX 64
 
 // CRC-32 (zlib) from a table built at run time (the firmware builds its own at compile time): "123456789" gives 0xCBF43926.
@@ -43,7 +43,7 @@ struct RefPlayer {
   uint32_t table_crc;
   // Its header fields and samples, read once at START (the table does not change while it plays).
   uint64_t n, step, ramp, wrap, lo[2], hi[2];
-  uint32_t s[2][144];
+  uint32_t s[2][120];
   // The live parameters (LIVE): the committed table's step and no delay (slew 0) until a LIVE; START keeps them.
   uint64_t live_step, delay, delay_target, slew;
 };

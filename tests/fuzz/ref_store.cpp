@@ -9,7 +9,7 @@ int ref_record_verdict(const uint8_t* image, uint32_t* crc, int* autorun, uint32
   if (image[1] != 1 || ref_crc16(image, 14) != ref_u16(image + 14)) return SNAIL_BOOT_CORRUPT;
   const uint8_t* table = image + 16;
   size_t length = ref_u16(image + 8);
-  if (table[1] > 144 || length != ref_table_len(table[1])) return SNAIL_BOOT_CORRUPT;
+  if (table[1] > 120 || length != ref_table_len(table[1])) return SNAIL_BOOT_CORRUPT;
   if (ref_crc32(table, length) != ref_u32(image + 10)) return SNAIL_BOOT_CORRUPT;
   if (ref_header_status(table) != SNAIL_ST_OK) return SNAIL_BOOT_CORRUPT;
   for (size_t i = 20; i < length; i += 2) {

@@ -340,7 +340,8 @@ class Serial(SerialBase):
     def stats(self):
         """The measurements the URL turned on, now: emulated_s, and isr_count, isr_min_cycles,
         isr_mean_cycles, isr_max_cycles (isr_stats=1), stack_used_bytes, stack_free_bytes (stack_paint=1),
-        imu_transactions, imu_bytes_read, imu_bytes_written, imu_awake (imu=1: the sensor's TWI traffic)."""
+        imu_transactions, imu_bytes_read, imu_bytes_written, imu_awake (imu=1: the sensor's TWI traffic),
+        twi_transactions, twi_min_cycles, twi_mean_cycles, twi_max_cycles (imu=1: its bus time, START to STOP)."""
         self._check_open()
         out = {}
         for word, rest in self._harness.ask_lines("STATS", "AT"):
@@ -353,6 +354,9 @@ class Serial(SerialBase):
             elif word == "IMU":
                 out.update(imu_transactions=int(values[0]), imu_bytes_read=int(values[1]),
                            imu_bytes_written=int(values[2]), imu_awake=values[3] == "1")
+            elif word == "TWI":
+                out.update(twi_transactions=int(values[0]), twi_min_cycles=int(values[1]),
+                           twi_mean_cycles=float(values[2]), twi_max_cycles=int(values[3]))
             elif word == "AT":
                 out["emulated_s"] = int(values[0]) / CPU_HZ
             else:

@@ -27,7 +27,7 @@ def test_connect_polls_identify_through_the_boot_delay():
     port = ports.open_port("snailsim://?boot_ms=1000").serial
     dev = BoardClient(port, observer=port.observer)
     info = dev.connect()
-    assert info["magic"] == 0x464C4E53 and info["table_capacity"] == 144
+    assert info["magic"] == 0x464C4E53 and info["table_capacity"] == 120
     assert 1.0 <= port.clock_s < 1.3                  # polled every 0.2 s, no fixed sleep
     assert dev.link.frames == 1 and dev.link.retransmits == 0
     assert port.received_bytes() == encode_frame(0, Msg.IDENTIFY) * 6  # 5 lost while it booted

@@ -221,7 +221,7 @@ def test_calibration_command(cal_file):
 
 def test_board_commands_on_the_simulator():
     info = json.loads(invoke("info", "--port", "snailsim://", "--json").stdout)
-    assert info["proto_version"] == 1 and info["table_capacity"] == 144
+    assert info["proto_version"] == 1 and info["table_capacity"] == 120
     status = invoke("status", "--port", "snailsim://")
     assert status.exit_code == 0 and "IDLE" in status.stdout
     stop = json.loads(invoke("stop", "--port", "snailsim://", "--json").stdout)

@@ -18,7 +18,7 @@ def invoke(*args, env=None):
 def test_export_writes_the_built_in_gait_and_run_plays_its_table(tmp_path):
     path = tmp_path / "c.csv"
     result = invoke("gait", "export", "--waveform", "cosine-line", "--phase", "3T/4", "--period", "8", "-o", path)
-    assert result.exit_code == 0 and result.stdout == f"wrote gait file {path}: 144 knots, cubic, cycle 12 s\n"
+    assert result.exit_code == 0 and result.stdout == f"wrote gait file {path}: 120 knots, cubic, cycle 12 s\n"
     built_in = build.build_table(Gait("cosine-line", 8.0, phase_s=6.0), calibration.DEFAULT)
     assert build.build_table(gaitfile.load(path), calibration.DEFAULT).to_bytes() == built_in.to_bytes()
     run = json.loads(invoke("run", "--dry-run", "--gait", path, "--json").stdout)
@@ -35,8 +35,8 @@ def test_optimize_prints_both_gaits_and_writes_the_file(tmp_path):
     assert lines[2].split() == ["optimised", "gait", "66.667", "200.00", "3.0000"]
     assert lines[3].split() == ["cosine-line,", "phi", "=", "0.5", "T", "42.441", "127.32", "3.0000"]
     assert lines[4].split() == ["ratio", "1.571", "1.571", "1.0000"]
-    assert lines[-1] == f"wrote gait file {path}: 3 knots, linear, cycle 0.96 s"
-    assert gaitfile.load(path).cycle_s == 0.96
+    assert lines[-1] == f"wrote gait file {path}: 3 knots, linear, cycle 0.6 s"
+    assert gaitfile.load(path).cycle_s == 0.6   # 30 frames, a divisor of the table's 120 samples
 
 
 def test_optimize_json_gives_both_gaits_numbers(tmp_path):

@@ -33,7 +33,7 @@ def upload(board, table, seq=10):
 def test_identify(board):
     status, f = board.ask(0, Msg.IDENTIFY)
     assert status == Status.OK and f["magic"] == 0x464C4E53 and f["proto_version"] == 1
-    assert (f["table_capacity"], f["table_max_bytes"], f["chunk_data_max"], f["channels"]) == (144, 596, 48, 2)
+    assert (f["table_capacity"], f["table_max_bytes"], f["chunk_data_max"], f["channels"]) == (120, 500, 48, 2)
 
 
 def test_boot_delay_loses_early_bytes():
@@ -110,7 +110,7 @@ def test_begin_chunk_commit_validation(board):
     bad = dict(hdr, ch0_home_ticks=hdr["ch0_max_ticks"] + 1)
     assert ask(4, Msg.BEGIN, table_crc32=0, header=_header(bad))[0] == Status.BAD_LIMITS
     assert ask(5, Msg.CHUNK, index=0, data=t.chunks()[0])[0] == Status.NO_UPLOAD
-    assert ask(6, Msg.BEGIN, table_crc32=t.crc32, header=t.header_bytes()) == (Status.OK, {"chunks": 12})
+    assert ask(6, Msg.BEGIN, table_crc32=t.crc32, header=t.header_bytes()) == (Status.OK, {"chunks": 10})
     chunks = t.chunks()
     assert ask(7, Msg.CHUNK, index=1, data=chunks[1])[0] == Status.BAD_CHUNK      # out of order
     assert ask(8, Msg.CHUNK, index=0, data=chunks[0][:47])[0] == Status.BAD_CHUNK  # short

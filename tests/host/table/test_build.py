@@ -26,7 +26,7 @@ def _with(cal, ch, **changes):
 def test_default_table_header():
     table = build.build_table(Gait("cosine-line"), CAL)
     h = parse_header(table.header_bytes())
-    assert h["samples"] == 144 and h["step"] == round(144 * 2**24 * 0.02 / 15) == 3221225
+    assert h["samples"] == 120 and h["step"] == round(120 * 2**24 * 0.02 / 15) == 2684355
     assert h["ramp_ticks"] == 20
     assert (h["ch0_min_ticks"], h["ch0_max_ticks"], h["ch0_home_ticks"]) == (1600, 4400, 3000)
     assert (h["ch1_min_ticks"], h["ch1_max_ticks"], h["ch1_home_ticks"]) == (1600, 4400, 3000)

@@ -26,7 +26,7 @@ def exact_us(gait, t):
 
 
 def test_a_gait_with_its_corners_on_the_samples_is_played_to_the_tick():
-    t = np.array([0, 48, 96]) * (0.96 / 144)
+    t = np.array([0, 40, 80]) * (0.96 / 120)
     gait = KnotGait(tuple(t), (81.0, 145.0, 81.0), (145.0, 81.0, 81.0), 0.96)
     table = build.build_table(gait, CAL)
     fractions = np.linspace(0, 1, 2001)[:-1]
@@ -49,12 +49,12 @@ def test_a_gait_too_sharp_for_the_table_is_refused_with_the_samples_it_needs():
     with pytest.raises(UsageError) as e:
         build.build_table(gait, CAL)
     text = str(e.value)
-    assert text.startswith("the gait in sharp.toml needs about 2304 samples per channel to be played within 1 us, "
-                           "but the table holds 144 (with them it would miss by ")
-    assert text.endswith("us): put its corners at multiples of the cycle / 144 (0.006944 s) or round them off.")
-    # the number is the fewest (of 144 x 2^k) that would do
-    assert knot_table.miss_us(gait, CAL, knot_table._ideal_samples(gait, CAL, 2304)) <= knot_table.TOLERANCE_US
-    assert knot_table.miss_us(gait, CAL, knot_table._ideal_samples(gait, CAL, 1152)) > knot_table.TOLERANCE_US
+    assert text.startswith("the gait in sharp.toml needs about 1920 samples per channel to be played within 1 us, "
+                           "but the table holds 120 (with them it would miss by ")
+    assert text.endswith("us): put its corners at multiples of the cycle / 120 (0.008333 s) or round them off.")
+    # the number is the fewest (of 120 x 2^k) that would do
+    assert knot_table.miss_us(gait, CAL, knot_table._ideal_samples(gait, CAL, 1920)) <= knot_table.TOLERANCE_US
+    assert knot_table.miss_us(gait, CAL, knot_table._ideal_samples(gait, CAL, 960)) > knot_table.TOLERANCE_US
 
 
 def test_a_file_gait_leaving_the_limits_or_too_fast_is_refused():

@@ -16,7 +16,7 @@ from golden.eeprom_images import image, small_table
 
 @pytest.fixture(scope="module")
 def big():
-    """The largest table: 144 samples, 596 bytes (the record then spans bytes 0..611)."""
+    """The largest table: 120 samples, 500 bytes (the record then spans bytes 0..515)."""
     return build.build_table(Gait("cosine-line"), calibration.DEFAULT)
 
 
@@ -27,10 +27,10 @@ def saved(table, autorun=False, cycles=0, old=wire_eeprom.ERASED):
 def test_record_layout_follows_the_generated_struct(big):
     rec = wire_eeprom.record_bytes(big, True, 12345)
     data = big.to_bytes()
-    assert len(rec) == 16 + len(data) == 612 and rec[16:] == data
+    assert len(rec) == 16 + len(data) == 516 and rec[16:] == data
     fields = dict(zip(P.EEPROM_RECORD_FIELDS, struct.unpack_from(P.EEPROM_RECORD_STRUCT, rec)))
     assert fields == {"magic": 0x5E, "version": 1, "flags": 1, "reserved": 0, "cycles": 12345,
-                      "length": 596, "table_crc32": zlib.crc32(data), "record_crc16": crc16(rec[:14])}
+                      "length": 500, "table_crc32": zlib.crc32(data), "record_crc16": crc16(rec[:14])}
     assert wire_eeprom.record_bytes(big, False, 0)[2] == 0
 
 
