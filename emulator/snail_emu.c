@@ -25,6 +25,7 @@
 //   STACK <max used> <free>          --stack-paint: stack high-water mark in bytes, same times
 //   IMU <transactions> <read> <written> <awake>   --imu: the virtual MPU-6050's TWI traffic (transactions
 //                                    addressed to it, data bytes read and written) and 1 if not asleep, same times
+//   TWI <count> <min> <mean> <max>   --imu: the bus time of those transactions, START to STOP, in CPU cycles
 // stdin (control):
 //   RUN <us> [<pty_bytes_read> [<until_written>]]   stepped mode: emulate <us> more microseconds, first
 //                                    waiting until the host's bytes (counted since start) have been read;
@@ -34,6 +35,8 @@
 //   NOW | SAVE_EEPROM | FLASH | BOOT_FLASH | QUIT (save EEPROM, exit) | CUT (exit at once: a power cut, no save)
 //   STATS                            the ISR, STACK and IMU lines of the measurements on, then AT
 //   IMU <x_g> <y_g> <z_g>            --imu: the acceleration the MPU-6050 measures from now on, in g
+//   IMU_ANSWER 0|1                   --imu: 0 makes the MPU-6050 stop answering (its address NACKed, as if
+//                                    unplugged), 1 makes it answer again
 //
 // --imu: a virtual MPU-6050 at 0x68 on the TWI (A4 SDA, A5 SCL), as a GY-521 on the robot's body (mpu6050.h).
 #include <errno.h>
@@ -133,6 +136,13 @@ static void report_stats(void)
 		fprintf(h.ctl, "IMU %llu %llu %llu %d\n", (unsigned long long)h.imu.transactions,
 				(unsigned long long)h.imu.bytes_read, (unsigned long long)h.imu.bytes_written,
 				!(h.imu.regs[MPU6050_REG_PWR_MGMT_1] & MPU6050_PWR_SLEEP));
+	if (h.imu_on) {
+		uint64_t n, lo, hi;
+		double mean;
+		mpu6050_txn_stats(&h.imu, &n, &lo, &mean, &hi);
+		fprintf(h.ctl, "TWI %llu %llu %.1f %llu\n", (unsigned long long)n, (unsigned long long)lo, mean,
+				(unsigned long long)hi);
+	}
 }
 
 // Ends the process: measurements, then the farewell line (if any), then the EEPROM file (if save).
@@ -192,6 +202,18 @@ static void run_command(char *line)
 		h.granted += us * EMU_CYCLES_PER_US;
 		if (h.granted <= h.avr->cycle)
 			grant_done();
+	} else if (strncmp(line, "IMU_ANSWER ", 11) == 0) {
+		int on;
+		char end;
+		if (!h.imu_on) {
+			fprintf(h.ctl, "ERR IMU_ANSWER needs --imu\n");
+			fflush(h.ctl);
+		} else if (sscanf(line, "IMU_ANSWER %d %c", &on, &end) != 1 || (on != 0 && on != 1)) {
+			fprintf(h.ctl, "ERR IMU_ANSWER takes 0 or 1: %s\n", line);
+			fflush(h.ctl);
+		} else {
+			mpu6050_set_answering(&h.imu, on);
+		}
 	} else if (strncmp(line, "IMU ", 4) == 0) {
 		double g[3];
 		char end;
