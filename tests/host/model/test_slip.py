@@ -59,33 +59,30 @@ def test_a_gait_that_walks_nowhere_is_refused():
         slip.body_window(_table(10.0, 0.0, "cosine"), calib.DEFAULT, None)
 
 
-def test_slip_per_cycle_is_zero_when_slow_and_positive_when_inertia_wins():
+def test_played_slip_is_zero_when_slow_and_grows_when_inertia_wins():
     rob = robots.load("slippery")
-    gait = Gait("cosine-line", 3.0, A, B, 1.5)
-    short, travel = slip.slip_per_cycle(gait, rob)
-    assert travel == pytest.approx(2 * A, abs=0.05)
-    assert abs(short) < 1e-6
-    fast, _ = slip.slip_per_cycle(slip.at_period(gait, 0.9), rob)
-    assert fast > 3.0
+    (slow, travel), (fast, _) = slip.played_slips([Gait("cosine-line", T, A, B, T / 2) for T in (3.0, 1.0)],
+                                                  calib.DEFAULT, rob)
+    assert travel == pytest.approx(2 * A, abs=0.2)   # the massless robot on the played pulses: Eq. 3's 2A
+    assert abs(slow) < 0.01
+    assert fast > 2.0
 
 
 def test_fastest_without_slip_finds_the_onset_of_a_known_slip_curve(monkeypatch):
-    """The search against a slip curve whose onset is known in closed form: 0 above T0, growing below it."""
-    T0 = 1.0837
-    calls = []
+    """The search against a slip curve whose onset is known in closed form: 0 above T0, growing linearly below it."""
+    T0 = 1.2437
 
-    def curve(gait, robot, servos=None, step_s=None):
-        calls.append(gait.period_s)
-        return max(0.0, 20.0 * (T0 - gait.period_s)), 58.0
-    monkeypatch.setattr(slip, "slip_per_cycle", curve)
-    gait = Gait("cosine-line", 1.5, A, B, 0.75)
-    found = slip.fastest_without_slip(gait, None, 0.6, 3.0)
-    onset = T0 - slip.SLIP_THRESHOLD_MM / 20.0     # where the curve crosses the threshold
-    assert onset <= found <= onset * (1 + slip.PERIOD_TOLERANCE)
-    assert len(calls) < 12 + 20
+    def curve(gaits, calibration, robot):
+        return [(max(0.0, 20.0 * (T0 - g.period_s)), 58.0) for g in gaits]
+    monkeypatch.setattr(slip, "played_slips", curve)
+    found = slip.fastest_without_slip(Gait("cosine-line", 1.5, A, B, 0.75), None, 0.6, 3.0)
+    onset = T0 - slip.SLIP_THRESHOLD_MM / 20.0
+    fine_step = (3.0 / 0.6) ** (1 / (slip.GRID_POINTS - 1) ** 2)    # the second grid's ratio between neighbours
+    # the chord of a convex curve crosses the threshold after it: at the onset or within one step of the fine grid
+    assert onset <= found <= onset * fine_step
 
 
 def test_fastest_without_slip_refuses_a_gait_that_always_slips():
     rob = robots.load("slippery")
     with pytest.raises(UsageError, match="slips"):
-        slip.fastest_without_slip(Gait("cosine-line", 0.8, A, B, 0.4), rob, 0.5, 0.8, grid=3)
+        slip.fastest_without_slip(Gait("cosine-line", 0.9, A, B, 0.45), rob, 0.85, 0.95, grid=2)
