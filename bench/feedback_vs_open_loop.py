@@ -48,14 +48,14 @@ def main(cycles):
             floor = slip.friction_scaled(nominal, k)
             path = Path(tmp) / f"floor-{k:g}.toml"
             path.write_text(robots.to_toml(floor))
-            fastest = slip.fastest_without_slip(gait(1.0), floor, 0.5, 4.0)
+            fastest = slip.fastest_without_slip(gait(1.0), floor, 0.7, 3.0)
             record = feedback_run(path, START_S if k <= 1.0 else 1.0, cycles)
             last = record.feedback_cycles[-10:]
             settled = statistics.median(c.period_s for c in last)
-            slipped = sum(max(0.0, slip.slip_per_cycle(gait(c.period_s), floor)[0]) for c in last)
-            rows.append((k, fastest, settled, slipped / (2 * A * len(last)), record.feedback))
+            (slipped, travel), = slip.played_slips([gait(settled)], calibration.DEFAULT, floor)
+            rows.append((k, fastest, settled, max(0.0, slipped) / travel, record.feedback))
             print(f"floor x{k:g}: fastest without slip {fastest:.3f} s; feedback settled at {settled:.3f} s "
-                  f"({settled / fastest - 1:+.1%}), its last 10 cycles slip {rows[-1][3]:.2%} of the travel "
+                  f"({settled / fastest - 1:+.1%}), where it slips {rows[-1][3]:.2%} of the travel "
                   f"(model), the board counted {record.feedback['slip_events']} events, {record.feedback['slip_mm']:.1f} mm",
                   flush=True)
     safe = max(r[1] for r in rows)

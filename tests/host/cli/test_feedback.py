@@ -39,7 +39,7 @@ def floor_file(tmp_path_factory):
 @pytest.fixture(scope="module")
 def fastest_s(floor_file):
     """The sweep's answer, on the board's robot: the shortest period of cosine-line at T/2 that does not slip."""
-    return slip.fastest_without_slip(Gait("cosine-line", 1.0, A, B, 0.5), robots.load(str(floor_file)), 0.8, 2.0)
+    return slip.fastest_without_slip(Gait("cosine-line", 1.0, A, B, 0.5), robots.load(str(floor_file)), 0.9, 2.0)
 
 
 def test_slip_options_without_feedback_are_refused():
@@ -76,11 +76,10 @@ def test_feedback_settles_near_the_fastest_period_without_slip(floor_file, faste
     assert out["feedback"]["cycles_evaluated"] >= 38 and out["feedback"]["cycles_missed"] == 0
     settled = statistics.median(c["period_s"] for c in cycles[-10:])
     assert abs(settled / fastest_s - 1) < 0.10, (settled, fastest_s)
-    # the slip of the settled cycles, by the dynamic model on the board's robot at the periods played
-    floor = robots.load(str(floor_file))
-    slipped = sum(max(0.0, slip.slip_per_cycle(Gait("cosine-line", c["period_s"], A, B, c["period_s"] / 2), floor)[0])
-                  for c in cycles[-10:])
-    assert slipped < 0.01 * 2 * A * 10
+    # the slip at the settled period, by the dynamic model on the board's robot playing that period's table
+    (slipped, travel), = slip.played_slips([Gait("cosine-line", settled, A, B, settled / 2)], calibration.DEFAULT,
+                                           robots.load(str(floor_file)))
+    assert slipped < 0.01 * travel
     # the notebook holds the run and each cycle the host saw, as --json gave them
     db = sqlite3.connect(book)
     rows = db.execute("SELECT cycle, period_s, slip_mm, event FROM feedback_cycles ORDER BY cycle").fetchall()
