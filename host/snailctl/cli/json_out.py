@@ -8,7 +8,7 @@ import math
 
 from snailctl.errors import SnailError
 from snailctl.wire import defs as P
-from snailctl.wire.defs import Boot, Fault, State
+from snailctl.wire.defs import Boot, Fault, Imu, State
 
 
 def _not_finite(doc, where=""):
@@ -122,7 +122,8 @@ def status(fields):
             "tail_pulse_us": _pulse_us(f["ch0_ticks"]), "head_pulse_us": _pulse_us(f["ch1_ticks"]),
             "table_crc32": hex32(f["table_crc32"]) if f["table_crc32"] else None,
             "saved_crc32": hex32(f["saved_crc32"]) if f["saved_crc32"] else None,
-            "autorun": bool(f["autorun"]), "boot": _name(Boot, f["boot"]),
+            "autorun": bool(f["autorun"]), "boot": _name(Boot, f["boot"]), "imu": _name(Imu, f["imu"]),
+            "slip_events": f["slip_events"], "slip_mm": f["slip_um"] / 1000,
             "link": {k: f[k] for k in ("frames_ok", "crc_errors", "resyncs", "duplicates")}}
 
 
@@ -131,7 +132,8 @@ def info(fields):
     return {"port": f["port"], "magic": hex32(f["magic"]), "proto_version": f["proto_version"],
             "build_id": hex32(f["build_id"]), "table_capacity": f["table_capacity"],
             "table_max_bytes": f["table_max_bytes"], "tick_ns": f["tick_ns"], "frame_us": f["frame_us"],
-            "baud": f["baud"], "chunk_data_max": f["chunk_data_max"], "channels": f["channels"]}
+            "baud": f["baud"], "chunk_data_max": f["chunk_data_max"], "channels": f["channels"],
+            "accelerometer": bool(f["sensors"] & 1)}
 
 
 def calibration(cal, source):

@@ -140,6 +140,8 @@ def info(fields):
         f"{fields['channels']} channels",
         f"timing: tick {fields['tick_ns']} ns, frame {fields['frame_us']} us, {fields['baud']} baud, "
         f"{fields['chunk_data_max']} bytes per chunk",
+        "accelerometer: " + ("an MPU-6050 answered at power-up (slip feedback: docs/feedback.md)"
+                             if fields["sensors"] & 1 else "none found at power-up (no slip feedback)"),
     ] + ([f"note: {note}"] if note else []))
 
 
@@ -159,9 +161,20 @@ def status(fields):
         "table in use: " + (f"CRC-32 {fields['table_crc32']:08x}" if fields["table_crc32"] else "none"),
         saved(fields),
         f"last power-up: {boot(fields['boot'])}",
+        f"accelerometer: {imu(fields['imu'])}" + (
+            f"; {fields['slip_events']} slip event{'' if fields['slip_events'] == 1 else 's'}, "
+            f"{fields['slip_um'] / 1000:.2f} mm slipped since the start" if fields["imu"] else ""),
         f"link: {fields['frames_ok']} frames ok, {fields['crc_errors']} crc errors, "
         f"{fields['resyncs']} resyncs, {fields['duplicates']} duplicates",
     ])
+
+
+def imu(code):
+    """STATUS.imu as words."""
+    try:
+        return f"{P.Imu(code).name} ({P.IMU_TEXT[P.Imu(code)]})"
+    except ValueError:
+        return f"unknown sensor state {code}"
 
 
 def calibration(cal, source):
