@@ -81,7 +81,7 @@ def detector(period_s, cycles, seed):
     table, (start, end, travel) = table_of(period_s)
     port = serial.serial_for_url(f"snailsim://?robot={ROBOT}&imu=1&imu_seed={seed}", baudrate=P.BAUD,
                                  timeout=P.REPLY_TIMEOUT_S)
-    board = BoardClient(port, name="snailsim")
+    board = BoardClient(port, name="snailsim", observer=port.observer)
     board.connect()
     board.upload(table)
     board.feedback(P.FB_MODE_DETECT, start, end, travel, event_um=1000)

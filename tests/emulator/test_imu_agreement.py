@@ -78,7 +78,7 @@ def walk(url, table, window, detect=True):
     start, end, travel = window
     port = serial.serial_for_url(url, baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
     try:
-        board = BoardClient(port, name=url)
+        board = BoardClient(port, name=url, observer=port.observer)
         board.connect()
         board.upload(table)
         if detect:

@@ -174,7 +174,7 @@ def cosine_line(period_s):
 
 def client(options):
     port = serial.serial_for_url("snailsim://?" + options, baudrate=P.BAUD, timeout=P.REPLY_TIMEOUT_S)
-    board = BoardClient(port, name="sim")
+    board = BoardClient(port, name="sim", observer=port.observer)
     board.connect()
     return port, board
 
