@@ -60,11 +60,15 @@ def derived(d):
     p, t, e = d["protocol"], d["table"], d["eeprom"]
     table_bytes_max = t["header_size"] + 2 * t["channels"] * t["samples_max"]   # u16 samples
     record_size = fixed_size(e["record"])
+    feedback = next(m for m in d["message"] if m["name"] == "FEEDBACK")
+    block = fixed_size(feedback["request"]) + 2   # FEEDBACK's request payload and its CRC-16
     return {
         "table_bytes_max": table_bytes_max,
         "eeprom_record_size": record_size,
-        # SAVE's writes at most (PROTOCOL.md): the magic cleared, the table, bytes 1.. of the record, the magic.
-        "eeprom_save_writes_max": 1 + table_bytes_max + (record_size - 1) + 1,
+        "eeprom_feedback_block_size": block,
+        # SAVE's writes at most (PROTOCOL.md): the magic cleared, the table, the feedback block, bytes 1.. of the
+        # record, the magic.
+        "eeprom_save_writes_max": 1 + table_bytes_max + block + (record_size - 1) + 1,
     }
 
 
@@ -135,7 +139,8 @@ def check(d):
          f"the EEPROM record ({v['eeprom_record_size']} bytes) must end before eeprom.table_offset "
          f"({e['table_offset']})"),
         (e["table_offset"] + v["table_bytes_max"] <= e["size"],
-         f"the largest table ({v['table_bytes_max']} bytes at eeprom.table_offset {e['table_offset']}) must fit "
+         f"the largest table ({v['table_bytes_max']} bytes at eeprom.table_offset {e['table_offset']}, and the "
+         f"feedback block's {v['eeprom_feedback_block_size']}) must fit "
          f"the EEPROM ({e['size']} bytes)"),
     ]
     ids = [m["id"] for m in d["message"]] + [p["nak_msg"]]
@@ -224,11 +229,12 @@ def c_header(d):
     lines.append("")
     lines.append("// The EEPROM record of the saved table: offsets in bytes.")
     e = d["eeprom"]
-    for key in ("size", "magic", "version", "table_offset", "byte_write_us"):
+    for key in ("size", "magic", "version", "version_feedback", "table_offset", "byte_write_us"):
         define(f"SNAIL_EEPROM_{key.upper()}", f"0x{e[key]:02X}" if key == "magic" else e[key])
     for name, typ, offset, size in layout(e["record"]):
         define(f"SNAIL_EEPROM_REC_{name.upper()}", f"{offset}  // {typ}")
     define("SNAIL_EEPROM_RECORD_SIZE", v["eeprom_record_size"])
+    define("SNAIL_EEPROM_FEEDBACK_BLOCK_SIZE", f"{v['eeprom_feedback_block_size']}  // after the table: FEEDBACK's payload, CRC-16")
     define("SNAIL_EEPROM_SAVE_WRITES_MAX", f"{v['eeprom_save_writes_max']}  // byte writes of a SAVE at most")
     lines.append("")
     lines.append("// Fault bits in STATUS.faults.")
@@ -241,6 +247,8 @@ def c_header(d):
             fields = m[kind]
             base = f"SNAIL_{m['name']}_{'REQ' if kind == 'request' else 'REP'}"
             define(f"{base}_SIZE", fixed_size(fields))
+            if any(f.get("optional") for f in fields):   # the size without the optional fields at its end
+                define(f"{base}_SIZE_MIN", fixed_size([f for f in fields if not f.get("optional")]))
             for name, typ, offset, size in layout(fields):
                 define(f"{base}_{name.upper()}", f"{offset}  // {typ}{'' if size else ', rest of payload'}")
     lines += ["", "#endif  // SNAILFW_PROTOCOL_H", ""]
@@ -265,7 +273,7 @@ def py_module(d):
         if isinstance(value, int):
             out.append(f"TABLE_{key.upper()} = {value}")
     e = d["eeprom"]
-    for key in ("size", "magic", "version", "table_offset", "byte_write_us"):
+    for key in ("size", "magic", "version", "version_feedback", "table_offset", "byte_write_us"):
         out.append(f"EEPROM_{key.upper()} = {e[key]:#x}" if key == "magic" else f"EEPROM_{key.upper()} = {e[key]}")
     for key, value in d["feedback"].items():
         out.append(f"FB_{key.upper()} = {value}")
@@ -278,6 +286,7 @@ def py_module(d):
     out.append("# Derived values (protocol/generate.py checks every relation between them): the only definitions.")
     out.append(f"TABLE_BYTES_MAX = {v['table_bytes_max']}   # header_size + 2 * channels * samples_max")
     out.append(f"EEPROM_RECORD_SIZE = {v['eeprom_record_size']}")
+    out.append(f"EEPROM_FEEDBACK_BLOCK_SIZE = {v['eeprom_feedback_block_size']}   # after the table: FEEDBACK's payload, CRC-16")
     out.append(f"EEPROM_SAVE_WRITES_MAX = {v['eeprom_save_writes_max']}   # byte writes of a SAVE at most")
     out.append("FRAME_S = FRAME_US / 1e6")
     out.append("TICKS_PER_US = 1000 / TICK_NS")
@@ -331,6 +340,9 @@ def py_module(d):
             return [(f["name"], f["type"], field_size(f), bool(f.get("always", False))) for f in fields]
         out.append(f"    Msg.{m['name']}: ({fl(m['request'])!r}, {fl(m['reply'])!r}),")
     out.append("}")
+    out.append("# Request fields a request may leave off its end (absent: not unpacked; the device takes 0).")
+    optional = {m["name"]: tuple(f["name"] for f in m["request"] if f.get("optional")) for m in d["message"]}
+    out.append("OPTIONAL = {" + ", ".join(f"Msg.{k}: {v!r}" for k, v in optional.items() if v) + "}")
     out.append("")
     return "\n".join(out)
 
@@ -365,6 +377,7 @@ def md_tables(d):
                 if typ == "bytes" and size:
                     typ_text = f"bytes[{size}]"
                 doc = f.get("doc", "") + (" (sent with every status but BAD_LENGTH and UNKNOWN_MSG)" if f.get("always") else "")
+                doc += " (optional: a request may end before it)" if f.get("optional") else ""
                 out.append(f"| {offset} | `{name}` | {typ_text} | {f.get('unit', '')} | {doc} |")
             out.append("")
     out += ["## Status codes", "", "| code | name | meaning |", "|---|---|---|"]
@@ -379,7 +392,8 @@ def md_tables(d):
     out += [f"| `feedback.{k}` | {v} | {d['feedback_doc'].get(k, '')} |" for k, v in d["feedback"].items()]
     e = d["eeprom"]
     out += ["", "## The EEPROM record", "",
-            f"{e['size']} bytes; magic 0x{e['magic']:02X}, version {e['version']}, the table at byte "
+            f"{e['size']} bytes; magic 0x{e['magic']:02X}, version {e['version']} (version {e['version_feedback']}: the "
+            f"feedback block follows the table), the table at byte "
             f"{e['table_offset']}, {e['byte_write_us'] / 1000:g} ms a byte write. Write order: {e['write_order']}.", "",
             "| offset | field | type | unit | meaning |", "|---|---|---|---|---|"]
     for f, (name, typ, offset, size) in zip(e["record"], layout(e["record"])):

@@ -21,6 +21,7 @@ void device_init(Device* dev, const LinkCounters* counters) {
     dev->frame_run[i] = 0;
     dev->frame_phase[i] = 0;
   }
+  for (uint8_t i = 0; i < SNAIL_FEEDBACK_REQ_SIZE; i++) dev->feedback[i] = 0;
 }
 
 void device_frame(Device* dev, uint8_t run, uint32_t pos) {
@@ -46,6 +47,16 @@ static uint8_t recheck_saved(Device* dev, StoredRecord* rec) {
   return found;
 }
 
+// The saved FEEDBACK, as FEEDBACK would take it (its checks passed when it was given; a table of the same samples).
+static void __attribute__((noinline)) boot_feedback(Device* dev, const StoredRecord* rec) {
+  store_read_feedback(dev->eeprom, rec->length, dev->feedback);
+  SlipParams p;
+  slip_parse(dev->feedback, &p);
+  if (p.mode != SNAIL_FB_MODE_OFF && slip_params_ok(&p, table_in_use(&dev->tables)[SNAIL_HDR_SAMPLES])) {
+    slip_set(&dev->slip, &p);
+  }
+}
+
 void device_boot(Device* dev, const Eeprom* eeprom, uint8_t reset_faults) {
   dev->eeprom = eeprom;
   dev->reset_faults = reset_faults;
@@ -62,6 +73,7 @@ void device_boot(Device* dev, const Eeprom* eeprom, uint8_t reset_faults) {
     return;
   }
   player_table_changed(&dev->player, table_in_use(&dev->tables));
+  if (rec.feedback && dev->imu.state == SNAIL_IMU_OK) boot_feedback(dev, &rec);  // without a sensor: the table alone
   if (rec.autorun && player_start(&dev->player, table_in_use(&dev->tables), rec.cycles) == SNAIL_ST_OK) {
     dev->boot = SNAIL_BOOT_AUTORUN;
   }
@@ -77,7 +89,7 @@ static int8_t request_size(uint8_t msg) {
     case SNAIL_MSG_START: return SNAIL_START_REQ_SIZE;
     case SNAIL_MSG_STOP: return SNAIL_STOP_REQ_SIZE;
     case SNAIL_MSG_STATUS: return SNAIL_STATUS_REQ_SIZE;
-    case SNAIL_MSG_SAVE: return SNAIL_SAVE_REQ_SIZE;
+    case SNAIL_MSG_SAVE: return SNAIL_SAVE_REQ_SIZE_MIN;  // feedback may be left off
     case SNAIL_MSG_FORGET: return SNAIL_FORGET_REQ_SIZE;
     case SNAIL_MSG_RELEASE: return SNAIL_RELEASE_REQ_SIZE;
     case SNAIL_MSG_LIVE: return SNAIL_LIVE_REQ_SIZE;
@@ -93,6 +105,7 @@ static int8_t request_size(uint8_t msg) {
 
 static uint8_t length_ok(uint8_t msg, uint8_t len, int8_t size) {
   if (msg == SNAIL_MSG_CHUNK) return len > size && len <= size + SNAIL_CHUNK_DATA_MAX;
+  if (msg == SNAIL_MSG_SAVE) return len == size || len == SNAIL_SAVE_REQ_SIZE;
   return len == size;
 }
 
@@ -146,6 +159,9 @@ static uint8_t __attribute__((noinline)) feedback(Device* dev, const uint8_t* pa
     if (!slip_params_ok(&p, table[SNAIL_HDR_SAMPLES])) return SNAIL_ST_BAD_FEEDBACK;
   }
   slip_set(&dev->slip, &p);
+  if (p.mode != SNAIL_FB_MODE_OFF) {
+    for (uint8_t i = 0; i < SNAIL_FEEDBACK_REQ_SIZE; i++) dev->feedback[i] = payload[i];
+  }
   return SNAIL_ST_OK;
 }
 
@@ -182,15 +198,18 @@ static uint8_t live_status(const Device* dev, uint8_t* f) {
 
 // SAVE: BAD_ARG, NO_TABLE (*saved is then the valid saved record's CRC-32), or the store's verdict
 // (*saved is the CRC-32 read back). The table in use and the player are not touched.
-static uint8_t save(Device* dev, const uint8_t* payload, uint32_t* saved) {
+static uint8_t save(Device* dev, const uint8_t* payload, uint8_t len, uint32_t* saved) {
   *saved = dev->saved_crc32;
   uint8_t autorun = payload[SNAIL_SAVE_REQ_AUTORUN];
-  if (autorun > 1) return SNAIL_ST_BAD_ARG;
+  uint8_t keep = len > SNAIL_SAVE_REQ_FEEDBACK ? payload[SNAIL_SAVE_REQ_FEEDBACK] : 0;
+  if (autorun > 1 || keep > 1) return SNAIL_ST_BAD_ARG;
   const uint8_t* table = table_in_use(&dev->tables);
   if (!table) return SNAIL_ST_NO_TABLE;
+  if (keep && dev->imu.state != SNAIL_IMU_OK) return SNAIL_ST_NO_IMU;
+  if (keep && dev->slip.p.mode == SNAIL_FB_MODE_OFF) return SNAIL_ST_BAD_FEEDBACK;
   if (!dev->eeprom) return SNAIL_ST_EEPROM_FAIL;
   uint8_t st = store_save(dev->eeprom, table, table_in_use_length(&dev->tables), dev->tables.in_use_crc32,
-                          autorun, le_u32(payload + SNAIL_SAVE_REQ_CYCLES), saved);
+                          autorun, le_u32(payload + SNAIL_SAVE_REQ_CYCLES), keep ? dev->feedback : 0, saved);
   if (st == SNAIL_ST_OK) {
     dev->saved_crc32 = *saved;
     dev->saved_autorun = autorun;
@@ -258,7 +277,7 @@ uint8_t device_handle(void* ctx, uint8_t msg, const uint8_t* payload, uint8_t le
     n = feedback_status(dev, fields);
   } else if (msg == SNAIL_MSG_SAVE) {
     uint32_t saved = 0;
-    st = save(dev, payload, &saved);
+    st = save(dev, payload, len, &saved);
     le_put_u32(fields + SNAIL_SAVE_REP_SAVED_CRC32, saved);
     body[0] = st;
     return 1 + SNAIL_SAVE_REP_SIZE;  // saved_crc32 is sent with any status

@@ -26,6 +26,7 @@ struct Device {
   Slip slip;                     // the slip detector and the feedback (FEEDBACK)
   uint8_t frame_run[2];          // the frames computed last [0] and the one before [1]: 1 if RUN
   uint16_t frame_phase[2];       // and their tail phase, 2^-16 cycle
+  uint8_t feedback[SNAIL_FEEDBACK_REQ_SIZE];  // the last FEEDBACK accepted with a mode other than off (SAVE keeps it)
 };
 
 // Power-up state: no table, player IDLE, no EEPROM, boot NONE; counters is the link whose counters

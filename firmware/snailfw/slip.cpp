@@ -1,6 +1,8 @@
 // The slip detector (bias over the rest, double integral over the window) and the step controller.
 #include "slip.h"
 
+#include <string.h>
+
 #include "le_bytes.h"
 #include "table.h"
 
@@ -52,10 +54,8 @@ void slip_parse(const uint8_t* f, SlipParams* p) {
 uint8_t slip_params_ok(const SlipParams* p, uint8_t n) {
   if (p->mode == SNAIL_FB_MODE_OFF) return 1;
   if (p->mode > SNAIL_FB_MODE_ADAPT || p->window_start == p->window_end || p->event_um == 0) return 0;
-  if (p->travel_um == 0 || p->travel_um > (int32_t)SNAIL_FB_TRAVEL_MAX_UM ||
-      p->travel_um < -(int32_t)SNAIL_FB_TRAVEL_MAX_UM) {
-    return 0;
-  }
+  uint32_t travel = p->travel_um < 0 ? 0 - (uint32_t)p->travel_um : (uint32_t)p->travel_um;
+  if (travel == 0 || travel > SNAIL_FB_TRAVEL_MAX_UM) return 0;
   if (p->mode == SNAIL_FB_MODE_ADAPT &&
       (!table_step_ok(n, p->step_min) || !table_step_ok(n, p->step_max) || p->step_min > p->step_max)) {
     return 0;
@@ -92,6 +92,16 @@ static void __attribute__((noinline)) evaluate(Slip* s) {
   if (slip > 0) s->slip_um += (uint32_t)slip;
 }
 
+// *acc += v in 64 bits, as two 32-bit halves (avr-gcc's inline 64-bit additions cost far more flash).
+static void __attribute__((noinline)) add64(int64_t* acc, int32_t v) {
+  uint32_t half[2];  // little-endian on the AVR and the host: [0] low, [1] high
+  memcpy(half, acc, sizeof half);
+  uint32_t lo = half[0] + (uint32_t)v;
+  half[1] += (uint32_t)(lo < half[0]) + (v < 0 ? 0xFFFFFFFFUL : 0);
+  half[0] = lo;
+  memcpy(acc, half, sizeof half);
+}
+
 // Step 3's bias (C division: toward zero) and a fresh integral.
 static void __attribute__((noinline)) arm(Slip* s) {
   s->bias = (int32_t)(s->rest_sum / (int64_t)s->rest_n);
@@ -111,7 +121,7 @@ uint8_t slip_frame(Slip* s, uint16_t phi, const int16_t a[SNAIL_FB_SAMPLES_PER_F
     }
     int32_t sum = 0;
     for (uint8_t k = 0; k < SNAIL_FB_SAMPLES_PER_FRAME; k++) sum += a[k];
-    s->rest_sum += sum;
+    add64(&s->rest_sum, sum);
     s->rest_n += SNAIL_FB_SAMPLES_PER_FRAME;
   } else {
     if (!s->was_window) {  // step 3: the first window frame after a rest frame
@@ -122,14 +132,10 @@ uint8_t slip_frame(Slip* s, uint16_t phi, const int16_t a[SNAIL_FB_SAMPLES_PER_F
       s->rest_n = 0;
     }
     if (s->armed) {
-      uint32_t v = s->v;
-      uint64_t x = s->x;
       for (uint8_t k = 0; k < SNAIL_FB_SAMPLES_PER_FRAME; k++) {
-        v += (uint32_t)(a[k] - s->bias);
-        x += (uint64_t)(int64_t)(int32_t)v;
+        s->v += (uint32_t)(a[k] - s->bias);
+        add64((int64_t*)&s->x, (int32_t)s->v);
       }
-      s->v = v;
-      s->x = x;
     }
   }
   s->was_window = window;

@@ -7,14 +7,21 @@
     eeprom_forget name=<n> from=<eeprom name> writes=<addr>:<hex2>,...
     eeprom_boot   name=<n> image=<hex> boot=<dec> saved_crc32=<hex8> autorun=0|1 cycles=<dec>
                   # a 1024-byte image (given up to its last non-ff byte; the rest is ff) and what
-                  # power-up makes of it
+                  # power-up makes of it (the feedback_* images: records of version_feedback, SAVE
+                  # having kept FEEDBACK's parameters in the block after the table)
 """
 import struct
 
 from snailctl.wire import defs as P
 from snailctl.wire import eeprom as wire_eeprom
 from snailctl.wire.codec import crc16, crc32
+from snailctl.wire.messages import pack_request
+from snailctl.wire.defs import Msg
 from snailctl.wire.table import Table
+
+# FEEDBACK's request bytes a SAVE keeps: detect, the window over the cycle's second quarter, 5 mm.
+FEEDBACK_KEPT = pack_request(Msg.FEEDBACK, mode=P.FB_MODE_DETECT, window_start=0x4000, window_end=0x8000,
+                             travel_um=5000, event_um=500, target_um=0, gain=0, step_min=0, step_max=0)
 
 
 def small_table(**changes):
@@ -63,6 +70,9 @@ def _boot_cases(images, recs):
     big = small_table(ch0=(40001, 24000)).to_bytes()
     limits = small_table(home_ticks=(1500, 3000)).to_bytes()
     cut = wire_eeprom.save_writes(images["small_loaded"], *recs["small_other_samples"])
+    feedback = wire_eeprom.apply(wire_eeprom.ERASED, wire_eeprom.save_writes(wire_eeprom.ERASED, small_table(), True, 3,
+                                                                            FEEDBACK_KEPT))
+    block_at = wire_eeprom.TABLE_OFFSET + len(small)
     return [
         ("erased", wire_eeprom.ERASED),
         ("default_autorun", images["default_autorun"]),
@@ -70,7 +80,11 @@ def _boot_cases(images, recs):
         ("small_autorun_7", images["small_autorun_7"]),
         ("forgotten", wire_eeprom.apply(images["small_loaded"], wire_eeprom.forget_writes(images["small_loaded"]))),
         ("magic_zeroed", image(small, magic=0x00)),
-        ("bad_version", image(small, version=2)),
+        ("bad_version", image(small, version=3)),
+        ("feedback_kept", feedback),
+        ("feedback_block_crc_wrong", wire_eeprom.apply(feedback, [(block_at + 3, feedback[block_at + 3] ^ 0x01)])),
+        ("feedback_block_cut", wire_eeprom.apply(feedback, [(block_at + i, 0xFF) for i in range(20, 25)])),
+        ("feedback_version_without_block", image(small, version=P.EEPROM_VERSION_FEEDBACK)),
         ("bad_record_crc", wire_eeprom.apply(image(small), [(4, 0x01)])),
         ("bad_table_crc", wire_eeprom.apply(image(small), [(wire_eeprom.TABLE_OFFSET + 20, small[20] ^ 0x01)])),
         ("bad_length", image(small, length=len(small) + 1)),

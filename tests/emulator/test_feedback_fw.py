@@ -220,3 +220,43 @@ def test_a_sensor_that_stops_answering_is_lost_and_the_pulses_are_the_same_with_
         assert s["isr_max_cycles"] <= ISR_BUDGET, s
     assert read_stats["isr_max_cycles"] == none_stats["isr_max_cycles"] == lost_stats["isr_max_cycles"]
     assert read_stats["isr_min_cycles"] == none_stats["isr_min_cycles"]
+
+
+def test_save_keeps_the_feedback_with_the_table_and_power_up_applies_it_only_with_a_sensor(tmp_path):
+    """SAVE(feedback=1) writes a record of version_feedback; at power-up the board STARTs the table (autorun) with
+    the saved FEEDBACK in use and detects on its own; the same EEPROM without a sensor plays the table alone."""
+    eeprom = tmp_path / "ee.bin"
+    step_min = TABLE.step * 7 // 8
+    port, dev = open_fw(f"imu=1&eeprom={eeprom}")
+    try:
+        dev.upload(TABLE)
+        assert dev.request(Msg.SAVE, allowed=tuple(Status), autorun=1, cycles=0, feedback=1)[0] == Status.BAD_FEEDBACK
+        dev.feedback(P.FB_MODE_ADAPT, travel_um=3000, event_um=100, target_um=1000, gain=1000, step_min=step_min,
+                     step_max=TABLE.step, **WINDOW)
+        assert dev.request(Msg.SAVE, allowed=tuple(Status), autorun=1, cycles=0, feedback=2)[0] == Status.BAD_ARG
+        dev.save(True, 0, feedback=True)
+    finally:
+        port.close()
+    image = eeprom.read_bytes()
+    assert image[1] == P.EEPROM_VERSION_FEEDBACK
+    at = P.EEPROM_TABLE_OFFSET + len(TABLE.to_bytes())
+    assert image[at] == P.FB_MODE_ADAPT and int.from_bytes(image[at + 5:at + 9], "little") == 3000
+    port, dev = open_fw(f"imu=1&eeprom={eeprom}")
+    try:
+        port.imu_accel(300 / LSB, 0.0, 1.0)
+        port.sleep(3.0)
+        st, fs = dev.status(), dev.feedback_status()
+    finally:
+        port.close()
+    assert st["boot"] == P.Boot.AUTORUN and st["state"] == State.RUN and st["imu"] == Imu.OK
+    assert fs["mode"] == P.FB_MODE_ADAPT and fs["cycles"] >= 3 and fs["last_slip_um"] == 3000
+    expected = controller_steps(TABLE.step, 3000, 1000, 1000, step_min, TABLE.step, fs["cycles"])
+    assert fs["step"] == expected[fs["cycles"]] < TABLE.step    # walking slower, on its own
+    port, dev = open_fw(f"eeprom={eeprom}")
+    try:
+        port.sleep(1.0)
+        st, fs = dev.status(), dev.feedback_status()
+    finally:
+        port.close()
+    assert st["boot"] == P.Boot.AUTORUN and st["state"] == State.RUN and st["imu"] == Imu.NONE
+    assert fs["mode"] == P.FB_MODE_OFF and fs["step"] == TABLE.step

@@ -19,7 +19,7 @@ const TableSpec sx_spec_a = {8, 1UL << 23, 25, {1000, 1000}, {5000, 5000}, {2000
 const TableSpec sx_spec_b = {12, 3UL << 22, 40, {1100, 1200}, {4800, 4900}, {3500, 1500}, other_samples, 0};
 
 uint8_t sx_save(uint8_t autorun, uint32_t cycles, uint32_t* saved) {
-  uint8_t payload[SNAIL_SAVE_REQ_SIZE];
+  uint8_t payload[SNAIL_SAVE_REQ_SIZE_MIN];  // the 5-byte form, feedback left off (as hosts before it send)
   payload[SNAIL_SAVE_REQ_AUTORUN] = autorun;
   le_put_u32(payload + SNAIL_SAVE_REQ_CYCLES, cycles);
   uint8_t body[LINK_REPLY_BODY_MAX];

@@ -25,7 +25,7 @@ static void lengths(void) {
   fx_reset();
   const uint8_t fixed[][2] = {{SNAIL_MSG_IDENTIFY, 0}, {SNAIL_MSG_BEGIN, 24}, {SNAIL_MSG_COMMIT, 0},
                               {SNAIL_MSG_START, 4}, {SNAIL_MSG_STOP, 0}, {SNAIL_MSG_STATUS, 0},
-                              {SNAIL_MSG_SAVE, 5}, {SNAIL_MSG_FORGET, 0}, {SNAIL_MSG_RELEASE, 0},
+                              {SNAIL_MSG_FORGET, 0}, {SNAIL_MSG_RELEASE, 0},
                               {SNAIL_MSG_LIVE, 12}, {SNAIL_MSG_LIVE_STATUS, 0}, {SNAIL_MSG_FEEDBACK, 23},
                               {SNAIL_MSG_FEEDBACK_STATUS, 0}};
   for (uint8_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++) {
@@ -35,6 +35,10 @@ static void lengths(void) {
     if (size) CHECK_EQ(status_of(msg, (uint8_t)(size - 1)), SNAIL_ST_BAD_LENGTH);
     CHECK_EQ(status_of(msg, SNAIL_PAYLOAD_MAX), SNAIL_ST_BAD_LENGTH);
   }
+  CHECK_EQ(status_of(SNAIL_MSG_SAVE, 4), SNAIL_ST_BAD_LENGTH);    // 5 bytes, or 6 with feedback
+  CHECK_EQ(status_of(SNAIL_MSG_SAVE, 7), SNAIL_ST_BAD_LENGTH);
+  CHECK_EQ(status_of(SNAIL_MSG_SAVE, 5), SNAIL_ST_NO_TABLE);
+  CHECK_EQ(status_of(SNAIL_MSG_SAVE, 6), SNAIL_ST_NO_TABLE);
   CHECK_EQ(status_of(SNAIL_MSG_CHUNK, 2), SNAIL_ST_BAD_LENGTH);   // no data
   CHECK_EQ(status_of(SNAIL_MSG_CHUNK, 51), SNAIL_ST_BAD_LENGTH);  // 49 bytes of data
   CHECK_EQ(status_of(SNAIL_MSG_CHUNK, 3), SNAIL_ST_NO_UPLOAD);

@@ -148,7 +148,7 @@ static void forged(void) {
     if (flaw == 3) forged_bytes[SNAIL_TABLE_HEADER_SIZE + 2] = 0x41;
     uint32_t readback;
     uint32_t crc = crc32(forged_bytes, src.len);
-    CHECK_EQ(store_save(&fake_eeprom, forged_bytes, src.len, crc, 1, 0, &readback), SNAIL_ST_OK);
+    CHECK_EQ(store_save(&fake_eeprom, forged_bytes, src.len, crc, 1, 0, 0, &readback), SNAIL_ST_OK);
     CHECK(readback == crc);
     sx_reboot(0);
     CHECK_EQ(fx_device.boot, SNAIL_BOOT_CORRUPT);
@@ -172,10 +172,16 @@ static void forget_and_args(void) {
   CHECK_EQ(fake_ee.updates, 0);
   uint8_t body[LINK_REPLY_BODY_MAX];
   uint8_t payload[SNAIL_SAVE_REQ_SIZE + 1] = {0};
-  CHECK_EQ(fx_request(SNAIL_MSG_SAVE, payload, SNAIL_SAVE_REQ_SIZE - 1, body), 1);
+  CHECK_EQ(fx_request(SNAIL_MSG_SAVE, payload, SNAIL_SAVE_REQ_SIZE_MIN - 1, body), 1);
   CHECK_EQ(body[0], SNAIL_ST_BAD_LENGTH);
   CHECK_EQ(fx_request(SNAIL_MSG_SAVE, payload, SNAIL_SAVE_REQ_SIZE + 1, body), 1);
   CHECK_EQ(body[0], SNAIL_ST_BAD_LENGTH);
+  payload[SNAIL_SAVE_REQ_FEEDBACK] = 2;  // the 6-byte form: feedback 0 or 1 only
+  CHECK_EQ(fx_request(SNAIL_MSG_SAVE, payload, SNAIL_SAVE_REQ_SIZE, body), 1 + SNAIL_SAVE_REP_SIZE);
+  CHECK_EQ(body[0], SNAIL_ST_BAD_ARG);
+  payload[SNAIL_SAVE_REQ_FEEDBACK] = 1;  // keep the feedback: the fixture has no sensor
+  CHECK_EQ(fx_request(SNAIL_MSG_SAVE, payload, SNAIL_SAVE_REQ_SIZE, body), 1 + SNAIL_SAVE_REP_SIZE);
+  CHECK_EQ(body[0], SNAIL_ST_NO_IMU);
   CHECK_EQ(fx_request(SNAIL_MSG_FORGET, payload, 1, body), 1);
   CHECK_EQ(body[0], SNAIL_ST_BAD_LENGTH);
   CHECK_EQ(fake_ee.updates, 0);

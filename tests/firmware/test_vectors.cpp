@@ -124,7 +124,7 @@ uint8_t save_record(const Record& r, LoggedEeprom* ee) {
   uint32_t readback = 0;
   uint32_t crc = crc32(table.data(), (uint16_t)table.size());
   uint8_t st = store_save(&io, table.data(), (uint16_t)table.size(), crc, (uint8_t)number(r, "autorun", 10),
-                          (uint32_t)number(r, "cycles", 10), &readback);
+                          (uint32_t)number(r, "cycles", 10), 0, &readback);
   expect(st == SNAIL_ST_OK && readback == crc, r, "store_save");
   return st;
 }

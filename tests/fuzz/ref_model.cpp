@@ -159,7 +159,7 @@ static int request_len_ok(uint8_t msg, size_t len) {
     case SNAIL_MSG_FEEDBACK_STATUS: return len == 0;
 #endif
 #ifdef SNAIL_MSG_SAVE
-    case SNAIL_MSG_SAVE: return len == 5;
+    case SNAIL_MSG_SAVE: return len == 5 || len == 6;  // feedback (a 6th byte) may be left off
     case SNAIL_MSG_FORGET: return len == 0;
 #endif
     default: return -1;
@@ -295,10 +295,12 @@ static size_t status(const RefDevice* d, uint8_t* f) {
 #ifdef SNAIL_MSG_SAVE
 // SAVE: the saved_crc32 field goes with any status (on a refusal: the table saved before, as
 // snailsim sends it; PROTOCOL.md does not say).
-static int save(RefDevice* d, const uint8_t* pl, uint8_t* f) {
+static int save(RefDevice* d, const uint8_t* pl, size_t len, uint8_t* f) {
   put32(f, d->has_saved ? d->saved_crc : 0);
-  if (pl[0] > 1) return SNAIL_ST_BAD_ARG;
+  int keep = len > 5 ? pl[5] : 0;
+  if (pl[0] > 1 || keep > 1) return SNAIL_ST_BAD_ARG;
   if (!d->has_table) return SNAIL_ST_NO_TABLE;
+  if (keep) return SNAIL_ST_NO_IMU;  // the feedback kept needs a sensor: the fuzz target has none
   d->has_saved = 1;
   d->saved_autorun = pl[0];
   d->saved_crc = d->in_use_crc;
@@ -376,7 +378,7 @@ size_t ref_execute(RefDevice* d, uint8_t msg, const uint8_t* pl, size_t len, uin
 #endif
 #ifdef SNAIL_MSG_SAVE
   } else if (msg == SNAIL_MSG_SAVE) {
-    st = save(d, pl, f);
+    st = save(d, pl, len, f);
     n = 4;
   } else if (msg == SNAIL_MSG_FORGET) {
     d->has_saved = 0;

@@ -375,15 +375,25 @@ class BoardClient:
         saved_crc32, autorun, boot."""
         return self.request(Msg.STATUS)[1]
 
-    def save(self, autorun, cycles, table_crc32=None):
-        """Store the table in use in EEPROM (autorun: play `cycles` at power-up, 0 = until STOP).
+    def save(self, autorun, cycles, table_crc32=None, feedback=False):
+        """Store the table in use in EEPROM (autorun: play `cycles` at power-up, 0 = until STOP); `feedback`:
+        with the FEEDBACK parameters in use, which power-up applies (untethered walking with the feedback).
 
         Checks that the board read back `table_crc32` (default: the table in use's CRC-32, from
         STATUS); returns the saved CRC-32. Takes about 2 s on hardware (3.3 ms an EEPROM byte)."""
         if table_crc32 is None:
             table_crc32 = self.status()["table_crc32"]
+        keep = {"feedback": 1} if feedback else {}   # left off otherwise: a board before the field takes it
         status, fields = self.request(Msg.SAVE, allowed=tuple(Status), timeout_s=SAVE_TIMEOUT_S,
-                                      autorun=int(bool(autorun)), cycles=cycles)
+                                      autorun=int(bool(autorun)), cycles=cycles, **keep)
+        if feedback and status == Status.BAD_LENGTH:
+            raise BoardError(f"the board on {self.name} runs a snailfw that cannot save the feedback with the table: "
+                             "update its firmware with `snailctl flash`")
+        if status == Status.NO_IMU:
+            raise BoardError(f"the board on {self.name} has no accelerometer that answers, so the feedback cannot be "
+                             "saved: fit an MPU-6050 to the body (docs/feedback.md) or save without --feedback")
+        if status == Status.BAD_FEEDBACK:
+            raise BoardError(f"the board on {self.name} has no feedback in use to save: send it first (run --feedback)")
         if status == Status.NO_TABLE:
             raise BoardError(f"the board on {self.name} has no table in use to save: upload one first")
         if status == Status.EEPROM_FAIL:

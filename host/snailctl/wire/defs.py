@@ -24,7 +24,7 @@ DELIMITER = 0
 
 TABLE_FORMAT = 1
 TABLE_SAMPLES_MIN = 2
-TABLE_SAMPLES_MAX = 128
+TABLE_SAMPLES_MAX = 120
 TABLE_HEADER_SIZE = 20
 TABLE_SAMPLE_UNITS_PER_TICK = 8
 TABLE_SAMPLE_MAX = 40000
@@ -39,6 +39,7 @@ TABLE_RAM_BUDGET_BYTES = 1200
 EEPROM_SIZE = 1024
 EEPROM_MAGIC = 0x5e
 EEPROM_VERSION = 1
+EEPROM_VERSION_FEEDBACK = 2
 EEPROM_TABLE_OFFSET = 16
 EEPROM_BYTE_WRITE_US = 3300
 FB_TWI_ADDRESS = 104
@@ -62,9 +63,10 @@ TABLE_HEADER_FIELDS = ('format', 'samples', 'step', 'ramp_ticks', 'ch0_min_ticks
 TABLE_HEADER_STRUCT = '<BBIHHHHHHH'
 
 # Derived values (protocol/generate.py checks every relation between them): the only definitions.
-TABLE_BYTES_MAX = 532   # header_size + 2 * channels * samples_max
+TABLE_BYTES_MAX = 500   # header_size + 2 * channels * samples_max
 EEPROM_RECORD_SIZE = 16
-EEPROM_SAVE_WRITES_MAX = 549   # byte writes of a SAVE at most
+EEPROM_FEEDBACK_BLOCK_SIZE = 25   # after the table: FEEDBACK's payload, CRC-16
+EEPROM_SAVE_WRITES_MAX = 542   # byte writes of a SAVE at most
 FRAME_S = FRAME_US / 1e6
 TICKS_PER_US = 1000 / TICK_NS
 REPLY_TIMEOUT_S = REPLY_TIMEOUT_MS / 1e3
@@ -193,7 +195,7 @@ FIELDS = {
     Msg.START: ([('cycles', 'u32', 4, False)], []),
     Msg.STOP: ([], []),
     Msg.STATUS: ([], [('state', 'u8', 1, False), ('faults', 'u8', 1, False), ('cycles_done', 'u32', 4, False), ('frame_in_cycle', 'u16', 2, False), ('ch0_ticks', 'u16', 2, False), ('ch1_ticks', 'u16', 2, False), ('frames_ok', 'u16', 2, False), ('crc_errors', 'u16', 2, False), ('resyncs', 'u16', 2, False), ('duplicates', 'u16', 2, False), ('table_crc32', 'u32', 4, False), ('saved_crc32', 'u32', 4, False), ('autorun', 'u8', 1, False), ('boot', 'u8', 1, False), ('imu', 'u8', 1, False), ('slip_events', 'u16', 2, False), ('slip_um', 'u32', 4, False)]),
-    Msg.SAVE: ([('autorun', 'u8', 1, False), ('cycles', 'u32', 4, False)], [('saved_crc32', 'u32', 4, True)]),
+    Msg.SAVE: ([('autorun', 'u8', 1, False), ('cycles', 'u32', 4, False), ('feedback', 'u8', 1, False)], [('saved_crc32', 'u32', 4, True)]),
     Msg.FORGET: ([], []),
     Msg.RELEASE: ([], []),
     Msg.LIVE: ([('step', 'u32', 4, False), ('delay', 'u32', 4, False), ('slew', 'u32', 4, False)], []),
@@ -202,3 +204,5 @@ FIELDS = {
     Msg.FEEDBACK_STATUS: ([], [('mode', 'u8', 1, False), ('imu', 'u8', 1, False), ('samples', 'u32', 4, False), ('accel', 'i16', 2, False), ('bias', 'i16', 2, False), ('cycles', 'u32', 4, False), ('last_slip_um', 'i32', 4, False), ('slip_events', 'u16', 2, False), ('slip_um', 'u32', 4, False), ('step', 'u32', 4, False)]),
     Msg.TEST_HANG: ([], []),
 }
+# Request fields a request may leave off its end (absent: not unpacked; the device takes 0).
+OPTIONAL = {Msg.SAVE: ('feedback',)}

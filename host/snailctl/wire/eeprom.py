@@ -1,12 +1,15 @@
 """The saved table's EEPROM record (protocol/PROTOCOL.md, "Saving a table"): its bytes, write order, boot check.
 
 Pure functions on 1024-byte images (erased = 0xFF), byte for byte the firmware's store:
-    record_bytes(table, autorun, cycles)   the 16-byte record header followed by the table bytes
-    save_writes(image, table, autorun, cycles)  the ordered (address, byte) writes of a SAVE:
-        clear the magic (byte 0 := CLEARED), the table at byte 16, bytes 1..15, the magic last;
-        a byte that already holds the value to write is skipped (EEPROM wear)
+    record_bytes(table, autorun, cycles, feedback=None)   the 16-byte record header followed by the table bytes
+        and, with `feedback` (FEEDBACK's 23 request bytes, kept by SAVE), the feedback block: those bytes and
+        their CRC-16 (the record is then of version eeprom.version_feedback, else eeprom.version)
+    save_writes(image, table, autorun, cycles, feedback=None)  the ordered (address, byte) writes of a SAVE:
+        clear the magic (byte 0 := CLEARED), the table (and the feedback block) at byte 16, bytes 1..15, the
+        magic last; a byte that already holds the value to write is skipped (EEPROM wear)
     forget_writes(image)                   FORGET's writes: clear the magic
     boot(image) -> Booted(boot, table, autorun, cycles)   what power-up makes of the image
+    saved_feedback(image)                  the FEEDBACK request bytes a valid record of version_feedback keeps, or None
 A power cut after any prefix of save_writes leaves an image that boots to the previous table or none.
 """
 import struct
@@ -41,30 +44,46 @@ class Booted(NamedTuple):
         return self.table.crc32 if self.table is not None else 0
 
 
-def record_header(table_bytes, autorun, cycles):
-    """Bytes 0..15 of the record of `table_bytes` (the magic included, as it is once complete)."""
-    head = struct.pack(P.EEPROM_RECORD_STRUCT[:-1], MAGIC, P.EEPROM_VERSION, AUTORUN_FLAG if autorun else 0, 0,
+FEEDBACK_BYTES = P.EEPROM_FEEDBACK_BLOCK_SIZE - 2   # FEEDBACK's request payload; its CRC-16 follows
+
+
+def record_header(table_bytes, autorun, cycles, feedback=False):
+    """Bytes 0..15 of the record of `table_bytes` (the magic included, as it is once complete); `feedback`: the
+    feedback block follows the table (version_feedback)."""
+    version = P.EEPROM_VERSION_FEEDBACK if feedback else P.EEPROM_VERSION
+    head = struct.pack(P.EEPROM_RECORD_STRUCT[:-1], MAGIC, version, AUTORUN_FLAG if autorun else 0, 0,
                        cycles, len(table_bytes), crc32(table_bytes))
     return head + struct.pack("<H", crc16(head))
 
 
-def record_bytes(table, autorun, cycles):
-    """The whole record of `table` as it lies in EEPROM from byte 0: header (16 bytes), then the table."""
+def feedback_block(feedback):
+    """The feedback block of FEEDBACK's 23 request bytes: the bytes, then their CRC-16 (little-endian)."""
+    feedback = bytes(feedback)
+    if len(feedback) != FEEDBACK_BYTES:
+        raise ValueError(f"the feedback block keeps FEEDBACK's {FEEDBACK_BYTES} request bytes, not {len(feedback)}")
+    return feedback + struct.pack("<H", crc16(feedback))
+
+
+def record_bytes(table, autorun, cycles, feedback=None):
+    """The whole record of `table` as it lies in EEPROM from byte 0: header (16 bytes), the table, and with
+    `feedback` the feedback block."""
     data = table.to_bytes()
-    return record_header(data, autorun, cycles) + data
+    block = b"" if feedback is None else feedback_block(feedback)
+    return record_header(data, autorun, cycles, feedback is not None) + data + block
 
 
-def _check_fits(table, cycles):
-    if TABLE_OFFSET + len(table.to_bytes()) > SIZE:
+def _check_fits(table, cycles, feedback=None):
+    if TABLE_OFFSET + len(table.to_bytes()) + (0 if feedback is None else P.EEPROM_FEEDBACK_BLOCK_SIZE) > SIZE:
         raise ValueError(f"a table of {table.samples} samples does not fit the {SIZE}-byte EEPROM")
     if not 0 <= cycles <= 0xFFFFFFFF:
         raise ValueError(f"cycles must fit a u32, not {cycles}")
 
 
-def save_writes(image, table, autorun, cycles):
-    """The ordered (address, byte) writes that turn `image` into the record of `table`, unchanged bytes skipped."""
-    _check_fits(table, cycles)
-    record = record_bytes(table, autorun, cycles)
+def save_writes(image, table, autorun, cycles, feedback=None):
+    """The ordered (address, byte) writes that turn `image` into the record of `table` (and `feedback`'s block),
+    unchanged bytes skipped."""
+    _check_fits(table, cycles, feedback)
+    record = record_bytes(table, autorun, cycles, feedback)
     now = bytearray(image)
     writes = []
 
@@ -103,7 +122,8 @@ def boot(image):
         return Booted(Boot.NONE)
     fields = dict(zip(P.EEPROM_RECORD_FIELDS, struct.unpack_from(P.EEPROM_RECORD_STRUCT, image, 0)))
     corrupt = Booted(Boot.CORRUPT)
-    if fields["version"] != P.EEPROM_VERSION or crc16(image[:CRC_SPAN]) != fields["record_crc16"]:
+    version = fields["version"]
+    if version not in (P.EEPROM_VERSION, P.EEPROM_VERSION_FEEDBACK) or crc16(image[:CRC_SPAN]) != fields["record_crc16"]:
         return corrupt
     samples = image[TABLE_OFFSET + 1]
     length = fields["length"]
@@ -118,5 +138,25 @@ def boot(image):
         return corrupt
     if check_samples(table) != Status.OK:
         return corrupt
+    if version == P.EEPROM_VERSION_FEEDBACK and _block(image, length) is None:
+        return corrupt
     autorun = bool(fields["flags"] & AUTORUN_FLAG)
     return Booted(Boot.AUTORUN if autorun else Boot.LOADED, table, autorun, fields["cycles"])
+
+
+def _block(image, length):
+    """FEEDBACK's bytes in the feedback block after a table of `length` bytes, or None if its CRC-16 is wrong."""
+    at = TABLE_OFFSET + length
+    block = bytes(image[at:at + P.EEPROM_FEEDBACK_BLOCK_SIZE])
+    if len(block) < P.EEPROM_FEEDBACK_BLOCK_SIZE or feedback_block(block[:FEEDBACK_BYTES]) != block:
+        return None
+    return block[:FEEDBACK_BYTES]
+
+
+def saved_feedback(image):
+    """The FEEDBACK request bytes the record of `image` keeps for power-up (a valid record of version_feedback),
+    else None."""
+    booted = boot(image)
+    if booted.table is None or image[1] != P.EEPROM_VERSION_FEEDBACK:
+        return None
+    return _block(image, len(booted.table.to_bytes()))

@@ -2,13 +2,15 @@
 
 A request payload is its request fields; a reply payload is a status byte, then the reply fields
 when the status is OK (fields marked `always` are sent with any other status but BAD_LENGTH and
-UNKNOWN_MSG: a request the device could not read gets its status alone, as the firmware does).
+UNKNOWN_MSG: a request the device could not read gets its status alone, as the firmware does). A request
+may leave off the fields OPTIONAL names at its end (SAVE's feedback): packed without them when they are not
+given, unpacked without them when the payload ends before them.
 The NAK is msg 0xFF with status BAD_CRC and nothing else.
 """
 import struct
 
 from snailctl.wire import defs as P
-from snailctl.wire.defs import FIELDS, Msg, Status
+from snailctl.wire.defs import FIELDS, OPTIONAL, Msg, Status
 
 NAK = P.NAK_MSG | P.REPLY_FLAG
 _STRUCT = {"u8": "B", "u16": "H", "u32": "I", "i16": "h", "i32": "i"}
@@ -28,9 +30,11 @@ def fixed_size(fields):
     return sum(size or 0 for _, _, size, _ in fields)
 
 
-def _pack(fields, values):
+def _pack(fields, values, optional=()):
     out = bytearray()
     for name, kind, size, _ in fields:
+        if name in optional and name not in values:   # an optional field at the end, left off
+            break
         value = values[name]
         if kind == "bytes":
             value = bytes(value)
@@ -42,9 +46,12 @@ def _pack(fields, values):
     return bytes(out)
 
 
-def _unpack(fields, data):
+def _unpack(fields, data, optional=()):
     variable = any(size is None for _, _, size, _ in fields)
     need = fixed_size(fields)
+    if optional and len(data) < need:   # the optional fields at the end may be left off, all of them or none
+        fields = [f for f in fields if f[0] not in optional]
+        need = fixed_size(fields)
     if len(data) < need or (not variable and len(data) != need):
         raise BadLength(f"{len(data)} bytes where {need} were expected")
     out, offset = {}, 0
@@ -61,12 +68,12 @@ def _unpack(fields, data):
 
 def pack_request(msg, **values):
     """The request payload of `msg` from its field values."""
-    return _pack(FIELDS[Msg(msg)][0], values)
+    return _pack(FIELDS[Msg(msg)][0], values, OPTIONAL.get(Msg(msg), ()))
 
 
 def unpack_request(msg, payload):
     """The request fields of `msg` as a dict; BadLength if the payload does not fit them."""
-    return _unpack(FIELDS[Msg(msg)][0], payload)
+    return _unpack(FIELDS[Msg(msg)][0], payload, OPTIONAL.get(Msg(msg), ()))
 
 
 UNREAD = (Status.BAD_LENGTH, Status.UNKNOWN_MSG)

@@ -181,15 +181,15 @@ def test_save_the_largest_table_within_the_save_timeout_and_forget():
     from snailctl.wire import eeprom as store
     port, dev = open_device()
     t = table()
-    assert len(t.to_bytes()) == 596
+    assert len(t.to_bytes()) == 500
     dev.upload(t)
     t0 = port.clock_s
     assert dev.save(True, 3) == t.crc32
     assert dev.link.retransmits == 0 and dev.link.timeouts == 0      # 2 s of writes, one reply
-    assert 612 * P.EEPROM_BYTE_WRITE_S < port.clock_s - t0 < client.SAVE_TIMEOUT_S
+    assert 516 * P.EEPROM_BYTE_WRITE_S < port.clock_s - t0 < client.SAVE_TIMEOUT_S
     st = dev.status()
     assert (st["saved_crc32"], st["autorun"]) == (t.crc32, 1)
-    assert port.eeprom_image()[:612] == store.record_bytes(t, True, 3)
+    assert port.eeprom_image()[:516] == store.record_bytes(t, True, 3)
     dev.forget()
     assert dev.status()["saved_crc32"] == 0
 

@@ -40,7 +40,7 @@ def test_save_uploads_verifies_and_saves(sims, url):
     sent = requests(sim)
     assert sent[:3] == [Msg.IDENTIFY, Msg.STATUS, Msg.BEGIN] and Msg.COMMIT in sent
     assert sent[-2:] == [Msg.SAVE, Msg.STATUS]
-    assert sim.board.eeprom.image()[:612] == wire_eeprom.record_bytes(t, True, 4)
+    assert sim.board.eeprom.image()[:516] == wire_eeprom.record_bytes(t, True, 4)
 
 
 def test_the_saved_table_autoruns_at_the_next_power_up(url, sims):

@@ -80,11 +80,11 @@ def test_save_writes_the_record_byte_for_byte_and_takes_3_3_ms_a_byte():
     t = table_of()
     upload(b, t, seq)
     writes = wire_eeprom.save_writes(wire_eeprom.ERASED, t, True, 4)
-    assert len(writes) == 612   # erased: every record byte but the 0xFF ones, and the magic
+    assert len(writes) == 516   # erased: every record byte but the 0xFF ones, and the magic
     assert save(b, seq, autorun=1, cycles=4) == (Status.OK, {"saved_crc32": t.crc32})
     img = b.port.eeprom_image()
     assert img == wire_eeprom.apply(wire_eeprom.ERASED, writes)
-    assert img[:612] == wire_eeprom.record_bytes(t, True, 4)
+    assert img[:516] == wire_eeprom.record_bytes(t, True, 4)
     assert b.port.board.eeprom.bytes_written == len(writes)
     st = status(b, seq)
     assert (st["saved_crc32"], st["autorun"], st["boot"], st["table_crc32"]) == (t.crc32, 1, Boot.NONE, t.crc32)
@@ -170,7 +170,7 @@ def test_power_up_autoruns_the_saved_table_from_home(eeprom_file):
     upload(b, t, seq)
     assert save(b, seq, autorun=1, cycles=2) == (Status.OK, {"saved_crc32": t.crc32})
     b.port.close()
-    assert eeprom_file.read_bytes()[:612] == wire_eeprom.record_bytes(t, True, 2) and eeprom_file.stat().st_size == 1024
+    assert eeprom_file.read_bytes()[:516] == wire_eeprom.record_bytes(t, True, 2) and eeprom_file.stat().st_size == 1024
     port = open_sim(f"eeprom={eeprom_file}&speed=0", boot=False)
     port.sleep(0.3 + 2 * t.cycle_frames * 0.02 + 3.0)
     again, seq = Raw(port), Seq()

@@ -19,7 +19,7 @@ def definition():
 def test_the_definition_holds_and_its_derived_values_are_generated(definition):
     v = generate.check(definition)
     assert v["table_bytes_max"] == P.TABLE_BYTES_MAX == P.TABLE_HEADER_SIZE + 4 * P.TABLE_SAMPLES_MAX
-    assert v["eeprom_save_writes_max"] == P.EEPROM_SAVE_WRITES_MAX == 613    # PROTOCOL.md's "up to 613 byte writes"
+    assert v["eeprom_save_writes_max"] == P.EEPROM_SAVE_WRITES_MAX == 542    # PROTOCOL.md's "up to 517 byte writes ... 25 more with the feedback block"
     assert P.FRAME_S == P.FRAME_TICKS * P.TICK_NS / 1e9 == 0.02
     assert P.TICK_NS == P.TIMER1_PRESCALER * 1e9 / P.F_CPU_HZ
 
@@ -43,7 +43,8 @@ def _broken(definition, section, key, value):
     ("table", "samples_max", 300, "must satisfy 2 <= min <= max and fit the header's u8 samples field."),
     ("table", "sample_max", 50000, "table.sample_max (50000) must be pulse_max_ticks x sample_units_per_tick (40000)"),
     ("table", "header_size", 22, "table.header_size (22) must be the size of the table.header fields (20)."),
-    ("eeprom", "size", 512, "the largest table (596 bytes at eeprom.table_offset 16) must fit the EEPROM (512 bytes)."),
+    ("eeprom", "size", 512, "the largest table (500 bytes at eeprom.table_offset 16, and the feedback block's 25) must fit "
+                            "the EEPROM (512 bytes)."),
     ("eeprom", "table_offset", 8, "the EEPROM record (16 bytes) must end before eeprom.table_offset (8)."),
 ])
 def test_a_broken_relation_is_one_sentence(definition, section, key, value, sentence):

@@ -154,3 +154,26 @@ def test_bad_arguments_are_refused():
         wire_eeprom.boot(bytes(1023))
     with pytest.raises(ValueError):
         wire_eeprom.save_writes(wire_eeprom.ERASED, small_table(), True, 2 ** 32)
+
+
+FEEDBACK = bytes(range(1, 24))   # 23 request bytes; the record keeps them whatever they say
+
+
+def test_a_record_keeping_the_feedback_is_the_old_record_with_version_2_and_the_block_after_the_table():
+    t = small_table()
+    data = t.to_bytes()
+    plain, kept = wire_eeprom.record_bytes(t, True, 3), wire_eeprom.record_bytes(t, True, 3, FEEDBACK)
+    assert plain[1] == 1 and kept[1] == 2 and kept[2:14] == plain[2:14]
+    assert kept[16:16 + len(data)] == data
+    assert kept[16 + len(data):] == FEEDBACK + struct.pack("<H", crc16(FEEDBACK))   # CRC-16/CCITT-FALSE, LE
+    img = saved(t, True, 3)
+    fed = wire_eeprom.apply(wire_eeprom.ERASED, wire_eeprom.save_writes(wire_eeprom.ERASED, t, True, 3, FEEDBACK))
+    assert wire_eeprom.boot(fed) == wire_eeprom.boot(img) and wire_eeprom.boot(img).boot == Boot.AUTORUN
+    assert wire_eeprom.saved_feedback(fed) == FEEDBACK and wire_eeprom.saved_feedback(img) is None
+    at = 16 + len(data)
+    for broken in ([(at, FEEDBACK[0] ^ 1)], [(at + 23, 0)], [(1, 3)]):
+        assert wire_eeprom.boot(wire_eeprom.apply(fed, broken)).boot == Boot.CORRUPT, broken
+    # the writes: the table, the block, then bytes 1..15, then the magic
+    writes = wire_eeprom.save_writes(wire_eeprom.ERASED, t, True, 3, FEEDBACK)
+    addresses = [a for a, _ in writes]
+    assert addresses[-1] == 0 and max(addresses) == at + 24 and addresses.index(at + 24) < addresses.index(1)

@@ -9,7 +9,7 @@ from snailctl.wire.defs import FIELDS, Msg, Status
 
 from tests.support.vectors import records
 
-SAMPLE = {"u8": 0xA5, "u16": 0xBEEF, "u32": 0x12345678}
+SAMPLE = {"u8": 0xA5, "u16": 0xBEEF, "u32": 0x12345678, "i16": -0x1234, "i32": -0x12345678}
 
 
 def _values(fields, rest=b"\x01\x02\x03"):
@@ -43,7 +43,7 @@ def test_layout_is_little_endian_in_field_order():
     payload = messages.pack_request(Msg.BEGIN, table_crc32=0x11223344, header=bytes(range(20)))
     assert payload == struct.pack("<I", 0x11223344) + bytes(range(20))
     status = messages.pack_reply(Msg.STATUS, Status.OK, **_values(FIELDS[Msg.STATUS][1]))
-    assert len(status) == 1 + 30
+    assert len(status) == 1 + 37   # state .. boot (30 bytes), imu, slip_events, slip_um
     assert messages.pack_reply(Msg.COMMIT, Status.CRC_MISMATCH, table_crc32=7) == b"\x09\x07\x00\x00\x00"
 
 
@@ -94,3 +94,16 @@ def test_frames_vec_has_a_request_and_reply_of_every_message():
     assert ident["magic"] == P.MAGIC and ident["proto_version"] == P.VERSION
     begin = messages.unpack_request(Msg.BEGIN, bytes.fromhex(frames["begin_request"]["payload"]))
     assert begin["header"][:2] == bytes([P.TABLE_FORMAT, P.TABLE_SAMPLES_MAX])
+
+
+def test_save_may_leave_its_feedback_byte_off_and_unpacks_without_it():
+    """SAVE's optional last field (OPTIONAL): 5 bytes without it (as hosts before it send), 6 with it; a 5-byte
+    payload unpacks without the field, and 4 or 7 bytes are refused."""
+    short = messages.pack_request(Msg.SAVE, autorun=1, cycles=7)
+    full = messages.pack_request(Msg.SAVE, autorun=1, cycles=7, feedback=1)
+    assert short == b"\x01\x07\x00\x00\x00" and full == short + b"\x01"
+    assert messages.unpack_request(Msg.SAVE, short) == {"autorun": 1, "cycles": 7}
+    assert messages.unpack_request(Msg.SAVE, full) == {"autorun": 1, "cycles": 7, "feedback": 1}
+    for bad in (short[:4], full + b"\x00"):
+        with pytest.raises(messages.BadLength):
+            messages.unpack_request(Msg.SAVE, bad)
