@@ -138,10 +138,10 @@ def test_knots_closer_than_the_board_resolves(sims, tmp_path, times):
         result = invoke(*args, "--gait", gait, "--ignore-speed-limit")
         if "--json" in args:
             assert result.exit_code == 2 and "NaN" not in result.stdout, result.output
-            assert "knots are at least 0.01389 s apart" in strict_json(result.stdout)["error"]
+            assert "knots are at least 0.01667 s apart" in strict_json(result.stdout)["error"]
         else:
-            one_line_error(result, 2, "knots are at least 0.01389 s apart (a 20 ms frame, or for a cycle under 2.88 s a "
-                                      "144th of it: what the board resolves).")
+            one_line_error(result, 2, "knots are at least 0.01667 s apart (a 20 ms frame, or for a cycle under 2.4 s a "
+                                      "120th of it: what the board resolves).")
     assert sims() == []
 
 

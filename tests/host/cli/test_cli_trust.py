@@ -185,7 +185,7 @@ def test_an_interrupted_run_predicts_the_frames_it_played(sims, monkeypatch):
 def test_without_a_terminal_each_phase_is_one_line():
     result = invoke("run", "--dry-run", "--cycles", "2")
     assert result.exit_code == 0
-    assert result.stderr.splitlines() == ["connecting to the board", "uploading the table (12 chunks)",
+    assert result.stderr.splitlines() == ["connecting to the board", "uploading the table (10 chunks)",
                                           "ramping to the first setpoint", "playing 2 cycles (30.0 s)"]
 
 

@@ -75,7 +75,8 @@ def test_an_acceleration_limit_is_kept_and_the_result_is_about_the_cosine_line_o
     assert max(d.gait.fastest_rates_mm_s()) <= 200.0 * (1 + 1e-12)
     g = d.baseline_gait
     assert g.amplitude_mm * (2 * math.pi / g.period_s) ** 2 <= accel * (1 + 1e-9)
-    assert d.prediction.va_mm_s >= d.baseline_prediction.va_mm_s * 0.97   # the cubic of a gait file: a little slower
+    # the cubic of a gait file: a little slower (0.967 of it at 300 mm/s^2 with the table's 120 samples, 0.97 with 144)
+    assert d.prediction.va_mm_s >= d.baseline_prediction.va_mm_s * 0.96
     assert d.prediction.va_mm_s <= optimize("speed", cal).prediction.va_mm_s
     build.make_plan(d.gait, cal)
     if accel >= 3000:   # ramped phases beat the cosine once the ramps are short
@@ -88,8 +89,8 @@ def test_a_ramped_gait_keeps_its_lengths_returning_and_its_rates_within_the_serv
     from snailctl.design import construct
     lim = design_limits.from_calibration(calibration_with(200.0), 3000.0)
     s = 200.0
-    g = construct.build([(0, s), (-s, 0), (s, -s)], [1 / 3] * 3, 48, (0, 1, 2), lim)
-    assert len(g.times_s) == 48 and g.times_s[1] == pytest.approx(0.02)
+    g = construct.build([(0, s), (-s, 0), (s, -s)], [1 / 3] * 3, 40, (0, 1, 2), lim)   # 40 frames: divides 120
+    assert len(g.times_s) == 40 and g.times_s[1] == pytest.approx(0.02)
     _, L = g.polyline()
     assert np.array_equal(L[0], L[-1])
     assert max(g.fastest_acceleration_mm_s2()) == pytest.approx(3000.0, rel=0.2)

@@ -73,7 +73,7 @@ def test_played_pulses_within_one_tick_of_the_schedule(waveform, T, q):
     pulses = _run_frames(table, count)
     phase_t = build.run_phases(table, count) * g.cycle_s
     exact = np.stack(build.exact_ticks(g, CAL, phase_t), axis=1)
-    assert np.abs(pulses - exact).max() <= 1.0
+    assert np.abs(pulses - exact).max() <= 1.0 + 1e-9   # a tick, the exact values' float rounding aside
     # The player's phase time stays within a frame of t_j = j * 20 ms for far longer than an hour.
     frames_per_hour = 3600 / build.FRAME_S
     drift_frames_per_hour = abs(table.cycle_frames - g.cycle_s / build.FRAME_S) * frames_per_hour / table.cycle_frames
