@@ -70,7 +70,8 @@ def test_snailctl_optimize_then_run_on_the_emulated_firmware(tmp_path):
                                       "--json"])
     assert result.exit_code == 0, result.output
     run = json.loads(result.stdout)
-    assert run["predicted_mm"] == pytest.approx(4 * 64.0) and run["faults"] == []
-    # the board ends its last cycle on the cycle's closing sample: each cycle's three 64 mm strokes (one foot
-    # at a time, the body s/3 a stroke) walk 64 mm, so 4 cycles measure 256 mm
-    assert run["measured_mm"] == pytest.approx(4 * 64.0, abs=0.01)
+    assert run["predicted_mm"] == pytest.approx(4 * 40.0) and run["faults"] == []
+    # the board ends its last cycle on the cycle's closing sample: each cycle's three 40 mm strokes (one foot
+    # at a time, 10 frames at 200 mm/s in the 30-frame cycle the 120-sample table allows; the body s/3 a stroke)
+    # walk 40 mm, so 4 cycles measure 160 mm
+    assert run["measured_mm"] == pytest.approx(4 * 40.0, abs=0.01)

@@ -31,11 +31,11 @@ CUT_POINTS = 40
 
 @pytest.fixture(scope="module")
 def tables():
-    """Two different tables: A (144 samples, 5 s cosine-line) and B (120 samples, 8 s cosine)."""
+    """Two different tables: A (120 samples, 5 s cosine-line) and B (100 samples, 8 s cosine)."""
     assert ELF.exists() and HARNESS.exists(), "run `make firmware harness` first"
     cal = calibration.DEFAULT
     a = build.build_table(Gait("cosine-line", period_s=5.0, phase_s=2.5), cal)
-    b = build.build_table(Gait("cosine", period_s=8.0, phase_s=2.0), cal, samples=120, ramp_ticks=35)
+    b = build.build_table(Gait("cosine", period_s=8.0, phase_s=2.0), cal, samples=100, ramp_ticks=35)
     assert a.crc32 != b.crc32 and len(a.to_bytes()) != len(b.to_bytes())
     return a, b
 

@@ -83,7 +83,8 @@ def sample_ticks(table):
 
 def ramp_frames_from(table, start):
     """The frames START spends ramping from `start` pulses to the table's first sample (clamped), at least 1."""
-    first = [min(max(round(s[0] / P.TABLE_SAMPLE_UNITS_PER_TICK), lo), hi)
+    half = P.TABLE_SAMPLE_UNITS_PER_TICK // 2   # the player rounds half a tick up (Python's round() to even would not)
+    first = [min(max((s[0] + half) // P.TABLE_SAMPLE_UNITS_PER_TICK, lo), hi)
              for s, lo, hi in zip((table.ch0, table.ch1), table.min_ticks, table.max_ticks)]
     return max(1, *(math.ceil(abs(f - s) / table.ramp_ticks) for f, s in zip(first, start)))
 
@@ -105,7 +106,7 @@ def differences(measured, lag, table, expected_at, cycles, start=None, tolerance
         fraction = (k * table.step % table.wrap) / table.wrap
         exact = expected_at(fraction)
         played = measured[first + k]
-        if any(abs(p - e) > tolerance_ticks for p, e in zip(played, exact)):
+        if any(abs(p - e) > tolerance_ticks + 1e-9 for p, e in zip(played, exact)):   # float rounding aside
             out.append(f"frame {k} of the cycle (phase {fraction:.4f}): played {tuple(played)}, exact "
                        f"({exact[0]:.2f}, {exact[1]:.2f})")
     return out
