@@ -67,7 +67,9 @@ def imu_rows():
             row("Timer1 interrupt, mean, sensor read (avrsim)", float(v["isr_sensor_mean"]), "cycles", 400),
             row("one sensor read on the TWI, START to STOP (simavr's timing), vs 5 ms", float(v["twi_read_mean"]) / 16,
                 "us", 5000),
-            row("sensor reads a second (feedback.sample_hz)", float(v["reads_per_s"]), "1/s", P_SAMPLE_HZ, floor=True)]
+            # feedback.sample_hz within 1 %: the 3 s window's ends fall between reads
+            row("sensor reads a second (feedback.sample_hz, 200, within 1 %)", float(v["reads_per_s"]), "1/s",
+                0.99 * P_SAMPLE_HZ, floor=True)]
 
 
 def emulator_rows():
