@@ -91,6 +91,10 @@ def test_a_tracking_file_is_capped_in_size_and_rows(tmp_path):
     assert len(tracking.parse(rows[:-20], "rows.csv", foot_columns={1: "x1"}).t_s) < tracking.ROWS_MAX
 
 
+# The example gait file's polyline: its table's samples (the protocol's capacity), each cut into 64 segments.
+SEGMENTS = 64 * P.TABLE_SAMPLES_MAX
+
+
 def test_a_protocol_is_read_as_capped_utf8_and_its_lists_are_bounded(sims, tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_bytes(b'waveform = "cosine"\nperiods_s = [10]\nphases = ["\xff"]\n')
@@ -105,8 +109,8 @@ def test_a_protocol_is_read_as_capped_utf8_and_its_lists_are_bounded(sims, tmp_p
              "50 periods times 100 phases is 5000 trials: a protocol has at most 1000."),
             ('waveform = "cosine"\nperiods_s = [1e-320]\nphases = 3\n', "the period must be from 0.04 s to 1310.7 s"),
             (f'gait = "{ROOT / "docs" / "gaits" / "cosine-line-half-period.toml"}"\nphases = 300\n',
-             "300 trials of a gait of 9216 segments (its polyline) are 2764800 segments to plan: at most 2000000, so "
-             "at most 217 trials."),
+             f"300 trials of a gait of {SEGMENTS} segments (its polyline) are {300 * SEGMENTS} segments to plan: at most "
+             f"2000000, so at most {2_000_000 // SEGMENTS} trials."),
             ('waveform = "cosine"\nperiods_s = [10]\nphases = 3\nx = ' + "[" * 2000 + "]" * 2000 + "\n",
              "nests arrays or tables too deeply: at most 100 levels."),
             ('waveform = "cosine"\nperiods_s = [10]\nphases = 3\n' + "#" * (1024 * 1024) + "\n", "is over 1 MiB")]:
