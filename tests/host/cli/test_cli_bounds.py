@@ -105,8 +105,8 @@ def test_a_protocol_is_read_as_capped_utf8_and_its_lists_are_bounded(sims, tmp_p
              "50 periods times 100 phases is 5000 trials: a protocol has at most 1000."),
             ('waveform = "cosine"\nperiods_s = [1e-320]\nphases = 3\n', "the period must be from 0.04 s to 1310.7 s"),
             (f'gait = "{ROOT / "docs" / "gaits" / "cosine-line-half-period.toml"}"\nphases = 300\n',
-             "300 trials of a gait of 9216 segments (its polyline) are 2764800 segments to plan: at most 2000000, so "
-             "at most 217 trials."),
+             "300 trials of a gait of 7680 segments (its polyline) are 2304000 segments to plan: at most 2000000, so "
+             "at most 260 trials."),
             ('waveform = "cosine"\nperiods_s = [10]\nphases = 3\nx = ' + "[" * 2000 + "]" * 2000 + "\n",
              "nests arrays or tables too deeply: at most 100 levels."),
             ('waveform = "cosine"\nperiods_s = [10]\nphases = 3\n' + "#" * (1024 * 1024) + "\n", "is over 1 MiB")]:
@@ -118,7 +118,7 @@ def test_a_protocol_is_read_as_capped_utf8_and_its_lists_are_bounded(sims, tmp_p
 def test_sweeps_are_bounded(sims):
     one_line_error(invoke("sweep", "--points", "1001"), 2, "the number of points must be from 1 to 1000, not 1001 (--points).")
     one_line_error(invoke("sweep", "--points", "1000", "--gait", ROOT / "docs" / "gaits" / "cosine-line-half-period.toml"),
-                   2, "segments to integrate: at most 1000000, so at most 108 points (--points).")
+                   2, "segments to integrate: at most 1000000, so at most 130 points (--points).")
     one_line_error(invoke("sweep", "--over", "period", "--periods", "10,1e-320"), 2,
                    "the period must be from 0.02667 s to 873.8 s, not 1e-320 s: the board plays a cycle (3T/2, the "
                    "cosine-line cycle) of 2 to 65535 frames of 20 ms (--periods).")
@@ -146,7 +146,7 @@ def test_knots_closer_than_the_board_resolves(sims, tmp_path, times):
 
 
 def test_knots_a_frame_apart_are_played(tmp_path):
-    result = invoke("predict", "--gait", _cubic(tmp_path, "[0, 0.0139, 1]"), "--ignore-speed-limit", "--json")
+    result = invoke("predict", "--gait", _cubic(tmp_path, "[0, 0.0167, 1]"), "--ignore-speed-limit", "--json")
     assert result.exit_code == 0 and all(math.isfinite(x) for x in strict_json(result.stdout)["feet_mm_per_cycle"])
 
 

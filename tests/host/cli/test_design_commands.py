@@ -87,11 +87,11 @@ def test_save_predict_and_sweep_take_a_gait_file():
     saved = json.loads(invoke("save", "--gait", path, "--autorun", "--port", "snailsim://", "--json").stdout)
     assert saved["gait"]["gait_file"] == str(path) and saved["autorun"] is True
     pred = json.loads(invoke("predict", "--gait", path, "--json").stdout)
-    assert pred["net_mm_per_cycle"] == 64.0 and pred["gait"]["waveform"] == "file"
+    assert pred["net_mm_per_cycle"] == pytest.approx(40.0) and pred["gait"]["waveform"] == "file"
     sweep = json.loads(invoke("sweep", "--gait", path, "--points", "4", "--json").stdout)
-    assert [round(p["net_mm_per_cycle"], 9) for p in sweep["points"]] == [64.0, 0.0, -64.0, 64.0]
+    assert [round(p["net_mm_per_cycle"], 9) for p in sweep["points"]] == [40.0, 0.0, -40.0, 40.0]
     periods = json.loads(invoke("sweep", "--gait", path, "--over", "period", "--periods", "0.96,1.92", "--json").stdout)
-    assert [p["va_mm_s"] for p in periods["points"]] == pytest.approx([200 / 3, 100 / 3])
+    assert [p["va_mm_s"] for p in periods["points"]] == pytest.approx([40 / 0.96, 40 / 1.92])   # its 40 mm a cycle
     too_fast = invoke("sweep", "--gait", path, "--over", "period", "--periods", "0.5")
     assert too_fast.exit_code == 2 and "faster than its 200 mm/s limit" in too_fast.stderr
 

@@ -29,15 +29,15 @@ def test_a_protocol_with_a_gait_file_relative_to_it(tmp_path):
     assert [(t.gait.waveform, t.gait.cycle_s, t.phase_label) for t in trials] == [
         ("file", 0.96, "0"), ("file", 0.96, "T/3"), ("file", 1.92, "0"), ("file", 1.92, "T/3")]
     file_gait = gaitfile.load(FASTEST)
-    assert trials[0].prediction.net_mm_per_cycle == model.predict(file_gait).net_mm_per_cycle == 64.0
+    assert trials[0].prediction.net_mm_per_cycle == model.predict(file_gait).net_mm_per_cycle == pytest.approx(40.0)
     assert trials[1].prediction.net_mm_per_cycle == pytest.approx(0.0, abs=1e-9)   # L2 a third late
-    assert trials[2].prediction.va_mm_s == pytest.approx(64.0 / 1.92)
+    assert trials[2].prediction.va_mm_s == pytest.approx(40.0 / 1.92)   # the fastest gait's 40 mm a cycle
 
 
 def test_the_default_is_the_files_own_cycle_and_timing_and_the_dict_keeps_the_knots(tmp_path):
     protocol = protocols.load(write(tmp_path, 'gait = "fastest.csv"\n'))
     (trial,) = protocols.plan(protocol, CAL)
-    assert trial.gait.cycle_s == 0.96 and trial.phase_s == 0.0 and trial.plan.cycles == 2
+    assert trial.gait.cycle_s == 0.6 and trial.phase_s == 0.0 and trial.plan.cycles == 2
     again = protocols.from_dict(json.loads(json.dumps(protocol.as_dict())))
     assert again.as_dict() == protocol.as_dict() and again.knot_gait.l1_mm == protocol.knot_gait.l1_mm
 
@@ -47,7 +47,7 @@ def test_the_default_is_the_files_own_cycle_and_timing_and_the_dict_keeps_the_kn
     ('gait = "missing.csv"\n', "cannot read the gait file"),
     ('gait = 3\n', "gait must be a gait file's path or a table of knots, not 3."),
     ('gait = "fastest.csv"\nperiods_s = [0.5]\n', "trial 1 (file, T = 0.5 s, phi = 0): the tail servo would have "
-                                                  "to move L1 at 384 mm/s"),
+                                                  "to move L1 at 240 mm/s"),   # 40 mm in a third of 0.5 s
 ])
 def test_a_bad_gait_protocol_is_one_sentence(tmp_path, text, fragment):
     with pytest.raises(UsageError) as e:
@@ -60,7 +60,7 @@ def test_a_gait_file_experiment_on_the_simulated_board_is_recorded_and_read_back
     protocol = protocols.load(write(tmp_path, 'gait = "fastest.csv"\ncycles = 2\n'))
     outcome = runner.run(book, protocol, CAL, "snailsim://")
     (trial,) = book.trials(outcome.experiment_id)
-    assert trial.waveform == "file" and trial.predicted_mm == 128.0
+    assert trial.waveform == "file" and trial.predicted_mm == pytest.approx(80.0)
     stored = gaitfile.from_json(trial.gait)
-    assert stored.l1_mm == protocol.knot_gait.l1_mm and stored.cycle_s == 0.96
-    assert abs(trial.device_mm - 128.0) < 0.02 * 128.0
+    assert stored.l1_mm == protocol.knot_gait.l1_mm and stored.cycle_s == 0.6
+    assert abs(trial.device_mm - 80.0) < 0.02 * 80.0
