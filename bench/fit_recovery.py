@@ -4,8 +4,9 @@ case, a lab (a protocol run on snailsim://, each trial measured as the dynamic m
 plus Gaussian noise) is fitted again and again with fresh noise (and its servos' own jitter); printed:
 the mean fit and its scatter, the mean stated uncertainty, how often the truth lies within 1 and 2 stated
 uncertainties (a standard uncertainty that holds: about 68 % and 95 %) and within the stated 95 % interval
-(Student's t; `snailctl fit`'s), with the binomial standard error of that coverage, evaluations and wall
-time per fit.
+(Student's t; `snailctl fit`'s), with the binomial standard error of that coverage, the bias (the mean fit
+minus the truth, +- its standard error), evaluations and wall time per fit, and the machine's mean load
+average (1 minute) over the fits.
 
     .venv/bin/python bench/fit_recovery.py [RUNS [CASE]]   # default 10 runs of each case (CASE: 1 or 2)
 """
@@ -28,7 +29,8 @@ CASES = [
     # name, params, truth, true robot, true servos of run k, noise (mm), start tables (None: paper's robot)
     ("0.1 kg robot, directional kinetic friction, T = 1 s", "mu_forward,mu_backward",
      {"mu_forward": 0.09, "mu_backward": 0.11}, DIRECTIONAL, lambda seed: dynamic.Servos(), 0.3, START_TABLES),
-    ("paper's robot, servo backlash and jitter (each lab's own jitter, the fit's seed 0), T = 1 s",
+    ("paper's robot, servo backlash and jitter (each lab's own jitter; the fit's model the mean of "
+     f"{fit.JITTER_SEEDS} realisations of its own), T = 1 s",
      "backlash_mm,jitter_us",
      {"backlash_mm": 0.6, "jitter_us": 3.0}, robots.Robot.paper(),
      lambda seed: dynamic.Servos.from_pulses(calib.DEFAULT, 200.0, 3.0, 0.6, seed=1 + seed), 0.1, None),
@@ -65,7 +67,7 @@ def main():
         with tempfile.TemporaryDirectory() as where:
             book, eid, trials = lab(where)
             params, start = fit_params.from_names(params_text.split(",")), start_for(where, tables)
-            rows, walls, evaluations = [], [], []
+            rows, walls, evaluations, loads = [], [], [], []
             for seed in range(runs):
                 noise = np.random.default_rng(100 + seed).normal(0.0, noise_mm, len(trials))
                 for trial, mm in zip(trials, truth_mm(trials, robot, servos(seed)) + noise):
@@ -73,6 +75,7 @@ def main():
                 t0 = time.perf_counter()
                 result = fit.fit(book, eid, params, start)
                 walls.append(time.perf_counter() - t0)
+                loads.append(os.getloadavg()[0])
                 evaluations.append(result.evaluations)
                 rows.append([(f.value, f.uncertainty, *f.interval) for f in result.fitted])
                 if (seed + 1) % 10 == 0:      # a running tally on stderr: a long bench shows where it is
@@ -81,14 +84,17 @@ def main():
                     print(f"  {seed + 1} runs: inside the 95 % interval " + ", ".join(f"{v:.0%}" for v in inside),
                           file=sys.stderr, flush=True)
             print(f"{name}: {len(trials)} trials, noise {noise_mm:g} mm, {runs} runs, "
-                  f"{np.mean(evaluations):.0f} evaluations and {np.mean(walls):.1f} s a fit")
+                  f"{np.mean(evaluations):.0f} evaluations and {np.mean(walls):.1f} s a fit (median "
+                  f"{np.median(walls):.1f} s; the machine's load average {np.mean(loads):.1f} on "
+                  f"{os.cpu_count()} cores)")
             for i, p in enumerate(params):
                 values = np.array([r[i][0] for r in rows])
                 sigmas = np.array([np.nan if r[i][1] is None else r[i][1] for r in rows])
                 z = np.abs(values - truth[p.name]) / sigmas
                 inside = np.array([r[i][2] is not None and r[i][2] <= truth[p.name] <= r[i][3] for r in rows])
                 cover = inside.mean()
-                print(f"  {p.name:<12} truth {truth[p.name]:<8g} fit {values.mean():.4g} (scatter {values.std():.2g})"
+                print(f"  {p.name:<12} truth {truth[p.name]:<8g} fit {values.mean():.4g} (scatter {values.std():.2g},"
+                      f" bias {values.mean() - truth[p.name]:+.2g} +- {values.std(ddof=1) / np.sqrt(runs):.1g})"
                       f"  stated uncertainty {np.nanmean(sigmas):.2g}  within 1: {np.mean(z <= 1):4.0%}"
                       f"  within 2: {np.mean(z <= 2):4.0%}  within the 95 % interval: {cover:4.0%}"
                       f" (+- {np.sqrt(cover * (1 - cover) / runs):.0%})", flush=True)

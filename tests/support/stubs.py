@@ -28,7 +28,7 @@ def least_squares_at_the_start(f, x0, **options):
     return types.SimpleNamespace(x=x, fun=residuals, jac=np.ones((len(residuals), len(x))), status=1, nfev=1)
 
 
-def central_jacobian_of_ones(f, x, steps, lower, upper, res=None):
+def central_jacobian_of_ones(f, x, steps, lower, upper, res=None, many=None):
     """fit_stats.central_jacobian's shape without evaluating the model."""
     return np.ones((len(res), len(x)))
 

@@ -5,16 +5,23 @@ displacement at every frame (from its first frame, the trial's start as `plot tr
 trial measured by hand (or at the prompt) its displacement over the trial. A trial without a
 measurement is left out. The model: the dynamic model (snailctl.model.dynamic) played from rest on the
 gait's first lengths for the trial's cycles, as the robot ran it, the trials of one gait but their
-phase stepped side by side. The quasi-static model cannot be fitted: its displacements depend only on
+phase stepped side by side. Where the servos jitter, the model is the mean over JITTER_SEEDS realisations of
+the jitter (one random stream, the fit's seed): what the labs' servos, each trembling with its own random
+numbers, give on average; one realisation would stand for one lab only, and the fit would take its luck for a
+parameter (backlash 0.72 mm for 0.6). The quasi-static model cannot be fitted: its displacements depend only on
 which foot rests, a step function of the coefficients, so no gradient leads anywhere.
 
-scipy.optimize.least_squares (trust region reflective, bounds and scales from fit_params, forward
-differences of 1e-3 * max(1, |value|)) minimises the sum of squared residuals (model - measured, in mm).
+scipy.optimize.least_squares (trust region reflective, bounds and scales from fit_params) minimises the sum of
+squared residuals (model - measured, in mm), with the Jacobian of forward differences as scipy's 2-point scheme
+takes them (1e-3 * |value|), computed in the same evaluation as the residuals: the points x and x + h e_i are
+stepped side by side as one batch of chains (dynamic.Chain and ServoChain take a robot and servos for each index
+of the batch's leading axis), at the cost of about one. One evaluation of the model is one such batch.
 Each parameter's standard uncertainty and 95 % interval are fit_stats' (the residual variance, the Jacobian
-at the optimum by central differences over the uncertainty itself, Student's t; or a residual bootstrap); a
-parameter the data do not move (changed by its own size, or by 1 near 0, it moves no residual by
-fit_stats.UNDETERMINED_MM) is reported as not determined (None) and keeps its start value. Ctrl-C keeps the
-best values found so far.
+at the optimum by central differences over the uncertainty itself, its 2n points one batch, Student's t; the
+spread of the jitter's realisations over sqrt(JITTER_SEEDS), the model's own sampling error, in quadrature; or a
+residual bootstrap); a parameter the data do not move (changed by its own size, or by 1 near 0, it moves no
+residual by fit_stats.UNDETERMINED_MM) is reported as not determined (None) and keeps its start value. Ctrl-C
+keeps the best values found so far.
 """
 import json
 import math
@@ -70,43 +77,55 @@ def observations(book, experiment_id):
     return found, left_out
 
 
-def trial_motion(robot, servos, gait_key, phases_s, cycles, step_s=dynamic.DEFAULT_STEP_S):
+def trial_motion(robot, servos, gait_key, phases_s, cycles, step_s=dynamic.DEFAULT_STEP_S, seeds=1,
+                 keep_seeds=False):
     """The dynamic model from rest for `cycles` cycles of the gait (waveform, period_s, amplitude_mm,
-    offset_mm) at each phase: (t_s (K,), foot displacements since the start (K, B, 3))."""
+    offset_mm) at each phase: (t_s (K,), foot displacements since the start (K, B, 3)); with sequences of P
+    robots and servos (_motion) (K, P, B, 3), or (K, P, seeds, B, 3) with keep_seeds."""
     waveform, period_s, amplitude_mm, offset_mm = gait_key
     phases = np.asarray(phases_s, dtype=float)
     phases = np.stack([0 * phases, phases], axis=1)
     command = lambda t: shape_at(waveform, period_s, amplitude_mm, offset_mm, t - phases)[0]  # noqa: E731
-    return _motion(robot, servos, command, cycle_of(waveform, period_s), cycles, step_s)
+    return _motion(robot, servos, command, cycle_of(waveform, period_s), cycles, step_s, seeds, keep_seeds)
 
 
-def knot_trial_motion(robot, servos, gait, cycles, step_s=dynamic.DEFAULT_STEP_S):
+def knot_trial_motion(robot, servos, gait, cycles, step_s=dynamic.DEFAULT_STEP_S, seeds=1, keep_seeds=False):
     """trial_motion for a gait from knots (a KnotGait, L2's delay already in its knots): (t_s (K,), foot
-    displacements since the start (K, 1, 3))."""
+    displacements since the start (K, 1, 3)), batched as trial_motion's."""
     def command(t):
         t = np.asarray(t, dtype=float)
         lengths = np.stack(gait.lengths(t[..., 0] if t.ndim else t), axis=-1)
         return lengths if t.ndim else lengths[None, :]
-    return _motion(robot, servos, command, gait.cycle_s, cycles, step_s)
+    return _motion(robot, servos, command, gait.cycle_s, cycles, step_s, seeds, keep_seeds)
 
 
-def _motion(robot, servos, command, cycle_s, cycles, step_s):
+def _motion(robot, servos, command, cycle_s, cycles, step_s, seeds=1, keep_seeds=False):
     """The dynamic model from rest on command(t) ((B, 2) lengths at a time, (K, B, 2) at times (K, 1, 1)) for
-    `cycles` cycles of cycle_s: (t_s (K,), foot displacements since the start (K, B, 3))."""
+    `cycles` cycles of cycle_s: (t_s (K,), foot displacements since the start (K, B, 3)).
+
+    With sequences of P robots and P servos (of one seed): the P points side by side, each with `seeds`
+    realisations of the servos' jitter (dynamic.ServoChain: one random stream, the same for every point) and
+    the displacements their mean, (K, P, B, 3); keep_seeds: every realisation's, (K, P, seeds, B, 3)."""
     n = max(dynamic.STEPS_PER_CYCLE_MIN, round(cycle_s / step_s))
     if n * cycles > dynamic.STEPS_MAX:
         raise UsageError(f"the dynamic model would take {n * cycles} steps for {cycles} cycles of {cycle_s:g} s, "
                          f"more than {dynamic.STEPS_MAX}.")
     h = cycle_s / n
-    servo = dynamic.ServoChain(servos, command(np.array(0.0)), h)
-    chain = dynamic.Chain(robot, command(np.array(0.0)), h)
+    first = command(np.array(0.0))
+    batched = isinstance(robot, (list, tuple))
+    if batched:
+        first = np.broadcast_to(first, (len(robot), seeds) + first.shape)
+        robot, servos = list(robot), list(servos)
+    servo = dynamic.ServoChain(servos, first, h)
+    chain = dynamic.Chain(robot, first, h)
     start = chain.positions_mm()
-    moved = np.zeros((n * cycles + 1,) + start.shape)
+    mean = batched and not keep_seeds
+    moved = np.zeros((n * cycles + 1,) + (start.shape[:1] + start.shape[2:] if mean else start.shape))
     for block in range(1, n * cycles + 1, dynamic.COMMAND_BLOCK):
         steps = np.arange(block, min(block + dynamic.COMMAND_BLOCK, n * cycles + 1))
         for k, target in zip(steps.tolist(), command((steps * h).reshape(-1, 1, 1))):
             chain.step(servo.follow(target, k * h))
-            moved[k] = chain.positions_mm() - start
+            moved[k] = (chain.positions_mm() - start).mean(axis=1) if mean else chain.positions_mm() - start
     return np.arange(n * cycles + 1) * h, moved
 
 
@@ -121,21 +140,39 @@ def _groups(found):
     return groups
 
 
+def _interp(x, xp, fp):
+    """np.interp of every column of fp (K, ...) at x, along its first axis: (len(x), ...)."""
+    x = np.clip(x, xp[0], xp[-1])
+    i = np.clip(np.searchsorted(xp, x, side="right") - 1, 0, len(xp) - 2)
+    w = ((x - xp[i]) / (xp[i + 1] - xp[i])).reshape((-1,) + (1,) * (fp.ndim - 1))
+    return fp[i] * (1 - w) + fp[i + 1] * w
+
+
 def residuals(found, robot, servos):
     """Model minus measured, in mm: one a hand-measured trial, one a tracked frame of each tracked foot."""
+    return model_residuals(found, [(robot, servos)])[0]
+
+
+def model_residuals(found, points, seeds=1, keep_seeds=False):
+    """residuals() at P points (robot, servos of one seed) stepped side by side, the model the mean over `seeds`
+    realisations of the servos' jitter: (P, m); keep_seeds: each realisation's, (P, seeds, m)."""
+    robots, servos = [p[0] for p in points], [p[1] for p in points]
     out = {}
     for (gait_key, cycles), members in _groups(found).items():
         if gait_key[0] == "trial":
-            t, moved = knot_trial_motion(robot, servos, members[0].gait, cycles)
+            t, moved = knot_trial_motion(robots, servos, members[0].gait, cycles, seeds=seeds, keep_seeds=keep_seeds)
         else:
-            t, moved = trial_motion(robot, servos, gait_key, [o.gait.phase_s for o in members], cycles)
+            t, moved = trial_motion(robots, servos, gait_key, [o.gait.phase_s for o in members], cycles, seeds=seeds,
+                                    keep_seeds=keep_seeds)
         for b, obs in enumerate(members):
+            motion = moved[..., b, :]                                   # (K, P[, seeds], 3)
             if obs.feet:
-                gaps = [np.interp(tf, t, moved[:, b, foot - 1]) - xf for foot, (tf, xf) in sorted(obs.feet.items())]
-                out[obs.trial_id] = np.concatenate([gap - gap.mean() for gap in gaps])
+                gaps = [_interp(tf, t, motion[..., foot - 1]) - xf.reshape((-1,) + (1,) * (motion.ndim - 2))
+                        for foot, (tf, xf) in sorted(obs.feet.items())]
+                out[obs.trial_id] = np.concatenate([gap - gap.mean(axis=0) for gap in gaps])
             else:
-                out[obs.trial_id] = np.array([moved[-1, b].mean() - obs.measured_mm])
-    return np.concatenate([out[o.trial_id] for o in found])
+                out[obs.trial_id] = (motion[-1].mean(axis=-1) - obs.measured_mm)[None]
+    return np.moveaxis(np.concatenate([out[o.trial_id] for o in found]), 0, -1)
 
 
 @dataclass
@@ -239,36 +276,60 @@ def fit(book, experiment_id, params, start, model_name="dynamic", progress=None,
     x0 = np.where(x_start <= lower, lower + START_INSIDE * scales, x_start)
     x0 = np.where(x0 >= upper, upper - START_INSIDE * scales, x0)
     t0 = clock()
-    state = {"evaluations": 0, "best": None, "stage": "fitting", "cap": MAX_EVALUATIONS + 1}
+    seeds = JITTER_SEEDS if trembles(start, params) else 1
+    state = {"evaluations": 0, "best": None, "stage": "fitting", "cap": MAX_EVALUATIONS + 1, "jac": None}
 
-    def f(x):
-        x = np.array(x, dtype=float)
-        r = residuals(found, *start.physics(params, x))
+    def run(points, keep_seeds=False):
+        """The residuals at every point of parameters, stepped side by side: one evaluation of the model."""
+        out = model_residuals(found, [start.physics(params, np.asarray(v, dtype=float)) for v in points], seeds,
+                              keep_seeds)
         state["evaluations"] += 1
-        if state["stage"] == "fitting" and (state["best"] is None or r @ r < state["best"][1] @ state["best"][1]):
-            state["best"] = (x, r)
+        return out
+
+    def report(r):
         if progress is not None:
             done, elapsed = state["evaluations"], clock() - t0
             progress(Evaluation(state["stage"], done, state["cap"], _rms(r), _rms(state["best"][1]), elapsed,
                                 elapsed / done * max(state["cap"] - done, 0)))
+
+    def f(x):
+        """The residuals at x; beside them, in the same evaluation, the forward differences jac() returns."""
+        x = np.array(x, dtype=float)
+        ahead = _forward_steps(x, lower, upper)
+        rows = run([x] + [x + np.eye(len(x))[i] * h for i, h in enumerate(ahead)])
+        r = rows[0]
+        state["jac"] = (x, ((rows[1:] - r) / ahead[:, None]).T)
+        if state["stage"] == "fitting" and (state["best"] is None or r @ r < state["best"][1] @ state["best"][1]):
+            state["best"] = (x, r)
+        report(r)
         return r
+
+    def jac(x, *_):
+        if state["jac"] is None or not np.array_equal(state["jac"][0], x):
+            f(x)
+        return state["jac"][1]
+
+    def many(points):
+        rows = run(points)
+        report(rows[0])
+        return list(rows)
 
     stopped, sigmas, result = None, [fit_stats.Uncertainty() for _ in params], None
     try:
         before = f(x_start)
-        result = least_squares(f, x0, bounds=(lower, upper), method="trf", diff_step=DIFF_STEP, x_scale=scales,
+        result = least_squares(f, x0, jac=jac, bounds=(lower, upper), method="trf", x_scale=scales,
                                max_nfev=MAX_EVALUATIONS, ftol=TOLERANCE, xtol=TOLERANCE)
         x, res = np.asarray(result.x, dtype=float), result.fun
-        jittery = _servo_values(start, params, x)["jitter_us"] > 0
-        state.update(stage="uncertainty",
-                     cap=state["evaluations"] + 2 * len(params) + (REALISATIONS if jittery else 0))
-        sigmas = fit_stats.linearised(f, x, res, result.jac, lower, upper, scales)
-        if jittery:      # the model's servos tremble with the fit's seed: how much another seed's would move it
-            realised = [_realised(found, start, params, x, seed, state, progress, clock, t0)
-                        for seed in _other_seeds(start.seed)]
-            sigmas = fit_stats.with_realisations(sigmas, result.jac, res, realised, x, len(res) - len(params))
+        jittery = seeds > 1 and _servo_values(start, params, x)["jitter_us"] > 0
+        state.update(stage="uncertainty", cap=state["evaluations"] + 1 + jittery)
+        sigmas = fit_stats.linearised(f, x, res, result.jac, lower, upper, scales, many=many)
+        if jittery:      # the model is the mean of `seeds` realisations: how far another set's would move it
+            (each,) = run([x], keep_seeds=True)
+            report(res)
+            sigmas = fit_stats.with_realisations(sigmas, result.jac, each.mean(axis=0), each, x, len(res) - len(params),
+                                                 averaged=seeds)
         if bootstrap:
-            sigmas = _bootstrap(least_squares, f, x, res, lower, upper, scales, bootstrap, state, sigmas)
+            sigmas = _bootstrap(least_squares, f, jac, x, res, lower, upper, scales, bootstrap, state, sigmas)
     except KeyboardInterrupt as e:
         if state["best"] is None:
             raise
@@ -289,13 +350,13 @@ def fit(book, experiment_id, params, start, model_name="dynamic", progress=None,
                state.get("refits", 0))
 
 
-def _bootstrap(least_squares, f, x, res, lower, upper, scales, count, state, linear):
+def _bootstrap(least_squares, f, jac, x, res, lower, upper, scales, count, state, linear):
     """fit_stats.bootstrap through least_squares from x; the linearised uncertainties if stopped before two."""
     state.update(stage="bootstrap", refits=0, cap=state["evaluations"] * (count + 1))   # a refit about as long
 
     def refit(offset):
         state["refits"] += 1
-        done = least_squares(lambda v: f(v) - offset, x, bounds=(lower, upper), method="trf", diff_step=DIFF_STEP,
+        done = least_squares(lambda v: f(v) - offset, x, jac=jac, bounds=(lower, upper), method="trf",
                              x_scale=scales, max_nfev=MAX_EVALUATIONS, ftol=TOLERANCE, xtol=TOLERANCE)
         return np.asarray(done.x, dtype=float)
 
@@ -307,27 +368,26 @@ def _bootstrap(least_squares, f, x, res, lower, upper, scales, count, state, lin
     return out if kept >= 2 else linear
 
 
-REALISATIONS = 8      # other seeds of the model's jitter, for the spread its randomness adds to the uncertainty
+JITTER_SEEDS = 16     # realisations of the servos' jitter the model averages (what the labs' servos give on average)
+
+
+def trembles(start, params):
+    """Whether the model's servos can jitter: a start value of jitter_us above 0, or jitter_us fitted."""
+    return start.servo_values()["jitter_us"] > 0 or any(p.key == "jitter_us" for p in params)
 
 
 def _servo_values(start, params, x):
     return dict(start.servo_values(), **{p.key: float(v) for p, v in zip(params, x) if p.kind == "servo"})
 
 
-def _other_seeds(seed):
-    return [s for s in range(seed + 1, seed + 1 + REALISATIONS)]
-
-
-def _realised(found, start, params, x, seed, state, progress, clock, t0):
-    """The residuals at x with the model's jitter drawn from `seed` (counted as an evaluation)."""
-    import dataclasses
-    r = residuals(found, *dataclasses.replace(start, seed=seed).physics(params, x))
-    state["evaluations"] += 1
-    if progress is not None:
-        done, elapsed = state["evaluations"], clock() - t0
-        progress(Evaluation("uncertainty", done, state["cap"], _rms(r), _rms(state["best"][1]), elapsed,
-                            elapsed / done * max(state["cap"] - done, 0)))
-    return r
+def _forward_steps(x, lower, upper):
+    """The forward differences' steps as scipy's 2-point scheme takes them for diff_step=DIFF_STEP: DIFF_STEP * |x|
+    away from 0 (sqrt(machine epsilon) * max(1, |x|) at 0), backward where the step would cross a bound."""
+    sign = np.where(x >= 0, 1.0, -1.0)
+    h = DIFF_STEP * sign * np.abs(x)
+    h = np.where((x + h) - x == 0, np.finfo(float).eps ** 0.5 * sign * np.maximum(1.0, np.abs(x)), h)
+    h = np.where(((x + h < lower) | (x + h > upper)) & (x - h >= lower) & (x - h <= upper), -h, h)
+    return (x + h) - x
 
 
 def _rms(residual):

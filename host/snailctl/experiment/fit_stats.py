@@ -55,28 +55,38 @@ def sigmas(jac, res, values):
     return out
 
 
-def central_jacobian(f, x, steps, lower, upper, res=None):
-    """J by central differences of `steps` about x, one-sided where a bound is nearer than a step."""
+def central_jacobian(f, x, steps, lower, upper, res=None, many=None):
+    """J by central differences of `steps` about x, one-sided where a bound is nearer than a step; many(points),
+    if given, evaluates all the points at once (a list of residuals), else f one point at a time."""
     x = np.asarray(x, dtype=float)
-    columns = []
+    pairs, points = [], []
     for i, h in enumerate(steps):
         up, down = x.copy(), x.copy()
         up[i], down[i] = min(x[i] + h, upper[i]), max(x[i] - h, lower[i])
+        pairs.append((up, down))
+        points += [p for p in (up, down) if up[i] != down[i] and p[i] != x[i]]
+    if res is None:
+        points.append(x)
+    values = (many(points) if many is not None else [f(p) for p in points]) if points else []
+    at = dict(zip((p.tobytes() for p in points), values))
+    centre = res if res is not None else at[x.tobytes()]
+    columns = []
+    for i, (up, down) in enumerate(pairs):
         if up[i] == down[i]:
-            columns.append(np.zeros_like(res if res is not None else f(x)))
+            columns.append(np.zeros_like(centre))
             continue
-        f_up = f(up) if up[i] != x[i] else (res if res is not None else f(x))
-        f_down = f(down) if down[i] != x[i] else (res if res is not None else f(x))
+        f_up, f_down = (centre if p[i] == x[i] else at[p.tobytes()] for p in (up, down))
         columns.append((f_up - f_down) / (up[i] - down[i]))
     return np.stack(columns, axis=1)
 
 
-def linearised(f, x, res, jac_local, lower, upper, scales):
-    """The Uncertainties from J at x by central differences over each parameter's first uncertainty."""
+def linearised(f, x, res, jac_local, lower, upper, scales, many=None):
+    """The Uncertainties from J at x by central differences over each parameter's first uncertainty (many: as
+    central_jacobian's)."""
     m, n = jac_local.shape
     first = sigmas(jac_local, res, x)
     steps = [s if s else 1e-3 * max(1.0, abs(v), sc) for s, v, sc in zip(first, x, scales)]
-    jac = central_jacobian(f, x, steps, lower, upper, res)
+    jac = central_jacobian(f, x, steps, lower, upper, res, many=many)
     second = sigmas(jac, res, x)
     t = t_factor(m - n)
     out = []
@@ -112,13 +122,14 @@ def bootstrap(refit, x, res, count, seed=0, level=LEVEL, on_refit=None):
     return [Uncertainty(float(s), float(a), float(b), "bootstrap") for s, a, b in zip(spread, low, high)], len(fits)
 
 
-def with_realisations(uncertainties, jac, res, realised, x, dof):
+def with_realisations(uncertainties, jac, res, realised, x, dof, averaged=1):
     """The uncertainties widened by the model's own randomness (the dynamic model's servo jitter: the fit's model
-    trembles with one seed's random numbers, the lab's servos with theirs). `realised` are the residuals at x
-    with other seeds; each moves the optimum by about -(J^T J)^-1 J^T (r_k - r), linearised; the spread of those
-    moves (their standard deviation) adds to sigma in quadrature, and the interval is t times the sum."""
+    is the mean of `averaged` realisations of its random numbers, a finite sample). `realised` are the residuals
+    at x of single realisations, `res` their mean; each moves the optimum by about -(J^T J)^-1 J^T (r_k - r),
+    linearised; the spread of those moves (their standard deviation) over sqrt(averaged), the spread of a mean of
+    that many, adds to sigma in quadrature, and the interval is t times the sum."""
     moves = np.array([np.linalg.lstsq(jac, -(r - res), rcond=None)[0] for r in realised])
-    spread = moves.std(axis=0, ddof=1)
+    spread = moves.std(axis=0, ddof=1) / math.sqrt(averaged)
     t = t_factor(dof)
     out = []
     for u, v, s in zip(uncertainties, x, spread):

@@ -70,17 +70,31 @@ class Servos:
 
 
 class Chain:
-    """Moreau stepping of a batch (B) of N-foot chains driven by lengths (B, N-1)."""
+    """Moreau stepping of a batch (B) of N-foot chains driven by lengths (B, N-1). `robot` is one Robot for the
+    whole batch, or a sequence of P robots, one for each index of the batch's leading axis (lengths (P, ..., N-1)):
+    the fit's points of parameters stepped side by side."""
 
     def __init__(self, robot, lengths_mm, step_s):
         self.h = float(step_s)
-        self.masses = robot.masses_kg
-        self.mass = float(self.masses.sum())
-        self.kinetic, self.static = robot.kinetic_n(), robot.static_n()
         self.lengths = np.array(lengths_mm, dtype=float)
         batch = self.lengths.shape[:-1]
+        if isinstance(robot, (list, tuple)):
+            if not batch or len(robot) != batch[0]:
+                raise ValueError(f"{len(robot)} robots for a batch of shape {batch}")
+            lead = (len(robot),) + (1,) * (len(batch) - 1)
+
+            def stacked(values):
+                return np.stack(values).reshape(lead + (-1,))
+            self.masses = stacked([r.masses_kg for r in robot])
+            self.kinetic = tuple(stacked([r.kinetic_n()[i] for r in robot]) for i in (0, 1))
+            self.static = tuple(stacked([r.static_n()[i] for r in robot]) for i in (0, 1))
+        else:
+            self.masses = robot.masses_kg
+            self.kinetic, self.static = robot.kinetic_n(), robot.static_n()
+        self.mass = self.masses.sum(axis=-1)
+        self.massive = bool(np.any(self.mass > 0))
         self.x1 = -self.lengths[..., 0].copy()     # foot 2 starts at 0 (x1 = -L1, x3 = L2, ...)
-        self.c = np.zeros(batch + (len(self.masses),))
+        self.c = np.zeros(batch + (self.masses.shape[-1],))
         self.u = np.zeros(batch)
         self.resting = np.ones(self.c.shape, dtype=bool)
         self.work_nmm = np.zeros(batch)            # friction work, N * mm
@@ -94,8 +108,9 @@ class Chain:
         """Advance one step h to the new lengths."""
         lengths_mm = np.asarray(lengths_mm, dtype=float)
         c = relative_velocities((lengths_mm - self.lengths) / self.h)
-        if self.mass > 0:
-            u_free = self.u + ((self.c - c) @ self.masses) / self.mass
+        if self.massive:
+            pushed = (self.c - c) @ self.masses if self.masses.ndim == 1 else ((self.c - c) * self.masses).sum(axis=-1)
+            u_free = self.u + pushed / np.where(self.mass > 0, self.mass, 1.0)
         else:
             u_free = 0.0
         forward = np.where(self.resting, self.static[0], self.kinetic[0])
@@ -110,27 +125,42 @@ class Chain:
 
 
 class ServoChain:
-    """The servos of a batch: commanded lengths in, speed-limited, jittered, backlashed lengths out."""
+    """The servos of a batch: commanded lengths in, speed-limited, jittered, backlashed lengths out. `servos` is one
+    Servos for the whole batch, or a sequence of P, one for each index of the leading axis, all of one seed: they
+    then share their random numbers (a unit offset for each of the other axes, times each one's jitter)."""
 
     def __init__(self, servos, lengths_mm, step_s):
-        self.servos, self.h = servos, float(step_s)
+        self.h = float(step_s)
         self.shaft = np.array(lengths_mm, dtype=float)
         self.length = self.shaft.copy()
-        self.rng = np.random.default_rng(servos.seed)
+        if isinstance(servos, (list, tuple)):
+            if self.shaft.ndim < 2 or len(servos) != self.shaft.shape[0] or len({s.seed for s in servos}) != 1:
+                raise ValueError(f"{len(servos)} servos of one seed for a batch of shape {self.shaft.shape[:-1]}")
+            lead = (len(servos),) + (1,) * (self.shaft.ndim - 1)
+            self.speed, self.jitter, self.half = (np.array([getattr(s, k) for s in servos]).reshape(lead) * scale
+                                                  for k, scale in (("speed_mm_s", 1.0), ("jitter_mm", 1.0),
+                                                                   ("backlash_mm", 0.5)))
+            self.unit_shape, seed = self.shaft.shape[1:], servos[0].seed
+        else:
+            self.speed, self.jitter, self.half = servos.speed_mm_s, servos.jitter_mm, servos.backlash_mm / 2
+            self.unit_shape, seed = None, servos.seed
+        self.trembles = bool(np.any(self.jitter))
+        self.rng = np.random.default_rng(seed)
         self.offset = np.zeros(self.shaft.shape)
         self.frame = -1
 
     def follow(self, command_mm, t_s):
         """The lengths at time t_s for the commanded lengths (same shape as the batch's lengths)."""
-        s = self.servos
         frame = int(math.floor(t_s / FRAME_S + 1e-9))
-        if s.jitter_mm and frame != self.frame:
-            self.offset = self.rng.uniform(-s.jitter_mm, s.jitter_mm, self.shaft.shape)
+        if self.trembles and frame != self.frame:
+            if self.unit_shape is None:
+                self.offset = self.rng.uniform(-self.jitter, self.jitter, self.shaft.shape)
+            else:
+                self.offset = self.jitter * self.rng.uniform(-1.0, 1.0, self.unit_shape)
         self.frame = frame
-        reach = s.speed_mm_s * self.h
+        reach = self.speed * self.h
         self.shaft = self.shaft + np.clip(command_mm + self.offset - self.shaft, -reach, reach)
-        half = s.backlash_mm / 2
-        self.length = np.clip(self.length, self.shaft - half, self.shaft + half)
+        self.length = np.clip(self.length, self.shaft - self.half, self.shaft + self.half)
         return self.length
 
 

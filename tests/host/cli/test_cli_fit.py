@@ -151,14 +151,14 @@ def test_fit_offers_only_the_model_it_can_fit():
 def test_ctrl_c_keeps_and_writes_the_best_so_far(lab, tmp_path, monkeypatch, interrupt, code, words):
     from snailctl.experiment import fit
     _, env = lab
-    real, calls = fit.residuals, []
+    real, calls = fit.model_residuals, []
 
     def stopping(*args):
         calls.append(None)
         if len(calls) == 4:
             raise interrupt()
         return real(*args)
-    monkeypatch.setattr(fit, "residuals", stopping)
+    monkeypatch.setattr(fit, "model_residuals", stopping)
     out = tmp_path / "fitted.toml"
     done = invoke("fit", "1", "--params", "backlash_mm", "-o", out, env=env)
     assert done.exit_code == code, done.output
