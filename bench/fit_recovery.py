@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from snailctl.experiment import fit, fit_params, notebook, protocols, runner
+from snailctl.experiment import fit, fit_params, fit_stats, notebook, protocols, runner
 from snailctl.model import dynamic
 from snailctl.model import robot as robots
 from snailctl.table import calibration as calib
@@ -60,14 +60,28 @@ def start_for(where, tables):
     return fit_params.start(path, calib.DEFAULT)
 
 
+def recording_the_linearised(kept):
+    """fit_stats.with_realisations, keeping the intervals it was given (the jitter's realisations left out) in
+    `kept`: the bench prints how often those hold the truth too."""
+    real = fit_stats.with_realisations
+
+    def with_realisations(uncertainties, *args, **options):
+        kept.append([(u.low, u.high) for u in uncertainties])
+        return real(uncertainties, *args, **options)
+    fit_stats.with_realisations = with_realisations
+
+
 def main():
     runs = int(sys.argv[1]) if len(sys.argv) > 1 else 10
+    linearised = []
+    recording_the_linearised(linearised)
     cases = CASES if len(sys.argv) < 3 else [CASES[int(sys.argv[2]) - 1]]
     for name, params_text, truth, robot, servos, noise_mm, tables in cases:
         with tempfile.TemporaryDirectory() as where:
             book, eid, trials = lab(where)
             params, start = fit_params.from_names(params_text.split(",")), start_for(where, tables)
-            rows, walls, evaluations, loads = [], [], [], []
+            rows, walls, evaluations, loads, alone = [], [], [], [], []
+            del linearised[:]
             for seed in range(runs):
                 noise = np.random.default_rng(100 + seed).normal(0.0, noise_mm, len(trials))
                 for trial, mm in zip(trials, truth_mm(trials, robot, servos(seed)) + noise):
@@ -78,6 +92,8 @@ def main():
                 loads.append(os.getloadavg()[0])
                 evaluations.append(result.evaluations)
                 rows.append([(f.value, f.uncertainty, *f.interval) for f in result.fitted])
+                alone.append(linearised[-1] if linearised else None)   # the fit's, if it had the jitter's
+                del linearised[:]
                 if (seed + 1) % 10 == 0:      # a running tally on stderr: a long bench shows where it is
                     inside = [np.mean([r[i][2] is not None and r[i][2] <= truth[p.name] <= r[i][3] for r in rows])
                               for i, p in enumerate(params)]
@@ -98,6 +114,11 @@ def main():
                       f"  stated uncertainty {np.nanmean(sigmas):.2g}  within 1: {np.mean(z <= 1):4.0%}"
                       f"  within 2: {np.mean(z <= 2):4.0%}  within the 95 % interval: {cover:4.0%}"
                       f" (+- {np.sqrt(cover * (1 - cover) / runs):.0%})", flush=True)
+                if any(a is not None for a in alone):
+                    held = np.mean([a is not None and a[i][0] is not None and a[i][0] <= truth[p.name] <= a[i][1]
+                                    for a in alone])
+                    print(f"  {'':<12} without the jitter's realisations (s^2 (J^T J)^-1 alone): {held:4.0%}"
+                          f" (+- {np.sqrt(held * (1 - held) / runs):.0%})", flush=True)
             book.close()
 
 

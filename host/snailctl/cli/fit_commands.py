@@ -27,7 +27,8 @@ DEFAULT_PARAMS = "mu_forward,mu_backward"
 @option("--bootstrap", "bootstrap", type=int, default=0, show_default=True, metavar="N",
         help="Uncertainties from N refits to resampled residuals (N times the fit's time), for a model too "
              "non-linear for its Jacobian (the report says when); 0: the Jacobian at the optimum.")
-@option("--seed", "seed", type=int, default=0, show_default=True, help="The dynamic model's jitter seed.")
+@option("--seed", "seed", type=int, default=0, show_default=True,
+        help="The seed of the dynamic model's jitter (the model: its mean over 16 realisations).")
 @option("--output", "-o", "output_path", metavar="FILE", default=None,
         help="Write the fitted robot file here (else it is printed).")
 @option("--calibration-out", "calibration_out", metavar="FILE", default=None,

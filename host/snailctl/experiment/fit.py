@@ -322,12 +322,11 @@ def fit(book, experiment_id, params, start, model_name="dynamic", progress=None,
         x, res = np.asarray(result.x, dtype=float), result.fun
         jittery = seeds > 1 and _servo_values(start, params, x)["jitter_us"] > 0
         state.update(stage="uncertainty", cap=state["evaluations"] + 1 + jittery)
-        sigmas = fit_stats.linearised(f, x, res, result.jac, lower, upper, scales, many=many)
-        if jittery:      # the model is the mean of `seeds` realisations: how far another set's would move it
+        sigmas, central = fit_stats.linearised_and_jacobian(f, x, res, result.jac, lower, upper, scales, many=many)
+        if jittery:      # the labs' jitter is noise as large as the model's realisations differ, trial by trial
             (each,) = run([x], keep_seeds=True)
             report(res)
-            sigmas = fit_stats.with_realisations(sigmas, result.jac, each.mean(axis=0), each, x, len(res) - len(params),
-                                                 averaged=seeds)
+            sigmas = fit_stats.with_realisations(sigmas, central, res, each, x, len(res) - len(params), averaged=seeds)
         if bootstrap:
             sigmas = _bootstrap(least_squares, f, jac, x, res, lower, upper, scales, bootstrap, state, sigmas)
     except KeyboardInterrupt as e:

@@ -83,6 +83,11 @@ def central_jacobian(f, x, steps, lower, upper, res=None, many=None):
 def linearised(f, x, res, jac_local, lower, upper, scales, many=None):
     """The Uncertainties from J at x by central differences over each parameter's first uncertainty (many: as
     central_jacobian's)."""
+    return linearised_and_jacobian(f, x, res, jac_local, lower, upper, scales, many)[0]
+
+
+def linearised_and_jacobian(f, x, res, jac_local, lower, upper, scales, many=None):
+    """linearised(), and the central-difference Jacobian it took."""
     m, n = jac_local.shape
     first = sigmas(jac_local, res, x)
     steps = [s if s else 1e-3 * max(1.0, abs(v), sc) for s, v, sc in zip(first, x, scales)]
@@ -96,7 +101,7 @@ def linearised(f, x, res, jac_local, lower, upper, scales, many=None):
             continue
         nonlinear = a is None or abs(b - a) > NONLINEAR * max(a, b)
         out.append(Uncertainty(b, float(v - t * b), float(v + t * b), "linearised", nonlinear))
-    return out
+    return out, jac
 
 
 def bootstrap(refit, x, res, count, seed=0, level=LEVEL, on_refit=None):
@@ -123,20 +128,37 @@ def bootstrap(refit, x, res, count, seed=0, level=LEVEL, on_refit=None):
 
 
 def with_realisations(uncertainties, jac, res, realised, x, dof, averaged=1):
-    """The uncertainties widened by the model's own randomness (the dynamic model's servo jitter: the fit's model
-    is the mean of `averaged` realisations of its random numbers, a finite sample). `realised` are the residuals
-    at x of single realisations, `res` their mean; each moves the optimum by about -(J^T J)^-1 J^T (r_k - r),
-    linearised; the spread of those moves (their standard deviation) over sqrt(averaged), the spread of a mean of
-    that many, adds to sigma in quadrature, and the interval is t times the sum."""
-    moves = np.array([np.linalg.lstsq(jac, -(r - res), rcond=None)[0] for r in realised])
-    spread = moves.std(axis=0, ddof=1) / math.sqrt(averaged)
+    """The uncertainties where the noise holds the model's own randomness (the servos' jitter). Each lab's servos
+    tremble with their own random numbers, so each residual varies from lab to lab as much as it does between
+    the model's realisations (`realised`: the residuals at x of single realisations; C their covariance), the
+    more on the trials the jitter moves most, together within a trial; the fit's model, the mean of `averaged`
+    realisations, adds C / averaged. The residuals' covariance is then S = s0^2 I + (1 + 1/averaged) C, s0^2 the
+    rest of the noise (r.r less what C explains of it, (r.r - (1 + 1/averaged) tr((I - H) C)) / dof, H the
+    hat matrix J (J^T J)^-1 J^T; at least 0), and the optimum's that of least squares under S:
+    (J^T J)^-1 J^T S J (J^T J)^-1 (s0^2 as estimated, below 0 at times: the sum is kept, at least half of C's
+    part). The interval is t sigma, t Student's for dof."""
+    determined = np.array([u.sigma is not None for u in uncertainties])
+    if not determined.any():
+        return uncertainties
+    j = jac[:, determined]
+    inverse = np.linalg.pinv(j.T @ j)
+    solve = inverse @ j.T                                        # the optimum's move for a change of the residuals
+    realised = np.asarray(realised, dtype=float)
+    deviations = realised - realised.mean(axis=0)
+    count = len(deviations)
+    moves = deviations @ solve.T                                 # (realisations, determined)
+    explained = (np.sum(deviations ** 2) - np.sum((deviations @ solve.T) * (deviations @ j))) / (count - 1)
+    factor = 1.0 + 1.0 / averaged
+    rest = (float(res @ res) - factor * explained) / dof     # unbiased, so below 0 at times: the sum is kept
+    noise, trembling = rest * np.diag(inverse), factor * np.diag(moves.T @ moves) / (count - 1)
+    total = np.maximum(noise + trembling, 0.5 * trembling)
     t = t_factor(dof)
-    out = []
-    for u, v, s in zip(uncertainties, x, spread):
+    out, found = [], dict(zip(np.flatnonzero(determined), np.sqrt(total)))
+    for i, (u, v) in enumerate(zip(uncertainties, x)):
         if u.sigma is None:
             out.append(u)
             continue
-        sigma = float(math.hypot(u.sigma, s))
+        sigma = float(found[i])
         out.append(Uncertainty(sigma, float(v - t * sigma), float(v + t * sigma), "linearised+realisations",
                                u.nonlinear))
     return out

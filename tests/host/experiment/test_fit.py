@@ -98,9 +98,10 @@ def test_the_model_is_what_the_labs_see_on_average_so_backlash_is_not_biased_by_
                                                                                                   monkeypatch):
     """The measured displacement of each trial: its mean over 256 labs whose servos jitter (3 us, backlash
     0.6 mm; dynamic.simulate, each trial of each lab its own random numbers, seed 12345), no noise added. The
-    fit's model, the mean over fit.JITTER_SEEDS realisations of its own jitter, lands within 2 of its stated
-    uncertainties of the truth; one realisation's (the model before, seed 0: it trembles less than the average
-    lab) lands above it by more than 2 uncertainties (0.12 mm, 3.4 of them, when measured)."""
+    fit's model, the mean over fit.JITTER_SEEDS realisations of its own jitter, lands within 0.05 mm of the
+    truth (the labs' mean is itself a sample, 0.01 to 0.02 mm a trial, and so is the model's: 0.63 when
+    measured); one realisation's (the model before, seed 0: it trembles less than the average lab) lands
+    more than 0.08 mm above it (0.72 when measured)."""
     book, eid, trials = lab(tmp_path, [1], ["0", "T/4", "T/2", "3T/4", "T", "5T/4", "3T/2"])
     labs = dynamic.Servos.from_pulses(calib.DEFAULT, 200.0, jitter_us=3.0, backlash_mm=0.6, seed=12345)
     phases = np.array([[[0.0, t.phase_s] for t in trials]] * 256)
@@ -109,12 +110,12 @@ def test_the_model_is_what_the_labs_see_on_average_so_backlash_is_not_biased_by_
         book.set_measured(trial.id, float(mm), "manual")
     params, start = fit_params.from_names(("backlash_mm", "jitter_us")), fit_params.start(None, calib.DEFAULT)
     backlash, jitter = fit.fit(book, eid, params, start).fitted
-    assert fit.JITTER_SEEDS >= 16 and backlash.uncertainty < 0.06 and jitter.uncertainty < 0.3
-    assert abs(backlash.value - 0.6) <= 2 * backlash.uncertainty, backlash
-    assert abs(jitter.value - 3.0) <= 2 * jitter.uncertainty, jitter
+    assert fit.JITTER_SEEDS >= 16
+    assert abs(backlash.value - 0.6) < 0.05 and abs(jitter.value - 3.0) < 0.3, (backlash, jitter)
+    assert backlash.interval[0] <= 0.6 <= backlash.interval[1] and jitter.interval[0] <= 3.0 <= jitter.interval[1]
     monkeypatch.setattr(fit, "JITTER_SEEDS", 1)              # the remedy removed: one realisation, seed 0
     (one, _) = fit.fit(book, eid, params, start).fitted
-    assert one.value - 0.6 > 2 * one.uncertainty, one
+    assert one.value - 0.6 > 0.08, one
 
 
 def test_a_tracked_trial_gives_every_frame_of_every_tracked_foot(tmp_path):
