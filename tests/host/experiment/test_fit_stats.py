@@ -76,3 +76,34 @@ def test_the_bootstrap_refits_resampled_residuals_and_its_interval_holds_the_tru
         assert u.sigma == pytest.approx(v.sigma, rel=0.35)     # a smooth model: both ways agree within the scatter
     stopped = fit_stats.bootstrap(lambda offset: None, result.x, result.fun, 10)
     assert stopped[1] == 0 and all(u.sigma is None for u in stopped[0])
+
+
+def test_with_the_models_realisations_the_interval_holds_the_truth_where_the_noise_differs_trial_by_trial():
+    """A straight line y = a + b t through 7 points whose noise is mostly the model's own randomness, as large as
+    it is in the servo fit's trials (bench/fit_recovery.py's second case: 0.005 to 0.3 mm a trial from the labs'
+    jitter, 0.1 mm of measurement): each lab's points tremble with their own draws, the fitted model is the mean
+    of 16 draws of its own. 400 seeded labs; the count inside must be one a 95 % interval gives but for 1 lab in
+    100 (binomial, both ways). s^2 (J^T J)^-1 alone pools the noise over the points and holds the truth far more
+    often than it says (99 % when measured): it fails the band."""
+    t = np.linspace(0.0, 1.5, 7)
+    spread = np.array([0.005, 0.17, 0.3, 0.19, 0.3, 0.17, 0.005])
+    truth, jac, seeds, repeats = np.array([1.0, 2.0]), np.stack([np.ones_like(t), t], axis=1), 16, 400
+    rng = np.random.default_rng(19)
+    inside, alone = np.zeros(2, int), np.zeros(2, int)
+    for _ in range(repeats):
+        measured = jac @ truth + rng.normal(0.0, spread) + rng.normal(0.0, 0.1, len(t))
+        draws = rng.normal(0.0, spread, (seeds, len(t)))
+
+        def f(x):
+            return jac @ x + draws.mean(axis=0) - measured
+        x = np.linalg.lstsq(jac, measured - draws.mean(axis=0), rcond=None)[0]
+        linear = fit_stats.linearised(f, x, f(x), jac, np.full(2, -10.0), np.full(2, 10.0), [1.0, 1.0])
+        found = fit_stats.with_realisations(linear, jac, f(x), [jac @ x + d - measured for d in draws], x,
+                                            len(t) - 2, averaged=seeds)
+        for i in range(2):
+            inside[i] += found[i].low <= truth[i] <= found[i].high
+            alone[i] += linear[i].low <= truth[i] <= linear[i].high
+            assert found[i].method == "linearised+realisations"
+    low, high = binom.ppf(0.005, repeats, 0.95), binom.ppf(0.995, repeats, 0.95)     # 370 and 389 of 400
+    assert ((low <= inside) & (inside <= high)).all(), inside
+    assert (alone > high).all(), alone
