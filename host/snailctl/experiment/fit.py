@@ -8,7 +8,7 @@ gait's first lengths for the trial's cycles, as the robot ran it, the trials of 
 phase stepped side by side. Where the servos jitter, the model is the mean over JITTER_SEEDS realisations of
 the jitter (one random stream, the fit's seed): what the labs' servos, each trembling with its own random
 numbers, give on average; one realisation would stand for one lab only, and the fit would take its luck for a
-parameter (backlash 0.72 mm for 0.6). The quasi-static model cannot be fitted: its displacements depend only on
+parameter (backlash 0.70 mm for 0.6 over 100 labs, docs/model.md). The quasi-static model cannot be fitted: its displacements depend only on
 which foot rests, a step function of the coefficients, so no gradient leads anywhere.
 
 scipy.optimize.least_squares (trust region reflective, bounds and scales from fit_params) minimises the sum of
@@ -17,8 +17,8 @@ takes them (1e-3 * |value|), computed in the same evaluation as the residuals: t
 stepped side by side as one batch of chains (dynamic.Chain and ServoChain take a robot and servos for each index
 of the batch's leading axis), at the cost of about one. One evaluation of the model is one such batch.
 Each parameter's standard uncertainty and 95 % interval are fit_stats' (the residual variance, the Jacobian
-at the optimum by central differences over the uncertainty itself, its 2n points one batch, Student's t; the
-spread of the jitter's realisations over sqrt(JITTER_SEEDS), the model's own sampling error, in quadrature; or a
+at the optimum by central differences over the uncertainty itself, its 2n points one batch, Student's t; with
+jitter, the labs' trembling as noise as large as the realisations differ, fit_stats.with_realisations; or a
 residual bootstrap); a parameter the data do not move (changed by its own size, or by 1 near 0, it moves no
 residual by fit_stats.UNDETERMINED_MM) is reported as not determined (None) and keeps its start value. Ctrl-C
 keeps the best values found so far.

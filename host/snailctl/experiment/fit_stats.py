@@ -8,6 +8,8 @@ For residuals r(x) (model minus measured) at the optimum x of m residuals and n 
   1e-3 of the value, where a model stepped in time (stick and slip starting a step earlier or later) is rough;
 - sigma = sqrt(diag(s^2 (J^T J)^-1)), and the 95 % interval x +- t sigma, with t Student's 97.5 % quantile for
   m - n degrees of freedom (s^2 is itself estimated: 2.57 for 5 degrees of freedom, 1.96 for many);
+- where the model trembles (servo jitter), the labs' trembling is noise as large as the model's realisations
+  differ, residual by residual: with_realisations' covariance of least squares under it;
 - where that linearisation does not hold, a residual bootstrap: B refits to the model at the optimum plus
   the residuals resampled with replacement (scaled by sqrt(m / (m - n))); sigma is then the refits' standard
   deviation and the interval their 2.5 and 97.5 percentiles.
