@@ -8,8 +8,9 @@ gait's first lengths for the trial's cycles, as the robot ran it, the trials of 
 phase stepped side by side. Where the servos jitter, the model is the mean over JITTER_SEEDS realisations of
 the jitter (one random stream, the fit's seed): what the labs' servos, each trembling with its own random
 numbers, give on average; one realisation would stand for one lab only, and the fit would take its luck for a
-parameter (backlash 0.70 mm for 0.6 over 100 labs, docs/model.md). The quasi-static model cannot be fitted: its displacements depend only on
-which foot rests, a step function of the coefficients, so no gradient leads anywhere.
+parameter (backlash 0.70 mm for 0.6 over 100 labs, docs/model.md). The quasi-static model cannot be fitted:
+its displacements depend only on which foot rests, a step function of the coefficients, so no gradient leads
+anywhere.
 
 scipy.optimize.least_squares (trust region reflective, bounds and scales from fit_params) minimises the sum of
 squared residuals (model - measured, in mm), with the Jacobian of forward differences as scipy's 2-point scheme
