@@ -8,6 +8,8 @@ For residuals r(x) (model minus measured) at the optimum x of m residuals and n 
   1e-3 of the value, where a model stepped in time (stick and slip starting a step earlier or later) is rough;
 - sigma = sqrt(diag(s^2 (J^T J)^-1)), and the 95 % interval x +- t sigma, with t Student's 97.5 % quantile for
   m - n degrees of freedom (s^2 is itself estimated: 2.57 for 5 degrees of freedom, 1.96 for many);
+- where the model trembles (servo jitter), the labs' trembling is noise as large as the model's realisations
+  differ, residual by residual: with_realisations' covariance of least squares under it;
 - where that linearisation does not hold, a residual bootstrap: B refits to the model at the optimum plus
   the residuals resampled with replacement (scaled by sqrt(m / (m - n))); sigma is then the refits' standard
   deviation and the interval their 2.5 and 97.5 percentiles.
@@ -55,28 +57,43 @@ def sigmas(jac, res, values):
     return out
 
 
-def central_jacobian(f, x, steps, lower, upper, res=None):
-    """J by central differences of `steps` about x, one-sided where a bound is nearer than a step."""
+def central_jacobian(f, x, steps, lower, upper, res=None, many=None):
+    """J by central differences of `steps` about x, one-sided where a bound is nearer than a step; many(points),
+    if given, evaluates all the points at once (a list of residuals), else f one point at a time."""
     x = np.asarray(x, dtype=float)
-    columns = []
+    pairs, points = [], []
     for i, h in enumerate(steps):
         up, down = x.copy(), x.copy()
         up[i], down[i] = min(x[i] + h, upper[i]), max(x[i] - h, lower[i])
+        pairs.append((up, down))
+        points += [p for p in (up, down) if up[i] != down[i] and p[i] != x[i]]
+    if res is None:
+        points.append(x)
+    values = (many(points) if many is not None else [f(p) for p in points]) if points else []
+    at = dict(zip((p.tobytes() for p in points), values))
+    centre = res if res is not None else at[x.tobytes()]
+    columns = []
+    for i, (up, down) in enumerate(pairs):
         if up[i] == down[i]:
-            columns.append(np.zeros_like(res if res is not None else f(x)))
+            columns.append(np.zeros_like(centre))
             continue
-        f_up = f(up) if up[i] != x[i] else (res if res is not None else f(x))
-        f_down = f(down) if down[i] != x[i] else (res if res is not None else f(x))
+        f_up, f_down = (centre if p[i] == x[i] else at[p.tobytes()] for p in (up, down))
         columns.append((f_up - f_down) / (up[i] - down[i]))
     return np.stack(columns, axis=1)
 
 
-def linearised(f, x, res, jac_local, lower, upper, scales):
-    """The Uncertainties from J at x by central differences over each parameter's first uncertainty."""
+def linearised(f, x, res, jac_local, lower, upper, scales, many=None):
+    """The Uncertainties from J at x by central differences over each parameter's first uncertainty (many: as
+    central_jacobian's)."""
+    return linearised_and_jacobian(f, x, res, jac_local, lower, upper, scales, many)[0]
+
+
+def linearised_and_jacobian(f, x, res, jac_local, lower, upper, scales, many=None):
+    """linearised(), and the central-difference Jacobian it took."""
     m, n = jac_local.shape
     first = sigmas(jac_local, res, x)
     steps = [s if s else 1e-3 * max(1.0, abs(v), sc) for s, v, sc in zip(first, x, scales)]
-    jac = central_jacobian(f, x, steps, lower, upper, res)
+    jac = central_jacobian(f, x, steps, lower, upper, res, many=many)
     second = sigmas(jac, res, x)
     t = t_factor(m - n)
     out = []
@@ -86,7 +103,7 @@ def linearised(f, x, res, jac_local, lower, upper, scales):
             continue
         nonlinear = a is None or abs(b - a) > NONLINEAR * max(a, b)
         out.append(Uncertainty(b, float(v - t * b), float(v + t * b), "linearised", nonlinear))
-    return out
+    return out, jac
 
 
 def bootstrap(refit, x, res, count, seed=0, level=LEVEL, on_refit=None):
@@ -112,20 +129,38 @@ def bootstrap(refit, x, res, count, seed=0, level=LEVEL, on_refit=None):
     return [Uncertainty(float(s), float(a), float(b), "bootstrap") for s, a, b in zip(spread, low, high)], len(fits)
 
 
-def with_realisations(uncertainties, jac, res, realised, x, dof):
-    """The uncertainties widened by the model's own randomness (the dynamic model's servo jitter: the fit's model
-    trembles with one seed's random numbers, the lab's servos with theirs). `realised` are the residuals at x
-    with other seeds; each moves the optimum by about -(J^T J)^-1 J^T (r_k - r), linearised; the spread of those
-    moves (their standard deviation) adds to sigma in quadrature, and the interval is t times the sum."""
-    moves = np.array([np.linalg.lstsq(jac, -(r - res), rcond=None)[0] for r in realised])
-    spread = moves.std(axis=0, ddof=1)
+def with_realisations(uncertainties, jac, res, realised, x, dof, averaged=1):
+    """The uncertainties where the noise holds the model's own randomness (the servos' jitter). Each lab's servos
+    tremble with their own random numbers, so each residual varies from lab to lab as much as it does between
+    the model's realisations (`realised`: the residuals at x of single realisations; C their covariance), the
+    more on the trials the jitter moves most, together within a trial; the fit's model, the mean of `averaged`
+    realisations, adds C / averaged. The residuals' covariance is then S = s0^2 I + (1 + 1/averaged) C, s0^2 the
+    rest of the noise (r.r less what C explains of it, (r.r - (1 + 1/averaged) tr((I - H) C)) / dof, H the
+    hat matrix J (J^T J)^-1 J^T; at least 0), and the optimum's that of least squares under S:
+    (J^T J)^-1 J^T S J (J^T J)^-1 (s0^2 as estimated, below 0 at times: the sum is kept, at least half of C's
+    part). The interval is t sigma, t Student's for dof."""
+    determined = np.array([u.sigma is not None for u in uncertainties])
+    if not determined.any():
+        return uncertainties
+    j = jac[:, determined]
+    inverse = np.linalg.pinv(j.T @ j)
+    solve = inverse @ j.T                                        # the optimum's move for a change of the residuals
+    realised = np.asarray(realised, dtype=float)
+    deviations = realised - realised.mean(axis=0)
+    count = len(deviations)
+    moves = deviations @ solve.T                                 # (realisations, determined)
+    explained = (np.sum(deviations ** 2) - np.sum((deviations @ solve.T) * (deviations @ j))) / (count - 1)
+    factor = 1.0 + 1.0 / averaged
+    rest = (float(res @ res) - factor * explained) / dof     # unbiased, so below 0 at times: the sum is kept
+    noise, trembling = rest * np.diag(inverse), factor * np.diag(moves.T @ moves) / (count - 1)
+    total = np.maximum(noise + trembling, 0.5 * trembling)
     t = t_factor(dof)
-    out = []
-    for u, v, s in zip(uncertainties, x, spread):
+    out, found = [], dict(zip(np.flatnonzero(determined), np.sqrt(total)))
+    for i, (u, v) in enumerate(zip(uncertainties, x)):
         if u.sigma is None:
             out.append(u)
             continue
-        sigma = float(math.hypot(u.sigma, s))
+        sigma = float(found[i])
         out.append(Uncertainty(sigma, float(v - t * sigma), float(v + t * sigma), "linearised+realisations",
                                u.nonlinear))
     return out
