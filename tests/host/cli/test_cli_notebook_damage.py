@@ -82,7 +82,7 @@ DAMAGE = [
     ("column", lambda p: sql(p, "ALTER TABLE trials DROP COLUMN measured_source"), EVERY,
      r"its table trials has no column measured_source"),
     ("version", lambda p: sql(p, "PRAGMA user_version = -1"), EVERY,
-     r"its schema version \(PRAGMA user_version\) is -1, which no snailctl writes \(this one knows 0 to 5\)"),
+     r"its schema version \(PRAGMA user_version\) is -1, which no snailctl writes \(this one knows 0 to 6\)"),
     ("version 0", lambda p: sql(p, "PRAGMA user_version = 0"), EVERY,
      r"its schema version \(PRAGMA user_version\) is 0, but it holds the table experiments of a later version"),
     ("gait not JSON", lambda p: sql(p, "UPDATE trials SET gait_json = '{\"waveform\": \"cosine-line\", ' WHERE id = 1"),
@@ -127,7 +127,7 @@ def test_a_damaged_notebook_under_json_is_a_json_error(nb):
     result = invoke("experiment", "run", "fig7", "--port", SIM, "--notebook", nb, "--json")
     assert result.exit_code == 1 and json.loads(result.stdout) == {
         "error": f"the notebook {nb} is damaged: its schema version (PRAGMA user_version) is -1, which no snailctl "
-                 f"writes (this one knows 0 to 5){HINT}", "exit_code": 1}
+                 f"writes (this one knows 0 to 6){HINT}", "exit_code": 1}
 
 
 def test_notebook_check_says_ok(nb):

@@ -113,7 +113,8 @@ def test_status_names_faults_in_words():
     from snailctl.cli import render as cli_text
     fields = dict(state=0, faults=int(Fault.WATCHDOG | Fault.CLAMPED) | 0x80, cycles_done=0, frame_in_cycle=0,
                   ch0_ticks=0, ch1_ticks=0, frames_ok=1, crc_errors=0, resyncs=0, duplicates=0, table_crc32=0,
-                  saved_crc32=0x12345678, autorun=0, boot=9, port="x")
+                  saved_crc32=0x12345678, autorun=0, boot=9, imu=0, slip_events=0,
+                  slip_um=0, port="x")
     text = cli_text.status(fields)
     assert ("faults: CLAMPED (a pulse was clamped to the table's limits since the last start), "
             "WATCHDOG (the device restarted after its watchdog fired), unknown bits 0x80") in text
@@ -125,7 +126,7 @@ def test_an_underrun_is_a_fault_named_in_words_and_in_json():
     from snailctl.cli import json_out, render as cli_text
     fields = dict(state=2, faults=int(Fault.UNDERRUN), cycles_done=0, frame_in_cycle=0, ch0_ticks=3000,
                   ch1_ticks=3000, frames_ok=1, crc_errors=0, resyncs=0, duplicates=0, table_crc32=0, saved_crc32=0,
-                  autorun=0, boot=0, port="x")
+                  autorun=0, boot=0, imu=0, slip_events=0, slip_um=0, port="x")
     assert Fault.UNDERRUN == 1 << 3
     assert ("faults: UNDERRUN (a frame was not computed in time and the last frame's pulses repeated)"
             in cli_text.status(fields))

@@ -39,6 +39,7 @@ EXAMPLES = {   # examples per command: about 60 s in all, in one process on the 
     "robots": 2, "experiment list": 2, "experiment show": 20, "notebook note": 20, "notebook tag": 20,
     "notebook delete": 15,
     "drive": 40, "track": 40, "serve": 30, "notebook sessions": 10, "notebook export-session": 40,
+    "notebook feedback": 15,
 }
 COMMANDS = {" ".join(path): command for path, command in leaf_commands(cli)}
 # To look further than the suite does: SWEEP_SCALE=10 multiplies the examples, SWEEP_EXPLORE=1 draws new ones each run.

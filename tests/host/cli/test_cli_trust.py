@@ -99,7 +99,8 @@ def test_huge_gait_numbers_are_short_sentences():
 
 def test_an_unknown_state_from_a_newer_board_is_shown_not_a_crash():
     fields = dict(state=9, faults=0x80, cycles_done=0, frame_in_cycle=0, ch0_ticks=0, ch1_ticks=0, frames_ok=1,
-                  crc_errors=0, resyncs=0, duplicates=0, table_crc32=0, saved_crc32=0, autorun=0, boot=7, port="x")
+                  crc_errors=0, resyncs=0, duplicates=0, table_crc32=0, saved_crc32=0, autorun=0, boot=7, imu=0,
+                  slip_events=0, slip_um=0, port="x")
     assert "unknown state 9" in render.status(fields)
     out = json_out.status(fields)
     assert (out["state"], out["boot"], out["faults"]) == ("UNKNOWN_9", "UNKNOWN_7", ["BIT7"])

@@ -59,6 +59,11 @@ COMMANDS = [
     ("experiment", ["experiment", "run", "fig7", "--port", "snailsim://"]),
     ("notebook", ["notebook", "list"]),
     ("sessions", ["notebook", "sessions"]),
+    ("run", ["run", "--port", "snailsim://?robot=slippery&imu=1", "--period", "2", "--cycles", "3", "--feedback",
+             "slip"]),
+    ("feedback_runs", ["notebook", "feedback"]),
+    ("feedback_run", ["notebook", "feedback", "1"]),
+    ("save", ["save", "--port", "snailsim://?robot=slippery&imu=1", "--autorun", "--feedback", "slip"]),
     ("check", ["notebook", "check"]),
     ("measured", ["experiment", "measure", "1", "--mm", "57.2"]),
     ("measured", ["experiment", "track", "1", "docs/examples/tracker-fig8-half-period.csv", "--foot1", "x1", "--unit",
@@ -112,6 +117,9 @@ def test_the_output_follows_its_schema(schema, args, monkeypatch, tmp_path):
     if args[0] == "notebook" or args[:2] in (["experiment", "measure"], ["experiment", "track"], ["plot", "trajectory"],
                                              ["plot", "sweep"]):   # an experiment
         assert invoke(["experiment", "run", "fig7", "--port", "snailsim://"], {"SNAILCTL_NOTEBOOK": str(notebook)}).exit_code == 0
+    if args[:2] == ["notebook", "feedback"]:   # a run with slip feedback
+        assert invoke(["run", "--port", "snailsim://?robot=slippery&imu=1", "--period", "2", "--cycles", "3",
+                       "--feedback", "slip"], {"SNAILCTL_NOTEBOOK": str(notebook)}).exit_code == 0
     if args[0] == "fit":        # the report's shape, not where the fit ends: it stops at its start
         measured_experiment(tmp_path, {"SNAILCTL_NOTEBOOK": str(notebook)})
         stubs.fit_without_optimising(monkeypatch)

@@ -40,7 +40,7 @@ def test_a_new_notebook_is_marked_and_at_the_current_version(tmp_path):
     path = tmp_path / "sub" / "nb.sqlite"
     notebook.Notebook(path).close()
     db = sqlite3.connect(path)
-    assert db.execute("PRAGMA user_version").fetchone()[0] == notebook.VERSION == 5
+    assert db.execute("PRAGMA user_version").fetchone()[0] == notebook.VERSION == 6
     assert db.execute("PRAGMA application_id").fetchone()[0] == notebook.APPLICATION_ID
     tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
     assert tables == {"experiments", "trials", "trajectories", "trajectory_points", "trial_videos", "live_sessions",
