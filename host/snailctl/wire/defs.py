@@ -173,7 +173,7 @@ BOOT_TEXT = {
 }
 IMU_TEXT = {
     Imu.NONE: 'no sensor answered at power-up',
-    Imu.OK: 'the sensor is read at sample_hz',
+    Imu.OK: 'the sensor answers and is read 200 times a second',
     Imu.LOST: 'the sensor stopped answering; slip detection and feedback are off',
 }
 FAULT_TEXT = {
