@@ -193,9 +193,10 @@ def upload_checked(board, table, progress=None):
     return _upload_verified(board, table, progress, to_start=True)
 
 
-def _save_verified(board, table, autorun, cycles):
-    """SAVE the table in use and check that STATUS reports it saved, with the autorun flag asked for."""
-    board.save(autorun, cycles, table.crc32)
+def _save_verified(board, table, autorun, cycles, feedback=False):
+    """SAVE the table in use (with the feedback in use, if asked) and check that STATUS reports it saved, with the
+    autorun flag asked for."""
+    board.save(autorun, cycles, table.crc32, feedback=feedback)
     st = board.status()
     if st["saved_crc32"] != table.crc32 or st["autorun"] != int(bool(autorun)):
         raise BoardError(f"the board on {board.name} does not report the table as saved")
@@ -242,7 +243,7 @@ def run(board, the_plan, progress=None, poll_s=POLL_S, autorun=False, feedback=N
     elif (board.info or {}).get("sensors", 0) & 1:
         board.feedback(P.FB_MODE_OFF)   # a feedback left on by an earlier run would change this one's speed
     if autorun:
-        _save_verified(board, the_plan.table, True, the_plan.cycles)
+        _save_verified(board, the_plan.table, True, the_plan.cycles, feedback=feedback is not None)
     observer = board.observer
     if observer is not None:
         observer.clear_pulses()
@@ -296,22 +297,28 @@ class SaveResult:
     cycles: int
     table_bytes: int
     link: dict
+    feedback: bool = False    # the slip feedback saved with the table (applied at every power-up)
 
     def as_dict(self):
         return {"port": self.port, "saved_crc32": f"{self.table_crc32:08x}", "autorun": self.autorun,
-                "cycles": self.cycles, "table_bytes": self.table_bytes, "link": self.link}
+                "cycles": self.cycles, "table_bytes": self.table_bytes, "feedback": self.feedback, "link": self.link}
 
 
-def save(board, the_plan, autorun):
+def save(board, the_plan, autorun, feedback=None):
     """Upload the plan's table to the connected `board` (an UNO's was reset when its port opened), verify
-    it, save it with the autorun flag.
+    it, save it with the autorun flag; with `feedback` (board.feedback.FeedbackPlan) the board keeps it with the
+    table and applies it at every power-up, so an untethered robot detects its slips and adapts on its own.
 
     Saving starts nothing, so servos held outside the table's limits do not matter here: an autorun
     table starts at power-up, from the calibration's centre."""
+    if feedback is not None:
+        check_sensor(board)
     _upload_verified(board, the_plan.table)
-    _save_verified(board, the_plan.table, autorun, the_plan.cycles)
+    if feedback is not None:
+        board.feedback(**feedback.fields)
+    _save_verified(board, the_plan.table, autorun, the_plan.cycles, feedback=feedback is not None)
     return SaveResult(board.name, the_plan.table.crc32, bool(autorun), the_plan.cycles,
-                      len(the_plan.table.to_bytes()), board.link.as_dict())
+                      len(the_plan.table.to_bytes()), board.link.as_dict(), feedback is not None)
 
 
 def forget(board):

@@ -52,7 +52,7 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
     gait = make_gait(gait_args)
     cal = calibration.load(calibration_path)
     the_plan = build.make_plan(gait, cal, cycles, ignore_speed_limit=ignore_speed_limit)
-    fb_plan = _feedback_plan(ctx, the_plan, feedback, slip_target_mm, slip_event_mm, robot_path)
+    fb_plan = feedback_plan(ctx, the_plan, feedback, slip_target_mm, slip_event_mm, robot_path)
     url = _dry_run_url(ctx, port_url) if dry_run else port_url
     session.check_run(url, the_plan)
     with contextlib.ExitStack() as stack:
@@ -75,7 +75,7 @@ def run(ctx, gait_args, cycles, port_url, dry_run, autorun, calibration_path, ig
         sys.exit(exit_code_stopped_by(record.stopped_by))
 
 
-def _feedback_plan(ctx, the_plan, feedback, target_mm, event_mm, robot_path):
+def feedback_plan(ctx, the_plan, feedback, target_mm, event_mm, robot_path):
     """The FEEDBACK request for --feedback (None without it), checked before the port opens; the slip options
     and --robot without --feedback are refused (they would do nothing)."""
     if feedback is None:

@@ -108,7 +108,7 @@ def run(g, record, motion):
 def save(g, result):
     r = result
     return {"port": r.port, "gait": gait(g), "saved_crc32": hex32(r.table_crc32), "autorun": r.autorun,
-            "cycles": r.cycles, "table_bytes": r.table_bytes, "link": r.link}
+            "cycles": r.cycles, "table_bytes": r.table_bytes, "feedback": r.feedback, "link": r.link}
 
 
 def _pulse_us(ticks):

@@ -103,6 +103,8 @@ def save_summary(gait, result):
         f"saved the table (CRC-32 {result.table_crc32:08x}, {result.table_bytes} bytes) on {result.port}: "
         + at_power_up,
         f"gait: {gait_line(gait)}",
+    ] + (["feedback: saved with the table; at every power-up the board detects its slips and adapts its speed"]
+         if result.feedback else []) + [
         f"link: {link(result.link)}",
     ])
 

@@ -3,8 +3,8 @@
 import click
 
 from snailctl.cli import json_out, render
-from snailctl.cli.options import (calibration_option, gait_options, json_option, make_gait, option, port_option,
-                                  speed_limit_option)
+from snailctl.cli.options import (calibration_option, feedback_options, gait_options, json_option, make_gait, option,
+                                  port_option, speed_limit_option)
 from snailctl.errors import UsageError
 
 
@@ -17,8 +17,11 @@ from snailctl.errors import UsageError
 @port_option
 @calibration_option
 @speed_limit_option
+@feedback_options
 @json_option
-def save(gait_args, autorun, cycles, port_url, calibration_path, ignore_speed_limit, as_json):
+@click.pass_context
+def save(ctx, gait_args, autorun, cycles, port_url, calibration_path, ignore_speed_limit, feedback, slip_target_mm,
+         slip_event_mm, robot_path, as_json):
     """Plan a gait, check it, upload it and save it in the board's EEPROM.
 
     At power-up the board loads the saved table; with --autorun it also plays it (the ramp from
@@ -29,6 +32,7 @@ def save(gait_args, autorun, cycles, port_url, calibration_path, ignore_speed_li
     Example:
       snailctl save --phase T/2 --autorun --port /dev/ttyACM0
       snailctl save --phase 3T/4 --autorun --cycles 20 --port snailsim://
+      snailctl save --phase T/2 --period 1.3 --autorun --feedback slip --port /dev/ttyACM0
     """
     if cycles is not None and not autorun:
         raise UsageError("--cycles sets how long the saved table plays at power-up: add --autorun, "
@@ -38,8 +42,10 @@ def save(gait_args, autorun, cycles, port_url, calibration_path, ignore_speed_li
     gait = make_gait(gait_args)
     cal = calibration.load(calibration_path)
     the_plan = build.make_plan(gait, cal, cycles, saved=True, ignore_speed_limit=ignore_speed_limit)
+    from snailctl.cli.board_commands import feedback_plan
+    fb_plan = feedback_plan(ctx, the_plan, feedback, slip_target_mm, slip_event_mm, robot_path)
     with session.connected(port_url, cal) as board:
-        result = session.save(board, the_plan, autorun)
+        result = session.save(board, the_plan, autorun, feedback=fb_plan)
     click.echo(json_out.dumps(json_out.save(gait, result)) if as_json else render.save_summary(gait, result))
 
 
