@@ -21,9 +21,16 @@ from snailctl.model import predictions, speed as speeds
 from snailctl.table import live as tlive
 from snailctl.table.build import build_table, table_step
 from snailctl.table.limits import check_speed
-from snailctl.wire.defs import Fault, State, TICKS_PER_US
+from snailctl.wire.defs import TICKS_PER_US, Fault, Imu, State
 
 POLL_S = 0.5                  # board seconds between polls while waiting
+def _imu_name(code):
+    try:
+        return Imu(code).name
+    except ValueError:
+        return f"UNKNOWN_{int(code)}"
+
+
 _QUIET = ("t_s", "pulses_us", "feet_mm", "cycles_done", "frame_in_cycle")   # not state changes on their own
 
 
@@ -185,7 +192,8 @@ class Driver:
         periods), period_s, cycle_s, target_phase_s (where the phase slews to), speed_mm_s (the model's at the phase
         and period played; 0 unless RAMP or RUN), pulses_us ([tail, head], null without pulses), feet_mm (simulated
         boards, else null), t_s and clock ("board": the virtual board's clock, "host": seconds since the Driver
-        began), cycles_done, frame_in_cycle and faults (names)."""
+        began), cycles_done, frame_in_cycle, faults (names), and the accelerometer's state (imu) and the slips its
+        detector counted since the start (slip_events, slip_mm)."""
         st = self.board.status()
         period_s, phase_s, target_s = self.period_s, self.phase_s, self.phase_s
         if self.table is not None:
@@ -206,7 +214,8 @@ class Driver:
             "t_s": self.t_s(),
             "clock": "board" if observer is not None else "host",
             "cycles_done": st["cycles_done"], "frame_in_cycle": st["frame_in_cycle"],
-            "faults": [f.name for f in Fault if st["faults"] & f]}
+            "faults": [f.name for f in Fault if st["faults"] & f],
+            "imu": _imu_name(st["imu"]), "slip_events": st["slip_events"], "slip_mm": st["slip_um"] / 1000}
 
     def _speed(self, period_s, phase_s):
         key = (round(period_s, 9), round(phase_s, 9))

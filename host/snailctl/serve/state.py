@@ -9,10 +9,11 @@ import math
 
 from snailctl.model import quasistatic
 from snailctl.simboard.servo import Feet
-from snailctl.wire.defs import FRAME_S, State
+from snailctl.wire.defs import FRAME_S, Imu, State
 
 CURVE_POINTS = 48          # the Va(phase) curve: points over one cycle
 STATE_NAMES = {int(s): s.name for s in State}
+IMU_NAMES = {int(s): s.name for s in Imu}
 US_PER_TICK = 0.5
 
 
@@ -54,6 +55,9 @@ def frame_state(status, board_time_s, pulses_us, feet_mm, feet_source, calibrati
         "cycles_done": int(status["cycles_done"]),
         "frame_in_cycle": int(status["frame_in_cycle"]),
         "frames_ok": int(status["frames_ok"]),
+        "imu": IMU_NAMES.get(status["imu"], str(status["imu"])),
+        "slip_events": int(status["slip_events"]),
+        "slip_mm": status["slip_um"] / 1000,
         "pulses_us": None if tail_us is None else [float(tail_us), float(head_us)],
         "lengths_mm": lengths_mm(calibration, tail_us, head_us),
         "feet_mm": None if feet_mm is None else [round(float(x), 3) for x in feet_mm],
