@@ -132,11 +132,11 @@ def test_a_damaged_notebook_under_json_is_a_json_error(nb):
 
 def test_notebook_check_says_ok(nb):
     result = invoke("notebook", "check", "--notebook", nb)
-    assert result.exit_code == 0 and result.stdout == (f"{nb}: ok (PRAGMA integrity_check: ok; schema version 5; "
+    assert result.exit_code == 0 and result.stdout == (f"{nb}: ok (PRAGMA integrity_check: ok; schema version 6; "
                                                        "1 experiment, 2 trials, 1 trajectory)\n")
     out = json.loads(invoke("notebook", "check", "--notebook", nb, "--json").stdout)
     jsonschema.validate(out, SCHEMAS["check"])
-    assert out == {"notebook": str(nb), "ok": True, "integrity_check": ["ok"], "schema_version": 5, "experiments": 1,
+    assert out == {"notebook": str(nb), "ok": True, "integrity_check": ["ok"], "schema_version": 6, "experiments": 1,
                    "trials": 2, "trajectories": 1, "problems": [], "kept": []}
 
 

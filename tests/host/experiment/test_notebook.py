@@ -44,7 +44,7 @@ def test_a_new_notebook_is_marked_and_at_the_current_version(tmp_path):
     assert db.execute("PRAGMA application_id").fetchone()[0] == notebook.APPLICATION_ID
     tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
     assert tables == {"experiments", "trials", "trajectories", "trajectory_points", "trial_videos", "live_sessions",
-                      "live_frames", "live_events", "notes", "tags"}
+                      "live_frames", "live_events", "notes", "tags", "feedback_runs", "feedback_cycles"}
 
 
 def at_version(path, version):
