@@ -85,9 +85,10 @@ def test_snailctl_command(line, work):
 
 # `make bench-all`'s parts, and those of them bench/report.py (`make bench`) runs itself: bench-firmware, and the
 # scripts of bench-fuzz (firmware_fuzz_speed.py) and bench-host (snailsim_speed.py), reports included.
-BENCH_ALL_PARTS = ["bench-firmware", "bench-emulator", "bench-hil", "bench-experiment", "bench-fuzz", "bench-host",
-                   "bench-design", "bench-live"]
-RUN_BY_MAKE_BENCH = {"bench-firmware": '"bench-firmware"', "bench-fuzz": "bench/firmware_fuzz_speed.py",
+BENCH_ALL_PARTS = ["bench-firmware", "bench-firmware-imu", "bench-emulator", "bench-hil", "bench-experiment",
+                   "bench-fuzz", "bench-host", "bench-design", "bench-live"]
+RUN_BY_MAKE_BENCH = {"bench-firmware": '"bench-firmware"', "bench-firmware-imu": "bench/firmware_imu.py",
+                     "bench-fuzz": "bench/firmware_fuzz_speed.py",
                      "bench-host": "bench/snailsim_speed.py",
                      "bench-live": "bench/live_bench.py"}   # what bench/report.py runs of each
 

@@ -11,7 +11,7 @@ from snailctl.wire import eeprom as record
 from snailctl.wire import messages, table as tbl
 from snailctl.wire import defs as P
 from snailctl.wire.codec import crc32
-from snailctl.wire.defs import Boot, Msg, Status
+from snailctl.wire.defs import Boot, Imu, Msg, Status
 
 HANG = object()   # handle()'s status for a request that hangs the device: no reply, a watchdog reset
 
@@ -113,6 +113,7 @@ class Dispatcher:
             return Status.BAD_SAMPLES, {"table_crc32": crc}
         self.player.load(table)
         self.table_crc32 = crc
+        self.feedback.mode = P.FB_MODE_OFF     # the window and travel were the old table's (as the firmware)
         return Status.OK, {"table_crc32": crc}
 
     def _start(self, cycles):
@@ -177,19 +178,27 @@ class Dispatcher:
         if booted.table is not None:
             self.player.load(booted.table)
             self.table_crc32 = booted.table.crc32
+            kept = record.saved_feedback(self.eeprom.final())
+            if kept is not None and self.feedback.imu == Imu.OK:   # without a sensor: the table alone
+                self.feedback.request(self.player, **messages.unpack_request(Msg.FEEDBACK, kept))
             if booted.autorun:
                 self.player.start(booted.cycles)
                 self.feedback.start()
                 self.starts += 1
         return booted
 
-    def _save(self, autorun, cycles):
-        if autorun not in (0, 1):
+    def _save(self, autorun, cycles, feedback=0):
+        if autorun not in (0, 1) or feedback not in (0, 1):
             return Status.BAD_ARG, {"saved_crc32": self._saved.saved_crc32}
         table = self.player.table
         if table is None:
             return Status.NO_TABLE, {"saved_crc32": self._saved.saved_crc32}
-        writes = record.save_writes(self.eeprom.final(), table, autorun, cycles)
+        if feedback and self.feedback.imu != Imu.OK:
+            return Status.NO_IMU, {"saved_crc32": self._saved.saved_crc32}
+        if feedback and self.feedback.mode == P.FB_MODE_OFF:
+            return Status.BAD_FEEDBACK, {"saved_crc32": self._saved.saved_crc32}
+        writes = record.save_writes(self.eeprom.final(), table, autorun, cycles,
+                                    self.feedback.kept if feedback else None)
         self.busy_until_ns = self.eeprom.write(self.now_ns, writes)
         image = self.eeprom.final()
         data = table.to_bytes()

@@ -8,8 +8,9 @@ phase of the table). Python's integers do not wrap: v and x stay far inside the 
 (|a| <= 32768, at most a few hundred samples a window).
 """
 from snailctl.wire import defs as P
+from snailctl.wire import messages
 from snailctl.wire import table as tbl
-from snailctl.wire.defs import Imu, Status
+from snailctl.wire.defs import Imu, Msg, Status
 
 PHASE_ONE = 1 << 16
 
@@ -37,6 +38,7 @@ class SlipFeedback:
         self.cycles = self.last_slip_um = self.slip_events = self.slip_um = 0
         self._disarm()
         self._after_start = False
+        self.kept = None                          # the last FEEDBACK accepted with a mode other than off
 
     def _disarm(self):
         self._rest_sum = self._rest_n = 0
@@ -81,6 +83,9 @@ class SlipFeedback:
             lo, hi = tbl.step_min(n), tbl.step_max(n)
             if not (lo <= step_min <= hi and lo <= step_max <= hi and step_min <= step_max):
                 return Status.BAD_FEEDBACK
+        self.kept = messages.pack_request(Msg.FEEDBACK, mode=mode, window_start=window_start, window_end=window_end,
+                                          travel_um=travel_um, event_um=event_um, target_um=target_um, gain=gain,
+                                          step_min=step_min, step_max=step_max)   # what SAVE keeps
         self.mode, self.window_start, self.window_end = mode, window_start, window_end
         self.travel_um, self.event_um, self.target_um, self.gain = travel_um, event_um, target_um, gain
         self.step_min, self.step_max = step_min, step_max

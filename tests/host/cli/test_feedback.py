@@ -112,3 +112,22 @@ def test_the_host_shows_the_period_and_slip_of_each_cycle_as_it_goes(floor_file,
     lines = [line for line in result.stderr.splitlines() if line.startswith("feedback cycle ")]
     assert [int(line.split()[2].rstrip(":")) for line in lines] == [1, 2, 3]   # the first window is not armed
     assert all("period 1.500 s, slip " in line for line in lines)               # detect: the speed stays
+
+
+def test_save_keeps_the_feedback_and_power_up_walks_with_it(floor_file, tmp_path):
+    """save --feedback slip on snailsim with an EEPROM file; the next power-up (the port opened again) autoruns the
+    table with the feedback in use, as the firmware does; without a sensor the same record plays the table alone."""
+    eeprom = tmp_path / "eeprom.bin"
+    url = f"snailsim://?robot={floor_file}&imu=1&eeprom={eeprom}"
+    result = invoke(["save", "--phase", "T/2", "--period", "1.5", "--autorun", "--cycles", "5", "--feedback", "slip",
+                     "--port", url, "--json"])
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["feedback"] is True
+    with session.connected(url, calibration.DEFAULT) as board:
+        assert board.feedback_status()["mode"] == fb.MODES["slip"]
+        board.sleep(6.0)
+        assert board.feedback_status()["cycles"] >= 1
+    with session.connected(f"snailsim://?eeprom={eeprom}", calibration.DEFAULT) as board:
+        assert board.feedback_status()["mode"] == 0 and board.status()["state"] != 0   # it plays, without feedback
+    refused = invoke(["save", "--phase", "T/2", "--autorun", "--feedback", "slip", "--port", "snailsim://"])
+    assert refused.exit_code == 1 and "accelerometer" in refused.output and refused.output.count("\n") == 1
