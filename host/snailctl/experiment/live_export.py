@@ -5,10 +5,9 @@ MCAP: one JSON channel a kind of message, each with its JSON Schema: `/snail/fra
 feet and what plays, one message a 20 ms frame), `/snail/command` (a command and its outcome), stamped with the
 board's clock (log_time, ns) so a replay runs at the board's pace.
 """
-import csv
-import io
 import json
 
+from snailctl.experiment import export
 from snailctl.experiment.live_record import FRAME_KEYS
 
 FRAME_SCHEMA = {"type": "object", "title": "snailctl live frame",
@@ -20,12 +19,8 @@ TOPICS = {"frame": "/snail/frame", "command": "/snail/command"}
 
 
 def csv_text(frames):
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(FRAME_KEYS)
-    for f in frames:
-        writer.writerow(["" if f[k] is None else f[k] for k in FRAME_KEYS])
-    return out.getvalue()
+    """The frames as CSV, one row a frame: the notebook export's writer (a header, empty for a null)."""
+    return export.text(frames, [(k, None) for k in FRAME_KEYS], "csv")
 
 
 def document(row, frames, events):
