@@ -7,7 +7,7 @@ cosine-line at phase T/2 (A = 29 mm, B = 113 mm), T from 1.4 s down to 0.9 s:
 - the detector's slip estimate s a cycle on snailsim://?robot=slippery&imu=1 (FEEDBACK detect, the window and
   travel from the quasi-static model: tests/support/feedback_window.py): mean and standard deviation over
   --cycles cycles, beside the standard deviation the sensor's noise gives in closed form (tests/emulator/
-  test_imu_agreement.py: the double integral of 400 ug/sqrt(Hz) over the window and the bias's error);
+  test_imu_agreement.py: 400 ug/sqrt(Hz) through the estimate's weights, the body at rest at both ends);
 - the false-alarm rate on a walk that does not slip (T = --quiet-period): the share of cycles with s > event_um
   for event_um = 1, 2, 3 mm, measured over --quiet-cycles cycles, beside the Gaussian tail of the closed form.
 
@@ -94,7 +94,7 @@ def detector(period_s, cycles, seed):
     port.close()
     cycle_samples = round(table.wrap / table.step) * P.FB_SAMPLES_PER_FRAME
     window = round((((end - start) % 65536) + P.FB_SETTLE) / 65536 * cycle_samples)
-    return [slips[c] for c in sorted(slips) if c > 0], slip_sigma_um(window, cycle_samples - window)
+    return [slips[c] for c in sorted(slips) if c > 0], slip_sigma_um(window)
 
 
 def main():

@@ -1,4 +1,4 @@
-// The slip detector (bias over the rest, double integral over the window) and the step controller.
+// The slip detector (bias over the rest, the window's travel between two rests) and the step controller.
 #include "slip.h"
 
 #include <string.h>
@@ -6,25 +6,24 @@
 #include "le_bytes.h"
 #include "table.h"
 
+// A fresh integral: v = y = N = 0.
+static void __attribute__((noinline)) clear_window(Slip* s) {
+  s->v = 0;
+  s->y = 0;
+  s->n = 0;
+}
+
 static void restart(Slip* s) {
   s->was_window = 1;  // the first rest frame is no window's end
   s->armed = 0;
   s->rest_sum = 0;
   s->rest_n = 0;
-  s->v = 0;
-  s->x = 0;
+  clear_window(s);
 }
 
 void slip_init(Slip* s) {
-  s->p.mode = SNAIL_FB_MODE_OFF;
-  s->p.window_start = 0;
-  s->p.window_end = 0;
-  s->p.travel_um = 0;
-  s->p.event_um = 0;
-  s->p.target_um = 0;
-  s->p.gain = 0;
-  s->p.step_min = 0;
-  s->p.step_max = 0;
+  static_assert(SNAIL_FB_MODE_OFF == 0, "slip_init clears the parameters to mode off");
+  memset(&s->p, 0, sizeof s->p);
   s->bias = 0;
   restart(s);
   slip_start(s);
@@ -81,9 +80,9 @@ static int32_t saturate(int64_t v) {
   return (int32_t)v;
 }
 
-// Step 5: the window's slip estimate and the counters.
+// Step 5: the window's slip estimate and the counters (y is twice the travel in LSB sample^2).
 static void __attribute__((noinline)) evaluate(Slip* s) {
-  int64_t d = ((int64_t)s->x * SNAIL_FB_UM_PER_LSB_SAMPLE2_Q16) >> 16;  // arithmetic: rounds down
+  int64_t d = ((int64_t)s->y * SNAIL_FB_UM_PER_LSB_SAMPLE2_Q16) >> 17;  // arithmetic: rounds down
   int64_t t = s->p.travel_um;
   int32_t slip = saturate(t > 0 ? t - d : d - t);
   s->cycles++;
@@ -105,8 +104,7 @@ static void __attribute__((noinline)) add64(int64_t* acc, int32_t v) {
 // Step 3's bias (C division: toward zero) and a fresh integral.
 static void __attribute__((noinline)) arm(Slip* s) {
   s->bias = (int32_t)(s->rest_sum / (int64_t)s->rest_n);
-  s->v = 0;
-  s->x = 0;
+  clear_window(s);
 }
 
 uint8_t slip_frame(Slip* s, uint16_t phi, const int16_t a[SNAIL_FB_SAMPLES_PER_FRAME]) {
@@ -131,10 +129,14 @@ uint8_t slip_frame(Slip* s, uint16_t phi, const int16_t a[SNAIL_FB_SAMPLES_PER_F
       s->rest_sum = 0;
       s->rest_n = 0;
     }
+    if (s->n > SNAIL_FB_WINDOW_SAMPLES_MAX - SNAIL_FB_SAMPLES_PER_FRAME) s->armed = 0;  // too long a window
     if (s->armed) {
       for (uint8_t k = 0; k < SNAIL_FB_SAMPLES_PER_FRAME; k++) {
-        s->v += (uint32_t)(a[k] - s->bias);
-        add64((int64_t*)&s->x, (int32_t)s->v);
+        // Step 4: y += v - N a', then v += a', N += 1 (|v - N a'| <= 2 N 65535 < 2^31).
+        int32_t da = a[k] - s->bias;
+        add64(&s->y, (int32_t)s->v - (int32_t)s->n * da);
+        s->v += (uint32_t)da;
+        s->n++;
       }
     }
   }

@@ -28,8 +28,9 @@ struct Slip {
   int64_t rest_sum;    // R: the rest's samples
   uint32_t rest_n;     // n
   int32_t bias;        // b = R / n of the last armed window
-  uint32_t v;          // v, 32-bit (wraps as two's complement)
-  uint64_t x;          // x, 64-bit
+  uint32_t v;          // v: the window's sum of a - b so far (32-bit, wraps as two's complement)
+  int64_t y;           // y = 2x - (N + 1) v, 64-bit: twice the travel so far with the body at rest at both ends
+  uint16_t n;          // N: the window's samples so far (<= feedback.window_samples_max)
   uint32_t cycles;     // windows evaluated since START
   int32_t last_slip_um;  // s of the last evaluation (saturated to the i32 range)
   uint16_t events;     // evaluations with s > event_um since START (wraps)

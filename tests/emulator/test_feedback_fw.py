@@ -1,11 +1,12 @@
 """The slip detector and the feedback on the real firmware in simavr, its virtual MPU-6050 (snail-emu --imu) set to
 known constant accelerations frame by frame. The expected values are the closed forms of PROTOCOL.md's arithmetic
-worked out here: with a constant acceleration a_w in every window frame and a_r in every rest frame, the bias is
-b = a_r, after k window samples v = k (a_w - a_r), so over a window of W samples x = (a_w - a_r) W (W + 1) / 2,
-d = x * um_per_lsb_sample2_q16 >> 16 and s = travel - d; with a_w = a_r, s = travel exactly and the controller's
-step follows step - (step * r >> 16), r = gain * (s - target) / 1000, cycle by cycle. Which frames are window frames
-follows from the table's phase, pos * 65536 / (n << 24), and PROTOCOL.md's rule. The firmware pairs the samples read
-in the 20 ms after the frame interrupt takes a frame with that frame (in simavr its pulses play then).
+worked out here: with a_r in every rest frame the bias is b = a_r; a window of N samples whose first M read a_1 and
+the rest a_2 has y = sum over j = 1..N of (N + 1 - 2j) a'_j = (a_1 - a_2) M (N - M) (the weights of the first M sum
+to M (N + 1) - M (M + 1) = M (N - M), and all N to zero), d = y * um_per_lsb_sample2_q16 >> 17 and s = travel - d; so
+a window with one acceleration throughout, whatever it is, has s = travel exactly, and the controller's step follows
+step - (step * r >> 16), r = gain * (s - target) / 1000, cycle by cycle. Which frames are window frames follows from
+the table's phase, pos * 65536 / (n << 24), and PROTOCOL.md's rule. The firmware pairs the samples read in the 20 ms
+after the frame interrupt takes a frame with that frame (in simavr its pulses play then).
 
 Then: a sensor that stops answering is LOST after feedback.lost_after failed reads, and the pulses with a sensor
 read, lost or absent are the same frame for frame and 0 ticks off the Player's prediction, the Timer1 interrupt
@@ -78,13 +79,33 @@ def drive(port, start_cycle, accel_of, frames):
         port.imu_accel(accel_of(j) / LSB, 0.0, 1.0)
 
 
-def test_a_constant_acceleration_in_the_window_and_another_at_rest_give_the_closed_form():
-    a_rest, a_win, travel, event = 164, 820, 5000, 100
+def window_runs(window, frames):
+    """(first frame, frames) of each run of window frames that a rest frame ends within `frames`."""
+    runs, j = [], 0
+    while j < frames:
+        if window[j]:
+            k = j
+            while k < frames and window[k]:
+                k += 1
+            if k < frames:
+                runs.append((j, k - j))
+            j = k
+        else:
+            j += 1
+    return runs
+
+
+def test_a_window_that_speeds_up_then_slows_down_against_its_rest_gives_the_closed_form():
+    a_rest, a_1, a_2, travel, event = 164, 820, -300, 5000, 100
+    first = 4                                      # the window's first 4 frames read a_1, the rest a_2
     cycles = 4
     frames = cycles * 20 + 4                       # ends in the rest after the fourth window
     phases = run_phases(TABLE, frames)
     window = [in_window(phi, **WINDOW) for phi in phases]
-    assert not window[0] and window[6] and not window[12]   # the window: frames 6..11 of each 20 (phase 5 is 16383)
+    # the window: frames 6..14 of each 20 (phase 5 is 16383; 14/20 < 0.5 + settle, 15/20 is not)
+    assert window[5:16] == [False] + [True] * 9 + [False]
+    runs = window_runs(window, frames)
+    start_of = {j: j - s for s, w in runs for j in range(s, s + w)}
     port, dev = open_fw()
     try:
         dev.upload(TABLE)
@@ -93,28 +114,16 @@ def test_a_constant_acceleration_in_the_window_and_another_at_rest_give_the_clos
         port.clear_pulses()
         dev.start(0)
         start = first_run_frame_start(port, TABLE)
-        drive(port, start, lambda j: a_win if window[j] else a_rest, frames)
+        drive(port, start, lambda j: a_rest if not window[j] else a_1 if start_of.get(j, 0) < first else a_2, frames)
         fs, st = dev.feedback_status(), dev.status()
     finally:
         port.close()
-    # The windows by hand: runs of window frames; the first after START is not evaluated.
-    runs, j = [], 0
-    while j < frames:
-        if window[j]:
-            k = j
-            while k < frames and window[k]:
-                k += 1
-            if k < frames:                          # ended by a rest frame within the run
-                runs.append(k - j)
-            j = k
-        else:
-            j += 1
     slips = []
-    for w_frames in runs[1:]:
-        w = P.FB_SAMPLES_PER_FRAME * w_frames
-        x = (a_win - a_rest) * w * (w + 1) // 2
-        slips.append(travel - ((x * P.FB_UM_PER_LSB_SAMPLE2_Q16) >> 16))
-    assert len(slips) == cycles - 1 and slips[0] == travel - ((656 * 24 * 25 // 2 * 981) >> 16) == 2055
+    for _, w_frames in runs[1:]:                   # the first window after START is not evaluated
+        n, m = P.FB_SAMPLES_PER_FRAME * w_frames, P.FB_SAMPLES_PER_FRAME * first
+        y = (a_1 - a_2) * m * (n - m)
+        slips.append(travel - ((y * P.FB_UM_PER_LSB_SAMPLE2_Q16) >> 17))
+    assert len(slips) == cycles - 1 and slips[0] == 5000 - (1120 * 16 * 20 * 981 >> 17) == 2318
     assert fs["bias"] == a_rest and fs["accel"] == a_rest and fs["imu"] == Imu.OK
     assert fs["cycles"] == len(slips) and fs["last_slip_um"] == slips[-1]
     assert fs["slip_events"] == st["slip_events"] == sum(s > event for s in slips)

@@ -11,9 +11,11 @@ within tolerances derived here from the sensor's noise and the boards' timing:
   acceleration's change over TIMING_S = 5 ms (RMS: TIMING_S / 20 ms x the RMS change from frame to frame), and
   the noisy ones add two independent per-frame noises: 45.8 LSB x sqrt((1 + 2 x (3/4 rho5 + 2/4 rho10 + 1/4
   rho15)) / 4), rho the DLPF's autocorrelation at 5, 10, 15 ms (closed form below).
-- A cycle's slip estimate carries the noise double integrated over the window (N samples) and the bias's error
-  (n_rest samples): sigma^2 = (u sigma_a)^2 x VIF x (sum m^2 for m = 1..N + (N(N+1)/2)^2 / n_rest), u =
-  981 / 65536 um, VIF = 1 / (2 x 48.9 Hz x 5 ms) = 2.04 the variance a sum of the correlated samples gains.
+- A cycle's slip estimate d = u / 2 x sum of (N + 1 - 2j) a_j over the window's N samples carries the noise with
+  those weights; they sum to zero, so the bias's error drops out: sigma^2 = (u / 2 x sigma_a)^2 x VIF x
+  sum of (N + 1 - 2j)^2 = (u / 2 x sigma_a)^2 x VIF x N (N^2 - 1) / 3, u = 981 / 65536 um, VIF = 1 / (2 x 48.9 Hz
+  x 5 ms) = 2.04 the variance a sum of the correlated samples gains (the weights change slowly from sample to
+  sample).
   Two boards' means over n cycles then differ by less than 3 sqrt(2) sigma / sqrt(n), plus what their feet
   differ by (the model's timing: 0.1 mm a cycle allowed).
 - Without the noise (imu_noise_ug=0 on both) each cycle's estimate agrees within EDGE_UM: the samples of the two
@@ -59,12 +61,12 @@ def frame_mean_sigma_lsb():
     return s * math.sqrt((1 + 2 * sum((4 - j) / 4 * rho(j * 0.005) for j in (1, 2, 3))) / 4)
 
 
-def slip_sigma_um(window_samples, rest_samples):
+def slip_sigma_um(window_samples):
     u = P.FB_UM_PER_LSB_SAMPLE2_Q16 / 65536
     sigma_a = imu.noise_rms_g() * imu.LSB_PER_G
     vif = 1 / (2 * imu.noise_bandwidth_hz() * imu.REGISTER_NS / 1e9)
     n = window_samples
-    return u * sigma_a * math.sqrt(vif * (n * (n + 1) * (2 * n + 1) / 6 + (n * (n + 1) / 2) ** 2 / rest_samples))
+    return u / 2 * sigma_a * math.sqrt(vif * n * (n * n - 1) / 3)
 
 
 def cosine_line():
@@ -139,7 +141,7 @@ def check_agreement(url_a, url_b, detect=True):
     start, end, _ = window
     cycle_samples = round(table.wrap / table.step) * P.FB_SAMPLES_PER_FRAME
     window_samples = round((((end - start) % 65536) + P.FB_SETTLE) / 65536 * cycle_samples)
-    sigma = slip_sigma_um(window_samples, cycle_samples - window_samples)
+    sigma = slip_sigma_um(window_samples)
     mean_a, mean_b = np.mean(slips_a[:n]), np.mean(slips_b[:n])
     assert abs(mean_a - mean_b) < 3 * math.sqrt(2) * sigma / math.sqrt(n) + 1000 * MODEL_MM_PER_CYCLE
     # The same without the noise: cycle by cycle.

@@ -19,7 +19,12 @@ from snailctl.wire import table as wire_table
 from snailctl.wire.defs import FRAME_S
 
 MODES = {"slip": P.FB_MODE_ADAPT, "detect": P.FB_MODE_DETECT}
-TARGET_MM = 0.3           # the slip a cycle the controller aims at: half a percent of the cosine-line's 58 mm
+# The controller's two numbers, from 40-cycle runs over five floors x 8 noise seeds (bench/feedback_vs_open_loop.py,
+# docs/feedback.md): when the walk does not slip it speeds up by GAIN_PER_MM x TARGET_MM a cycle (0.3 %), while the
+# estimate's noise (0.8-1.2 mm a cycle) random-walks it by GAIN_PER_MM x that; a larger target lets the walk slip
+# more (the estimate sees two thirds of the slip), a smaller one or a smaller gain leaves it short of the knee in
+# 40 cycles.
+TARGET_MM = 0.15          # the slip a cycle the controller aims at: a quarter percent of the cosine-line's 58 mm
 EVENT_MM = 3.0            # a cycle short by more than this counts as a slip event: about 3 sigma of the noise
 GAIN_PER_MM = 0.02        # the step's relative change a cycle per mm of slip error (2 % a mm)
 SLOWEST_FRACTION = 4      # the controller never slows below a quarter of the plan's speed

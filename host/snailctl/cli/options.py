@@ -189,7 +189,7 @@ def feedback_options(f):
             option("--feedback", "feedback", type=click.Choice(["slip", "detect"]), default=None,
                    help="With the board's accelerometer: `slip` walks as fast as the floor allows without slipping "
                         "(the board adapts its speed every cycle), `detect` only counts the slips (docs/feedback.md)."),
-            option("--slip-target", "slip_target_mm", type=float, default=0.3, show_default=True, metavar="MM",
+            option("--slip-target", "slip_target_mm", type=float, default=0.15, show_default=True, metavar="MM",
                    help="--feedback slip: the slip a cycle to aim at."),
             option("--slip-event", "slip_event_mm", type=float, default=3.0, show_default=True, metavar="MM",
                    help="--feedback: a cycle short by more than this counts as a slip."),

@@ -4,8 +4,9 @@ feedback", written from its text (a second implementation beside the firmware's)
 The sensor's reads come from the board (SimBoard: feedback.samples_per_frame a frame, None for a read that
 failed); a frame's reads are handed to frame() with the tail channel's phase of the frame they were read in,
 once the frame has ended. Only frames the player played in RUN are evaluated (a ramp and a hold have no
-phase of the table). Python's integers do not wrap: v and x stay far inside the firmware's 32 and 64 bits
-(|a| <= 32768, at most a few hundred samples a window).
+phase of the table). It keeps the window's v = sum of a - b, x = sum of v and N (PROTOCOL.md's y is 2x - (N + 1) v,
+which the firmware keeps instead); Python's integers do not wrap, and while N <= window_samples_max neither do the
+firmware's.
 """
 from snailctl.wire import defs as P
 from snailctl.wire import messages
@@ -44,7 +45,7 @@ class SlipFeedback:
         self._rest_sum = self._rest_n = 0
         self._armed = False
         self._in_window = False
-        self._v = self._x = 0
+        self._v = self._x = self._n = 0
 
     # The sensor.
     def read(self, value):
@@ -127,19 +128,23 @@ class SlipFeedback:
                 if self._rest_n >= P.FB_REST_SAMPLES_MIN and not self._after_start:
                     self.bias = _div0(self._rest_sum, self._rest_n)
                     self._armed = True
-                    self._v = self._x = 0
+                    self._v = self._x = self._n = 0
                 else:
                     self._armed = False
                 self._after_start = False
                 self._rest_sum = self._rest_n = 0
+            if self._n > P.FB_WINDOW_SAMPLES_MAX - P.FB_SAMPLES_PER_FRAME:
+                self._armed = False               # too long a window: not evaluated
             if self._armed:
                 for value in a:
                     self._v += value - self.bias
                     self._x += self._v
+                    self._n += 1
         self._in_window = in_window
 
     def _evaluate(self, player):
-        d = (self._x * P.FB_UM_PER_LSB_SAMPLE2_Q16) >> 16
+        # The body rests before and after the window: its travel is x - (N + 1) v / 2 in LSB sample^2.
+        d = ((2 * self._x - (self._n + 1) * self._v) * P.FB_UM_PER_LSB_SAMPLE2_Q16) >> 17
         s = self.travel_um - d if self.travel_um > 0 else d - self.travel_um
         self.cycles += 1
         self.last_slip_um = s

@@ -9,6 +9,7 @@ import json
 import sqlite3
 import statistics
 
+import click
 import pytest
 from click.testing import CliRunner
 
@@ -42,6 +43,11 @@ def fastest_s(floor_file):
     return slip.fastest_without_slip(Gait("cosine-line", 1.0, A, B, 0.5), robots.load(str(floor_file)), 0.9, 2.0)
 
 
+def test_the_cli_defaults_are_the_feedback_plans():
+    params = {p.name: p for p in cli.get_command(click.Context(cli), "run").params}
+    assert params["slip_target_mm"].default == fb.TARGET_MM and params["slip_event_mm"].default == fb.EVENT_MM
+
+
 def test_slip_options_without_feedback_are_refused():
     result = invoke(["run", "--dry-run", "--slip-event", "2"])
     assert result.exit_code == 2
@@ -72,7 +78,7 @@ def settled_run(floor_file, tmp_path_factory):
     notebook it wrote."""
     book = tmp_path_factory.mktemp("nb") / "notebook.sqlite"
     result = invoke(["run", "--phase", "T/2", "--period", "1.3", "--cycles", "40", "--feedback", "slip",
-                     "--port", f"snailsim://?robot={floor_file}&imu=1&seed=3", "--notebook", str(book), "--json"])
+                     "--port", f"snailsim://?robot={floor_file}&imu=1&imu_seed=3", "--notebook", str(book), "--json"])
     assert result.exit_code == 0, result.output
     out = json.loads(result.stdout)
     return out, statistics.median(c["period_s"] for c in out["feedback_cycles"][-10:]), book
@@ -84,9 +90,6 @@ def test_feedback_settles_within_ten_percent_of_the_fastest_period_without_slip(
     assert abs(settled / fastest_s - 1) < 0.10, (settled, fastest_s)
 
 
-@pytest.mark.xfail(strict=True, reason="the detector integrates only the window in which the quasi-static model moves "
-                   "the body; the slides in the predicted rest (about half the slip, docs/feedback.md) go unseen, so "
-                   "the feedback settles where the robot slips 1.5 % of its travel (issue 22 stays open)")
 def test_at_the_settled_period_the_robot_slips_less_than_one_percent(settled_run, floor_file):
     """The slip at the settled period, by the dynamic model on the board's robot playing that period's table."""
     _, settled, _ = settled_run

@@ -1,6 +1,6 @@
 """Tests for the simulated board's accelerometer, slip detector and feedback (snailctl.simboard.feedback and
 snailsim://?robot=FILE&imu=1), against PROTOCOL.md's "Slip detection and feedback" worked by hand: a
-synthetic acceleration whose double integral is known in closed form, the controller's step formula, the
+synthetic acceleration whose travel between two rests is known in closed form, the controller's step formula, the
 sensor's 200 Hz reads, NO_IMU, NO_TABLE and BAD_FEEDBACK, and LOST after the sensor stops answering."""
 import types
 
@@ -78,6 +78,35 @@ def test_the_detector_double_integrates_the_window_against_the_rest_bias_in_its_
     assert fb.slip_events == 2 and fb.slip_um == 2 * (50_000 - d)
     fb.start()
     assert (fb.cycles, fb.slip_events, fb.slip_um) == (0, 0, 0)
+
+
+def test_an_offset_the_rest_did_not_show_drops_out_of_the_window_as_the_body_rests_at_both_ends():
+    # The triangle plus 25 LSB through the whole window (188 samples: phases 16384 to 32768 + settle are frames 25
+    # to 71 of 100): the plain double integral would add 25 * 188 * 189 / 2 LSB sample^2 (6.6 mm); y's weights
+    # N + 1 - 2j sum to zero.
+    fb, pl = SlipFeedback(found=True), player()
+    fb.request(pl, **settings())
+    run_cycles(fb, pl, lambda i: 25 + triangle(300, 40)(i), 3, bias=-37)
+    assert fb.bias == -37 and fb._n == 188
+    assert fb.cycles == 3 and fb.last_slip_um == 50_000 - (480_000 * 981 >> 16)     # no START: all 3 armed
+    # An acceleration that grows through the window: a'_j = j, y = sum (N + 1 - 2j) j = -N (N^2 - 1) / 6.
+    fb, pl = SlipFeedback(found=True), player()
+    fb.request(pl, **settings())
+    run_cycles(fb, pl, lambda i: i + 1, 3)
+    y = -188 * (188 ** 2 - 1) // 6
+    assert fb.cycles == 3 and fb.last_slip_um == 50_000 - (y * 981 >> 17)
+
+
+def test_a_window_longer_than_window_samples_max_is_not_evaluated():
+    fb, pl = SlipFeedback(found=True), player()
+    fb.request(pl, **settings(window_start=0, window_end=40000))   # 0.61 of a cycle + settle: 0.82
+    frames = -(-P.FB_WINDOW_SAMPLES_MAX // 4)                      # a cycle of this many frames, 4 reads each
+    run_cycles(fb, pl, lambda i: 0, 3, frames=frames * 2)
+    assert fb.cycles == 0 and fb._n > P.FB_WINDOW_SAMPLES_MAX - 4
+    fb, pl = SlipFeedback(found=True), player()
+    fb.request(pl, **settings(window_start=0, window_end=40000))
+    run_cycles(fb, pl, lambda i: 0, 3, frames=frames // 2)         # windows of 0.41 of the limit
+    assert fb.cycles == 2
 
 
 def test_a_negative_travel_counts_a_shortfall_backward_as_slip_and_an_overshoot_as_negative():
