@@ -85,11 +85,11 @@ generate-check: venv
 # that share a make-driven build, a folder or a module's fixture carry an xdist_group and run on one worker.
 # REQUIRE_AVR_BUILD: a test marked avr fails, not skips, without the build (the prerequisites have just made it).
 TEST_WORKERS ?= $(shell echo $$(( $$(nproc 2>/dev/null || echo 1) + 1 )))
-test: deps venv generate-check firmware-test firmware-package-check harness-selftest fuzz-smoke
+test: deps venv generate-check firmware-test firmware-package-check harness-selftest fuzz-smoke public-client
 	REQUIRE_AVR_BUILD=1 REQUIRE_BROWSER=1 $(PYTEST) -q -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder tests
 
 # The toolchain comes first, also under `make -j`.
-firmware-test firmware-package-check harness-selftest fuzz-smoke firmware harness: | deps
+firmware-test firmware-package-check harness-selftest fuzz-smoke firmware harness public-client: | deps
 
 # One table of every figure against its limit, measured in this run (bench/report.py), and build/bench.json.
 bench: firmware harness $(FUZZ_BIN) venv
