@@ -28,9 +28,14 @@ def least_squares_at_the_start(f, x0, **options):
     return types.SimpleNamespace(x=x, fun=residuals, jac=np.ones((len(residuals), len(x))), status=1, nfev=1)
 
 
-def central_jacobian_of_ones(f, x, steps, lower, upper, res=None, many=None):
-    """fit_stats.central_jacobian's shape without evaluating the model."""
+def wide_jacobian_of_ones(f, x, steps, lower, upper, res=None, many=None):
+    """fit_stats.wide_jacobian's shape without evaluating the model."""
     return np.ones((len(res), len(x)))
+
+
+def no_polish(*args, **options):
+    """fit_stats.polished that never moves the fit."""
+    return None
 
 
 def fit_without_optimising(monkeypatch=None):
@@ -38,10 +43,12 @@ def fit_without_optimising(monkeypatch=None):
     from snailctl.experiment import fit, fit_stats
     if monkeypatch is None:
         fit._least_squares = lambda: least_squares_at_the_start
-        fit_stats.central_jacobian = central_jacobian_of_ones
+        fit_stats.wide_jacobian = wide_jacobian_of_ones
+        fit_stats.polished = no_polish
     else:
         monkeypatch.setattr(fit, "_least_squares", lambda: least_squares_at_the_start)
-        monkeypatch.setattr(fit_stats, "central_jacobian", central_jacobian_of_ones)
+        monkeypatch.setattr(fit_stats, "wide_jacobian", wide_jacobian_of_ones)
+        monkeypatch.setattr(fit_stats, "polished", no_polish)
 
 
 def quasi_static_for_dynamic(monkeypatch=None):

@@ -17,8 +17,10 @@ squared residuals (model - measured, in mm), with the Jacobian of forward differ
 takes them (1e-3 * |value|), computed in the same evaluation as the residuals: the points x and x + h e_i are
 stepped side by side as one batch of chains (dynamic.Chain and ServoChain take a robot and servos for each index
 of the batch's leading axis), at the cost of about one. One evaluation of the model is one such batch.
-Each parameter's standard uncertainty and 95 % interval are fit_stats' (the residual variance, the Jacobian
-at the optimum by central differences over the uncertainty itself, its 2n points one batch, Student's t; with
+The optimum is then polished by one Gauss-Newton step with the Jacobian over a stencil of twice the uncertainty
+either side (fit_stats.polished: the smooth model's optimum, where the optimiser stopped on the roughness of a
+model stepped in time). Each parameter's standard uncertainty and 95 % interval are fit_stats' (the residual
+variance, that Jacobian, its 4n points one batch, Student's t; with
 jitter, the labs' trembling as noise as large as the realisations differ, fit_stats.with_realisations; or a
 residual bootstrap); a parameter the data do not move (changed by its own size, or by 1 near 0, it moves no
 residual by fit_stats.UNDETERMINED_MM) is reported as not determined (None) and keeps its start value. Ctrl-C
@@ -322,12 +324,16 @@ def fit(book, experiment_id, params, start, model_name="dynamic", progress=None,
                                max_nfev=MAX_EVALUATIONS, ftol=TOLERANCE, xtol=TOLERANCE)
         x, res = np.asarray(result.x, dtype=float), result.fun
         jittery = seeds > 1 and _servo_values(start, params, x)["jitter_us"] > 0
-        state.update(stage="uncertainty", cap=state["evaluations"] + 1 + jittery)
-        sigmas, central = fit_stats.linearised_and_jacobian(f, x, res, result.jac, lower, upper, scales, many=many)
+        state.update(stage="uncertainty", cap=state["evaluations"] + 2 + jittery)
+        sigmas, wide = fit_stats.linearised_and_jacobian(f, x, res, result.jac, lower, upper, scales, many=many)
+        better = fit_stats.polished(x, res, wide, sigmas, lower, upper)
+        if better is not None:   # the smooth model's optimum, off the roughness the optimiser stopped on
+            x, res = better, f(better)
+            sigmas = fit_stats.moved(sigmas, wide, res, x)
         if jittery:      # the labs' jitter is noise as large as the model's realisations differ, trial by trial
             (each,) = run([x], keep_seeds=True)
             report(res)
-            sigmas = fit_stats.with_realisations(sigmas, central, res, each, x, len(res) - len(params), averaged=seeds)
+            sigmas = fit_stats.with_realisations(sigmas, wide, res, each, x, len(res) - len(params), averaged=seeds)
         if bootstrap:
             sigmas = _bootstrap(least_squares, f, jac, x, res, lower, upper, scales, bootstrap, state, sigmas)
     except KeyboardInterrupt as e:

@@ -3,9 +3,11 @@
 For residuals r(x) (model minus measured) at the optimum x of m residuals and n parameters:
 
 - s^2 = sum r^2 / (m - n), the residual variance: the noise as the data show it;
-- J, the Jacobian at the optimum by central differences whose step is the parameter's own first uncertainty
-  (from scipy's forward-difference Jacobian): the slope over the range the uncertainty is about, not over
-  1e-3 of the value, where a model stepped in time (stick and slip starting a step earlier or later) is rough;
+- J, the Jacobian at the optimum over a stencil of 2 steps either side whose step is the parameter's own first
+  uncertainty (from scipy's forward-difference Jacobian): the slope over the range the uncertainty is about,
+  not over 1e-3 of the value, where a model stepped in time (stick and slip starting a step earlier or later)
+  is rough; one Gauss-Newton step with it (polished) takes the optimum to the smooth model's, off the
+  roughness the optimiser stopped on;
 - sigma = sqrt(diag(s^2 (J^T J)^-1)), and the 95 % interval x +- t sigma, with t Student's 97.5 % quantile for
   m - n degrees of freedom (s^2 is itself estimated: 2.57 for 5 degrees of freedom, 1.96 for many);
 - where the model trembles (servo jitter), the labs' trembling is noise as large as the model's realisations
@@ -34,7 +36,7 @@ class Uncertainty:
     low: float = None
     high: float = None
     method: str = "linearised"        # "linearised" (J at the optimum, Student's t) or "bootstrap"
-    nonlinear: bool = False           # the local and the central-difference Jacobians disagree (NONLINEAR)
+    nonlinear: bool = False           # the local and the stencil's Jacobians disagree (NONLINEAR)
 
 
 def t_factor(dof, level=LEVEL):
@@ -57,43 +59,70 @@ def sigmas(jac, res, values):
     return out
 
 
-def central_jacobian(f, x, steps, lower, upper, res=None, many=None):
-    """J by central differences of `steps` about x, one-sided where a bound is nearer than a step; many(points),
-    if given, evaluates all the points at once (a list of residuals), else f one point at a time."""
+def wide_jacobian(f, x, steps, lower, upper, res=None, many=None):
+    """J over a stencil of 2 `steps` either side of x (x + k step, k = -2, -1, 1, 2; a point past a bound left out):
+    for each residual, the slope at x of the least-squares parabola through the stencil and x (a straight line
+    where only 3 points or fewer are left; a zero column where only x is). Where the model is rough (stick and slip
+    a time step earlier or later) the slope over the stencil is the smooth model's; many(points), if given,
+    evaluates all the points at once (a list of residuals), else f one point at a time."""
     x = np.asarray(x, dtype=float)
-    pairs, points = [], []
+    offsets, points = [], []
     for i, h in enumerate(steps):
-        up, down = x.copy(), x.copy()
-        up[i], down[i] = min(x[i] + h, upper[i]), max(x[i] - h, lower[i])
-        pairs.append((up, down))
-        points += [p for p in (up, down) if up[i] != down[i] and p[i] != x[i]]
+        kept = []
+        for k in (-2, -1, 1, 2):
+            p = x.copy()
+            p[i] = x[i] + k * h
+            if lower[i] <= p[i] <= upper[i] and p[i] != x[i]:
+                kept.append(p[i] - x[i])
+                points.append(p)
+        offsets.append(kept)
     if res is None:
         points.append(x)
     values = (many(points) if many is not None else [f(p) for p in points]) if points else []
-    at = dict(zip((p.tobytes() for p in points), values))
-    centre = res if res is not None else at[x.tobytes()]
-    columns = []
-    for i, (up, down) in enumerate(pairs):
-        if up[i] == down[i]:
+    centre = np.asarray(res if res is not None else values[-1], dtype=float)
+    columns, at = [], 0
+    for kept in offsets:
+        if not kept:
             columns.append(np.zeros_like(centre))
             continue
-        f_up, f_down = (centre if p[i] == x[i] else at[p.tobytes()] for p in (up, down))
-        columns.append((f_up - f_down) / (up[i] - down[i]))
+        d = np.array([0.0] + kept)
+        rows = np.stack([centre] + [np.asarray(v, dtype=float) for v in values[at:at + len(kept)]])
+        at += len(kept)
+        design = np.stack([np.ones_like(d), d] + ([d * d] if len(d) >= 4 else []), axis=1)
+        coef = np.linalg.lstsq(design, rows, rcond=None)[0]
+        columns.append(coef[1])
     return np.stack(columns, axis=1)
 
 
+def polished(x, res, jac, uncertainties, lower, upper, reach=2.0):
+    """One Gauss-Newton step from x with the stencil's Jacobian: the smooth model's least squares, where the
+    optimiser stopped on the roughness (its forward differences of 1e-3 of a value see the time steps, not the
+    slope); None when the step would move a parameter by more than `reach` of its uncertainties (off the stencil)
+    or past a bound, or moves nothing."""
+    determined = np.array([u.sigma is not None for u in uncertainties])
+    if not determined.any():
+        return None
+    step = np.zeros(len(x))
+    step[determined] = -np.linalg.pinv(jac[:, determined]) @ res
+    sigma = np.array([u.sigma if u.sigma is not None else 0.0 for u in uncertainties])
+    new = np.asarray(x, dtype=float) + step
+    if (np.abs(step) > reach * sigma).any() or (new < lower).any() or (new > upper).any() or not step.any():
+        return None
+    return new
+
+
 def linearised(f, x, res, jac_local, lower, upper, scales, many=None):
-    """The Uncertainties from J at x by central differences over each parameter's first uncertainty (many: as
-    central_jacobian's)."""
+    """The Uncertainties from J at x over a stencil of each parameter's first uncertainty (many: as
+    wide_jacobian's)."""
     return linearised_and_jacobian(f, x, res, jac_local, lower, upper, scales, many)[0]
 
 
 def linearised_and_jacobian(f, x, res, jac_local, lower, upper, scales, many=None):
-    """linearised(), and the central-difference Jacobian it took."""
+    """linearised(), and the stencil's Jacobian it took."""
     m, n = jac_local.shape
     first = sigmas(jac_local, res, x)
     steps = [s if s else 1e-3 * max(1.0, abs(v), sc) for s, v, sc in zip(first, x, scales)]
-    jac = central_jacobian(f, x, steps, lower, upper, res, many=many)
+    jac = wide_jacobian(f, x, steps, lower, upper, res, many=many)
     second = sigmas(jac, res, x)
     t = t_factor(m - n)
     out = []
@@ -104,6 +133,20 @@ def linearised_and_jacobian(f, x, res, jac_local, lower, upper, scales, many=Non
         nonlinear = a is None or abs(b - a) > NONLINEAR * max(a, b)
         out.append(Uncertainty(b, float(v - t * b), float(v + t * b), "linearised", nonlinear))
     return out, jac
+
+
+def moved(uncertainties, jac, res, x):
+    """The linearised uncertainties again at a new x with its residuals res (after polished): sigma from J and the
+    new residual variance, the interval about the new value."""
+    m, n = jac.shape
+    found, t = sigmas(jac, res, x), t_factor(m - n)
+    out = []
+    for u, v, sigma in zip(uncertainties, x, found):
+        if u.sigma is None or sigma is None:
+            out.append(u)
+            continue
+        out.append(Uncertainty(sigma, float(v - t * sigma), float(v + t * sigma), u.method, u.nonlinear))
+    return out
 
 
 def bootstrap(refit, x, res, count, seed=0, level=LEVEL, on_refit=None):

@@ -41,9 +41,9 @@ def test_the_95_percent_interval_holds_the_truth_in_95_percent_of_the_labs():
     assert (within_two < low).all(), within_two     # the old claim, 2 sigma as 95 %, does not hold here
 
 
-def test_the_central_jacobian_is_the_slope_over_the_uncertainty():
+def test_the_wide_jacobian_is_the_slope_over_the_uncertainty():
     """A rough function (a staircase of 1e-3 under a slope of 2): scipy's forward difference of 1e-4 sees the step,
-    not the slope; the central difference over the uncertainty sees the slope."""
+    not the slope; the stencil over the uncertainty sees the slope."""
     def f(x):
         v = x[0]
         return np.array([2 * (np.floor(v * 1000) / 1000), 2 * v, -2 * v]) - np.array([1.0, 1.1, -0.9])
@@ -53,6 +53,36 @@ def test_the_central_jacobian_is_the_slope_over_the_uncertainty():
     (u,) = fit_stats.linearised(f, np.array([0.5]), res, jac, np.array([0.0]), np.array([1.0]), [0.1])
     assert u.sigma == pytest.approx(np.sqrt(res @ res / 2 / 12), rel=0.05)        # J^T J = 4 + 4 + 4
     assert fit_stats.sigmas(jac, res, [0.5])[0] == pytest.approx(np.sqrt(res @ res / 2 / 8))   # the tread's 0
+
+
+def test_the_wide_jacobian_is_the_parabolas_slope_and_leaves_out_what_lies_past_a_bound():
+    def f(x):
+        return np.array([x[0] ** 2, 3 * x[0] + x[1], x[0] * x[1]])
+    x = np.array([1.0, 2.0])
+    jac = fit_stats.wide_jacobian(f, x, [0.1, 0.2], np.array([-5.0, -5.0]), np.array([5.0, 5.0]))
+    # through a parabola's own points the least-squares parabola is exact: J = [[2x, 0], [3, 1], [y, x]]
+    assert jac == pytest.approx(np.array([[2.0, 0.0], [3.0, 1.0], [2.0, 1.0]]), abs=1e-9)
+    # at the lower bound only x, x + h, x + 2h are left: the least-squares line's slope, (f(2h) - f(0)) / 2h
+    at_bound = fit_stats.wide_jacobian(f, np.array([0.0, 2.0]), [0.1, 0.2], np.array([0.0, -5.0]),
+                                       np.array([5.0, 5.0]))
+    assert at_bound[0, 0] == pytest.approx(0.04 / 0.2) and at_bound[1, 0] == pytest.approx(3.0)
+
+
+def test_the_polish_takes_a_linear_model_to_its_least_squares_and_refuses_a_step_off_the_stencil():
+    a = np.array([[1.0, 0.0], [1.0, 1.0], [1.0, 2.0], [1.0, 3.0]])
+    y = np.array([1.0, 2.9, 5.2, 6.8])
+    best = np.linalg.lstsq(a, y, rcond=None)[0]                  # 1.05 and 1.94
+
+    def f(x):
+        return a @ x - y
+    x = best + np.array([0.05, -0.03])                            # where an optimiser might have stopped
+    found = fit_stats.linearised(f, x, f(x), a, np.array([-9.0, -9.0]), np.array([9.0, 9.0]), [1.0, 1.0])
+    jac = fit_stats.wide_jacobian(f, x, [u.sigma for u in found], np.array([-9.0, -9.0]), np.array([9.0, 9.0]))
+    assert fit_stats.polished(x, f(x), jac, found, np.array([-9.0, -9.0]), np.array([9.0, 9.0])) == \
+        pytest.approx(best)
+    far = best + np.array([5.0, 0.0])                             # 5 mm off: many uncertainties away
+    assert fit_stats.polished(far, f(far), jac, found, np.array([-9.0, -9.0]), np.array([9.0, 9.0])) is None
+    assert fit_stats.polished(x, f(x), jac, found, np.array([-9.0, -9.0]), np.array([1.0, 9.0])) is None  # 1.05 > 1
 
 
 def test_the_bootstrap_refits_resampled_residuals_and_its_interval_holds_the_truth():
