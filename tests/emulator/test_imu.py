@@ -66,13 +66,13 @@ def test_a_wire_client_finds_the_part_asleep_wakes_it_and_reads_what_the_host_se
     assert "CFG 8" in lines                  # ACCEL_CONFIG is read back as written
     assert client.last_reading() == [0, 0, LSB_PER_G_4G, TEMP_25C, 0, 0, 0]   # at rest: 1 g up, 25 C
     for g in [(0.5, -0.25, 1.0), (0.0, 0.0, 0.0), (-1.75, 3.9, 0.001)]:
-        client.emu._send("IMU {} {} {}".format(*g))
+        client.emu.imu_accel(*g)
         assert client.last_reading()[:3] == [round(v * LSB_PER_G_4G) for v in g], g
 
 
 def test_the_adc_saturates_beyond_the_range(client):
     client.lines_until(lambda line: line.startswith("CFG "))
-    client.emu._send("IMU 5 -5 4.5")         # beyond +-4 g
+    client.emu.imu_accel(5, -5, 4.5)          # beyond +-4 g
     assert client.last_reading()[:3] == [32767, -32768, 32767]
 
 

@@ -106,7 +106,7 @@ class PublicClient:
         return self.state
 
     def set_accel(self, g):
-        self.emu._send("IMU {} {} {}".format(*g))
+        self.emu.imu_accel(*g)
 
     def close(self):
         try:

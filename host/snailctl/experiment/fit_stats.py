@@ -39,6 +39,11 @@ class Uncertainty:
     nonlinear: bool = False           # the local and the stencil's Jacobians disagree (NONLINEAR)
 
 
+def _about(value, sigma, t, method, nonlinear):
+    """The Uncertainty sigma with its interval value +- t sigma."""
+    return Uncertainty(float(sigma), float(value - t * sigma), float(value + t * sigma), method, nonlinear)
+
+
 def t_factor(dof, level=LEVEL):
     """Student's t quantile for a two-sided interval of `level` with `dof` degrees of freedom."""
     from scipy.stats import t
@@ -131,7 +136,7 @@ def linearised_and_jacobian(f, x, res, jac_local, lower, upper, scales, many=Non
             out.append(Uncertainty())
             continue
         nonlinear = a is None or abs(b - a) > NONLINEAR * max(a, b)
-        out.append(Uncertainty(b, float(v - t * b), float(v + t * b), "linearised", nonlinear))
+        out.append(_about(v, b, t, "linearised", nonlinear))
     return out, jac
 
 
@@ -145,7 +150,7 @@ def moved(uncertainties, jac, res, x):
         if u.sigma is None or sigma is None:
             out.append(u)
             continue
-        out.append(Uncertainty(sigma, float(v - t * sigma), float(v + t * sigma), u.method, u.nonlinear))
+        out.append(_about(v, sigma, t, u.method, u.nonlinear))
     return out
 
 
@@ -203,7 +208,5 @@ def with_realisations(uncertainties, jac, res, realised, x, dof, averaged=1):
         if u.sigma is None:
             out.append(u)
             continue
-        sigma = float(found[i])
-        out.append(Uncertainty(sigma, float(v - t * sigma), float(v + t * sigma), "linearised+realisations",
-                               u.nonlinear))
+        out.append(_about(v, found[i], t, "linearised+realisations", u.nonlinear))
     return out

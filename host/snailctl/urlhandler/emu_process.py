@@ -127,6 +127,12 @@ class HarnessProcess:
             lines.append(self._reply(command))
         return lines
 
+    def imu_accel(self, x_g, y_g, z_g):
+        """--imu: the acceleration the virtual MPU-6050 measures from now on, in g (x along the rail, + toward the
+        head); SerialException when the harness refuses it (no sensor, a value not finite)."""
+        self._send(f"IMU {float(x_g)!r} {float(y_g)!r} {float(z_g)!r}")
+        self.ask("NOW", "AT")   # an ERR comes first
+
     def _send(self, command):
         try:
             self.proc.stdin.write(command + "\n")

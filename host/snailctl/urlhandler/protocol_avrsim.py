@@ -427,8 +427,7 @@ class Serial(SerialBase):
         """imu=1: the acceleration the virtual MPU-6050 measures from now on, in g (x along the rail, + toward
         the head); SerialException if the port has no sensor or a value is not finite."""
         self._check_open()
-        self._harness._send(f"IMU {float(x_g)!r} {float(y_g)!r} {float(z_g)!r}")
-        self._harness.ask("NOW", "AT")   # an ERR comes first
+        self._harness.imu_accel(x_g, y_g, z_g)
 
     def imu_answering(self, on):
         """imu=1: False makes the sensor stop answering (its address not acknowledged), True answer again."""
